@@ -1,0 +1,31 @@
+/**
+ * A small argument parser for the contract's options. node:util's parseArgs refuses option
+ * values that start with a dash, and `--lon -71.35` is how a western longitude is written.
+ */
+export interface ArgSpec { [name: string]: 'string' | 'boolean' }
+
+export class ArgError extends Error {}
+
+export function parseCliArgs(args: string[], spec: ArgSpec): { values: Record<string, string | boolean | undefined>; positionals: string[] } {
+  const values: Record<string, string | boolean | undefined> = {};
+  const positionals: string[] = [];
+  for (let i = 0; i < args.length; i++) {
+    const a = args[i];
+    if (a === '--') { positionals.push(...args.slice(i + 1)); break; }
+    if (!a.startsWith('--')) { positionals.push(a); continue; }
+    const eq = a.indexOf('=');
+    const name = a.slice(2, eq < 0 ? undefined : eq);
+    const kind = spec[name];
+    if (!kind) throw new ArgError(`unknown option --${name}`);
+    if (kind === 'boolean') {
+      if (eq >= 0) throw new ArgError(`--${name} takes no value`);
+      values[name] = true;
+    } else if (eq >= 0) {
+      values[name] = a.slice(eq + 1);
+    } else {
+      if (i + 1 >= args.length) throw new ArgError(`--${name} needs a value`);
+      values[name] = args[++i];
+    }
+  }
+  return { values, positionals };
+}

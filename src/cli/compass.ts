@@ -1,0 +1,188 @@
+/**
+ * `compass`: the engine in Node (../shared/cli-contract.md, summarised in the README).
+ * JSON to stdout only; messages to stderr; exit 0 ok, 2 bad input, 1 anything else.
+ */
+import { readFileSync } from 'node:fs';
+import { gunzipSync } from 'node:zlib';
+import { DeclinationInputError, type FieldAtPoint } from '../core/declination';
+import { CompassEngine, type EngineState } from '../core/engine';
+import type { AxisMode } from '../core/frames';
+import { replayTrace } from '../core/replay';
+import { type Trace, TraceError, readTrace } from '../core/trace';
+import { nodeMagneticModel } from './node-model';
+import { ArgError, parseCliArgs } from './args';
+import { StdoutWriter } from './stdout-writer';
+
+export class BadInput extends Error {}
+
+const USAGE = `usage: compass <subcommand> [options]
+  replay FILE [--axis auto|screen-up|camera] [--calibration CAL.json] [--no-calibration] [--no-gyro]
+  calibrate FILE
+  declination --lat DEG --lon DEG [--alt-km KM] [--date ISO-8601]
+  declination --points FILE`;
+
+/** Reads a trace file (.trace.json or .trace.json.gz), validated. */
+export function loadTraceFile(file: string): Trace {
+  let bytes: Buffer;
+  try {
+    bytes = readFileSync(file);
+  } catch (e) {
+    throw new BadInput(`${file}: cannot read (${(e as NodeJS.ErrnoException).code ?? String(e)})`);
+  }
+  let text: string;
+  try {
+    text = (file.endsWith('.gz') || (bytes[0] === 0x1f && bytes[1] === 0x8b) ? gunzipSync(bytes) : bytes).toString('utf8');
+  } catch (e) {
+    throw new BadInput(`${file}: not valid gzip (${(e as Error).message})`);
+  }
+  let json: unknown;
+  try {
+    json = JSON.parse(text);
+  } catch (e) {
+    throw new BadInput(`${file}: not valid JSON (${(e as Error).message})`);
+  }
+  return readTrace(json, file);
+}
+
+function num(v: number | null, digits: number): string {
+  if (v === null || !Number.isFinite(v)) return 'null';
+  const f = 10 ** digits;
+  return String(Math.round(v * f) / f);
+}
+
+/** One JSON line per magnetometer reading, in the contract's key order; built by hand for speed. */
+export function replayLine(s: EngineState): string {
+  return `{"t":${num(s.tMs, 3)},"heading":${num(s.headingDeg, 3)},"magneticHeading":${num(s.magneticHeadingDeg, 3)},"declination":${num(s.declinationDeg, 3)},"axis":"${s.axis}","calibration":"${s.calibration}","accuracyDeg":${num(s.accuracyDeg, 2)},"disturbed":${s.disturbed},"source":"${s.source === 'gnss' ? 'gnss' : 'magnetometer'}"}\n`;
+}
+
+function cmdReplay(args: string[], out: StdoutWriter): void {
+  const { values, positionals } = parseCliArgs(args, { axis: 'string', calibration: 'string', 'no-calibration': 'boolean', 'no-gyro': 'boolean' });
+  if (positionals.length !== 1) throw new BadInput('replay needs exactly one trace FILE');
+  const axis = (values.axis ?? 'auto') as AxisMode;
+  if (axis !== 'auto' && axis !== 'screen-up' && axis !== 'camera') throw new BadInput(`--axis must be auto, screen-up or camera, got "${values.axis}"`);
+  if (typeof values.calibration === 'string') {
+    throw new BadInput(`--calibration: loading a saved calibration is not available yet (it comes with the calibration work); replay without it`);
+  }
+  const trace = loadTraceFile(positionals[0]);
+  process.stderr.write('compass: replaying with no magnetometer calibration (background calibration is not available yet)\n');
+  if (!trace.location && !trace.geolocation) process.stderr.write('compass: the trace has no location, so only magnetic headings are given\n');
+  const engine = new CompassEngine({ axisMode: axis }, nodeMagneticModel());
+  if (trace.location && engine.state.field?.outOfRange) {
+    process.stderr.write(`compass: ${trace.meta.recordedAt} is outside the magnetic model's validity; declination is extrapolated\n`);
+  }
+  replayTrace(trace, engine, (state) => out.write(replayLine(state)), { noGyro: values['no-gyro'] === true });
+  if (engine.state.field?.outOfRange) process.stderr.write(`compass: the date is outside ${engine.state.field.model}'s validity; declination is extrapolated\n`);
+  const sk = engine.state.skipped;
+  const skippedTotal = sk.magnetometer + sk.accelerometer + sk.gyroscope + sk.screen + sk.position;
+  if (skippedTotal > 0) process.stderr.write(`compass: skipped readings ${JSON.stringify(sk)}\n`);
+}
+
+function fieldJson(f: FieldAtPoint): Record<string, unknown> {
+  const o: Record<string, unknown> = {
+    model: f.model,
+    validFrom: f.validFrom,
+    validUntil: f.validUntil,
+    declination: Math.round(f.declinationDeg * 1e6) / 1e6,
+    inclination: Math.round(f.inclinationDeg * 1e6) / 1e6,
+    totalIntensityNt: Math.round(f.totalIntensityNt * 1e3) / 1e3,
+    horizontalIntensityNt: Math.round(f.horizontalIntensityNt * 1e3) / 1e3,
+  };
+  if (f.outOfRange) o.outOfRange = true;
+  return o;
+}
+
+function parseNumber(name: string, v: unknown): number {
+  if (typeof v === 'number') return v;
+  if (typeof v !== 'string' || v.trim() === '' || !Number.isFinite(Number(v))) throw new BadInput(`${name} must be a number, got ${JSON.stringify(v)}`);
+  return Number(v);
+}
+
+function parseDate(name: string, v: unknown): number {
+  if (v === undefined || v === null) return Date.now();
+  if (typeof v !== 'string') throw new BadInput(`${name} must be an ISO-8601 date string, got ${JSON.stringify(v)}`);
+  const ms = Date.parse(v);
+  if (!Number.isFinite(ms)) throw new BadInput(`${name} must be an ISO-8601 date, got "${v}"`);
+  return ms;
+}
+
+function lookup(where: string, lat: number, lon: number, altKm: number, dateMs: number): FieldAtPoint {
+  try {
+    return nodeMagneticModel().fieldAt(lat, lon, altKm, dateMs);
+  } catch (e) {
+    if (e instanceof DeclinationInputError) throw new BadInput(`${where}${e.message}`);
+    throw e;
+  }
+}
+
+function cmdDeclination(args: string[], out: StdoutWriter): void {
+  const { values, positionals } = parseCliArgs(args, { lat: 'string', lon: 'string', 'alt-km': 'string', date: 'string', points: 'string' });
+  if (positionals.length > 0) throw new BadInput(`declination takes no FILE argument (did you mean --points ${positionals[0]}?)`);
+  if (typeof values.points === 'string') {
+    const file = values.points;
+    let list: unknown;
+    try {
+      list = JSON.parse(readFileSync(file, 'utf8'));
+    } catch (e) {
+      throw new BadInput(`${file}: ${(e as NodeJS.ErrnoException).code ? `cannot read (${(e as NodeJS.ErrnoException).code})` : `not valid JSON (${(e as Error).message})`}`);
+    }
+    if (!Array.isArray(list)) throw new BadInput(`${file}: must be a JSON list of {"lat", "lon", "altKm", "date"}`);
+    const results = list.map((p, i) => {
+      const where = `${file}: point ${i}: `;
+      if (typeof p !== 'object' || p === null || Array.isArray(p)) throw new BadInput(`${where}must be an object`);
+      const q = p as Record<string, unknown>;
+      const lat = parseNumberAt(where, 'lat', q.lat);
+      const lon = parseNumberAt(where, 'lon', q.lon);
+      const altKm = q.altKm === undefined ? 0 : parseNumberAt(where, 'altKm', q.altKm);
+      let dateMs: number;
+      try { dateMs = parseDate('date', q.date); } catch (e) { throw new BadInput(where + (e as Error).message); }
+      return fieldJson(lookup(where, lat, lon, altKm, dateMs));
+    });
+    for (const [i, r] of results.entries()) if (r.outOfRange) process.stderr.write(`compass: point ${i} is outside the model's validity window; the answer is extrapolated\n`);
+    out.write(JSON.stringify(results) + '\n');
+    return;
+  }
+  if (values.lat === undefined || values.lon === undefined) throw new BadInput('declination needs --lat and --lon, or --points FILE');
+  const lat = parseNumber('--lat', values.lat);
+  const lon = parseNumber('--lon', values.lon);
+  const altKm = values['alt-km'] === undefined ? 0 : parseNumber('--alt-km', values['alt-km']);
+  const dateMs = parseDate('--date', values.date);
+  const f = lookup('', lat, lon, altKm, dateMs);
+  if (f.outOfRange) process.stderr.write(`compass: ${new Date(dateMs).toISOString()} is outside ${f.model}'s validity (${f.validFrom} to ${f.validUntil}); the answer is extrapolated\n`);
+  out.write(JSON.stringify(fieldJson(f)) + '\n');
+}
+
+function parseNumberAt(where: string, name: string, v: unknown): number {
+  if (typeof v !== 'number' || !Number.isFinite(v)) throw new BadInput(`${where}${name} must be a finite number, got ${JSON.stringify(v)}`);
+  return v;
+}
+
+export function main(argv: string[]): number {
+  const [sub, ...rest] = argv;
+  const out = new StdoutWriter();
+  try {
+    switch (sub) {
+      case 'replay': cmdReplay(rest, out); break;
+      case 'declination': cmdDeclination(rest, out); break;
+      case 'calibrate':
+        process.stderr.write('compass: calibrate is not available yet (it comes with the calibration work)\n');
+        return 1;
+      case undefined: case '-h': case '--help':
+        process.stderr.write(USAGE + '\n');
+        return sub === undefined ? 2 : 0;
+      default:
+        throw new BadInput(`unknown subcommand "${sub}"\n${USAGE}`);
+    }
+    out.flush();
+    return 0;
+  } catch (e) {
+    out.flush();
+    if (e instanceof BadInput || e instanceof TraceError || e instanceof ArgError) {
+      process.stderr.write(`compass: ${e.message}\n`);
+      return 2;
+    }
+    process.stderr.write(`compass: internal error: ${(e as Error).stack ?? String(e)}\n`);
+    return 1;
+  }
+}
+
+process.exitCode = main(process.argv.slice(2));

@@ -1,0 +1,335 @@
+/**
+ * The compass engine: composition only. Takes readings one at a time, in time order, and keeps
+ * the state to draw. The Web Worker hosts one; `compass replay` hosts one; both feed it the same
+ * way (src/core/replay.ts shows the order).
+ *
+ * Per reading it allocates nothing, never throws and never yields NaN: a reading it cannot use
+ * is skipped and counted in `state.skipped`, with the last reason in `state.lastSkip`.
+ */
+import { RAD_PER_DEG, wrap360 } from './angles';
+import { type AxisSelectSettings, createAxisSelect, updateAxisSelect, type AxisSelectState } from './axis-select';
+import { type MagCalibration, applyCalibration, createIdentityCalibration, type CalibrationQuality } from './calibration/model';
+import type { FieldAtPoint, MagneticModel } from './declination';
+import { type Axis, type AxisMode, type ScreenAngleDeg, isScreenAngle } from './frames';
+import {
+  type HeadingFilterSettings, type HeadingFilterState, createHeadingFilter, resetHeadingFilter, updateHeadingFilter,
+} from './heading-filter';
+import { type ReadingCheckSettings, type SkipReason, checkVector, defaultReadingCheckSettings } from './reading-check';
+import { type TiltResult, type TiltSettings, createTiltResult, defaultTiltSettings, tiltHeadingEuler, tiltHeadingVector } from './tilt';
+
+export type Formulation = 'vector' | 'euler';
+export type HeadingSource = 'magnetometer' | 'absolute-orientation' | 'deviceorientationabsolute' | 'webkit' | 'gnss' | 'none';
+
+export interface EngineSettings {
+  axisMode: AxisMode;
+  formulation: Formulation;
+  /** Low-pass time constant of the gravity estimate from the accelerometer, s (0 turns it off). */
+  gravityTimeConstantS: number;
+  /** An accelerometer reading older than this is too stale to tilt-compensate with, ms. */
+  maxGravityAgeMs: number;
+  /**
+   * Hard-iron error assumed to remain when no calibration has been fitted, µT: the browser's
+   * `Magnetometer` is already calibrated by the OS, to about this (Android's hub: ~5 µT bound).
+   */
+  uncalibratedResidualUt: number;
+  filter: Partial<HeadingFilterSettings>;
+  tilt: TiltSettings;
+  axis: Partial<AxisSelectSettings>;
+  readings: ReadingCheckSettings;
+  /** |B| may differ from the expected strength by this share before the field counts as disturbed. */
+  disturbedFieldShare: number;
+  /** Dip may differ from the expected inclination by this many degrees before it counts as disturbed. */
+  disturbedDipDeg: number;
+}
+
+export const defaultEngineSettings: Readonly<EngineSettings> = {
+  axisMode: 'auto',
+  formulation: 'vector',
+  gravityTimeConstantS: 0.12,
+  maxGravityAgeMs: 1000,
+  uncalibratedResidualUt: 2,
+  filter: {},
+  tilt: defaultTiltSettings,
+  axis: {},
+  readings: defaultReadingCheckSettings,
+  disturbedFieldShare: 0.25,
+  disturbedDipDeg: 15,
+};
+
+export interface SkipCounts {
+  magnetometer: number;
+  accelerometer: number;
+  gyroscope: number;
+  screen: number;
+  position: number;
+}
+
+/** What a host draws. One object, reused: copy what you keep. */
+export interface EngineState {
+  /** Time of the latest reading used, ms on the sensors' clock. */
+  tMs: number;
+  /** True heading, [0, 360), null until there is one or while no declination is known. */
+  headingDeg: number | null;
+  /** Magnetic heading, [0, 360), null until there is one. */
+  magneticHeadingDeg: number | null;
+  /** Declination in use, degrees east positive, or null (unknown). */
+  declinationDeg: number | null;
+  /** Where the declination came from. */
+  declinationSource: 'wmm' | 'manual' | 'none';
+  /** The WMM answer at the position, when there is one. */
+  field: FieldAtPoint | null;
+  axis: Axis;
+  calibration: CalibrationQuality;
+  /** Estimated error of `headingDeg` (1σ-ish), degrees; null when there is no heading. */
+  accuracyDeg: number | null;
+  disturbed: boolean;
+  source: HeadingSource;
+  /** Measured |B| after calibration, µT. */
+  fieldUt: number;
+  /** Measured dip of the field below the horizontal, degrees. */
+  dipDeg: number;
+  /** Screen normal from up, degrees (0 flat screen up, 90 upright). */
+  tiltDeg: number;
+  screenAngleDeg: ScreenAngleDeg;
+  /** Readings skipped, per stream. */
+  skipped: SkipCounts;
+  lastSkip: { stream: keyof SkipCounts; reason: SkipReason | 'bad-position' | 'bad-angle' } | null;
+  /** Why there is no heading right now, or null when there is one. */
+  noHeadingReason: 'no-magnetometer' | 'no-accelerometer' | 'stale-accelerometer' | 'vertical-axis' | 'field-parallel-to-gravity' | null;
+}
+
+function createState(): EngineState {
+  return {
+    tMs: 0,
+    headingDeg: null,
+    magneticHeadingDeg: null,
+    declinationDeg: null,
+    declinationSource: 'none',
+    field: null,
+    axis: 'screen-up',
+    calibration: 'none',
+    accuracyDeg: null,
+    disturbed: false,
+    source: 'none',
+    fieldUt: 0,
+    dipDeg: 0,
+    tiltDeg: 0,
+    screenAngleDeg: 0,
+    skipped: { magnetometer: 0, accelerometer: 0, gyroscope: 0, screen: 0, position: 0 },
+    lastSkip: null,
+    noHeadingReason: 'no-magnetometer',
+  };
+}
+
+export class CompassEngine {
+  readonly settings: EngineSettings;
+  readonly state: EngineState = createState();
+  calibration: MagCalibration = createIdentityCalibration();
+
+  private readonly model: MagneticModel | null;
+  private readonly filter: HeadingFilterState;
+  private readonly axisSelect: AxisSelectState;
+  private readonly tilt: TiltResult = createTiltResult();
+  private readonly magCal = new Float64Array(3);
+  private readonly gravity = new Float64Array(3);
+  private readonly gyroRadS = new Float64Array(3);
+  private gravityTMs = -Infinity;
+  private haveGravity = false;
+  private lastMagTMs = -Infinity;
+  private lastGyroTMs = -Infinity;
+  private lastScreenTMs = -Infinity;
+  private manualDeclinationDeg: number | null = null;
+  /** Running mean of the squared innovation (raw − filtered heading), deg². */
+  private innovationVarDeg2 = 0;
+
+  constructor(settings: Partial<EngineSettings> = {}, model: MagneticModel | null = null) {
+    this.settings = { ...defaultEngineSettings, ...settings };
+    this.model = model;
+    this.filter = createHeadingFilter(this.settings.filter);
+    this.axisSelect = createAxisSelect(this.settings.axisMode, this.settings.axis);
+    this.state.axis = this.axisSelect.axis;
+  }
+
+  /** Accelerometer reading: specific force in m/s², device frame (flat and still: z ≈ +9.81). */
+  accelerometer(tMs: number, x: number, y: number, z: number): boolean {
+    const why = checkVector(tMs, this.gravityTMs, x, y, z, this.settings.readings.maxAccelMs2);
+    if (why) return this.skip('accelerometer', why);
+    const g = this.gravity;
+    const tau = this.settings.gravityTimeConstantS;
+    const dtS = (tMs - this.gravityTMs) / 1000;
+    if (!this.haveGravity || tau <= 0 || dtS > 1) {
+      g[0] = x; g[1] = y; g[2] = z;
+      this.haveGravity = true;
+    } else {
+      const a = 1 - Math.exp(-dtS / tau);
+      g[0] += a * (x - g[0]); g[1] += a * (y - g[1]); g[2] += a * (z - g[2]);
+    }
+    this.gravityTMs = tMs;
+    return true;
+  }
+
+  /** Gyroscope reading, rad/s, device frame. Kept for the fused attitude; not used by the tilt compass. */
+  gyroscope(tMs: number, x: number, y: number, z: number): boolean {
+    const why = checkVector(tMs, this.lastGyroTMs, x, y, z, Infinity);
+    if (why && why !== 'zero-vector') return this.skip('gyroscope', why);
+    this.gyroRadS[0] = x; this.gyroRadS[1] = y; this.gyroRadS[2] = z;
+    this.lastGyroTMs = tMs;
+    return true;
+  }
+
+  /** `screen.orientation.angle` from time tMs on. */
+  screen(tMs: number, angleDeg: number): boolean {
+    if (!isScreenAngle(angleDeg) || !Number.isFinite(tMs)) return this.skip('screen', 'bad-angle');
+    this.state.screenAngleDeg = angleDeg;
+    this.lastScreenTMs = tMs;
+    return true;
+  }
+
+  /**
+   * Where the phone is (WGS-84, height above the ellipsoid) and the date (epoch ms, UTC) for the
+   * magnetic model. Looks the declination up once; per reading nothing is recomputed.
+   */
+  position(latDeg: number, lonDeg: number, altKm: number, epochMs: number): boolean {
+    if (!this.model) return false;
+    try {
+      this.state.field = this.model.fieldAt(latDeg, lonDeg, Number.isFinite(altKm) ? altKm : 0, epochMs);
+    } catch {
+      return this.skip('position', 'bad-position');
+    }
+    this.refreshDeclination();
+    return true;
+  }
+
+  /** A declination set by hand (degrees east), or null to go back to the model. */
+  setManualDeclination(declinationDeg: number | null): void {
+    this.manualDeclinationDeg = declinationDeg !== null && Number.isFinite(declinationDeg) ? declinationDeg : null;
+    this.refreshDeclination();
+  }
+
+  /** Replaces the magnetometer calibration in use (a copy is kept). */
+  setCalibration(cal: MagCalibration): void {
+    this.calibration = {
+      offsetUt: Float64Array.from(cal.offsetUt),
+      softIron: Float64Array.from(cal.softIron),
+      fieldStrengthUt: cal.fieldStrengthUt,
+      fitErrorPercent: cal.fitErrorPercent,
+      quality: cal.quality,
+    };
+    this.state.calibration = cal.quality;
+  }
+
+  /**
+   * Magnetometer reading, µT, device frame, as the browser reports it. Produces a new heading
+   * when gravity is known; returns whether it did.
+   */
+  magnetometer(tMs: number, x: number, y: number, z: number): boolean {
+    const st = this.state;
+    const why = checkVector(tMs, this.lastMagTMs, x, y, z, this.settings.readings.maxFieldUt);
+    if (why) return this.skip('magnetometer', why);
+    this.lastMagTMs = tMs;
+    st.tMs = tMs;
+    const m = this.magCal;
+    m[0] = x; m[1] = y; m[2] = z;
+    applyCalibration(m, m, this.calibration);
+    if (!this.haveGravity) return this.noHeading('no-accelerometer');
+    if (tMs - this.gravityTMs > this.settings.maxGravityAgeMs) return this.noHeading('stale-accelerometer');
+
+    const tiltFn = this.settings.formulation === 'euler' ? tiltHeadingEuler : tiltHeadingVector;
+    // Choose the axis from the tilt first (tiltDeg does not depend on the axis).
+    tiltFn(this.tilt, m, this.gravity, st.axis, st.screenAngleDeg, this.settings.tilt);
+    const axis = updateAxisSelect(this.axisSelect, this.tilt.tiltDeg);
+    if (axis !== st.axis) {
+      st.axis = axis;
+      tiltFn(this.tilt, m, this.gravity, axis, st.screenAngleDeg, this.settings.tilt);
+    }
+    const r = this.tilt;
+    st.fieldUt = r.fieldUt;
+    st.dipDeg = r.dipDeg;
+    st.tiltDeg = r.tiltDeg;
+    if (!r.valid) {
+      return this.noHeading(r.horizontalShare < this.settings.tilt.minHorizontalShare ? 'vertical-axis' : 'field-parallel-to-gravity');
+    }
+    const prev = st.magneticHeadingDeg;
+    const filtered = updateHeadingFilter(this.filter, tMs, r.headingDeg);
+    if (prev !== null) {
+      let d = r.headingDeg - filtered;
+      d = d > 180 ? d - 360 : d < -180 ? d + 360 : d;
+      this.innovationVarDeg2 += 0.05 * (d * d - this.innovationVarDeg2);
+    }
+    st.magneticHeadingDeg = filtered;
+    st.source = 'magnetometer';
+    st.noHeadingReason = null;
+    this.judgeField();
+    st.accuracyDeg = this.estimateAccuracyDeg(r);
+    this.refreshTrueHeading();
+    return true;
+  }
+
+  private judgeField(): void {
+    const st = this.state;
+    const f = st.field;
+    if (f) {
+      const expectedUt = f.totalIntensityNt / 1000;
+      st.disturbed =
+        Math.abs(st.fieldUt - expectedUt) > this.settings.disturbedFieldShare * expectedUt ||
+        Math.abs(st.dipDeg - f.inclinationDeg) > this.settings.disturbedDipDeg;
+    } else {
+      // Earth's field is 22..67 µT everywhere (NXP's bounds).
+      st.disturbed = st.fieldUt < 20 || st.fieldUt > 70;
+    }
+  }
+
+  /**
+   * A first estimate of the heading error, degrees: the residual hard iron against the
+   * horizontal field (asin(e/H)), the measured noise after filtering, and the loss of
+   * resolution as the reference direction nears vertical.
+   */
+  private estimateAccuracyDeg(r: TiltResult): number {
+    const cal = this.calibration;
+    const residualUt = cal.quality === 'none' ? this.settings.uncalibratedResidualUt : Math.max(0.3, (cal.fitErrorPercent / 100) * cal.fieldStrengthUt);
+    const h = Math.max(r.horizontalFieldUt, 1e-3);
+    const calDeg = Math.asin(Math.min(1, residualUt / h)) / RAD_PER_DEG;
+    const noiseDeg = Math.sqrt(this.innovationVarDeg2) * 0.3;
+    let acc = Math.sqrt(calDeg * calDeg + noiseDeg * noiseDeg) / Math.max(r.horizontalShare, 0.1);
+    if (this.state.disturbed) acc = Math.max(acc * 3, 20);
+    return Math.min(180, acc);
+  }
+
+  private refreshDeclination(): void {
+    const st = this.state;
+    if (this.manualDeclinationDeg !== null) {
+      st.declinationDeg = this.manualDeclinationDeg;
+      st.declinationSource = 'manual';
+    } else if (st.field) {
+      st.declinationDeg = st.field.declinationDeg;
+      st.declinationSource = 'wmm';
+    } else {
+      st.declinationDeg = null;
+      st.declinationSource = 'none';
+    }
+    this.refreshTrueHeading();
+  }
+
+  private refreshTrueHeading(): void {
+    const st = this.state;
+    st.headingDeg = st.magneticHeadingDeg === null || st.declinationDeg === null ? null : wrap360(st.magneticHeadingDeg + st.declinationDeg);
+  }
+
+  private noHeading(reason: NonNullable<EngineState['noHeadingReason']>): boolean {
+    // No heading is better than a stale or ill-conditioned one: a reference direction that
+    // points at the sky has no heading at all, and an old tilt gives a wrong one.
+    const st = this.state;
+    st.noHeadingReason = reason;
+    st.magneticHeadingDeg = null;
+    st.headingDeg = null;
+    st.accuracyDeg = null;
+    resetHeadingFilter(this.filter);
+    return false;
+  }
+
+  private skip(stream: keyof SkipCounts, reason: SkipReason | 'bad-position' | 'bad-angle'): false {
+    this.state.skipped[stream]++;
+    this.state.lastSkip = { stream, reason };
+    return false;
+  }
+}

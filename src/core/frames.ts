@@ -1,0 +1,65 @@
+/**
+ * Frames and reference directions.
+ *
+ * Device frame (W3C Generic Sensor "device coordinate system", same as Android):
+ * x to the right of the screen, y towards its top, z out of the screen, in the device's
+ * natural (portrait) orientation. Readings arrive in this frame; the screen rotation is
+ * not applied to them but given separately as `screen.orientation.angle`.
+ *
+ * World frame: ENU (x east, y north, z up).
+ *
+ * Screen rotation follows the W3C "screen coordinate system" exactly as Chromium remaps
+ * readings into it (blink SensorReadingRemapper: a rotation of the axes by the angle about z,
+ * x' = x cos a + y sin a, y' = −x sin a + y cos a). So the screen's top as the user sees it is
+ * the device vector (−sin a, cos a, 0): at 90° it is the device's left edge, at 180° its bottom
+ * edge, at 270° its right edge.
+ */
+
+/** The reference direction whose heading is shown (trace-format.md, "Truth"). */
+export type Axis = 'screen-up' | 'camera';
+/** What the user asks for: one of the axes, or `auto` (flat → screen-up, upright → camera). */
+export type AxisMode = Axis | 'auto';
+
+export type ScreenAngleDeg = 0 | 90 | 180 | 270;
+
+/** Accepts only the four angles that `screen.orientation.angle` can take. */
+export function isScreenAngle(v: unknown): v is ScreenAngleDeg {
+  return v === 0 || v === 90 || v === 180 || v === 270;
+}
+
+/** sin and cos of a screen angle, exact (no rounding residue at 90°, 180°, 270°). */
+function screenSinCos(angleDeg: ScreenAngleDeg): [number, number] {
+  switch (angleDeg) {
+    case 0: return [0, 1];
+    case 90: return [1, 0];
+    case 180: return [0, -1];
+    case 270: return [-1, 0];
+  }
+}
+
+/**
+ * Writes the pointing frame of a reference direction, in device coordinates, as three unit
+ * vectors: forward (the reference direction), right, and down (forward × right = down, so the
+ * triple is a right-handed NED-style body frame, which is what AN4248 assumes).
+ *
+ * - `screen-up`: forward = the screen's top, down = into the screen (−z).
+ * - `camera`: forward = where the back camera looks (−z), down = the screen's bottom.
+ *
+ * @param out 9 numbers: forward xyz, right xyz, down xyz (device frame)
+ */
+export function pointingFrame(out: Float64Array, axis: Axis, screenAngleDeg: ScreenAngleDeg): Float64Array {
+  const [s, c] = screenSinCos(screenAngleDeg);
+  // screen-up and screen-right in device coordinates
+  const upX = -s, upY = c;
+  const rightX = c, rightY = s;
+  if (axis === 'screen-up') {
+    out[0] = upX; out[1] = upY; out[2] = 0;
+    out[3] = rightX; out[4] = rightY; out[5] = 0;
+    out[6] = 0; out[7] = 0; out[8] = -1;
+  } else {
+    out[0] = 0; out[1] = 0; out[2] = -1;
+    out[3] = rightX; out[4] = rightY; out[5] = 0;
+    out[6] = -upX; out[7] = -upY; out[8] = 0;
+  }
+  return out;
+}

@@ -1,0 +1,53 @@
+/**
+ * Replays a trace through an engine exactly as the app feeds it: every stream merged in `t`
+ * order, one reading at a time. At equal times the slower context goes first (screen, position,
+ * gyroscope, accelerometer), so a magnetometer reading sees the accelerometer reading taken with it.
+ */
+import type { CompassEngine, EngineState } from './engine';
+import type { Trace, TraceStream } from './trace';
+
+export interface ReplayOptions {
+  /** Leave the gyroscope stream out, as on a phone without one. */
+  noGyro?: boolean;
+}
+
+/** Calls `onMagnetometer` after every magnetometer reading with the engine's state. */
+export function replayTrace(
+  trace: Trace,
+  engine: CompassEngine,
+  onMagnetometer: (state: EngineState, used: boolean) => void,
+  options: ReplayOptions = {},
+): void {
+  // Order of precedence at equal t: lower index first.
+  const streams: Array<TraceStream | null> = [
+    trace.screen,
+    trace.geolocation,
+    options.noGyro ? null : trace.gyroscope,
+    trace.accelerometer,
+    trace.magnetometer,
+  ];
+  const idx = [0, 0, 0, 0, 0];
+  const altKm = trace.location?.altKm ?? 0;
+  if (trace.location) engine.position(trace.location.lat, trace.location.lon, altKm, trace.recordedAtMs);
+  for (;;) {
+    let best = -1;
+    let bestT = Infinity;
+    for (let k = 0; k < 5; k++) {
+      const s = streams[k];
+      if (!s || idx[k] >= s.rows) continue;
+      const t = s.values[idx[k] * s.width];
+      if (t < bestT) { bestT = t; best = k; }
+    }
+    if (best < 0) return;
+    const s = streams[best]!;
+    const o = idx[best]++ * s.width;
+    const v = s.values;
+    switch (best) {
+      case 0: engine.screen(v[o], v[o + 1]); break;
+      case 1: engine.position(v[o + 1], v[o + 2], altKm, trace.recordedAtMs); break;
+      case 2: engine.gyroscope(v[o], v[o + 1], v[o + 2], v[o + 3]); break;
+      case 3: engine.accelerometer(v[o], v[o + 1], v[o + 2], v[o + 3]); break;
+      case 4: onMagnetometer(engine.state, engine.magnetometer(v[o], v[o + 1], v[o + 2], v[o + 3])); break;
+    }
+  }
+}

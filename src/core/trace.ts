@@ -1,0 +1,182 @@
+/**
+ * Compass trace format v1 (../shared/trace-format.md, kept in the README): reading and
+ * validating a parsed trace, and writing one. Pure: the host parses JSON (and gunzips).
+ *
+ * The reader rejects, never repairs: every message names the file, the stream and the row.
+ */
+
+export const TRACE_FORMAT = 'compass-trace';
+export const TRACE_VERSION = 1;
+
+export interface TraceMeta {
+  recordedAt: string;
+  device?: string;
+  userAgent?: string;
+  source?: string;
+  notes?: string;
+  [key: string]: unknown;
+}
+
+export interface TraceLocation { lat: number; lon: number; altKm: number; accuracyM?: number }
+
+/** A stream as rows of equal width, flat: row i is values[i*width .. i*width+width). */
+export interface TraceStream { width: number; rows: number; values: Float64Array }
+
+export interface Trace {
+  meta: TraceMeta;
+  /** Epoch ms of meta.recordedAt. */
+  recordedAtMs: number;
+  location: TraceLocation | null;
+  magnetometer: TraceStream;
+  accelerometer: TraceStream;
+  gyroscope: TraceStream | null;
+  screen: TraceStream | null;
+  /** [t, lat, lon, accuracyM, speedMps, courseDeg], null speed/course as NaN. */
+  geolocation: TraceStream | null;
+  truth: { axis: 'screen-up' | 'camera' | 'auto'; heading: Array<[number, number | null]> } | null;
+}
+
+export class TraceError extends Error {}
+
+/** Upper bound on rows in one stream: 10 h at 100 Hz. Bigger is an error, not a freeze. */
+export const MAX_TRACE_ROWS = 3_600_000;
+
+function isObject(v: unknown): v is Record<string, unknown> {
+  return typeof v === 'object' && v !== null && !Array.isArray(v);
+}
+
+function readStream(
+  file: string, name: string, raw: unknown, width: number,
+  opts: { nullableFrom?: number; rowCheck?: (row: number[], i: number) => string | null } = {},
+): TraceStream {
+  const where = `${file}: ${name}`;
+  if (!Array.isArray(raw)) throw new TraceError(`${where}: must be an array of rows`);
+  if (raw.length > MAX_TRACE_ROWS) throw new TraceError(`${where}: ${raw.length} rows is more than the ${MAX_TRACE_ROWS} allowed`);
+  const values = new Float64Array(raw.length * width);
+  let lastT = -Infinity;
+  for (let i = 0; i < raw.length; i++) {
+    const row = raw[i];
+    if (!Array.isArray(row)) throw new TraceError(`${where} row ${i}: must be an array, got ${typeof row}`);
+    if (row.length !== width) throw new TraceError(`${where} row ${i}: expected ${width} values, got ${row.length}`);
+    for (let k = 0; k < width; k++) {
+      const v = row[k];
+      if (v === null && opts.nullableFrom !== undefined && k >= opts.nullableFrom) {
+        values[i * width + k] = NaN;
+        continue;
+      }
+      if (typeof v !== 'number' || !Number.isFinite(v)) {
+        throw new TraceError(`${where} row ${i}: value ${k} must be a finite number, got ${JSON.stringify(v)}`);
+      }
+      values[i * width + k] = v;
+    }
+    const t = row[0] as number;
+    if (t < lastT) throw new TraceError(`${where} row ${i}: t goes backwards (${t} after ${lastT})`);
+    lastT = t;
+    const bad = opts.rowCheck?.(row as number[], i);
+    if (bad) throw new TraceError(`${where} row ${i}: ${bad}`);
+  }
+  return { width, rows: raw.length, values };
+}
+
+/** Validates a parsed trace. `file` names it in errors. */
+export function readTrace(json: unknown, file: string): Trace {
+  if (!isObject(json)) throw new TraceError(`${file}: a trace must be a JSON object`);
+  if (json.format !== TRACE_FORMAT) throw new TraceError(`${file}: format must be "${TRACE_FORMAT}", got ${JSON.stringify(json.format)}`);
+  if (json.version !== TRACE_VERSION) throw new TraceError(`${file}: unknown version ${JSON.stringify(json.version)} (this reader knows version ${TRACE_VERSION})`);
+  if (!isObject(json.meta)) throw new TraceError(`${file}: meta is required and must be an object`);
+  const recordedAt = json.meta.recordedAt;
+  if (typeof recordedAt !== 'string') throw new TraceError(`${file}: meta.recordedAt is required (ISO-8601 date)`);
+  const recordedAtMs = Date.parse(recordedAt);
+  if (!Number.isFinite(recordedAtMs)) throw new TraceError(`${file}: meta.recordedAt is not a date: ${JSON.stringify(recordedAt)}`);
+  if (!('magnetometer' in json)) throw new TraceError(`${file}: magnetometer is required`);
+  if (!('accelerometer' in json)) throw new TraceError(`${file}: accelerometer is required`);
+
+  let location: TraceLocation | null = null;
+  if (json.location !== undefined && json.location !== null) {
+    const l = json.location;
+    if (!isObject(l)) throw new TraceError(`${file}: location must be an object`);
+    const { lat, lon } = l;
+    const altKm = l.altKm ?? 0;
+    if (typeof lat !== 'number' || !Number.isFinite(lat) || lat < -90 || lat > 90) throw new TraceError(`${file}: location.lat must be a number in [-90, 90]`);
+    if (typeof lon !== 'number' || !Number.isFinite(lon)) throw new TraceError(`${file}: location.lon must be a finite number`);
+    if (typeof altKm !== 'number' || !Number.isFinite(altKm)) throw new TraceError(`${file}: location.altKm must be a finite number`);
+    location = { lat, lon, altKm };
+    if (typeof l.accuracyM === 'number') location.accuracyM = l.accuracyM;
+  }
+
+  const magnetometer = readStream(file, 'magnetometer', json.magnetometer, 4);
+  const accelerometer = readStream(file, 'accelerometer', json.accelerometer, 4);
+  const gyroscope = json.gyroscope === undefined ? null : readStream(file, 'gyroscope', json.gyroscope, 4);
+  const screen = json.screen === undefined ? null : readStream(file, 'screen', json.screen, 2, {
+    rowCheck: (row) => ([0, 90, 180, 270].includes(row[1]) ? null : `screen angle must be 0, 90, 180 or 270, got ${row[1]}`),
+  });
+  const geolocation = json.geolocation === undefined ? null : readStream(file, 'geolocation', json.geolocation, 6, {
+    nullableFrom: 4,
+    rowCheck: (row) => (row[1] < -90 || row[1] > 90 ? `latitude must be in [-90, 90], got ${row[1]}` : null),
+  });
+
+  let truth: Trace['truth'] = null;
+  if (json.truth !== undefined) {
+    const t = json.truth;
+    if (!isObject(t)) throw new TraceError(`${file}: truth must be an object`);
+    if (t.axis !== 'screen-up' && t.axis !== 'camera' && t.axis !== 'auto') {
+      throw new TraceError(`${file}: truth.axis must be "screen-up", "camera" or "auto", got ${JSON.stringify(t.axis)}`);
+    }
+    if (!Array.isArray(t.heading)) throw new TraceError(`${file}: truth.heading must be an array of rows`);
+    if (t.heading.length > MAX_TRACE_ROWS) throw new TraceError(`${file}: truth.heading has too many rows`);
+    const heading: Array<[number, number | null]> = [];
+    let lastT = -Infinity;
+    for (let i = 0; i < t.heading.length; i++) {
+      const row = t.heading[i];
+      if (!Array.isArray(row) || row.length !== 2) throw new TraceError(`${file}: truth.heading row ${i}: expected [t, headingDeg]`);
+      const [tt, h] = row;
+      if (typeof tt !== 'number' || !Number.isFinite(tt)) throw new TraceError(`${file}: truth.heading row ${i}: t must be a finite number`);
+      if (tt < lastT) throw new TraceError(`${file}: truth.heading row ${i}: t goes backwards`);
+      if (h !== null && (typeof h !== 'number' || !Number.isFinite(h) || h < 0 || h >= 360)) {
+        throw new TraceError(`${file}: truth.heading row ${i}: heading must be null or a number in [0, 360), got ${JSON.stringify(h)}`);
+      }
+      lastT = tt;
+      heading.push([tt, h]);
+    }
+    truth = { axis: t.axis, heading };
+  }
+
+  return { meta: json.meta as TraceMeta, recordedAtMs, location, magnetometer, accelerometer, gyroscope, screen, geolocation, truth };
+}
+
+/** The truth heading in force at time tMs (rows hold until the next row), or null. */
+export function truthAt(truth: NonNullable<Trace['truth']>, tMs: number, cursor = { i: 0 }): number | null {
+  const rows = truth.heading;
+  if (rows.length === 0 || tMs < rows[0][0]) return null;
+  let i = Math.min(cursor.i, rows.length - 1);
+  if (rows[i][0] > tMs) i = 0;
+  while (i + 1 < rows.length && rows[i + 1][0] <= tMs) i++;
+  cursor.i = i;
+  return rows[i][1];
+}
+
+/** Plain JSON form of a trace, for writing (rows back to arrays). */
+export function traceToJson(trace: Trace): Record<string, unknown> {
+  const rows = (s: TraceStream | null, nullableFrom = Infinity) => {
+    if (!s) return undefined;
+    const out: Array<Array<number | null>> = [];
+    for (let i = 0; i < s.rows; i++) {
+      const r: Array<number | null> = [];
+      for (let k = 0; k < s.width; k++) {
+        const v = s.values[i * s.width + k];
+        r.push(k >= nullableFrom && Number.isNaN(v) ? null : v);
+      }
+      out.push(r);
+    }
+    return out;
+  };
+  const json: Record<string, unknown> = { format: TRACE_FORMAT, version: TRACE_VERSION, meta: trace.meta };
+  if (trace.location) json.location = trace.location;
+  json.magnetometer = rows(trace.magnetometer);
+  json.accelerometer = rows(trace.accelerometer);
+  if (trace.gyroscope) json.gyroscope = rows(trace.gyroscope);
+  if (trace.screen) json.screen = rows(trace.screen);
+  if (trace.geolocation) json.geolocation = rows(trace.geolocation, 4);
+  if (trace.truth) json.truth = trace.truth;
+  return json;
+}

@@ -1,0 +1,135 @@
+import { describe, expect, it } from 'vitest';
+import { CompassEngine } from '../../src/core/engine';
+import { nodeMagneticModel } from '../../src/cli/node-model';
+import { attitude, headingError, readings, referenceDevice, trueHeadingOf, worldField } from '../helpers/scenario';
+
+const model = nodeMagneticModel();
+const WHEN = Date.UTC(2026, 5, 1);
+const ESPOO = { lat: 60.2055, lon: 24.6559, altKm: 0.02 };
+
+function fieldHere() {
+  const f = model.fieldAt(ESPOO.lat, ESPOO.lon, ESPOO.altKm, WHEN);
+  return { f, enu: worldField(f.declinationDeg, f.inclinationDeg, f.totalIntensityNt / 1000) };
+}
+
+function feedStill(e: CompassEngine, r: ReturnType<typeof attitude>, enu: [number, number, number], fromMs: number, toMs: number) {
+  const { mag, acc } = readings(r, enu);
+  for (let t = fromMs; t < toMs; t += 20) {
+    e.accelerometer(t, acc[0], acc[1], acc[2]);
+    e.magnetometer(t, mag[0], mag[1], mag[2]);
+  }
+}
+
+describe('engine: a phone held still at a known place', () => {
+  it('gives the true heading: magnetic plus the WMM declination', () => {
+    const { f, enu } = fieldHere();
+    const e = new CompassEngine({}, model);
+    e.position(ESPOO.lat, ESPOO.lon, ESPOO.altKm, WHEN);
+    const r = attitude(123, 8, -4);
+    feedStill(e, r, enu, 0, 3000);
+    const truth = trueHeadingOf(r, referenceDevice('screen-up', 0))!;
+    expect(e.state.declinationDeg).toBeCloseTo(f.declinationDeg, 9);
+    expect(e.state.declinationSource).toBe('wmm');
+    expect(headingError(e.state.headingDeg!, truth)).toBeLessThan(1e-6);
+    expect(headingError(e.state.magneticHeadingDeg! + f.declinationDeg, truth)).toBeLessThan(1e-6);
+    expect(e.state.axis).toBe('screen-up');
+    expect(e.state.source).toBe('magnetometer');
+    expect(e.state.disturbed).toBe(false);
+    expect(e.state.accuracyDeg).toBeGreaterThan(0);
+  });
+
+  it('without a position gives only the magnetic heading; a manual declination makes it true', () => {
+    const { f, enu } = fieldHere();
+    const e = new CompassEngine({}, model);
+    const r = attitude(200, 0, 0);
+    feedStill(e, r, enu, 0, 1000);
+    expect(e.state.headingDeg).toBeNull();
+    expect(e.state.declinationDeg).toBeNull();
+    expect(e.state.magneticHeadingDeg).not.toBeNull();
+    e.setManualDeclination(f.declinationDeg);
+    expect(e.state.declinationSource).toBe('manual');
+    expect(headingError(e.state.headingDeg!, trueHeadingOf(r, [0, 1, 0])!)).toBeLessThan(1e-6);
+  });
+
+  it('held upright it shows the camera direction, and tipping past vertical does not flip it', () => {
+    const { enu } = fieldHere();
+    const e = new CompassEngine({}, model);
+    e.position(ESPOO.lat, ESPOO.lon, ESPOO.altKm, WHEN);
+    // Tip smoothly from 75° to 115° (screen facing a little downwards) over 4 s, camera at 40° true.
+    for (let t = 0; t <= 4000; t += 10) {
+      const r = attitude(40, 75 + (40 * t) / 4000, 0);
+      const { mag, acc } = readings(r, enu);
+      e.accelerometer(t, acc[0], acc[1], acc[2]);
+      if (t % 20 === 0) e.magnetometer(t, mag[0], mag[1], mag[2]);
+      if (t > 200 && t % 20 === 0) {
+        expect(e.state.axis).toBe('camera');
+        // The gravity estimate lags a 10°/s tip by ~1°, which costs about a degree here; a flip would cost 180°.
+        expect(headingError(e.state.headingDeg!, trueHeadingOf(r, [0, 0, -1])!)).toBeLessThan(2);
+      }
+    }
+  });
+
+  it('honours the screen angle', () => {
+    const { enu } = fieldHere();
+    const e = new CompassEngine({}, model);
+    e.position(ESPOO.lat, ESPOO.lon, ESPOO.altKm, WHEN);
+    e.screen(0, 90);
+    const r = attitude(100, 3, 2);
+    feedStill(e, r, enu, 0, 2000);
+    expect(headingError(e.state.headingDeg!, trueHeadingOf(r, referenceDevice('screen-up', 90))!)).toBeLessThan(1e-6);
+  });
+});
+
+describe('engine: bad readings are skipped and said, never NaN, never thrown', () => {
+  it('skips non-finite, zero, saturated and backwards readings with the reason', () => {
+    const { enu } = fieldHere();
+    const e = new CompassEngine({}, model);
+    const r = attitude(10, 0, 0);
+    feedStill(e, r, enu, 0, 1000);
+    const good = e.state.headingDeg;
+    expect(e.magnetometer(2000, NaN, 1, 1)).toBe(false);
+    expect(e.state.lastSkip).toEqual({ stream: 'magnetometer', reason: 'non-finite' });
+    expect(e.magnetometer(2000, 0, 0, 0)).toBe(false);
+    expect(e.state.lastSkip?.reason).toBe('zero-vector');
+    expect(e.magnetometer(2000, 5000, 0, 0)).toBe(false);
+    expect(e.state.lastSkip?.reason).toBe('out-of-range');
+    expect(e.magnetometer(10, 10, 10, 10)).toBe(false);
+    expect(e.state.lastSkip?.reason).toBe('time-backwards');
+    expect(e.accelerometer(2000, Infinity, 0, 0)).toBe(false);
+    expect(e.screen(2000, 45)).toBe(false);
+    expect(e.position(91, 0, 0, WHEN)).toBe(false);
+    expect(e.state.skipped).toEqual({ magnetometer: 4, accelerometer: 1, gyroscope: 0, screen: 1, position: 1 });
+    expect(e.state.headingDeg).toBe(good);
+  });
+
+  it('has no heading before the accelerometer, nor with a stale one', () => {
+    const { enu } = fieldHere();
+    const e = new CompassEngine({}, model);
+    const { mag, acc } = readings(attitude(0, 0, 0), enu);
+    e.magnetometer(0, mag[0], mag[1], mag[2]);
+    expect(e.state.magneticHeadingDeg).toBeNull();
+    expect(e.state.noHeadingReason).toBe('no-accelerometer');
+    e.accelerometer(10, acc[0], acc[1], acc[2]);
+    e.magnetometer(20, mag[0], mag[1], mag[2]);
+    expect(e.state.magneticHeadingDeg).not.toBeNull();
+    e.magnetometer(5000, mag[0], mag[1], mag[2]);
+    expect(e.state.magneticHeadingDeg).toBeNull();
+    expect(e.state.noHeadingReason).toBe('stale-accelerometer');
+  });
+
+  it('random garbage never produces NaN or a throw', () => {
+    const e = new CompassEngine({}, model);
+    const vals = [NaN, Infinity, -Infinity, 0, -0, 1e308, -1e-308, 9.81, 40, -40, 1e3];
+    let t = 0;
+    for (let k = 0; k < 20000; k++) {
+      const v = () => vals[(k * 7 + Math.floor(k / 3)) % vals.length] * ((k % 5) - 2);
+      t += (k % 13) - 3;
+      if (k % 2) e.accelerometer(t, v(), v() + 1, 9.8); else e.magnetometer(t, v(), 20, -40 + v());
+      const s = e.state;
+      for (const x of [s.headingDeg, s.magneticHeadingDeg, s.accuracyDeg]) {
+        if (x !== null) { expect(Number.isFinite(x)).toBe(true); }
+      }
+      if (s.magneticHeadingDeg !== null) { expect(s.magneticHeadingDeg).toBeGreaterThanOrEqual(0); expect(s.magneticHeadingDeg).toBeLessThan(360); }
+    }
+  });
+});

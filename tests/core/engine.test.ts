@@ -63,8 +63,8 @@ describe('engine: a phone held still at a known place', () => {
       if (t % 20 === 0) e.magnetometer(t, mag[0], mag[1], mag[2]);
       if (t > 200 && t % 20 === 0) {
         expect(e.state.axis).toBe('camera');
-        // The gravity estimate lags a 10°/s tip by ~1°, which costs about a degree here; a flip would cost 180°.
-        expect(headingError(e.state.headingDeg!, trueHeadingOf(r, [0, 0, -1])!)).toBeLessThan(2);
+        // The gravity estimate lags a 10°/s tip by ~1.2°, which costs up to 2° here (dip 74°); a flip would cost 180°.
+        expect(headingError(e.state.headingDeg!, trueHeadingOf(r, [0, 0, -1])!)).toBeLessThan(3);
       }
     }
   });

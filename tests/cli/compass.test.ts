@@ -1,0 +1,143 @@
+/** The `compass` command as other tools call it (cli-contract.md): JSON on stdout, exit codes. */
+import { spawnSync } from 'node:child_process';
+import { mkdtempSync, writeFileSync, readFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { gzipSync } from 'node:zlib';
+import { describe, expect, it } from 'vitest';
+
+const ROOT = new URL('../../', import.meta.url).pathname;
+
+function compass(...args: string[]) {
+  const r = spawnSync(process.execPath, ['--import', 'tsx', 'src/cli/compass.ts', ...args], { cwd: ROOT, encoding: 'utf8' });
+  return { code: r.status, stdout: r.stdout, stderr: r.stderr };
+}
+
+const tmp = mkdtempSync(join(tmpdir(), 'compass-cli-'));
+const SYN = 'tests/traces/synthetic/espoo-flat-chrome.trace.json';
+
+describe('compass declination', () => {
+  it('answers for a place and date with the contract keys', () => {
+    const r = compass('declination', '--lat', '42.283', '--lon', '-71.35', '--alt-km', '1', '--date', '2028-07-04');
+    expect(r.code).toBe(0);
+    const o = JSON.parse(r.stdout);
+    expect(Object.keys(o)).toEqual(['model', 'validFrom', 'validUntil', 'declination', 'inclination', 'totalIntensityNt', 'horizontalIntensityNt']);
+    expect(o).toMatchObject({ model: 'WMM2025', validFrom: '2025-01-01', validUntil: '2030-01-01' });
+    expect(o.declination).toBeCloseTo(-13.6891, 3);
+  });
+
+  it('out of range still answers, flagged, and says so on stderr', () => {
+    const r = compass('declination', '--lat', '45', '--lon', '5', '--date', '2030-01-01');
+    expect(r.code).toBe(0);
+    expect(JSON.parse(r.stdout).outOfRange).toBe(true);
+    expect(r.stderr).toMatch(/outside WMM2025/);
+  });
+
+  it('--points: a list in input order', () => {
+    const f = join(tmp, 'points.json');
+    writeFileSync(f, JSON.stringify([{ lat: 60, lon: 25, altKm: 0, date: '2026-01-01' }, { lat: -34, lon: 18, date: '2027-06-01' }]));
+    const r = compass('declination', '--points', f);
+    expect(r.code).toBe(0);
+    const list = JSON.parse(r.stdout);
+    expect(list).toHaveLength(2);
+    expect(list[0].declination).toBeGreaterThan(5);
+    expect(list[1].declination).toBeLessThan(-20);
+  });
+
+  it.each([
+    [['--lat', '95', '--lon', '0'], /latitude/],
+    [['--lat', 'abc', '--lon', '0'], /--lat must be a number/],
+    [['--lat', '10'], /--lat and --lon/],
+    [['--lat', '10', '--lon', '0', '--date', 'yesterday'], /--date/],
+  ])('bad input %j exits 2 with one line', (args, msg) => {
+    const r = compass('declination', ...(args as string[]));
+    expect(r.code).toBe(2);
+    expect(r.stdout).toBe('');
+    expect(r.stderr).toMatch(msg);
+  });
+
+  it('a bad points file exits 2 naming the file and point', () => {
+    const f = join(tmp, 'bad-points.json');
+    writeFileSync(f, JSON.stringify([{ lat: 10, lon: 10 }, { lat: 'x', lon: 0 }]));
+    const r = compass('declination', '--points', f);
+    expect(r.code).toBe(2);
+    expect(r.stderr).toContain(`${f}: point 1: lat`);
+  });
+});
+
+describe('compass replay', () => {
+  it('writes one JSON line per magnetometer reading with the contract keys', () => {
+    const r = compass('replay', SYN);
+    expect(r.code).toBe(0);
+    const lines = r.stdout.trim().split('\n').map((l) => JSON.parse(l));
+    const trace = JSON.parse(readFileSync(join(ROOT, SYN), 'utf8'));
+    expect(lines).toHaveLength(trace.magnetometer.length);
+    expect(Object.keys(lines[0])).toEqual(['t', 'heading', 'magneticHeading', 'declination', 'axis', 'calibration', 'accuracyDeg', 'disturbed', 'source']);
+    const last = lines[lines.length - 1];
+    expect(last.axis).toBe('screen-up');
+    expect(last.source).toBe('magnetometer');
+    expect(last.calibration).toBe('none');
+    expect(Math.abs(((last.heading - last.magneticHeading - last.declination + 540) % 360) - 180)).toBeLessThan(0.01);
+    expect(r.stderr).toMatch(/no magnetometer calibration/);
+  });
+
+  it('reads gzipped traces', () => {
+    const f = join(tmp, 'a.trace.json.gz');
+    writeFileSync(f, gzipSync(readFileSync(join(ROOT, SYN))));
+    const a = compass('replay', f);
+    const b = compass('replay', SYN);
+    expect(a.code).toBe(0);
+    expect(a.stdout).toBe(b.stdout);
+  });
+
+  it('--axis forces the reference direction; auto picks screen-up flat and camera upright', () => {
+    const up = 'tests/traces/synthetic/espoo-upright-camera-chrome.trace.json';
+    const axes = (out: string) => new Set(out.trim().split('\n').map((l) => JSON.parse(l).axis));
+    expect(axes(compass('replay', SYN).stdout)).toEqual(new Set(['screen-up']));
+    expect(axes(compass('replay', up).stdout)).toEqual(new Set(['camera']));
+    expect(compass('replay', up, '--axis', 'camera').stdout).toBe(compass('replay', up).stdout);
+    const forced = compass('replay', up, '--axis', 'screen-up');
+    expect(axes(forced.stdout)).toEqual(new Set(['screen-up']));
+    // Held at 82° (top edge leaning away from the user) the top edge's shadow points where the
+    // camera looks, so the forced heading agrees roughly; only past vertical would it flip.
+    const last = JSON.parse(forced.stdout.trim().split('\n').pop()!);
+    const cam = JSON.parse(compass('replay', up).stdout.trim().split('\n').pop()!);
+    expect(Math.abs(((last.heading - cam.heading + 540) % 360) - 180)).toBeLessThan(10);
+  });
+
+  it('a trace without location gives magnetic headings only', () => {
+    const j = JSON.parse(readFileSync(join(ROOT, SYN), 'utf8'));
+    delete j.location;
+    const f = join(tmp, 'noloc.trace.json');
+    writeFileSync(f, JSON.stringify(j));
+    const r = compass('replay', f);
+    expect(r.code).toBe(0);
+    const last = JSON.parse(r.stdout.trim().split('\n').pop()!);
+    expect(last.heading).toBeNull();
+    expect(last.declination).toBeNull();
+    expect(typeof last.magneticHeading).toBe('number');
+    expect(r.stderr).toMatch(/no location/);
+  });
+
+  it.each([
+    ['missing file', () => join(tmp, 'nope.trace.json'), /nope\.trace\.json: cannot read/],
+    ['bad JSON', () => { const f = join(tmp, 'bad.trace.json'); writeFileSync(f, '{"format":'); return f; }, /bad\.trace\.json: not valid JSON/],
+    ['bad row', () => {
+      const j = JSON.parse(readFileSync(join(ROOT, SYN), 'utf8'));
+      j.accelerometer[7] = [1, 2];
+      const f = join(tmp, 'row.trace.json'); writeFileSync(f, JSON.stringify(j)); return f;
+    }, /row\.trace\.json: accelerometer row 7: expected 4 values, got 2/],
+  ])('%s exits 2 naming the file', (_n, make, msg) => {
+    const r = compass('replay', make());
+    expect(r.code).toBe(2);
+    expect(r.stdout).toBe('');
+    expect(r.stderr).toMatch(msg);
+    expect(r.stderr.trim().split('\n').length).toBeLessThanOrEqual(2);
+  });
+
+  it('an unknown subcommand or option exits 2', () => {
+    expect(compass('fly').code).toBe(2);
+    expect(compass('replay', SYN, '--bogus').code).toBe(2);
+    expect(compass('replay', SYN, '--axis', 'sideways').code).toBe(2);
+  });
+});

@@ -27,14 +27,12 @@ export function isScreenAngle(v: unknown): v is ScreenAngleDeg {
   return v === 0 || v === 90 || v === 180 || v === 270;
 }
 
-/** sin and cos of a screen angle, exact (no rounding residue at 90°, 180°, 270°). */
-function screenSinCos(angleDeg: ScreenAngleDeg): [number, number] {
-  switch (angleDeg) {
-    case 0: return [0, 1];
-    case 90: return [1, 0];
-    case 180: return [0, -1];
-    case 270: return [-1, 0];
-  }
+/** sin of a screen angle, exact (no rounding residue at 90°, 180°, 270°); no allocation. */
+function screenSin(angleDeg: ScreenAngleDeg): number {
+  return angleDeg === 90 ? 1 : angleDeg === 270 ? -1 : 0;
+}
+function screenCos(angleDeg: ScreenAngleDeg): number {
+  return angleDeg === 0 ? 1 : angleDeg === 180 ? -1 : 0;
 }
 
 /**
@@ -48,7 +46,7 @@ function screenSinCos(angleDeg: ScreenAngleDeg): [number, number] {
  * @param out 9 numbers: forward xyz, right xyz, down xyz (device frame)
  */
 export function pointingFrame(out: Float64Array, axis: Axis, screenAngleDeg: ScreenAngleDeg): Float64Array {
-  const [s, c] = screenSinCos(screenAngleDeg);
+  const s = screenSin(screenAngleDeg), c = screenCos(screenAngleDeg);
   // screen-up and screen-right in device coordinates
   const upX = -s, upY = c;
   const rightX = c, rightY = s;

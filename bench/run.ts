@@ -1,0 +1,151 @@
+/**
+ * `npm run bench`: the figures the issues ask for. Figures, never pass/fail.
+ * Run on an idle machine; each figure is the best of a few repeats.
+ */
+import { spawnSync } from 'node:child_process';
+import { mkdtempSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { CompassEngine } from '../src/core/engine';
+import { createHeadingFilter, updateHeadingFilter, type HeadingFilterKind } from '../src/core/heading-filter';
+import { createTiltResult, tiltHeadingEuler, tiltHeadingVector } from '../src/core/tilt';
+import { nodeMagneticModel } from '../src/cli/node-model';
+import { attitude, headingError, readings, rng, worldField } from '../tests/helpers/scenario';
+
+const model = nodeMagneticModel();
+const rows: Array<[string, string]> = [];
+const report = (name: string, value: string) => { rows.push([name, value]); process.stderr.write(`${name}: ${value}\n`); };
+
+function nsPer(n: number, fn: () => void, repeats = 5): number {
+  let best = Infinity;
+  for (let r = 0; r < repeats; r++) {
+    const t0 = process.hrtime.bigint();
+    fn();
+    best = Math.min(best, Number(process.hrtime.bigint() - t0) / n);
+  }
+  return best;
+}
+
+// Inputs: 1024 random attitudes at Espoo, as Float64Arrays (what the engine hands the tilt code).
+const N_IN = 1024;
+const mags: Float64Array[] = [], accs: Float64Array[] = [];
+{
+  const r = rng(1);
+  const field = worldField(9.6, 74.5, 52.3);
+  for (let i = 0; i < N_IN; i++) {
+    const rd = readings(attitude(r.uniform() * 360, r.uniform() * 120 - 60, r.uniform() * 120 - 60), field);
+    mags.push(Float64Array.from(rd.mag)); accs.push(Float64Array.from(rd.acc));
+  }
+}
+
+// --- tilt formulations ---
+const out = createTiltResult();
+const ITER = 2_000_000;
+let sink = 0;
+for (const [name, fn] of [['vector (m × a)', tiltHeadingVector], ['AN4248 Euler', tiltHeadingEuler]] as const) {
+  const ns = nsPer(ITER, () => {
+    for (let i = 0; i < ITER; i++) { fn(out, mags[i & 1023], accs[i & 1023], 'screen-up', 0); sink += out.headingDeg; }
+  });
+  report(`tilt ${name}, ns/reading`, ns.toFixed(1));
+}
+
+// --- filters: cost ---
+for (const kind of ['an4248', 'adaptive'] as HeadingFilterKind[]) {
+  const f = createHeadingFilter({ kind });
+  const r = rng(2);
+  const noise = Float64Array.from({ length: 4096 }, () => r.normal());
+  let t = 0;
+  const ns = nsPer(ITER, () => {
+    for (let i = 0; i < ITER; i++) { t += 20; sink += updateHeadingFilter(f, t, 100 + noise[i & 4095]); }
+  });
+  report(`filter ${kind}, ns/reading`, ns.toFixed(1));
+}
+
+// --- filters: quality (jitter at rest, time to settle within 2° after a 90° turn) ---
+// Heading noise per reading as the tilt compass gives it with 0.4 µT magnetometer noise:
+// 1.1° at a 20 µT horizontal field (mid-latitudes), 3.2° at 7 µT (78°N).
+for (const [label, noiseDeg] of [['mid-latitude (1.1°/reading)', 1.1], ['78°N (3.2°/reading)', 3.2]] as const) {
+  for (const [rate, hz] of [['50 Hz', 50], ['Chrome 10 Hz', 10]] as const) {
+    for (const kind of ['an4248', 'adaptive'] as HeadingFilterKind[]) {
+      let jitter2 = 0, jn = 0, settleSum = 0, settleN = 0;
+      for (let seed = 1; seed <= 40; seed++) {
+        const f = createHeadingFilter({ kind });
+        const r = rng(seed);
+        const dt = 1000 / hz;
+        let settled = -1;
+        for (let t = 0; t < 16000; t += dt * (0.9 + 0.2 * r.uniform())) {
+          // 6 s still at 0°, a 90° turn in 0.5 s, then still at 90°.
+          const truth = t < 6000 ? 0 : t < 6500 ? (90 * (t - 6000)) / 500 : 90;
+          const h = updateHeadingFilter(f, t, truth + noiseDeg * r.normal());
+          if (t >= 3000 && t < 6000) { jitter2 += headingError(h, 0) ** 2; jn++; }
+          if (t >= 6500) {
+            if (headingError(h, 90) < 2) { if (settled < 0) settled = t - 6500; } else settled = -1;
+          }
+        }
+        if (settled >= 0) { settleSum += settled; settleN++; }
+      }
+      report(`filter ${kind}, ${label}, ${rate}: jitter at rest (RMS, 3-6 s still) °`, Math.sqrt(jitter2 / jn).toFixed(2));
+      report(`filter ${kind}, ${label}, ${rate}: settle within 2° after the turn ends, ms`, settleN === 40 ? (settleSum / settleN).toFixed(0) : `${settleN}/40 settled`);
+    }
+  }
+}
+
+// --- whole engine ---
+{
+  const e = new CompassEngine({}, model);
+  e.position(60.2, 24.6, 0, Date.UTC(2026, 0, 1));
+  const n = 1_000_000;
+  let t = 0;
+  const ns = nsPer(n, () => {
+    for (let i = 0; i < n; i++) {
+      t += 20;
+      const a = accs[i & 1023], m = mags[i & 1023];
+      e.accelerometer(t, a[0], a[1], a[2]);
+      e.magnetometer(t, m[0], m[1], m[2]);
+      sink += e.state.magneticHeadingDeg ?? 0;
+    }
+  });
+  report('engine, one magnetometer + one accelerometer reading, ns', ns.toFixed(0));
+}
+
+// --- declination lookup ---
+{
+  const n = 2000;
+  const r = rng(3);
+  const ns = nsPer(n, () => {
+    for (let i = 0; i < n; i++) sink += model.fieldAt(r.uniform() * 180 - 90, r.uniform() * 360 - 180, 0, Date.UTC(2026, 0, 1 + (i % 365))).declinationDeg;
+  }, 3);
+  report('declination lookup (WMM, new place and day), µs', (ns / 1000).toFixed(1));
+  const ns2 = nsPer(n, () => {
+    for (let i = 0; i < n; i++) sink += model.fieldAt(60 + i * 1e-5, 25, 0, Date.UTC(2026, 0, 1)).declinationDeg;
+  }, 3);
+  report('declination lookup (WMM, new place, same day), µs', (ns2 / 1000).toFixed(1));
+}
+
+// --- compass replay throughput, including process start, parsing and output ---
+{
+  const dir = mkdtempSync(join(tmpdir(), 'compass-bench-'));
+  const file = join(dir, 'long.trace.json');
+  const nMag = 400_000;
+  const r = rng(4);
+  const field = worldField(9.6, 74.5, 52.3);
+  const mag: number[][] = [], acc: number[][] = [];
+  for (let i = 0; i < nMag; i++) {
+    const t = i * 20;
+    const rd = readings(attitude((i / 50) % 360, 5 + r.normal(), -3 + r.normal()), field);
+    mag.push([t, +(rd.mag[0] + 0.4 * r.normal()).toFixed(2), +(rd.mag[1] + 0.4 * r.normal()).toFixed(2), +(rd.mag[2] + 0.4 * r.normal()).toFixed(2)]);
+    acc.push([t, +(rd.acc[0]).toFixed(3), +(rd.acc[1]).toFixed(3), +(rd.acc[2]).toFixed(3)]);
+  }
+  writeFileSync(file, JSON.stringify({ format: 'compass-trace', version: 1, meta: { recordedAt: '2026-06-01T00:00:00Z' }, location: { lat: 60.2, lon: 24.6, altKm: 0 }, magnetometer: mag, accelerometer: acc }));
+  let best = Infinity;
+  for (let k = 0; k < 3; k++) {
+    const t0 = process.hrtime.bigint();
+    const res = spawnSync(process.execPath, ['--import', 'tsx', 'src/cli/compass.ts', 'replay', file], { stdio: ['ignore', 'ignore', 'ignore'] });
+    if (res.status !== 0) throw new Error('replay failed');
+    best = Math.min(best, Number(process.hrtime.bigint() - t0) / 1e9);
+  }
+  report(`compass replay, ${nMag} magnetometer + ${nMag} accelerometer readings, whole process, readings/s`, (nMag / best).toFixed(0));
+}
+
+process.stdout.write('\n| figure | value |\n|---|---|\n' + rows.map(([a, b]) => `| ${a} | ${b} |`).join('\n') + '\n');
+if (sink === 42) process.stdout.write('\n');

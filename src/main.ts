@@ -35,7 +35,7 @@ let batch = new Float64Array(64 * READING_STRIDE);
 let count = 0;
 function push(kind: ReadingKind, tMs: number, x: number, y: number, z: number): void {
   if ((count + 1) * READING_STRIDE > batch.length) {
-    const bigger = new Float64Array(batch.length * 2);
+    const bigger = new Float64Array(Math.max(64 * READING_STRIDE, batch.length * 2));
     bigger.set(batch);
     batch = bigger;
   }
@@ -56,8 +56,9 @@ let lastFrame = performance.now();
 function frame(now: number): void {
   if (count > 0) {
     const buf = batch;
+    const capacity = buf.length; // read before the transfer detaches it
     post({ type: 'readings', readings: buf, count }, [buf.buffer]);
-    batch = new Float64Array(buf.length);
+    batch = new Float64Array(capacity);
     count = 0;
   }
   rose.frame(now - lastFrame);

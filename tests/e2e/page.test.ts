@@ -41,7 +41,7 @@ describe.skipIf(!haveChrome)('the app in Chromium', () => {
     });
     const page = await context.newPage();
     const cdp = await context.newCDPSession(page);
-    if (opts.sensors) for (const type of ['magnetometer', 'accelerometer']) await cdp.send('Emulation.setSensorOverrideEnabled', { enabled: true, type });
+    if (opts.sensors) for (const type of ['magnetometer', 'accelerometer'] as const) await cdp.send('Emulation.setSensorOverrideEnabled', { enabled: true, type });
     await page.goto(url);
     return { context, page, cdp };
   }
@@ -68,11 +68,11 @@ describe.skipIf(!haveChrome)('the app in Chromium', () => {
 
   it('without sensors it says so and shows no needle', async () => {
     const { context, page } = await open({ sensors: false });
-    await page.waitForTimeout(500);
+    // The page retries a failed start once before it reports.
+    await expect.poll(() => page.textContent('#status'), { timeout: 10_000 }).toMatch(/could not be started|No compass sensor/);
     const d = await page.evaluate(() => ({ ...(document.querySelector('#heading') as HTMLElement).dataset }));
     expect(d.source).toBe('none');
     expect(d.trueHeading).toBe('');
-    expect(await page.textContent('#status')).toMatch(/could not be started|No compass sensor/);
     await context.close();
   }, 60_000);
 });

@@ -67,9 +67,6 @@ function cmdReplay(args: string[], out: StdoutWriter): void {
   process.stderr.write('compass: replaying with no magnetometer calibration (background calibration is not available yet)\n');
   if (!trace.location && !trace.geolocation) process.stderr.write('compass: the trace has no location, so only magnetic headings are given\n');
   const engine = new CompassEngine({ axisMode: axis }, nodeMagneticModel());
-  if (trace.location && engine.state.field?.outOfRange) {
-    process.stderr.write(`compass: ${trace.meta.recordedAt} is outside the magnetic model's validity; declination is extrapolated\n`);
-  }
   replayTrace(trace, engine, (state) => out.write(replayLine(state)), { noGyro: values['no-gyro'] === true });
   if (engine.state.field?.outOfRange) process.stderr.write(`compass: the date is outside ${engine.state.field.model}'s validity; declination is extrapolated\n`);
   const sk = engine.state.skipped;

@@ -72,11 +72,6 @@ export function resetHeadingFilter(f: HeadingFilterState): void {
   f.restS = 0;
 }
 
-/** Whether the adaptive filter currently judges the heading still (for diagnostics). */
-export function headingFilterAtRest(f: HeadingFilterState): boolean {
-  return f.restS > 0;
-}
-
 /**
  * Feeds one heading (degrees, any range) at time `tMs`; returns the filtered heading in [0, 360).
  * Non-finite input leaves the state alone.

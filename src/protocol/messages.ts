@@ -2,9 +2,7 @@
  * The worker protocol: the only module both sides share. The page imports the worker's
  * types from here, never the worker's code.
  */
-import type { Axis } from '../core/frames';
-import type { CalibrationQuality } from '../core/calibration/model';
-import type { HeadingSource } from '../core/engine';
+import type { EngineState } from '../core/engine';
 
 export const PROTOCOL_VERSION = 1;
 
@@ -25,25 +23,17 @@ export type ToWorker =
   | { type: 'position'; latDeg: number; lonDeg: number; altKm: number; epochMs: number }
   | { type: 'manual-declination'; declinationDeg: number | null };
 
-/** What the page draws: small and plain, once per batch. */
-export interface DrawState {
-  tMs: number;
-  headingDeg: number | null;
-  magneticHeadingDeg: number | null;
-  declinationDeg: number | null;
-  declinationSource: 'wmm' | 'manual' | 'none';
+/** What the page draws: small and plain, once per batch; the engine's own fields, plus the model in use. */
+export type DrawState = Pick<
+  EngineState,
+  | 'tMs' | 'headingDeg' | 'magneticHeadingDeg' | 'declinationDeg' | 'declinationSource' | 'axis'
+  | 'calibration' | 'accuracyDeg' | 'disturbed' | 'source' | 'fieldUt' | 'noHeadingReason'
+> & {
   modelName: string | null;
   modelValidUntil: string | null;
   modelOutOfRange: boolean;
-  axis: Axis;
-  calibration: CalibrationQuality;
-  accuracyDeg: number | null;
-  disturbed: boolean;
-  source: HeadingSource;
-  fieldUt: number;
-  noHeadingReason: string | null;
   skippedReadings: number;
-}
+};
 
 export type FromWorker =
   | { type: 'ready'; version: number }

@@ -120,8 +120,9 @@ export function makeSyntheticTrace(spec: SyntheticSpec, fieldAt: (lat: number, l
     const tr = tremor(tMs);
     const basePitch = spec.hold === 'flat' ? 6 : 82;
     const baseRoll = spec.hold === 'flat' ? -3 : 2;
-    // Screen-up at angle a is the device direction rotated by −a about z: turn the yaw to match.
-    const yaw = planned(tMs) + (axis === 'screen-up' ? spec.screenAngleDeg : 0) + tr.yaw;
+    // At screen angle a the device is turned a degrees counter-clockwise, so its top edge
+    // points a degrees to the left of the screen's top: turn the yaw to match.
+    const yaw = planned(tMs) - (axis === 'screen-up' ? spec.screenAngleDeg : 0) + tr.yaw;
     return attitude(yaw, basePitch + tr.pitch, baseRoll + tr.roll);
   };
   const r2 = (v: number) => Math.round(v * 100) / 100;

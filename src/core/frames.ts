@@ -8,11 +8,13 @@
  *
  * World frame: ENU (x east, y north, z up).
  *
- * Screen rotation follows the W3C "screen coordinate system" exactly as Chromium remaps
- * readings into it (blink SensorReadingRemapper: a rotation of the axes by the angle about z,
- * x' = x cos a + y sin a, y' = −x sin a + y cos a). So the screen's top as the user sees it is
- * the device vector (−sin a, cos a, 0): at 90° it is the device's left edge, at 180° its bottom
- * edge, at 270° its right edge.
+ * Screen rotation: `screen.orientation.angle` a is how far the device is turned counter-
+ * clockwise from its natural orientation (Android's Display rotation; Blink's web tests fake
+ * "turned 90° to the right" as 270). So the screen's top as the user sees it is the device
+ * vector (sin a, cos a, 0): at 90° the device's right edge, at 180° its bottom edge, at 270° its
+ * left edge. Chromium's quaternion remap (reading · Rz(−a)) agrees. Chromium's own xyz remap for
+ * `referenceFrame: 'screen'` had the opposite sign until 2026, which is one reason the app reads
+ * every sensor in the device frame and applies the angle itself, here.
  */
 
 /** The reference direction whose heading is shown (trace-format.md, "Truth"). */
@@ -48,8 +50,8 @@ function screenCos(angleDeg: ScreenAngleDeg): number {
 export function pointingFrame(out: Float64Array, axis: Axis, screenAngleDeg: ScreenAngleDeg): Float64Array {
   const s = screenSin(screenAngleDeg), c = screenCos(screenAngleDeg);
   // screen-up and screen-right in device coordinates
-  const upX = -s, upY = c;
-  const rightX = c, rightY = s;
+  const upX = s, upY = c;
+  const rightX = c, rightY = -s;
   if (axis === 'screen-up') {
     out[0] = upX; out[1] = upY; out[2] = 0;
     out[3] = rightX; out[4] = rightY; out[5] = 0;

@@ -72,9 +72,10 @@ describe('tilt compensation against physical scenarios', () => {
         expect(headingError(vector!, truth!)).toBeLessThan(1e-8);
         expect(headingError(euler!, truth!)).toBeLessThan(1e-8);
       }
-      // Flat with the top edge at magnetic north: at 90° the screen top is the left edge (west).
+      // Flat with the top edge at magnetic north: at 90° the device is turned counter-clockwise,
+      // so the screen's top is its right edge, which points magnetic east.
       const flat = both(PLACES[0].d, 0, 0, 'screen-up', angle);
-      expect(flat.vector).toBeCloseTo((360 - angle) % 360, 9);
+      expect(flat.vector).toBeCloseTo(angle, 9);
     }
   });
 

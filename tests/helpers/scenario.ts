@@ -55,12 +55,12 @@ export function readings(r: M3, fieldEnu: V3): { mag: V3; acc: V3 } {
 /**
  * The reference directions in device coordinates, from their definitions in trace-format.md:
  * `camera` is device −z; `screen-up` is the top of the screen as the user sees it, i.e. the
- * y axis of the W3C screen coordinate system, which Chromium derives from the device axes by
- * rotating them by the screen angle (x' = x cos a + y sin a, y' = −x sin a + y cos a).
+ * device's top edge turned clockwise (as the user sees the screen) by the screen angle, because
+ * a screen angle of a means the device itself was turned a degrees counter-clockwise.
  */
 export function referenceDevice(axis: 'screen-up' | 'camera', screenAngleDeg: number): V3 {
   if (axis === 'camera') return [0, 0, -1];
-  return [-Math.round(Math.sin(rad(screenAngleDeg))), Math.round(Math.cos(rad(screenAngleDeg))), 0];
+  return [Math.round(Math.sin(rad(screenAngleDeg))), Math.round(Math.cos(rad(screenAngleDeg))), 0];
 }
 
 /** True heading (from true north, clockwise) of a device direction in an attitude; null when vertical. */

@@ -14,11 +14,14 @@ import { type Axis, type AxisMode, type ScreenAngleDeg, isScreenAngle } from './
 import {
   type HeadingFilterSettings, type HeadingFilterState, createHeadingFilter, resetHeadingFilter, updateHeadingFilter,
 } from './heading-filter';
+import { deviceOrientationQuaternion, quaternionUpNorth } from './orientation';
 import { type ReadingCheckSettings, type SkipReason, checkVector, defaultReadingCheckSettings } from './reading-check';
 import { type TiltResult, type TiltSettings, createTiltResult, defaultTiltSettings, tiltHeadingEuler, tiltHeadingVector } from './tilt';
 
 export type Formulation = 'vector' | 'euler';
 export type HeadingSource = 'magnetometer' | 'absolute-orientation' | 'deviceorientationabsolute' | 'webkit' | 'gnss' | 'none';
+/** Sources whose attitude the operating system has already fused. */
+export type FusedSource = 'absolute-orientation' | 'deviceorientationabsolute';
 
 export interface EngineSettings {
   axisMode: AxisMode;
@@ -62,6 +65,8 @@ export interface SkipCounts {
   gyroscope: number;
   screen: number;
   position: number;
+  /** Fused attitudes and compass headings from the operating system. */
+  orientation: number;
 }
 
 /** What a host draws. One object, reused: copy what you keep. */
@@ -95,7 +100,11 @@ export interface EngineState {
   skipped: SkipCounts;
   lastSkip: { stream: keyof SkipCounts; reason: SkipReason | 'bad-position' | 'bad-angle' } | null;
   /** Why there is no heading right now, or null when there is one. */
-  noHeadingReason: 'no-magnetometer' | 'no-accelerometer' | 'stale-accelerometer' | 'vertical-axis' | 'field-parallel-to-gravity' | null;
+  noHeadingReason:
+    | 'no-magnetometer' | 'no-accelerometer' | 'stale-accelerometer' | 'vertical-axis' | 'field-parallel-to-gravity'
+    /** iOS says its own compass is not calibrated (webkitCompassAccuracy < 0). */
+    | 'os-uncalibrated'
+    | null;
 }
 
 function createState(): EngineState {
@@ -115,7 +124,7 @@ function createState(): EngineState {
     dipDeg: 0,
     tiltDeg: 0,
     screenAngleDeg: 0,
-    skipped: { magnetometer: 0, accelerometer: 0, gyroscope: 0, screen: 0, position: 0 },
+    skipped: { magnetometer: 0, accelerometer: 0, gyroscope: 0, screen: 0, position: 0, orientation: 0 },
     lastSkip: null,
     noHeadingReason: 'no-magnetometer',
   };
@@ -138,6 +147,10 @@ export class CompassEngine {
   private lastMagTMs = -Infinity;
   private lastGyroTMs = -Infinity;
   private lastScreenTMs = -Infinity;
+  private lastOrientationTMs = -Infinity;
+  private readonly upDevice = new Float64Array(3);
+  private readonly northDevice = new Float64Array(3);
+  private readonly quat = new Float64Array(4);
   private manualDeclinationDeg: number | null = null;
   /** Running mean of the squared innovation (raw − filtered heading), deg². */
   private innovationVarDeg2 = 0;
@@ -234,17 +247,96 @@ export class CompassEngine {
     if (!this.haveGravity) return this.noHeading('no-accelerometer');
     if (tMs - this.gravityTMs > this.settings.maxGravityAgeMs) return this.noHeading('stale-accelerometer');
 
+    const ok = this.tiltToHeading(tMs, m, this.gravity, 'magnetometer');
+    st.fieldUt = this.tilt.fieldUt;
+    st.dipDeg = this.tilt.dipDeg;
+    if (!ok) return false;
+    this.judgeField();
+    st.accuracyDeg = this.estimateAccuracyDeg(this.tilt);
+    this.refreshTrueHeading();
+    return true;
+  }
+
+  /**
+   * An attitude the operating system has fused, as a device→ENU quaternion [x, y, z, w]
+   * referenced to magnetic north (AbsoluteOrientationSensor with `referenceFrame: 'device'`).
+   */
+  orientationQuaternion(tMs: number, qx: number, qy: number, qz: number, qw: number, source: FusedSource): boolean {
+    if (!Number.isFinite(tMs)) return this.skip('orientation', 'non-finite');
+    if (tMs < this.lastOrientationTMs) return this.skip('orientation', 'time-backwards');
+    if (!quaternionUpNorth(this.upDevice, this.northDevice, qx, qy, qz, qw)) return this.skip('orientation', 'out-of-range');
+    return this.useFused(tMs, source);
+  }
+
+  /** `deviceorientationabsolute` angles, degrees (W3C DeviceOrientation: Z-X'-Y'' device→ENU). */
+  orientationAngles(tMs: number, alphaDeg: number, betaDeg: number, gammaDeg: number): boolean {
+    if (!Number.isFinite(tMs)) return this.skip('orientation', 'non-finite');
+    if (tMs < this.lastOrientationTMs) return this.skip('orientation', 'time-backwards');
+    const q = this.quat;
+    if (!deviceOrientationQuaternion(q, alphaDeg, betaDeg, gammaDeg)) return this.skip('orientation', 'non-finite');
+    quaternionUpNorth(this.upDevice, this.northDevice, q[0], q[1], q[2], q[3]);
+    return this.useFused(tMs, 'deviceorientationabsolute');
+  }
+
+  /**
+   * iOS: `webkitCompassHeading` (magnetic, degrees clockwise, of the device's top edge) and
+   * `webkitCompassAccuracy` (± degrees; negative means iOS's compass is not calibrated).
+   * The screen's top is the top edge turned by the screen angle (frames.ts), so the angle is added.
+   */
+  compassHeading(tMs: number, headingOfTopDeg: number, accuracyDeg: number): boolean {
+    const st = this.state;
+    if (!Number.isFinite(tMs) || !Number.isFinite(headingOfTopDeg)) return this.skip('orientation', 'non-finite');
+    if (tMs < this.lastOrientationTMs) return this.skip('orientation', 'time-backwards');
+    this.lastOrientationTMs = tMs;
+    st.tMs = tMs;
+    if (st.source !== 'webkit') resetHeadingFilter(this.filter);
+    st.source = 'webkit';
+    if (!(accuracyDeg >= 0)) return this.noHeading('os-uncalibrated');
+    st.axis = 'screen-up';
+    st.magneticHeadingDeg = updateHeadingFilter(this.filter, tMs, wrap360(headingOfTopDeg + st.screenAngleDeg));
+    st.noHeadingReason = null;
+    st.disturbed = false;
+    st.accuracyDeg = Math.min(180, accuracyDeg);
+    this.refreshTrueHeading();
+    return true;
+  }
+
+  private useFused(tMs: number, source: FusedSource): boolean {
+    const st = this.state;
+    this.lastOrientationTMs = tMs;
+    st.tMs = tMs;
+    if (!this.tiltToHeading(tMs, this.northDevice, this.upDevice, source)) return false;
+    // The OS neither tells its fused heading's error nor shows the field, so say nothing
+    // rather than guess: no accuracy, and no interference verdict.
+    st.fieldUt = 0;
+    st.dipDeg = 0;
+    st.disturbed = false;
+    st.accuracyDeg = null;
+    this.refreshTrueHeading();
+    return true;
+  }
+
+  /**
+   * The shared tail of every attitude source: the axis choice, the tilt-compensated heading of
+   * the reference direction, and the filter. `m` and `a` are device-frame field and up vectors.
+   */
+  private tiltToHeading(tMs: number, m: Float64Array, a: Float64Array, source: HeadingSource): boolean {
+    const st = this.state;
+    if (st.source !== source) {
+      // A new source may disagree with the old one by a few degrees: start the filter afresh.
+      resetHeadingFilter(this.filter);
+      this.innovationVarDeg2 = 0;
+      st.source = source;
+    }
     const tiltFn = this.settings.formulation === 'euler' ? tiltHeadingEuler : tiltHeadingVector;
     // Choose the axis from the tilt first (tiltDeg does not depend on the axis).
-    tiltFn(this.tilt, m, this.gravity, st.axis, st.screenAngleDeg, this.settings.tilt);
+    tiltFn(this.tilt, m, a, st.axis, st.screenAngleDeg, this.settings.tilt);
     const axis = updateAxisSelect(this.axisSelect, this.tilt.tiltDeg);
     if (axis !== st.axis) {
       st.axis = axis;
-      tiltFn(this.tilt, m, this.gravity, axis, st.screenAngleDeg, this.settings.tilt);
+      tiltFn(this.tilt, m, a, axis, st.screenAngleDeg, this.settings.tilt);
     }
     const r = this.tilt;
-    st.fieldUt = r.fieldUt;
-    st.dipDeg = r.dipDeg;
     st.tiltDeg = r.tiltDeg;
     if (!r.valid) {
       return this.noHeading(r.horizontalShare < this.settings.tilt.minHorizontalShare ? 'vertical-axis' : 'field-parallel-to-gravity');
@@ -257,11 +349,7 @@ export class CompassEngine {
       this.innovationVarDeg2 += 0.05 * (d * d - this.innovationVarDeg2);
     }
     st.magneticHeadingDeg = filtered;
-    st.source = 'magnetometer';
     st.noHeadingReason = null;
-    this.judgeField();
-    st.accuracyDeg = this.estimateAccuracyDeg(r);
-    this.refreshTrueHeading();
     return true;
   }
 

@@ -2,32 +2,48 @@
  * The worker protocol: the only module both sides share. The page imports the worker's
  * types from here, never the worker's code.
  */
+import type { MagCalibration } from '../core/calibration/model';
 import type { EngineState } from '../core/engine';
 
-export const PROTOCOL_VERSION = 1;
+export const PROTOCOL_VERSION = 2;
 
-/** Reading kinds in a batch. Each reading is 5 numbers: kind, tMs, x, y, z. */
+/**
+ * Reading kinds in a batch. Each reading is 6 numbers: kind, tMs, then up to four values
+ * (unused ones 0). Times are ms on the page's clock (performance.now(); sensor timestamps
+ * share it). Vectors are in the device frame.
+ */
 export const enum ReadingKind {
+  /** µT: x, y, z */
   Magnetometer = 1,
+  /** m/s², gravity included: x, y, z */
   Accelerometer = 2,
+  /** rad/s: x, y, z */
   Gyroscope = 3,
-  /** x = screen.orientation.angle */
+  /** screen.orientation.angle */
   Screen = 4,
+  /** AbsoluteOrientationSensor, device → ENU (magnetic north): qx, qy, qz, qw */
+  AbsoluteOrientation = 5,
+  /** deviceorientationabsolute, degrees: alpha, beta, gamma */
+  DeviceOrientationAbsolute = 6,
+  /** iOS, degrees: webkitCompassHeading, webkitCompassAccuracy */
+  WebkitCompass = 7,
 }
-export const READING_STRIDE = 5;
+export const READING_STRIDE = 6;
 
 export type ToWorker =
   | { type: 'hello'; version: number }
   /** `readings` holds `count` readings; its buffer is transferred. */
   | { type: 'readings'; readings: Float64Array; count: number }
   | { type: 'position'; latDeg: number; lonDeg: number; altKm: number; epochMs: number }
-  | { type: 'manual-declination'; declinationDeg: number | null };
+  | { type: 'manual-declination'; declinationDeg: number | null }
+  /** The calibration to use (kept by the page across worker restarts); null: none. */
+  | { type: 'calibration'; calibration: MagCalibration | null };
 
 /** What the page draws: small and plain, once per batch; the engine's own fields, plus the model in use. */
 export type DrawState = Pick<
   EngineState,
   | 'tMs' | 'headingDeg' | 'magneticHeadingDeg' | 'declinationDeg' | 'declinationSource' | 'axis'
-  | 'calibration' | 'accuracyDeg' | 'disturbed' | 'source' | 'fieldUt' | 'noHeadingReason'
+  | 'calibration' | 'accuracyDeg' | 'disturbed' | 'source' | 'fieldUt' | 'tiltDeg' | 'noHeadingReason'
 > & {
   modelName: string | null;
   modelValidUntil: string | null;

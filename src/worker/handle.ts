@@ -1,4 +1,5 @@
 /** The worker's logic as a pure reducer, so vitest can drive it without a Worker. */
+import { createIdentityCalibration } from '../core/calibration/model';
 import { CompassEngine } from '../core/engine';
 import type { MagneticModel } from '../core/declination';
 import { type DrawState, type FromWorker, PROTOCOL_VERSION, READING_STRIDE, ReadingKind, type ToWorker } from '../protocol/messages';
@@ -29,8 +30,9 @@ export function drawState(ws: WorkerState): DrawState {
     disturbed: s.disturbed,
     source: s.source,
     fieldUt: s.fieldUt,
+    tiltDeg: s.tiltDeg,
     noHeadingReason: s.noHeadingReason,
-    skippedReadings: sk.magnetometer + sk.accelerometer + sk.gyroscope + sk.screen + sk.position,
+    skippedReadings: sk.magnetometer + sk.accelerometer + sk.gyroscope + sk.screen + sk.position + sk.orientation,
   };
 }
 
@@ -52,6 +54,9 @@ export function handle(ws: WorkerState, msg: ToWorker): FromWorker | null {
           case ReadingKind.Accelerometer: e.accelerometer(r[o + 1], r[o + 2], r[o + 3], r[o + 4]); break;
           case ReadingKind.Gyroscope: e.gyroscope(r[o + 1], r[o + 2], r[o + 3], r[o + 4]); break;
           case ReadingKind.Screen: e.screen(r[o + 1], r[o + 2]); break;
+          case ReadingKind.AbsoluteOrientation: e.orientationQuaternion(r[o + 1], r[o + 2], r[o + 3], r[o + 4], r[o + 5], 'absolute-orientation'); break;
+          case ReadingKind.DeviceOrientationAbsolute: e.orientationAngles(r[o + 1], r[o + 2], r[o + 3], r[o + 4]); break;
+          case ReadingKind.WebkitCompass: e.compassHeading(r[o + 1], r[o + 2], r[o + 3]); break;
           default: break;
         }
       }
@@ -59,6 +64,9 @@ export function handle(ws: WorkerState, msg: ToWorker): FromWorker | null {
     }
     case 'position':
       e.position(msg.latDeg, msg.lonDeg, msg.altKm, msg.epochMs);
+      return { type: 'state', state: drawState(ws) };
+    case 'calibration':
+      e.setCalibration(msg.calibration ?? createIdentityCalibration());
       return { type: 'state', state: drawState(ws) };
     case 'manual-declination':
       e.setManualDeclination(msg.declinationDeg);

@@ -98,7 +98,7 @@ describe('engine: bad readings are skipped and said, never NaN, never thrown', (
     expect(e.accelerometer(2000, Infinity, 0, 0)).toBe(false);
     expect(e.screen(2000, 45)).toBe(false);
     expect(e.position(91, 0, 0, WHEN)).toBe(false);
-    expect(e.state.skipped).toEqual({ magnetometer: 4, accelerometer: 1, gyroscope: 0, screen: 1, position: 1 });
+    expect(e.state.skipped).toEqual({ magnetometer: 4, accelerometer: 1, gyroscope: 0, screen: 1, position: 1, orientation: 0 });
     expect(e.state.headingDeg).toBe(good);
   });
 

@@ -1,100 +1,249 @@
 /**
- * Main thread: sensors → batched readings → worker → state → rose. Keep this bundle small:
- * the maths lives in the worker.
+ * The page: sensors → batched readings → worker → state → rose. It owns the browser APIs the
+ * worker cannot have (sensors, geolocation, storage, wake lock, service worker) and no maths.
+ * Keep this bundle small: the engine lives in the worker.
  */
-import { PROTOCOL_VERSION, READING_STRIDE, type FromWorker, type ToWorker, type ReadingKind } from './protocol/messages';
-import { genericSensorsAvailable, startGenericSensors } from './sensors/generic-sensors';
+import { registerSW } from 'virtual:pwa-register';
+import { type FromWorker, READING_STRIDE, ReadingKind } from './protocol/messages';
+import { metrics } from './page/metrics';
+import { type StoredPosition, browserStorage, loadManualDeclination, loadPosition, saveManualDeclination, savePosition } from './page/stored-settings';
+import { keepScreenOn } from './page/wake-lock';
+import { WorkerClient, type WorkerLike } from './page/worker-client';
+import { NO_SENSOR, chooseSource, detectCandidates, needsTap } from './sensors/choose-source';
+import { type ReadingSink, type RunningSource, SourceFailure, type SourceId } from './sensors/source';
 import { RoseView, buildTicks } from './ui/rose';
+import { wireSettings } from './ui/settings';
 
-const $ = <T extends Element>(sel: string) => document.querySelector(sel) as T;
-const statusEl = $<HTMLElement>('#status');
-const say = (msg: string) => { statusEl.textContent = msg; };
+const $ = <T extends Element>(id: string) => document.getElementById(id) as unknown as T;
 
-const rose = new RoseView(
-  $<SVGGElement>('#dial'), $<HTMLElement>('#heading'), $<HTMLElement>('#heading-digits'),
-  $<HTMLElement>('#heading-cardinal'), $<HTMLElement>('#details'),
-  matchMedia('(prefers-reduced-motion: reduce)').matches,
-);
-buildTicks($<SVGGElement>('#ticks'));
-
-let worker: Worker;
-function startWorker(): void {
-  worker = new Worker(new URL('./worker/compass.worker.ts', import.meta.url), { type: 'module' });
-  worker.onmessage = (ev: MessageEvent<FromWorker>) => {
-    const m = ev.data;
-    if (m.type === 'state') rose.update(m.state);
-    else if (m.type === 'error') say(m.message);
-  };
-  worker.onerror = () => { worker.terminate(); startWorker(); resendContext(); };
-  post({ type: 'hello', version: PROTOCOL_VERSION });
+// ---- Messages: one line per topic, most important first.
+const topics = ['sensor', 'position', 'storage', 'app'] as const;
+const board = new Map<(typeof topics)[number], string>();
+function say(topic: (typeof topics)[number], text: string | null): void {
+  if (text) board.set(topic, text); else board.delete(topic);
+  $<HTMLElement>('status').textContent = topics.map((t) => board.get(t)).filter(Boolean).join(' ');
 }
-const post = (m: ToWorker, transfer: Transferable[] = []) => worker.postMessage(m, transfer);
 
-// Readings are batched once per animation frame and sent in a transferable buffer.
-let batch = new Float64Array(64 * READING_STRIDE);
+// ---- Drawing
+const rose = new RoseView({
+  dial: $('dial'), heading: $('heading'), digits: $('heading-digits'), cardinal: $('heading-cardinal'),
+  details: $('details'), warnings: $('warnings'), bearing: $('bearing'), bearingMark: $('bearing-mark'), spoken: $('spoken'),
+}, matchMedia('(prefers-reduced-motion: reduce)').matches);
+buildTicks($('ticks'));
+const lockButton = $<HTMLButtonElement>('lock');
+
+// ---- Worker
+let lastAppliedTMs = -Infinity;
+const onWorkerMessage = metrics.timed((m: FromWorker) => {
+  if (m.type === 'state') {
+    rose.update(m.state);
+    const shown = rose.shown() !== null;
+    if (lockButton.getAttribute('aria-pressed') !== 'true') lockButton.disabled = !shown;
+    if (shown) metrics.firstHeading();
+    if (m.state.tMs !== lastAppliedTMs) { lastAppliedTMs = m.state.tMs; metrics.applied(m.state.tMs); }
+  } else if (m.type === 'error') {
+    say('app', m.message);
+  }
+});
+const client = new WorkerClient(
+  () => new Worker(new URL('./worker/compass.worker.ts', import.meta.url), { type: 'module' }) as unknown as WorkerLike,
+  onWorkerMessage,
+);
+
+// ---- Readings: gathered within one task, sent in a transferable buffer at the end of it.
+let batch = new Float64Array(16 * READING_STRIDE);
 let count = 0;
-function push(kind: ReadingKind, tMs: number, x: number, y: number, z: number): void {
+let flushQueued = false;
+let lastReadingMs = performance.now();
+function flush(): void {
+  flushQueued = false;
+  if (count === 0) return;
+  const buf = batch;
+  const capacity = buf.length; // read before the transfer detaches it
+  client.send({ type: 'readings', readings: buf, count }, [buf.buffer]);
+  batch = new Float64Array(capacity);
+  count = 0;
+}
+const push: ReadingSink = metrics.timed((kind, tMs, a, b, c, d) => {
   if ((count + 1) * READING_STRIDE > batch.length) {
-    const bigger = new Float64Array(Math.max(64 * READING_STRIDE, batch.length * 2));
+    const bigger = new Float64Array(batch.length * 2);
     bigger.set(batch);
     batch = bigger;
   }
-  batch.set([kind, tMs, x, y, z], count * READING_STRIDE);
+  const o = count * READING_STRIDE;
+  batch[o] = kind; batch[o + 1] = tMs; batch[o + 2] = a; batch[o + 3] = b; batch[o + 4] = c; batch[o + 5] = d;
   count++;
-}
-
-let lastPosition: ToWorker | null = null;
-function resendContext(): void {
-  if (lastPosition) post(lastPosition);
-}
+  // Only a reading that moves the heading proves the compass is alive (an accelerometer alone is not).
+  if (kind !== ReadingKind.Screen && kind !== ReadingKind.Accelerometer && kind !== ReadingKind.Gyroscope) lastReadingMs = performance.now();
+  if (!flushQueued) { flushQueued = true; queueMicrotask(flush); }
+});
 
 function screenAngle(): number {
-  return screen.orientation?.angle ?? 0;
+  const a = screen.orientation?.angle ?? (window as { orientation?: number }).orientation ?? 0;
+  return ((Math.round(a / 90) * 90) % 360 + 360) % 360;
 }
+const sendScreen = () => push(ReadingKind.Screen, performance.now(), screenAngle(), 0, 0, 0);
+sendScreen();
+if (screen.orientation) screen.orientation.addEventListener('change', sendScreen);
+else window.addEventListener('orientationchange', sendScreen);
 
-let lastFrame = performance.now();
-function frame(now: number): void {
-  if (count > 0) {
-    const buf = batch;
-    const capacity = buf.length; // read before the transfer detaches it
-    post({ type: 'readings', readings: buf, count }, [buf.buffer]);
-    batch = new Float64Array(capacity);
-    count = 0;
+// ---- Position and declination
+const storage = browserStorage();
+let position: StoredPosition | null = null;
+let lastSavedMs = -Infinity;
+function usePosition(p: StoredPosition, save: boolean): void {
+  position = p;
+  // The model wants today's date, whenever the fix was taken.
+  client.send({ type: 'position', latDeg: p.latDeg, lonDeg: p.lonDeg, altKm: p.altKm, epochMs: Date.now() });
+  if (save && (p.source === 'manual' || Date.now() - lastSavedMs > 60_000)) {
+    lastSavedMs = Date.now();
+    say('storage', savePosition(storage, p));
   }
-  rose.frame(now - lastFrame);
-  lastFrame = now;
-  requestAnimationFrame(frame);
+}
+const storedPosition = loadPosition(storage);
+const storedDeclination = loadManualDeclination(storage);
+say('storage', storedPosition.problem ?? storedDeclination.problem);
+if (storedPosition.value) usePosition(storedPosition.value, false);
+if (storedDeclination.value !== null) client.send({ type: 'manual-declination', declinationDeg: storedDeclination.value });
+
+const day = (ms: number) => new Date(ms).toISOString().slice(0, 10);
+function describePosition(): string {
+  if (!position) return 'No position yet: the compass shows magnetic north until it has one.';
+  const where = `${position.latDeg.toFixed(3)}°, ${position.lonDeg.toFixed(3)}°`;
+  return position.source === 'gps' ? `Position from location services: ${where} (${day(position.fixMs)}).` : `Position entered by hand: ${where}.`;
 }
 
 function watchPosition(): void {
-  if (!('geolocation' in navigator)) { say('No location on this device: showing magnetic north.'); return; }
+  if (!('geolocation' in navigator)) {
+    if (!position) say('position', 'No location on this device: showing magnetic north. Set a position or declination with ⚙.');
+    return;
+  }
   navigator.geolocation.watchPosition(
     (p) => {
-      lastPosition = { type: 'position', latDeg: p.coords.latitude, lonDeg: p.coords.longitude, altKm: (p.coords.altitude ?? 0) / 1000, epochMs: Date.now() };
-      post(lastPosition);
+      say('position', null);
+      usePosition({ latDeg: p.coords.latitude, lonDeg: p.coords.longitude, altKm: (p.coords.altitude ?? 0) / 1000, fixMs: p.timestamp, source: 'gps' }, true);
     },
     (err) => {
-      // Code 2 (position unavailable) is often transient; keep the watch.
-      if (err.code === 1) say('Location refused: showing magnetic north. Allow location to get true north.');
+      // Code 2 (unavailable) and 3 (timeout) are often passing; the watch stays.
+      const fallback = position ? `using the ${position.source === 'gps' ? `position from ${day(position.fixMs)}` : 'position entered by hand'}.` : 'showing magnetic north. Allow location, or set a position or declination with ⚙.';
+      if (err.code === 1) say('position', `Location refused: ${fallback}`);
+      else if (!position) say('position', `No location fix yet: ${fallback}`);
     },
     { enableHighAccuracy: false, maximumAge: 60_000, timeout: 30_000 },
   );
 }
 
-function start(): void {
-  if (!isSecureContext) { say('Sensors need a secure connection: open this page over HTTPS.'); return; }
-  if (!genericSensorsAvailable()) {
-    say('No compass sensor on this device (in Chrome, the magnetometer needs chrome://flags/#enable-generic-sensor-extra-classes).');
+wireSettings({
+  describePosition,
+  setPosition(latDeg, lonDeg) {
+    say('position', null);
+    usePosition({ latDeg, lonDeg, altKm: 0, fixMs: Date.now(), source: 'manual' }, true);
+  },
+  setDeclination(declinationDeg) {
+    client.send({ type: 'manual-declination', declinationDeg });
+    say('storage', saveManualDeclination(storage, declinationDeg));
+  },
+});
+
+// ---- Sensors
+const SOURCE_NAMES: Record<SourceId, string> = {
+  magnetometer: 'Magnetometer + accelerometer',
+  'absolute-orientation': 'Phone orientation sensor',
+  deviceorientationabsolute: 'Device orientation',
+  webkit: 'iOS compass',
+};
+let running: RunningSource | null = null;
+let lastRestartMs = -Infinity;
+
+function sourceStarted(s: RunningSource): void {
+  running = s;
+  lastReadingMs = performance.now();
+  $<HTMLElement>('source').textContent = SOURCE_NAMES[s.id];
+  // The flag that unlocks the raw magnetometer is worth a mention, never a requirement.
+  $<HTMLElement>('flag-tip').hidden = s.id === 'magnetometer' || !('AbsoluteOrientationSensor' in window);
+  say('sensor', 'Hold the phone flat, or upright to aim the camera.');
+}
+function sourceFailed(f: unknown): void {
+  running = null;
+  rose.setStale(true);
+  $<HTMLElement>('source').textContent = 'No compass sensor';
+  say('sensor', f instanceof SourceFailure ? f.message : NO_SENSOR().message);
+}
+const hooks = {
+  sink: push,
+  onFault(f: SourceFailure) {
+    running?.stop();
+    running = null;
+    rose.setStale(true);
+    if (f.kind === 'denied') { sourceFailed(f); return; }
+    say('sensor', `${f.message} Trying again…`);
+    setTimeout(startSensors, 1000);
+  },
+};
+
+function startSensors(): void {
+  lastRestartMs = performance.now();
+  if (!isSecureContext) {
+    sourceFailed(new SourceFailure('policy', 'The compass sensors need a secure connection: open this app at its https:// address.'));
     return;
   }
-  startWorker();
-  const sendScreen = () => push(4 as ReadingKind, performance.now(), screenAngle(), 0, 0);
-  sendScreen();
-  screen.orientation?.addEventListener('change', sendScreen);
-  startGenericSensors(push, say);
-  say('Hold the phone flat, or upright to aim the camera.');
-  watchPosition();
-  requestAnimationFrame(frame);
+  const candidates = detectCandidates();
+  if (candidates.length === 0) { sourceFailed(NO_SENSOR()); return; }
+  const begin = () => chooseSource(candidates, hooks).then(({ source }) => sourceStarted(source), sourceFailed);
+  if (needsTap(candidates) && !running) {
+    // iOS asks for motion access only from a tap, so the tap starts the compass.
+    const button = $<HTMLButtonElement>('start');
+    button.hidden = false;
+    say('sensor', 'Tap “Start compass” to allow the compass.');
+    button.onclick = () => { button.hidden = true; say('sensor', 'Starting…'); void begin(); };
+    return;
+  }
+  say('sensor', 'Looking for a compass sensor…');
+  void begin();
 }
 
-start();
+lockButton.addEventListener('click', () => {
+  const locked = rose.toggleLock();
+  lockButton.setAttribute('aria-pressed', String(locked));
+  lockButton.textContent = locked ? 'Release bearing' : 'Lock bearing';
+});
+$<SVGElement>('rose').addEventListener('click', () => { if (!lockButton.disabled) lockButton.click(); });
+
+document.addEventListener('visibilitychange', () => {
+  // Hidden pages get no readings: that is not a sensor failure.
+  if (document.visibilityState === 'visible') lastReadingMs = performance.now();
+});
+
+// ---- The frame loop: easing, and the watchdogs for a silent sensor and a hung worker.
+const SENSOR_SILENT_MS = 2500;
+let lastFrameMs = performance.now();
+function frame(nowMs: number): void {
+  const t0 = performance.now();
+  metrics.restarted(client.restarts);
+  client.check();
+  if (running && t0 - lastReadingMs > SENSOR_SILENT_MS) {
+    rose.setStale(true);
+    if (t0 - lastRestartMs > 10_000) {
+      say('sensor', 'The compass sensor stopped sending readings. Restarting it…');
+      running.stop();
+      running = null;
+      startSensors();
+    }
+  }
+  rose.frame(nowMs - lastFrameMs);
+  lastFrameMs = nowMs;
+  metrics.frame(performance.now() - t0);
+  requestAnimationFrame(frame);
+}
+requestAnimationFrame(frame);
+
+startSensors();
+watchPosition();
+keepScreenOn((state) => { document.body.dataset.wakeLock = state; });
+
+const updateServiceWorker = registerSW({
+  immediate: true,
+  onNeedRefresh() { $<HTMLElement>('update').hidden = false; },
+  onOfflineReady() { document.body.dataset.offlineReady = 'true'; },
+});
+$<HTMLButtonElement>('reload').addEventListener('click', () => { void updateServiceWorker(true); });

@@ -1,5 +1,8 @@
-/** The compass rose and readout: DOM only; the one piece of maths is easing the drawn angle the short way. */
-import { cardinal16 } from '../core/angles';
+/**
+ * The compass rose and its readout: DOM only. The one piece of arithmetic is easing the drawn
+ * angle the short way round, and the bearing lock's offset.
+ */
+import { cardinal16, wrap180 } from '../core/angles';
 import type { DrawState } from '../protocol/messages';
 
 const SVG = 'http://www.w3.org/2000/svg';
@@ -16,62 +19,148 @@ export function buildTicks(group: SVGGElement): void {
   }
 }
 
-const fmt = (v: number | null, digits = 1) => (v === null ? '' : v.toFixed(digits));
+const fmt = (v: number | null, digits = 2) => (v === null ? '' : v.toFixed(digits));
+const signed = (v: number) => `${v >= 0 ? '+' : '−'}${Math.abs(v).toFixed(1)}°`;
+
+export interface RoseElements {
+  dial: SVGGElement;
+  heading: HTMLElement;
+  digits: HTMLElement;
+  cardinal: HTMLElement;
+  details: HTMLElement;
+  warnings: HTMLElement;
+  bearing: HTMLElement;
+  bearingMark: SVGElement;
+  spoken: HTMLElement;
+}
+
+/** A kept bearing, in the north it was taken in. */
+interface LockedBearing { deg: number; north: 'true' | 'magnetic' }
 
 export class RoseView {
   private drawnDeg: number | null = null;
   private targetDeg: number | null = null;
-  private lastLive = 0;
+  private lastSpokenMs = -Infinity;
+  private lastSpokenText = '';
+  private locked: LockedBearing | null = null;
+  private last: DrawState | null = null;
+  private stale = false;
 
-  constructor(
-    private readonly dial: SVGGElement,
-    private readonly heading: HTMLElement,
-    private readonly digits: HTMLElement,
-    private readonly cardinal: HTMLElement,
-    private readonly details: HTMLElement,
-    private readonly reducedMotion: boolean,
-  ) {}
+  constructor(private readonly el: RoseElements, private readonly reducedMotion: boolean) {}
+
+  /** The heading on screen now, and in which north; null when none is shown. */
+  shown(): LockedBearing | null {
+    const s = this.last;
+    if (!s || this.stale) return null;
+    if (s.headingDeg !== null) return { deg: s.headingDeg, north: 'true' };
+    if (s.magneticHeadingDeg !== null) return { deg: s.magneticHeadingDeg, north: 'magnetic' };
+    return null;
+  }
+
+  /** Locks the bearing shown now, or releases the lock. Returns whether a bearing is locked. */
+  toggleLock(): boolean {
+    this.locked = this.locked ? null : this.shown();
+    this.render();
+    return this.locked !== null;
+  }
 
   /** New state from the worker. */
   update(s: DrawState): void {
-    const shown = s.headingDeg ?? s.magneticHeadingDeg;
-    this.targetDeg = shown;
-    const h = this.heading.dataset;
-    h.trueHeading = fmt(s.headingDeg, 2);
-    h.magneticHeading = fmt(s.magneticHeadingDeg, 2);
-    h.declination = fmt(s.declinationDeg, 2);
-    h.source = shown === null ? 'none' : s.source;
-    if (shown === null) {
-      this.digits.textContent = '---';
-      this.cardinal.textContent = '';
-    } else {
-      this.digits.textContent = `${Math.round(shown) % 360}°`;
-      this.cardinal.textContent = cardinal16(shown);
-    }
-    const north = s.headingDeg !== null ? 'true north' : 'magnetic north';
-    const decl = s.declinationDeg === null ? 'declination unknown' : `declination ${s.declinationDeg >= 0 ? '+' : ''}${s.declinationDeg.toFixed(1)}°`;
-    const acc = s.accuracyDeg === null ? '' : ` · ±${Math.round(s.accuracyDeg)}°`;
-    const expires = s.modelValidUntil ? ` · ${s.modelName ?? 'WMM'} valid until ${s.modelValidUntil}` : '';
-    this.details.textContent = `${north} · ${decl}${acc}${expires}`;
-    // aria-live: a calm rate, once every 3 s at most.
-    const now = performance.now();
-    if (now - this.lastLive > 3000) {
-      this.lastLive = now;
-      this.heading.setAttribute('aria-label', shown === null ? 'No heading' : `Heading ${Math.round(shown)} degrees ${cardinal16(shown)}, ${north}`);
-    }
+    this.last = s;
+    this.stale = false;
+    this.render();
   }
 
-  /** Called on every animation frame: turns the dial towards the target the short way. */
+  /** The sensor went quiet: a heading that is not being measured is not shown. */
+  setStale(stale: boolean): void {
+    if (stale === this.stale) return;
+    this.stale = stale;
+    this.render();
+  }
+
+  private render(): void {
+    const s = this.last;
+    const el = this.el;
+    const h = el.heading.dataset;
+    const shown = this.shown();
+    this.targetDeg = shown?.deg ?? null;
+    h.trueHeading = this.stale || !s ? '' : fmt(s.headingDeg);
+    h.magneticHeading = this.stale || !s ? '' : fmt(s.magneticHeadingDeg);
+    h.declination = s ? fmt(s.declinationDeg) : '';
+    h.source = shown === null || !s ? 'none' : s.source;
+    h.accuracy = shown === null || !s || s.accuracyDeg === null ? '' : fmt(s.accuracyDeg, 1);
+    el.digits.textContent = shown === null ? '---' : `${Math.round(shown.deg) % 360}°`;
+    el.cardinal.textContent = shown === null ? '' : cardinal16(shown.deg);
+    el.dial.classList.toggle('no-heading', shown === null);
+    if (!s) return;
+
+    const north = s.headingDeg !== null ? 'True north' : 'Magnetic north';
+    const decl = s.declinationDeg === null
+      ? 'declination unknown: no position'
+      : `declination ${signed(s.declinationDeg)}${s.declinationSource === 'manual' ? ' (set by hand)' : ''}`;
+    const acc = shown === null ? '' : s.accuracyDeg === null ? ' · accuracy not given by the phone' : ` · ±${Math.max(1, Math.round(s.accuracyDeg))}°`;
+    const model = s.declinationSource === 'wmm' && s.modelValidUntil ? ` · ${s.modelName} until ${s.modelValidUntil.slice(0, 10)}` : '';
+    el.details.textContent = `${north} · ${decl}${acc}${model}`;
+
+    const warn: string[] = [];
+    if (s.noHeadingReason === 'os-uncalibrated') warn.push('The phone’s compass needs calibrating: wave it in a figure eight.');
+    else if (s.noHeadingReason === 'vertical-axis') warn.push('Tilt the phone a little: straight up or down has no heading.');
+    if (shown !== null && s.disturbed) warn.push('Magnetic interference: move away from metal, magnets and electronics.');
+    if (shown !== null && s.accuracyDeg !== null && s.accuracyDeg > 15 && !s.disturbed) warn.push(`Low accuracy (±${Math.round(s.accuracyDeg)}°).`);
+    if (s.modelOutOfRange && s.declinationSource === 'wmm') warn.push(`The magnetic model ${s.modelName ?? ''} does not cover today: update the app.`);
+    el.warnings.textContent = warn.join(' ');
+
+    this.renderBearing(s, shown);
+    this.speak(shown, north);
+  }
+
+  private renderBearing(s: DrawState, shown: LockedBearing | null): void {
+    const el = this.el;
+    const lock = this.locked;
+    el.bearing.hidden = lock === null;
+    el.bearingMark.setAttribute('visibility', lock ? 'visible' : 'hidden');
+    if (!lock) { delete el.bearing.dataset.bearing; delete el.bearing.dataset.offBy; return; }
+    el.bearingMark.setAttribute('transform', `rotate(${lock.deg.toFixed(2)})`);
+    el.bearing.dataset.bearing = fmt(lock.deg);
+    const tag = lock.north === 'true' ? 'T' : 'M';
+    // A lock taken in one north, read in the other: convert through the declination.
+    let now = shown;
+    if (now && now.north !== lock.north && s.declinationDeg !== null) {
+      now = { deg: now.deg + (lock.north === 'true' ? s.declinationDeg : -s.declinationDeg), north: lock.north };
+    }
+    if (!now || now.north !== lock.north) {
+      el.bearing.dataset.offBy = '';
+      el.bearing.textContent = `Bearing ${Math.round(lock.deg) % 360}°${tag}`;
+      return;
+    }
+    const off = wrap180(lock.deg - now.deg);
+    el.bearing.dataset.offBy = off.toFixed(2);
+    const n = Math.round(Math.abs(off));
+    el.bearing.textContent = `Bearing ${Math.round(lock.deg) % 360}°${tag} · ${n === 0 ? 'on course' : `turn ${n}° ${off > 0 ? 'right' : 'left'}`}`;
+  }
+
+  /** aria-live at a calm rate: at most every 3 s, and only when what would be said changed. */
+  private speak(shown: LockedBearing | null, north: string): void {
+    const now = performance.now();
+    if (now - this.lastSpokenMs < 3000) return;
+    const text = shown === null ? 'No heading' : `${(Math.round(shown.deg / 5) * 5) % 360} degrees, ${cardinal16(shown.deg)}, ${north.toLowerCase()}`;
+    if (text === this.lastSpokenText) return;
+    this.lastSpokenMs = now;
+    this.lastSpokenText = text;
+    this.el.spoken.textContent = text;
+  }
+
+  /** On every animation frame: turns the dial towards the target the short way. */
   frame(dtMs: number): void {
     if (this.targetDeg === null) return;
     if (this.drawnDeg === null || this.reducedMotion) {
       this.drawnDeg = this.targetDeg;
     } else {
-      let d = this.targetDeg - this.drawnDeg;
-      d = ((d % 360) + 540) % 360 - 180;
+      const d = wrap180(this.targetDeg - this.drawnDeg);
+      if (Math.abs(d) < 0.01) return;
       this.drawnDeg += d * Math.min(1, dtMs / 80);
     }
     // The dial turns against the heading so that its N points at north.
-    this.dial.setAttribute('transform', `rotate(${(-this.drawnDeg).toFixed(2)})`);
+    this.el.dial.setAttribute('transform', `rotate(${(-this.drawnDeg).toFixed(2)})`);
   }
 }

@@ -1,0 +1,83 @@
+/**
+ * What the page remembers between visits, in localStorage (small, synchronous, so the first
+ * frame already has true north): the last position and a manual declination. Each record is
+ * versioned and checked on the way in; a corrupt one is dropped with a message, and a write
+ * that fails (storage full, private mode) is reported, never thrown.
+ */
+export interface StoredPosition {
+  latDeg: number;
+  lonDeg: number;
+  altKm: number;
+  /** When the fix was taken (or the position entered), epoch ms. */
+  fixMs: number;
+  source: 'gps' | 'manual';
+}
+
+const POSITION_KEY = 'compass.position.v1';
+const DECLINATION_KEY = 'compass.declination.v1';
+
+export interface StorageLike {
+  getItem(key: string): string | null;
+  setItem(key: string, value: string): void;
+  removeItem(key: string): void;
+}
+
+export type LoadResult<T> = { value: T | null; problem: string | null };
+
+const finiteIn = (v: unknown, lo: number, hi: number): v is number => typeof v === 'number' && Number.isFinite(v) && v >= lo && v <= hi;
+
+export function validPosition(v: unknown): v is StoredPosition {
+  const p = v as StoredPosition;
+  return typeof v === 'object' && v !== null
+    && finiteIn(p.latDeg, -90, 90) && finiteIn(p.lonDeg, -180, 180) && finiteIn(p.altKm, -12, 100)
+    && finiteIn(p.fixMs, 0, 8.64e15) && (p.source === 'gps' || p.source === 'manual');
+}
+
+function load<T>(storage: StorageLike | null, key: string, what: string, valid: (v: unknown) => v is T): LoadResult<T> {
+  if (!storage) return { value: null, problem: null };
+  let text: string | null;
+  try {
+    text = storage.getItem(key);
+  } catch {
+    return { value: null, problem: `The ${what} saved on this phone could not be read (storage is blocked).` };
+  }
+  if (text === null) return { value: null, problem: null };
+  try {
+    const v: unknown = JSON.parse(text);
+    if (valid(v)) return { value: v, problem: null };
+  } catch { /* falls through */ }
+  try { storage.removeItem(key); } catch { /* nothing more to do */ }
+  return { value: null, problem: `The ${what} saved on this phone was damaged and has been ignored.` };
+}
+
+function save(storage: StorageLike | null, key: string, value: unknown, what: string): string | null {
+  if (!storage) return `There is no storage here, so the ${what} will not be remembered.`;
+  try {
+    if (value === null) storage.removeItem(key);
+    else storage.setItem(key, JSON.stringify(value));
+    return null;
+  } catch {
+    return `The ${what} could not be saved on this phone (storage full or blocked); it will be used until you close the app.`;
+  }
+}
+
+export const loadPosition = (s: StorageLike | null) => load(s, POSITION_KEY, 'last position', validPosition);
+export const savePosition = (s: StorageLike | null, p: StoredPosition) => save(s, POSITION_KEY, p, 'position');
+
+const validDeclination = (v: unknown): v is { declinationDeg: number } =>
+  typeof v === 'object' && v !== null && finiteIn((v as { declinationDeg: unknown }).declinationDeg, -180, 180);
+export const loadManualDeclination = (s: StorageLike | null) => {
+  const r = load(s, DECLINATION_KEY, 'manual declination', validDeclination);
+  return { value: r.value?.declinationDeg ?? null, problem: r.problem };
+};
+export const saveManualDeclination = (s: StorageLike | null, declinationDeg: number | null) =>
+  save(s, DECLINATION_KEY, declinationDeg === null ? null : { declinationDeg }, 'declination');
+
+/** localStorage, or null where even touching it throws (some privacy modes). */
+export function browserStorage(): StorageLike | null {
+  try {
+    return globalThis.localStorage ?? null;
+  } catch {
+    return null;
+  }
+}

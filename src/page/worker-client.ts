@@ -1,0 +1,74 @@
+/**
+ * The page's side of the worker: sends messages, and keeps what the worker must not forget
+ * (position, manual declination, calibration) so that a worker that crashed or hung is
+ * replaced by a new one that knows the same. A hang is a batch of readings left unanswered.
+ */
+import { type FromWorker, PROTOCOL_VERSION, type ToWorker } from '../protocol/messages';
+
+export interface WorkerLike {
+  postMessage(message: ToWorker, transfer?: Transferable[]): void;
+  terminate(): void;
+  onmessage: ((ev: MessageEvent<FromWorker>) => void) | null;
+  onerror: ((ev: ErrorEvent | Event) => void) | null;
+}
+
+export interface WorkerClientSettings {
+  /** Readings unanswered this long mean the worker hangs, ms. */
+  hangAfterMs: number;
+  now: () => number;
+}
+
+type ContextMessage = Extract<ToWorker, { type: 'position' | 'manual-declination' | 'calibration' }>;
+
+export class WorkerClient {
+  /** How many times the worker was replaced. */
+  restarts = 0;
+  private worker: WorkerLike;
+  private readonly context = new Map<ContextMessage['type'], ContextMessage>();
+  /** When the oldest unanswered batch was sent, or null. */
+  private waitingSinceMs: number | null = null;
+  private readonly settings: WorkerClientSettings;
+
+  constructor(
+    private readonly create: () => WorkerLike,
+    private readonly onMessage: (m: FromWorker) => void,
+    settings: Partial<WorkerClientSettings> = {},
+  ) {
+    this.settings = { hangAfterMs: 2000, now: () => performance.now(), ...settings };
+    this.worker = this.spawn();
+  }
+
+  /** Sends a control message; position, declination and calibration are kept for a restart. */
+  send(m: ToWorker, transfer: Transferable[] = []): void {
+    if (m.type === 'position' || m.type === 'manual-declination' || m.type === 'calibration') this.context.set(m.type, m);
+    if (m.type === 'readings' && this.waitingSinceMs === null) this.waitingSinceMs = this.settings.now();
+    this.worker.postMessage(m, transfer);
+  }
+
+  /** Call now and then (each animation frame): replaces a worker that stopped answering. */
+  check(): void {
+    if (this.waitingSinceMs !== null && this.settings.now() - this.waitingSinceMs > this.settings.hangAfterMs) this.restart();
+  }
+
+  restart(): void {
+    this.worker.onmessage = null;
+    this.worker.onerror = null;
+    this.worker.terminate();
+    this.restarts++;
+    this.worker = this.spawn();
+  }
+
+  private spawn(): WorkerLike {
+    const w = this.create();
+    this.waitingSinceMs = null;
+    w.onmessage = (ev) => {
+      if (ev.data.type === 'state') this.waitingSinceMs = null;
+      this.onMessage(ev.data);
+    };
+    // An uncaught error inside the worker (or a failed load) ends it: start afresh.
+    w.onerror = (ev) => { ev.preventDefault?.(); this.restart(); };
+    w.postMessage({ type: 'hello', version: PROTOCOL_VERSION });
+    for (const m of this.context.values()) w.postMessage(m);
+    return w;
+  }
+}

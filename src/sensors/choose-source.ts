@@ -1,0 +1,69 @@
+/**
+ * Picks the best compass this browser has. All candidates start at once (a phone without a
+ * magnetometer should not wait for it to time out before trying the next), and the best-ranked
+ * one that delivers wins; the others are stopped. Until a winner is chosen no reading reaches
+ * the engine, so two sources never fight over the heading.
+ */
+import { startAbsoluteOrientationSource, absoluteOrientationAvailable } from './absolute-orientation-source';
+import { magnetometerAvailable, startMagnetometerSource } from './magnetometer-source';
+import { absoluteEventAvailable, startAbsoluteEventSource, startWebkitSource, webkitAvailable, webkitNeedsPermission } from './orientation-event-sources';
+import { FAILURE_RANK, type ReadingSink, type RunningSource, type SourceHooks, SourceFailure, type SourceId, type StartSource } from './source';
+
+export interface Candidate {
+  id: SourceId;
+  start: StartSource;
+}
+
+/** The sources this browser seems to have, best first (the order). */
+export function detectCandidates(): Candidate[] {
+  const c: Candidate[] = [];
+  if (magnetometerAvailable()) c.push({ id: 'magnetometer', start: startMagnetometerSource });
+  if (absoluteOrientationAvailable()) c.push({ id: 'absolute-orientation', start: startAbsoluteOrientationSource });
+  if (absoluteEventAvailable()) c.push({ id: 'deviceorientationabsolute', start: startAbsoluteEventSource });
+  if (webkitAvailable()) c.push({ id: 'webkit', start: startWebkitSource });
+  return c;
+}
+
+/** iOS: the one source there must be started from a tap. */
+export const needsTap = (c: Candidate[]) => c.some((x) => x.id === 'webkit') && webkitNeedsPermission();
+
+export interface Choice {
+  source: RunningSource;
+  /** Why the better-ranked sources were not used. */
+  passedOver: SourceFailure[];
+}
+
+export const NO_SENSOR = () => new SourceFailure('unavailable', 'No compass sensor on this device.');
+
+/** The most useful failure to show: one the user can fix beats one they cannot. */
+export function mostActionable(failures: SourceFailure[]): SourceFailure {
+  let best: SourceFailure | null = null;
+  for (const f of failures) if (!best || FAILURE_RANK[f.kind] < FAILURE_RANK[best.kind]) best = f;
+  return best && best.kind !== 'unavailable' ? best : NO_SENSOR();
+}
+
+export async function chooseSource(candidates: Candidate[], hooks: SourceHooks): Promise<Choice> {
+  let chosen: SourceId | null = null;
+  const attempts = candidates.map((c) => {
+    let last: Parameters<ReadingSink> | null = null;
+    const sink: ReadingSink = (...r) => {
+      if (chosen === c.id) hooks.sink(...r);
+      else last = r;
+    };
+    const onFault = (f: SourceFailure) => { if (chosen === c.id) hooks.onFault(f); };
+    return c.start({ sink, onFault }).then(
+      (source) => ({ ok: true as const, source, replay: () => { if (last) hooks.sink(...last); } }),
+      (err: unknown) => ({ ok: false as const, failure: err instanceof SourceFailure ? err : new SourceFailure('unavailable', String(err)) }),
+    );
+  });
+  const passedOver: SourceFailure[] = [];
+  for (let i = 0; i < attempts.length; i++) {
+    const a = await attempts[i];
+    if (!a.ok) { passedOver.push(a.failure); continue; }
+    chosen = candidates[i].id;
+    a.replay(); // the reading that proved it works
+    for (const later of attempts.slice(i + 1)) void later.then((x) => { if (x.ok) x.source.stop(); });
+    return { source: a.source, passedOver };
+  }
+  throw mostActionable(passedOver);
+}

@@ -1,0 +1,132 @@
+/**
+ * Driving the built app in headless Chromium (Debian's chromium + playwright-core) with
+ * virtual sensors over CDP, as ../shared/research/browser.md describes. Shared by the
+ * end-to-end tests and `npm run bench`.
+ */
+import { existsSync } from 'node:fs';
+import { fileURLToPath } from 'node:url';
+import { build, preview, type PreviewServer } from 'vite';
+import type { Browser, BrowserContext, CDPSession, Page } from 'playwright-core';
+
+export const CHROME = process.env.CHROME_BIN ?? '/usr/bin/chromium';
+export const haveChrome = existsSync(CHROME);
+export const ROOT = fileURLToPath(new URL('../../', import.meta.url));
+export const CHROME_ARGS = [
+  '--no-sandbox', '--disable-background-networking', '--disable-component-update', '--disable-sync',
+  '--no-first-run', '--disable-quic', '--enable-features=GenericSensorExtraClasses',
+];
+export const ALL_PERMISSIONS = ['accelerometer', 'gyroscope', 'magnetometer', 'geolocation', 'screen-wake-lock'];
+
+export type SensorType = 'magnetometer' | 'accelerometer' | 'gyroscope' | 'absolute-orientation';
+
+/** Builds the app into `outDir` and serves it on 127.0.0.1 (a secure context without TLS). */
+export async function serveBuiltApp(outDir: string): Promise<{ url: string; server: PreviewServer }> {
+  process.env.COMPASS_HTTP = '1';
+  await build({ root: ROOT, logLevel: 'error', build: { outDir, emptyOutDir: true } });
+  const server = await preview({ root: ROOT, logLevel: 'error', build: { outDir }, preview: { port: 0, host: '127.0.0.1', strictPort: false } });
+  return { url: server.resolvedUrls!.local[0], server };
+}
+
+export interface OpenOptions {
+  overrides?: SensorType[];
+  permissions?: string[];
+  geolocation?: { latitude: number; longitude: number; accuracy?: number } | null;
+  /** Runs in the page before its scripts (to remove APIs, or stub iOS ones). */
+  init?: () => void;
+  path?: string;
+}
+
+/** Opens the app in a new context of `browser`, or in an existing (persistent) context. */
+export async function openApp(target: Browser | BrowserContext, url: string, o: OpenOptions = {}): Promise<{ context: BrowserContext; page: Page; cdp: CDPSession }> {
+  const context = 'newContext' in target
+    ? await target.newContext({
+      permissions: o.permissions ?? ALL_PERMISSIONS,
+      ...(o.geolocation === null ? {} : { geolocation: o.geolocation ?? { latitude: 52.52, longitude: 13.405, accuracy: 10 } }),
+    })
+    : target;
+  const page = await context.newPage();
+  if (o.init) await page.addInitScript(o.init);
+  const cdp = await context.newCDPSession(page);
+  for (const type of o.overrides ?? []) await cdp.send('Emulation.setSensorOverrideEnabled', { enabled: true, type });
+  await page.goto(url + (o.path ?? ''));
+  return { context, page, cdp };
+}
+
+const rad = (d: number) => (d * Math.PI) / 180;
+
+/** A place's field, horizontal and down components, µT (Berlin is about 19 and 46). */
+export interface Field { horizontalUt: number; downUt: number }
+export const BERLIN_FIELD: Field = { horizontalUt: 19, downUt: 46 };
+
+/** Flat, screen up, the device's top edge at magnetic heading h. */
+export function flatReadings(topHeadingDeg: number, f: Field = BERLIN_FIELD): Readings {
+  const h = rad(topHeadingDeg);
+  return { acc: [0, 0, 9.81], mag: [-f.horizontalUt * Math.sin(h), f.horizontalUt * Math.cos(h), -f.downUt] };
+}
+
+/** Upright in portrait, top edge up, the back camera looking at magnetic heading h. */
+export function uprightReadings(cameraHeadingDeg: number, f: Field = BERLIN_FIELD): Readings {
+  const h = rad(cameraHeadingDeg);
+  // Device axes in ENU: x (right) = (cos h, −sin h, 0), y = up, z (towards the viewer) = −forward.
+  return { acc: [0, 9.81, 0], mag: [-f.horizontalUt * Math.sin(h), -f.downUt, -f.horizontalUt * Math.cos(h)] };
+}
+
+/** Flat AbsoluteOrientationSensor quaternion for a top edge at magnetic heading h (device → ENU). */
+export function flatQuaternion(topHeadingDeg: number): Readings {
+  const h = rad(topHeadingDeg);
+  return { quat: { x: 0, y: 0, z: Math.sin(-h / 2), w: Math.cos(-h / 2) } };
+}
+
+export interface Readings { acc?: readonly number[]; mag?: readonly number[]; quat?: { x: number; y: number; z: number; w: number } }
+
+/** Pushes one set of readings. */
+export async function push(cdp: CDPSession, r: Readings): Promise<void> {
+  const xyz = (v: readonly number[]) => ({ xyz: { x: v[0], y: v[1], z: v[2] } });
+  if (r.acc) await cdp.send('Emulation.setSensorOverrideReadings', { type: 'accelerometer', reading: xyz(r.acc) });
+  if (r.mag) await cdp.send('Emulation.setSensorOverrideReadings', { type: 'magnetometer', reading: xyz(r.mag) });
+  if (r.quat) await cdp.send('Emulation.setSensorOverrideReadings', { type: 'absolute-orientation', reading: { quaternion: r.quat } });
+}
+
+/**
+ * Keeps pushing `r` (the magnetometer polls at 10 Hz, so every 110 ms) until `done` holds in
+ * the page, or fails after `timeoutMs` with what the page showed.
+ */
+export async function feedUntil(page: Page, cdp: CDPSession, r: Readings, done: (d: HeadingData) => boolean, timeoutMs = 8000): Promise<HeadingData> {
+  const until = Date.now() + timeoutMs;
+  let d = await headingData(page);
+  while (Date.now() < until) {
+    await push(cdp, r);
+    await page.waitForTimeout(110);
+    d = await headingData(page);
+    if (done(d)) return d;
+  }
+  throw new Error(`the page never got there; it shows ${JSON.stringify(d)}`);
+}
+
+export async function feedFor(page: Page, cdp: CDPSession, r: Readings, ms: number): Promise<void> {
+  const until = Date.now() + ms;
+  while (Date.now() < until) { await push(cdp, r); await page.waitForTimeout(110); }
+}
+
+export interface HeadingData {
+  trueHeading: string; magneticHeading: string; declination: string; source: string; accuracy: string;
+  status: string; details: string; warnings: string; badge: string; digits: string;
+}
+
+export async function headingData(page: Page): Promise<HeadingData> {
+  return page.evaluate(() => {
+    const h = document.getElementById('heading')!;
+    const text = (id: string) => document.getElementById(id)?.textContent ?? '';
+    return {
+      trueHeading: h.dataset.trueHeading ?? '', magneticHeading: h.dataset.magneticHeading ?? '', declination: h.dataset.declination ?? '',
+      source: h.dataset.source ?? '', accuracy: h.dataset.accuracy ?? '',
+      status: text('status'), details: text('details'), warnings: text('warnings'), badge: text('source'), digits: text('heading-digits'),
+    };
+  });
+}
+
+/** Smallest difference of two headings, degrees. */
+export const headingError = (a: number, b: number) => Math.abs((((a - b) % 360) + 540) % 360 - 180);
+
+/** Settles within `deg` of `target`. */
+export const near = (field: keyof HeadingData, target: number, deg = 1) => (d: HeadingData) => d[field] !== '' && headingError(Number(d[field]), target) < deg;

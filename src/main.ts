@@ -55,6 +55,9 @@ let batch = new Float64Array(16 * READING_STRIDE);
 let count = 0;
 let flushQueued = false;
 let lastReadingMs = performance.now();
+/** The running source has gone quiet (see the frame loop). */
+let silent = false;
+const HINT = 'Hold the phone flat, or upright to aim the camera.';
 function flush(): void {
   flushQueued = false;
   if (count === 0) return;
@@ -74,7 +77,10 @@ const push: ReadingSink = metrics.timed((kind, tMs, a, b, c, d) => {
   batch[o] = kind; batch[o + 1] = tMs; batch[o + 2] = a; batch[o + 3] = b; batch[o + 4] = c; batch[o + 5] = d;
   count++;
   // Only a reading that moves the heading proves the compass is alive (an accelerometer alone is not).
-  if (kind !== ReadingKind.Screen && kind !== ReadingKind.Accelerometer && kind !== ReadingKind.Gyroscope) lastReadingMs = performance.now();
+  if (kind !== ReadingKind.Screen && kind !== ReadingKind.Accelerometer && kind !== ReadingKind.Gyroscope) {
+    lastReadingMs = performance.now();
+    if (silent) { silent = false; say('sensor', HINT); }
+  }
   if (!flushQueued) { flushQueued = true; queueMicrotask(flush); }
 });
 
@@ -161,7 +167,8 @@ function sourceStarted(s: RunningSource): void {
   $<HTMLElement>('source').textContent = SOURCE_NAMES[s.id];
   // The flag that unlocks the raw magnetometer is worth a mention, never a requirement.
   $<HTMLElement>('flag-tip').hidden = s.id === 'magnetometer' || !('AbsoluteOrientationSensor' in window);
-  say('sensor', 'Hold the phone flat, or upright to aim the camera.');
+  silent = false;
+  say('sensor', HINT);
 }
 function sourceFailed(f: unknown): void {
   running = null;
@@ -222,9 +229,12 @@ function frame(nowMs: number): void {
   metrics.restarted(client.restarts);
   client.check();
   if (running && t0 - lastReadingMs > SENSOR_SILENT_MS) {
-    rose.setStale(true);
-    if (t0 - lastRestartMs > 10_000) {
+    if (!silent) {
+      silent = true;
+      rose.setStale(true);
       say('sensor', 'The compass sensor stopped sending readings. Restarting it…');
+    }
+    if (t0 - lastRestartMs > 10_000) {
       running.stop();
       running = null;
       startSensors();

@@ -33,13 +33,16 @@ export interface Choice {
   passedOver: SourceFailure[];
 }
 
-export const NO_SENSOR = () => new SourceFailure('unavailable', 'No compass sensor on this device.');
+export const NO_SENSOR = () => new SourceFailure('unavailable', 'No compass sensor on this device: the compass needs a phone or tablet with one.');
 
-/** The most useful failure to show: one the user can fix beats one they cannot. */
+/**
+ * The most useful failure to show: one the user can fix (a refused permission, a policy)
+ * beats one they cannot; sensors that all fail to start or to read mean there is none.
+ */
 export function mostActionable(failures: SourceFailure[]): SourceFailure {
   let best: SourceFailure | null = null;
   for (const f of failures) if (!best || FAILURE_RANK[f.kind] < FAILURE_RANK[best.kind]) best = f;
-  return best && best.kind !== 'unavailable' ? best : NO_SENSOR();
+  return best && (best.kind === 'denied' || best.kind === 'policy') ? best : NO_SENSOR();
 }
 
 export async function chooseSource(candidates: Candidate[], hooks: SourceHooks): Promise<Choice> {

@@ -80,6 +80,278 @@ describe.skipIf(!haveChrome)('the app in Chromium', () => {
     }, 60_000);
   });
 
+  describe('the other sources, best first', () => {
+    it('AbsoluteOrientationSensor when there is no Magnetometer (Chrome on Android, no flag)', async () => {
+      const { context, page, cdp } = await open(['accelerometer', 'absolute-orientation'], { init: withoutMagnetometer });
+      const d = await feedUntil(page, cdp, flatQuaternion(200), near('magneticHeading', 200, 0.5));
+      expect(d.source).toBe('absolute-orientation');
+      expect(d.badge).toMatch(/orientation sensor/i);
+      expect(headingError(Number(d.trueHeading), 200 + declinationAt(BERLIN.latitude, BERLIN.longitude))).toBeLessThan(0.5);
+      // The OS does not say how good its heading is, and the page does not invent it.
+      expect(d.accuracy).toBe('');
+      expect(d.details).toMatch(/accuracy not given/);
+      await context.close();
+    }, 60_000);
+
+    it('deviceorientationabsolute when there is no Generic Sensor API', async () => {
+      const { context, page, cdp } = await open(['absolute-orientation'], { init: withoutGenericSensors });
+      const d = await feedUntil(page, cdp, flatQuaternion(75), near('magneticHeading', 75, 0.5));
+      expect(d.source).toBe('deviceorientationabsolute');
+      await context.close();
+    }, 60_000);
+
+    it('iOS: a tap asks for permission, then webkitCompassHeading (plus the screen angle); a negative accuracy means "calibrate"', async () => {
+      const { context, page } = await open([], {
+        init: () => {
+          for (const k of ['Magnetometer', 'Accelerometer', 'Gyroscope', 'AbsoluteOrientationSensor', 'RelativeOrientationSensor']) delete (window as unknown as Record<string, unknown>)[k];
+          delete (window as unknown as Record<string, unknown>).ondeviceorientationabsolute;
+          delete (Window.prototype as unknown as Record<string, unknown>).ondeviceorientationabsolute;
+          // What iOS Safari has: the compass fields on the event, and a permission asked from a tap.
+          Object.defineProperty(DeviceOrientationEvent.prototype, 'webkitCompassHeading', { get: () => undefined, configurable: true });
+          Object.defineProperty(DeviceOrientationEvent.prototype, 'webkitCompassAccuracy', { get: () => undefined, configurable: true });
+          (DeviceOrientationEvent as unknown as { requestPermission: () => Promise<string> }).requestPermission = () => {
+            (window as unknown as { asked: boolean }).asked = true;
+            return Promise.resolve('granted');
+          };
+        },
+      });
+      const fire = (heading: number, accuracy: number) => page.evaluate(([h, a]) => {
+        const ev = new DeviceOrientationEvent('deviceorientation', { alpha: 0, beta: 0, gamma: 0, absolute: false });
+        Object.defineProperties(ev, { webkitCompassHeading: { value: h }, webkitCompassAccuracy: { value: a } });
+        window.dispatchEvent(ev);
+      }, [heading, accuracy]);
+      await expect.poll(() => page.isVisible('#start')).toBe(true);
+      expect((await headingData(page)).status).toMatch(/Tap/);
+      await page.click('#start');
+      await expect.poll(() => page.evaluate(() => (window as unknown as { asked?: boolean }).asked)).toBe(true);
+      let d = await headingData(page);
+      for (let i = 0; i < 40 && !near('magneticHeading', 300, 0.5)(d); i++) { await fire(300, 8); await page.waitForTimeout(50); d = await headingData(page); }
+      expect(d.source).toBe('webkit');
+      expect(Number(d.accuracy)).toBeCloseTo(8, 5);
+      expect(d.badge).toMatch(/iOS/);
+      // Negative accuracy: iOS's compass is not calibrated; the page shows no heading and says what to do.
+      for (let i = 0; i < 5; i++) { await fire(300, -1); await page.waitForTimeout(50); }
+      d = await headingData(page);
+      expect(d.magneticHeading).toBe('');
+      expect(d.digits).toBe('---');
+      expect(d.warnings).toMatch(/figure eight/);
+      await context.close();
+    }, 60_000);
+
+    it('no sensors at all: "no compass sensor", and never a needle', async () => {
+      const { context, page } = await open([]);
+      await expect.poll(async () => (await headingData(page)).status, { timeout: 15_000 }).toMatch(/No compass sensor on this device/);
+      const d = await headingData(page);
+      expect(d.source).toBe('none');
+      expect(d.trueHeading).toBe('');
+      expect(d.digits).toBe('---');
+      expect(d.badge).toBe('No compass sensor');
+      await context.close();
+    }, 60_000);
+
+    it('motion sensors refused: says so and how to allow them', async () => {
+      const { context, page } = await open(['magnetometer', 'accelerometer', 'absolute-orientation'], { permissions: ['geolocation'] });
+      await expect.poll(async () => (await headingData(page)).status, { timeout: 15_000 }).toMatch(/refused.*Allow motion sensors/);
+      expect((await headingData(page)).source).toBe('none');
+      await context.close();
+    }, 60_000);
+
+    it('a Permissions-Policy that blocks the sensors: says so', async () => {
+      const context = await browser.newContext({ permissions: ALL_PERMISSIONS, geolocation: { ...BERLIN, accuracy: 10 } });
+      await context.route('**/*', async (route) => {
+        const response = await route.fetch();
+        const headers = { ...response.headers() };
+        if (route.request().resourceType() === 'document') headers['permissions-policy'] = 'magnetometer=(), accelerometer=(), gyroscope=()';
+        await route.fulfill({ response, headers });
+      });
+      const { page } = await openApp(context, url, { overrides: ['magnetometer', 'accelerometer', 'absolute-orientation'] });
+      await expect.poll(async () => (await headingData(page)).status, { timeout: 15_000 }).toMatch(/Permissions-Policy/);
+      expect((await headingData(page)).source).toBe('none');
+      await context.close();
+    }, 60_000);
+
+    it('a sensor that stops: the heading goes blank and the page says so', async () => {
+      const { context, page, cdp } = await open(['magnetometer', 'accelerometer']);
+      await feedUntil(page, cdp, flatReadings(45), near('magneticHeading', 45, 0.5));
+      // No more readings: within a few seconds the stale heading must not be shown.
+      await expect.poll(async () => (await headingData(page)).digits, { timeout: 10_000 }).toBe('---');
+      expect((await headingData(page)).status).toMatch(/stopped/);
+      // Readings again: the compass comes back by itself.
+      await feedUntil(page, cdp, flatReadings(90), near('magneticHeading', 90, 0.5), 20_000);
+      await context.close();
+    }, 60_000);
+  });
+
+  describe('position and declination', () => {
+    it('Cape Town: the declination follows the position (west, negative), is stored, and is there at once on the next start without a fix', async () => {
+      const context = await browser.newContext({ permissions: ALL_PERMISSIONS, geolocation: { ...CAPE_TOWN, accuracy: 10 } });
+      const { page, cdp } = await openApp(context, url, { overrides: ['magnetometer', 'accelerometer'] });
+      const decl = declinationAt(CAPE_TOWN.latitude, CAPE_TOWN.longitude);
+      expect(decl).toBeLessThan(-20);
+      let d = await feedUntil(page, cdp, flatReadings(0, { horizontalUt: 10, downUt: 22 }), (x) => x.declination !== '' && x.magneticHeading !== '');
+      expect(Number(d.declination)).toBeCloseTo(decl, 1);
+      expect(headingError(Number(d.trueHeading), decl)).toBeLessThan(0.5);
+      // The next start, with location now refused: the stored position gives true north at once.
+      await context.clearPermissions();
+      await context.grantPermissions(['accelerometer', 'gyroscope', 'magnetometer', 'screen-wake-lock']);
+      await page.reload();
+      // No sensor reading yet, and no fix: the declination is there from the stored position.
+      await expect.poll(async () => (await headingData(page)).declination, { timeout: 3000 }).not.toBe('');
+      expect(Number((await headingData(page)).declination)).toBeCloseTo(decl, 1);
+      await expect.poll(async () => (await headingData(page)).status).toMatch(/Location refused: using the position from/);
+      await context.close();
+    }, 60_000);
+
+    it('no position at all: magnetic north, and it says so; a position or a declination typed in makes it true north', async () => {
+      const { context, page, cdp } = await open(['magnetometer', 'accelerometer'], { permissions: ['accelerometer', 'gyroscope', 'magnetometer'], geolocation: null });
+      let d = await feedUntil(page, cdp, flatReadings(100), near('magneticHeading', 100, 0.5));
+      expect(d.trueHeading).toBe('');
+      expect(d.details).toMatch(/Magnetic north · declination unknown/);
+      await expect.poll(async () => (await headingData(page)).status).toMatch(/Location refused: showing magnetic north/);
+      // By hand: a bad entry is refused with the reason, a good one is used.
+      await page.click('#open-settings');
+      await page.fill('#declination', 'east-ish');
+      await page.click('#save-declination');
+      await expect.poll(() => page.textContent('#settings-error')).toMatch(/Enter the declination/);
+      await page.fill('#declination', '−7,5');
+      await page.click('#save-declination');
+      d = await feedUntil(page, cdp, flatReadings(100), (x) => x.declination !== '');
+      expect(Number(d.declination)).toBeCloseTo(-7.5, 5);
+      expect(Number(d.trueHeading)).toBeCloseTo(92.5, 0);
+      expect(d.details).toMatch(/set by hand/);
+      // Back to automatic, then a position typed in: the WMM declination there.
+      await page.click('#open-settings');
+      await page.click('#auto-declination');
+      await page.click('#open-settings');
+      await page.fill('#lat', '-33.9249');
+      await page.fill('#lon', '18.4241');
+      await page.click('#save-position');
+      d = await feedUntil(page, cdp, flatReadings(100), (x) => x.declination !== '' && Number(x.declination) < -20);
+      expect(Number(d.declination)).toBeCloseTo(declinationAt(CAPE_TOWN.latitude, CAPE_TOWN.longitude), 1);
+      await context.close();
+    }, 60_000);
+
+    it('a damaged stored position is ignored with a message, and the app still runs', async () => {
+      const { context, page, cdp } = await open(['magnetometer', 'accelerometer'], {
+        permissions: ['accelerometer', 'gyroscope', 'magnetometer'], geolocation: null,
+        init: () => { if (!sessionStorage.getItem('seeded')) { sessionStorage.setItem('seeded', '1'); localStorage.setItem('compass.position.v1', '{"latDeg": "north", "lonDeg": 999'); } },
+      });
+      await expect.poll(async () => (await headingData(page)).status).toMatch(/damaged and has been ignored/);
+      await feedUntil(page, cdp, flatReadings(10), near('magneticHeading', 10, 0.5));
+      expect(await page.evaluate(() => localStorage.getItem('compass.position.v1'))).toBeNull();
+      await context.close();
+    }, 60_000);
+  });
+
+  describe('using it', () => {
+    it('bearing lock: keep a bearing, turn, and see how far off it is', async () => {
+      const { context, page, cdp } = await open(['magnetometer', 'accelerometer']);
+      const decl = declinationAt(BERLIN.latitude, BERLIN.longitude);
+      await feedUntil(page, cdp, flatReadings(60), near('magneticHeading', 60, 0.3));
+      await page.click('#lock');
+      expect(await page.getAttribute('#lock', 'aria-pressed')).toBe('true');
+      const locked = Number(await page.getAttribute('#bearing', 'data-bearing'));
+      expect(headingError(locked, 60 + decl)).toBeLessThan(0.5);
+      // Turn 25° left: the locked bearing is now 25° to the right.
+      await feedUntil(page, cdp, flatReadings(35), near('magneticHeading', 35, 0.3));
+      await expect.poll(async () => Number(await page.getAttribute('#bearing', 'data-off-by'))).toBeCloseTo(25, 0);
+      expect(await page.textContent('#bearing')).toMatch(/turn 25° right/);
+      await page.click('#lock');
+      expect(await page.isVisible('#bearing')).toBe(false);
+      await context.close();
+    }, 60_000);
+
+    it('keeps the screen on while visible', async () => {
+      const { context, page, cdp } = await open(['magnetometer', 'accelerometer']);
+      await feedFor(page, cdp, flatReadings(0), 300);
+      await expect.poll(() => page.evaluate(() => document.body.dataset.wakeLock)).toBe('on');
+      await context.close();
+    }, 60_000);
+
+    it('accessible: named controls, a calm aria-live reading, no live region on the digits', async () => {
+      const { context, page, cdp } = await open(['magnetometer', 'accelerometer']);
+      // The spoken reading changes at most every 3 s.
+      await feedUntil(page, cdp, flatReadings(90), (x) => near('magneticHeading', 90, 0.5)(x) && /degrees, [NESW]+, true north/.test(x.spoken), 10_000);
+      expect(await page.getAttribute('#rose', 'role')).toBe('img');
+      expect(await page.getAttribute('#rose', 'aria-label')).toMatch(/Compass rose/);
+      expect(await page.getAttribute('#open-settings', 'aria-label')).toMatch(/settings/i);
+      expect(await page.getAttribute('#heading', 'aria-live')).toBeNull();
+      await context.close();
+    }, 60_000);
+
+    it('the worker crashes, then hangs: it is replaced each time and the position is kept', async () => {
+      const { context, page, cdp } = await open(['magnetometer', 'accelerometer'], { path: '?metrics' });
+      const decl = declinationAt(BERLIN.latitude, BERLIN.longitude);
+      await feedUntil(page, cdp, flatReadings(45), (x) => near('magneticHeading', 45, 0.5)(x) && x.declination !== '');
+      const restarts = () => page.evaluate(() => (globalThis as unknown as { __compassMetrics: { workerRestarts: number } }).__compassMetrics.workerRestarts);
+      expect(await restarts()).toBe(0);
+      // An uncaught error inside the worker.
+      await page.workers()[0].evaluate(() => { setTimeout(() => { throw new Error('injected crash'); }); });
+      await feedUntil(page, cdp, flatReadings(50), near('magneticHeading', 50, 0.5));
+      expect(await restarts()).toBe(1);
+      // A worker that stops answering.
+      await expect.poll(() => page.workers().length).toBe(1);
+      await page.workers()[0].evaluate(() => { setTimeout(() => { for (;;) { /* hang */ } }); });
+      const d = await feedUntil(page, cdp, flatReadings(55), (x) => near('magneticHeading', 55, 0.5)(x), 15_000);
+      expect(await restarts()).toBe(2);
+      // No new fix came in: the position was handed to the new workers by the page.
+      expect(Number(d.declination)).toBeCloseTo(decl, 1);
+      expect(headingError(Number(d.trueHeading), 55 + decl)).toBeLessThan(0.5);
+      await context.close();
+    }, 60_000);
+  });
+
+  describe('the PWA', () => {
+    it('is installable (Page.getInstallabilityErrors is empty) and works offline after one visit', async () => {
+      const dir = mkdtempSync(join(tmpdir(), 'compass-profile-'));
+      const context = await chromium.launchPersistentContext(dir, {
+        executablePath: CHROME, args: CHROME_ARGS, permissions: ALL_PERMISSIONS, geolocation: { ...CAPE_TOWN, accuracy: 10 },
+      });
+      try {
+        const { page, cdp } = await openApp(context, url, { overrides: ['magnetometer', 'accelerometer'] });
+        const manifest = await cdp.send('Page.getAppManifest');
+        expect(manifest.errors).toEqual([]);
+        await expect.poll(async () => (await cdp.send('Page.getInstallabilityErrors')).installabilityErrors, { timeout: 15_000 }).toEqual([]);
+        const parsed = JSON.parse(manifest.data ?? '{}') as { display: string; icons: { sizes: string; purpose?: string }[] };
+        expect(parsed.display).toBe('standalone');
+        expect(parsed.icons.map((i) => `${i.sizes} ${i.purpose ?? 'any'}`)).toEqual(expect.arrayContaining(['192x192 any', '512x512 any', '192x192 maskable', '512x512 maskable']));
+        await feedUntil(page, cdp, flatReadings(0, { horizontalUt: 10, downUt: 22 }), (x) => x.declination !== '');
+        // The service worker has cached everything and controls the page.
+        await page.evaluate(() => navigator.serviceWorker.ready);
+        await expect.poll(() => page.evaluate(() => document.body.dataset.offlineReady), { timeout: 15_000 }).toBe('true');
+        await page.reload();
+        await expect.poll(() => page.evaluate(() => navigator.serviceWorker.controller !== null)).toBe(true);
+        // Offline, with no location either: the app loads, the worker and the WMM load, and
+        // the stored position still gives true north.
+        await context.setOffline(true);
+        await context.clearPermissions();
+        await context.grantPermissions(['accelerometer', 'gyroscope', 'magnetometer']);
+        await page.reload();
+        const d = await feedUntil(page, cdp, flatReadings(30, { horizontalUt: 10, downUt: 22 }), (x) => near('magneticHeading', 30, 0.5)(x) && x.trueHeading !== '');
+        expect(Number(d.declination)).toBeCloseTo(declinationAt(CAPE_TOWN.latitude, CAPE_TOWN.longitude), 1);
+        await context.setOffline(false);
+      } finally {
+        await context.close();
+        rmSync(dir, { recursive: true, force: true });
+      }
+    }, 90_000);
+  });
+
+  it('an insecure connection: says to use https, and shows no heading', async () => {
+    const port = new URL(url).port;
+    const insecure = await chromium.launch({ executablePath: CHROME, args: [...CHROME_ARGS, '--host-resolver-rules=MAP compass.test 127.0.0.1'] });
+    try {
+      const context = await insecure.newContext({ permissions: ALL_PERMISSIONS });
+      const page = await context.newPage();
+      await page.goto(`http://compass.test:${port}/`);
+      expect(await page.evaluate(() => isSecureContext)).toBe(false);
+      await expect.poll(async () => (await headingData(page)).status).toMatch(/secure connection.*https/);
+      expect((await headingData(page)).source).toBe('none');
+    } finally {
+      await insecure.close();
+    }
+  }, 60_000);
+
   async function open(overrides: ('magnetometer' | 'accelerometer' | 'absolute-orientation')[], o: Parameters<typeof openApp>[2] = {}) {
     return openApp(browser, url, { overrides, ...o });
   }

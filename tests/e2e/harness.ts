@@ -23,7 +23,7 @@ export type SensorType = 'magnetometer' | 'accelerometer' | 'gyroscope' | 'absol
 export async function serveBuiltApp(outDir: string): Promise<{ url: string; server: PreviewServer }> {
   process.env.COMPASS_HTTP = '1';
   await build({ root: ROOT, logLevel: 'error', build: { outDir, emptyOutDir: true } });
-  const server = await preview({ root: ROOT, logLevel: 'error', build: { outDir }, preview: { port: 0, host: '127.0.0.1', strictPort: false } });
+  const server = await preview({ root: ROOT, logLevel: 'error', build: { outDir }, preview: { port: 0, host: '127.0.0.1', strictPort: false, allowedHosts: ['compass.test'] } });
   return { url: server.resolvedUrls!.local[0], server };
 }
 
@@ -110,19 +110,24 @@ export async function feedFor(page: Page, cdp: CDPSession, r: Readings, ms: numb
 
 export interface HeadingData {
   trueHeading: string; magneticHeading: string; declination: string; source: string; accuracy: string;
-  status: string; details: string; warnings: string; badge: string; digits: string;
+  status: string; details: string; warnings: string; badge: string; digits: string; spoken: string;
 }
 
+// A string, not a function: tools that run this file through esbuild (tsx, for the bench)
+// would otherwise wrap inner functions in a helper the page does not have.
+const READ_HEADING = `(() => {
+  const h = document.getElementById('heading');
+  const text = (id) => document.getElementById(id)?.textContent ?? '';
+  const d = h ? h.dataset : {};
+  return {
+    trueHeading: d.trueHeading ?? '', magneticHeading: d.magneticHeading ?? '', declination: d.declination ?? '',
+    source: d.source ?? '', accuracy: d.accuracy ?? '',
+    status: text('status'), details: text('details'), warnings: text('warnings'), badge: text('source'), digits: text('heading-digits'), spoken: text('spoken'),
+  };
+})()`;
+
 export async function headingData(page: Page): Promise<HeadingData> {
-  return page.evaluate(() => {
-    const h = document.getElementById('heading')!;
-    const text = (id: string) => document.getElementById(id)?.textContent ?? '';
-    return {
-      trueHeading: h.dataset.trueHeading ?? '', magneticHeading: h.dataset.magneticHeading ?? '', declination: h.dataset.declination ?? '',
-      source: h.dataset.source ?? '', accuracy: h.dataset.accuracy ?? '',
-      status: text('status'), details: text('details'), warnings: text('warnings'), badge: text('source'), digits: text('heading-digits'),
-    };
-  });
+  return page.evaluate(READ_HEADING) as Promise<HeadingData>;
 }
 
 /** Smallest difference of two headings, degrees. */

@@ -10,6 +10,9 @@ import { CompassEngine } from '../src/core/engine';
 import { createHeadingFilter, updateHeadingFilter, type HeadingFilterKind } from '../src/core/heading-filter';
 import { createTiltResult, tiltHeadingEuler, tiltHeadingVector } from '../src/core/tilt';
 import { nodeMagneticModel } from '../src/cli/node-model';
+import { createWorkerState, handle } from '../src/worker/handle';
+import { READING_STRIDE, ReadingKind } from '../src/protocol/messages';
+import { browserFigures } from './browser';
 import { attitude, headingError, readings, rng, worldField } from '../tests/helpers/scenario';
 
 const model = nodeMagneticModel();
@@ -146,6 +149,28 @@ for (const [label, noiseDeg] of [['mid-latitude (1.1°/reading)', 1.1], ['78°N 
   }
   report(`compass replay, ${nMag} magnetometer + ${nMag} accelerometer readings, whole process, readings/s`, (nMag / best).toFixed(0));
 }
+
+// --- worker: one batch (what one animation frame brings: 1 magnetometer + 4 accelerometer + 4 gyroscope readings) ---
+{
+  const ws = createWorkerState(model);
+  handle(ws, { type: 'position', latDeg: 60.2, lonDeg: 24.6, altKm: 0, epochMs: Date.UTC(2026, 5, 1) });
+  const n = 9;
+  const buf = new Float64Array(n * READING_STRIDE);
+  const rd = readings(attitude(40, 5, -3), worldField(9.6, 74.5, 52.3));
+  let t = 0;
+  const fill = () => {
+    for (let i = 0; i < n; i++) {
+      const kind = i === 0 ? ReadingKind.Magnetometer : i % 2 ? ReadingKind.Accelerometer : ReadingKind.Gyroscope;
+      const v = kind === ReadingKind.Magnetometer ? rd.mag : kind === ReadingKind.Accelerometer ? rd.acc : [0.01, 0, 0];
+      buf[i * READING_STRIDE] = kind; buf[i * READING_STRIDE + 1] = (t += 4); buf[i * READING_STRIDE + 2] = v[0]; buf[i * READING_STRIDE + 3] = v[1]; buf[i * READING_STRIDE + 4] = v[2];
+    }
+  };
+  const N = 20_000;
+  const ns = nsPer(N, () => { for (let k = 0; k < N; k++) { fill(); handle(ws, { type: 'readings', readings: buf, count: n }); } });
+  report('worker handle(), one batch of 9 readings with its state reply, µs', (ns / 1000).toFixed(2));
+}
+
+await browserFigures(report);
 
 process.stdout.write('\n| figure | value |\n|---|---|\n' + rows.map(([a, b]) => `| ${a} | ${b} |`).join('\n') + '\n');
 if (sink === 42) process.stdout.write('\n');

@@ -79,6 +79,7 @@ const push: ReadingSink = metrics.timed((kind, tMs, a, b, c, d) => {
   // Only a reading that moves the heading proves the compass is alive (an accelerometer alone is not).
   if (kind !== ReadingKind.Screen && kind !== ReadingKind.Accelerometer && kind !== ReadingKind.Gyroscope) {
     lastReadingMs = performance.now();
+    metrics.received(tMs);
     if (silent) { silent = false; say('sensor', HINT); }
   }
   if (!flushQueued) { flushQueued = true; queueMicrotask(flush); }

@@ -2,7 +2,7 @@
  * The built app in headless Chromium with virtual sensors: what a user sees, source by source.
  * Skipped where no Chromium is installed, except in CI, where it is required.
  */
-import { mkdtempSync, rmSync } from 'node:fs';
+import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
@@ -11,7 +11,7 @@ import { chromium, type Browser } from 'playwright-core';
 import { nodeMagneticModel } from '../../src/cli/node-model';
 import {
   CHROME, CHROME_ARGS, ALL_PERMISSIONS, feedFor, feedUntil, flatQuaternion, flatReadings, haveChrome, headingData, headingError,
-  near, openApp, serveBuiltApp, uprightReadings,
+  near, openApp, ROOT, serveBuiltApp, uprightReadings,
 } from './harness';
 
 if (process.env.CI && !haveChrome) throw new Error(`CI needs Chromium at ${CHROME} for the end-to-end tests (.ci/run installs it)`);
@@ -331,6 +331,30 @@ describe.skipIf(!haveChrome)('the app in Chromium', () => {
         expect(Number(d.declination)).toBeCloseTo(declinationAt(CAPE_TOWN.latitude, CAPE_TOWN.longitude), 1);
         await context.setOffline(false);
       } finally {
+        await context.close();
+        rmSync(dir, { recursive: true, force: true });
+      }
+    }, 90_000);
+    it('a new version: the page offers "Reload", and only the user’s tap switches to it', async () => {
+      const dir = mkdtempSync(join(tmpdir(), 'compass-profile-'));
+      const swFile = join(ROOT, 'dist-e2e', 'sw.js');
+      const original = readFileSync(swFile, 'utf8');
+      const context = await chromium.launchPersistentContext(dir, { executablePath: CHROME, args: CHROME_ARGS, permissions: ALL_PERMISSIONS, geolocation: { ...BERLIN, accuracy: 10 } });
+      try {
+        const { page } = await openApp(context, url, {});
+        await expect.poll(() => page.evaluate(() => document.body.dataset.offlineReady), { timeout: 15_000 }).toBe('true');
+        const firstScript = await page.evaluate(() => navigator.serviceWorker.controller?.scriptURL ?? (navigator.serviceWorker.ready.then((r) => r.active?.scriptURL)));
+        expect(firstScript).toMatch(/sw\.js$/);
+        // Deploy a new build (a changed service worker), and come back.
+        writeFileSync(swFile, `${original}\n// next version\n`);
+        await page.reload();
+        await expect.poll(() => page.isVisible('#update'), { timeout: 15_000 }).toBe(true);
+        const waiting = () => page.evaluate(async () => (await navigator.serviceWorker.getRegistration())?.waiting !== null);
+        expect(await waiting()).toBe(true); // installed, but not in charge until the user says so
+        await Promise.all([page.waitForEvent('load', { timeout: 15_000 }), page.click('#reload')]);
+        await expect.poll(waiting).toBe(false);
+      } finally {
+        writeFileSync(swFile, original);
         await context.close();
         rmSync(dir, { recursive: true, force: true });
       }

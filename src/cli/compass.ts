@@ -4,6 +4,7 @@
  */
 import { readFileSync } from 'node:fs';
 import { gunzipSync } from 'node:zlib';
+import { CalibrationFileError, calibrationFromJson, calibrationToJson } from '../core/calibration/json';
 import { DeclinationInputError, type FieldAtPoint } from '../core/declination';
 import { CompassEngine, type EngineState } from '../core/engine';
 import type { AxisMode } from '../core/frames';
@@ -60,18 +61,56 @@ function cmdReplay(args: string[], out: StdoutWriter): void {
   if (positionals.length !== 1) throw new BadInput('replay needs exactly one trace FILE');
   const axis = (values.axis ?? 'auto') as AxisMode;
   if (axis !== 'auto' && axis !== 'screen-up' && axis !== 'camera') throw new BadInput(`--axis must be auto, screen-up or camera, got "${values.axis}"`);
-  if (typeof values.calibration === 'string') {
-    throw new BadInput(`--calibration: loading a saved calibration is not available yet (it comes with the calibration work); replay without it`);
-  }
+  const background = values['no-calibration'] !== true;
+  const start = typeof values.calibration === 'string' ? loadCalibrationFile(values.calibration) : null;
   const trace = loadTraceFile(positionals[0]);
-  process.stderr.write('compass: replaying with no magnetometer calibration (background calibration is not available yet)\n');
   if (!trace.location && !trace.geolocation) process.stderr.write('compass: the trace has no location, so only magnetic headings are given\n');
-  const engine = new CompassEngine({ axisMode: axis }, nodeMagneticModel());
+  const engine = new CompassEngine({ axisMode: axis, backgroundCalibration: background }, nodeMagneticModel());
+  if (start) engine.setCalibration(start);
   replayTrace(trace, engine, (state) => out.write(replayLine(state)), { noGyro: values['no-gyro'] === true });
   if (engine.state.field?.outOfRange) process.stderr.write(`compass: the date is outside ${engine.state.field.model}'s validity; declination is extrapolated\n`);
+  const c = engine.calibration;
+  process.stderr.write(`compass: calibration at the end: ${c.quality === 'none' ? 'none' : `${c.solver}-parameter, fit error ${c.fitErrorPercent.toFixed(2)}%, ${c.quality}`}${background ? '' : ' (background calibration off)'}\n`);
   const sk = engine.state.skipped;
-  const skippedTotal = sk.magnetometer + sk.accelerometer + sk.gyroscope + sk.screen + sk.position;
+  const skippedTotal = sk.magnetometer + sk.accelerometer + sk.gyroscope + sk.screen + sk.position + sk.orientation;
   if (skippedTotal > 0) process.stderr.write(`compass: skipped readings ${JSON.stringify(sk)}\n`);
+}
+
+function loadCalibrationFile(file: string) {
+  let text: string;
+  try {
+    text = readFileSync(file, 'utf8');
+  } catch (e) {
+    throw new BadInput(`${file}: cannot read (${(e as NodeJS.ErrnoException).code ?? String(e)})`);
+  }
+  if (text.length > 65_536) throw new BadInput(`${file}: too large for a calibration (${text.length} bytes)`);
+  let json: unknown;
+  try {
+    json = JSON.parse(text);
+  } catch (e) {
+    throw new BadInput(`${file}: not valid JSON (${(e as Error).message})`);
+  }
+  return calibrationFromJson(json, file);
+}
+
+/**
+ * `calibrate FILE`: the trace's readings go through the same engine and sample gate as in the
+ * app, then the best solver the samples support is run once more on the whole buffer.
+ */
+function cmdCalibrate(args: string[], out: StdoutWriter): void {
+  const { positionals } = parseCliArgs(args, {});
+  if (positionals.length !== 1) throw new BadInput('calibrate needs exactly one trace FILE');
+  const file = positionals[0];
+  const trace = loadTraceFile(file);
+  const engine = new CompassEngine({}, nodeMagneticModel());
+  replayTrace(trace, engine, () => {});
+  const expected = engine.state.field ? engine.state.field.totalIntensityNt / 1000 : null;
+  const result = engine.calibrator!.solve(expected);
+  if ('reason' in result) throw new BadInput(`${file}: cannot calibrate: ${result.message}`);
+  const { quality: _quality, ...json } = calibrationToJson(result);
+  void _quality;
+  process.stderr.write(`compass: ${result.solver}-parameter fit on ${result.samplesUsed} samples, ${Math.round(result.coverage * 100)}% coverage, fit error ${result.fitErrorPercent.toFixed(2)}% (${result.quality})\n`);
+  out.write(JSON.stringify(json) + '\n');
 }
 
 function fieldJson(f: FieldAtPoint): Record<string, unknown> {
@@ -160,9 +199,7 @@ export function main(argv: string[]): number {
     switch (sub) {
       case 'replay': cmdReplay(rest, out); break;
       case 'declination': cmdDeclination(rest, out); break;
-      case 'calibrate':
-        process.stderr.write('compass: calibrate is not available yet (it comes with the calibration work)\n');
-        return 1;
+      case 'calibrate': cmdCalibrate(rest, out); break;
       case undefined: case '-h': case '--help':
         process.stderr.write(USAGE + '\n');
         return sub === undefined ? 2 : 0;
@@ -173,7 +210,7 @@ export function main(argv: string[]): number {
     return 0;
   } catch (e) {
     out.flush();
-    if (e instanceof BadInput || e instanceof TraceError || e instanceof ArgError) {
+    if (e instanceof BadInput || e instanceof TraceError || e instanceof ArgError || e instanceof CalibrationFileError) {
       process.stderr.write(`compass: ${e.message}\n`);
       return 2;
     }

@@ -9,6 +9,7 @@
 import { RAD_PER_DEG, wrap360 } from './angles';
 import { type AxisSelectSettings, createAxisSelect, updateAxisSelect, type AxisSelectState } from './axis-select';
 import { type MagCalibration, applyCalibration, createIdentityCalibration, type CalibrationQuality } from './calibration/model';
+import { Calibrator, type CalibratorSettings, type Refusal, toCalibration } from './calibration/calibrator';
 import type { FieldAtPoint, MagneticModel } from './declination';
 import { type Axis, type AxisMode, type ScreenAngleDeg, isScreenAngle } from './frames';
 import {
@@ -43,6 +44,9 @@ export interface EngineSettings {
   disturbedFieldShare: number;
   /** Dip may differ from the expected inclination by this many degrees before it counts as disturbed. */
   disturbedDipDeg: number;
+  /** Calibrate in the background from the raw readings (`compass replay --no-calibration` turns it off). */
+  backgroundCalibration: boolean;
+  calibrator: Partial<CalibratorSettings>;
 }
 
 export const defaultEngineSettings: Readonly<EngineSettings> = {
@@ -57,6 +61,8 @@ export const defaultEngineSettings: Readonly<EngineSettings> = {
   readings: defaultReadingCheckSettings,
   disturbedFieldShare: 0.25,
   disturbedDipDeg: 15,
+  backgroundCalibration: true,
+  calibrator: {},
 };
 
 export interface SkipCounts {
@@ -85,6 +91,13 @@ export interface EngineState {
   field: FieldAtPoint | null;
   axis: Axis;
   calibration: CalibrationQuality;
+  /** Bumped each time the calibration in use changes (a new fit, or one set from outside). */
+  calibrationVersion: number;
+  /** The background calibration's samples and their orientation coverage, [0, 1]. */
+  calibrationSamples: number;
+  calibrationCoverage: number;
+  /** Why the last background fit was refused, or null. */
+  calibrationRefusal: Refusal['reason'] | null;
   /** Estimated error of `headingDeg` (1σ-ish), degrees; null when there is no heading. */
   accuracyDeg: number | null;
   disturbed: boolean;
@@ -117,6 +130,10 @@ function createState(): EngineState {
     field: null,
     axis: 'screen-up',
     calibration: 'none',
+    calibrationVersion: 0,
+    calibrationSamples: 0,
+    calibrationCoverage: 0,
+    calibrationRefusal: null,
     accuracyDeg: null,
     disturbed: false,
     source: 'none',
@@ -134,6 +151,8 @@ export class CompassEngine {
   readonly settings: EngineSettings;
   readonly state: EngineState = createState();
   calibration: MagCalibration = createIdentityCalibration();
+  /** The background calibrator (null when turned off). */
+  readonly calibrator: Calibrator | null;
 
   private readonly model: MagneticModel | null;
   private readonly filter: HeadingFilterState;
@@ -160,6 +179,7 @@ export class CompassEngine {
     this.model = model;
     this.filter = createHeadingFilter(this.settings.filter);
     this.axisSelect = createAxisSelect(this.settings.axisMode, this.settings.axis);
+    this.calibrator = this.settings.backgroundCalibration ? new Calibrator(this.settings.calibrator) : null;
     this.state.axis = this.axisSelect.axis;
   }
 
@@ -219,16 +239,28 @@ export class CompassEngine {
     this.refreshDeclination();
   }
 
-  /** Replaces the magnetometer calibration in use (a copy is kept). */
+  /**
+   * Replaces the magnetometer calibration in use (a copy is kept): one stored earlier, or
+   * given to `replay --calibration`. Background calibration goes on from it.
+   */
   setCalibration(cal: MagCalibration): void {
+    this.useCalibration(cal);
+    if (cal.quality !== 'none') this.calibrator?.adopt(cal, this.lastMagTMs > -Infinity ? this.lastMagTMs : 0);
+  }
+
+  private useCalibration(cal: MagCalibration): void {
     this.calibration = {
       offsetUt: Float64Array.from(cal.offsetUt),
       softIron: Float64Array.from(cal.softIron),
       fieldStrengthUt: cal.fieldStrengthUt,
       fitErrorPercent: cal.fitErrorPercent,
       quality: cal.quality,
+      solver: cal.solver,
+      samplesUsed: cal.samplesUsed,
+      coverage: cal.coverage,
     };
     this.state.calibration = cal.quality;
+    this.state.calibrationVersion++;
   }
 
   /**
@@ -241,6 +273,19 @@ export class CompassEngine {
     if (why) return this.skip('magnetometer', why);
     this.lastMagTMs = tMs;
     st.tMs = tMs;
+    const cal = this.calibrator;
+    if (cal && this.haveGravity) {
+      const g = this.gravity;
+      if (cal.add(tMs, x, y, z, g[0], g[1], g[2])) {
+        st.calibrationSamples = cal.buffer.size;
+        st.calibrationCoverage = cal.buffer.coverage();
+      }
+      if (cal.due(tMs)) {
+        const changed = cal.step(tMs, st.field ? st.field.totalIntensityNt / 1000 : null);
+        st.calibrationRefusal = cal.lastRefusal?.reason ?? null;
+        if (changed && cal.current) this.useCalibration(toCalibration(cal.current));
+      }
+    }
     const m = this.magCal;
     m[0] = x; m[1] = y; m[2] = z;
     applyCalibration(m, m, this.calibration);

@@ -3,7 +3,7 @@ import { spawnSync } from 'node:child_process';
 import { mkdtempSync, writeFileSync, readFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { gzipSync } from 'node:zlib';
+import { gunzipSync, gzipSync } from 'node:zlib';
 import { describe, expect, it } from 'vitest';
 
 const ROOT = new URL('../../', import.meta.url).pathname;
@@ -78,7 +78,8 @@ describe('compass replay', () => {
     expect(last.source).toBe('magnetometer');
     expect(last.calibration).toBe('none');
     expect(Math.abs(((last.heading - last.magneticHeading - last.declination + 540) % 360) - 180)).toBeLessThan(0.01);
-    expect(r.stderr).toMatch(/no magnetometer calibration/);
+    // A phone that only lies flat gives the background calibration nothing to fit.
+    expect(r.stderr).toMatch(/calibration at the end: none/);
   });
 
   it('reads gzipped traces', () => {
@@ -139,5 +140,77 @@ describe('compass replay', () => {
     expect(compass('fly').code).toBe(2);
     expect(compass('replay', SYN, '--bogus').code).toBe(2);
     expect(compass('replay', SYN, '--axis', 'sideways').code).toBe(2);
+  });
+});
+
+describe('compass calibrate', () => {
+  const KEYS = ['solver', 'offset', 'softIron', 'fieldStrength', 'fitErrorPercent', 'samplesUsed', 'coverage'];
+
+  it("Nexus 5 calibration run (d1): the centre within 1 µT of Android's own hard-iron estimate (58.0, −73.8, 412.4) µT", () => {
+    const r = compass('calibrate', 'tests/traces/tyrex/nexus5_magcal_d1.trace.json.gz');
+    expect(r.code).toBe(0);
+    const o = JSON.parse(r.stdout);
+    expect(Object.keys(o)).toEqual(KEYS);
+    expect(['4', '7', '10']).toContain(o.solver);
+    const d = Math.hypot(o.offset[0] - 58.0, o.offset[1] + 73.8, o.offset[2] - 412.4);
+    console.log(`Nexus 5 d1: ${o.solver}-parameter, centre (${o.offset.join(', ')}) µT, ${d.toFixed(2)} µT from Android's; |B| ${o.fieldStrength} µT; fit error ${o.fitErrorPercent}%; ${o.samplesUsed} samples, coverage ${o.coverage}`);
+    expect(d).toBeLessThan(1);
+    // Grenoble, 2016: WMM2015 gives 47.06 µT.
+    expect(Math.abs(o.fieldStrength - 47.06) / 47.06).toBeLessThan(0.03);
+  });
+
+  it('HMC5883L full sphere (gauss, ~20% gain mismatch): comes out spherical', () => {
+    const file = 'tests/traces/sunsided/hmc5883l_full_sphere.trace.json.gz';
+    const r = compass('calibrate', file);
+    expect(r.code).toBe(0);
+    const o = JSON.parse(r.stdout);
+    expect(o.solver).toBe('10');
+    const trace = JSON.parse(gunzipSync(readFileSync(join(ROOT, file))).toString('utf8'));
+    const radii = (cal: (v: number[]) => number[]) => {
+      const n = trace.magnetometer.map((row: number[]) => Math.hypot(...cal(row.slice(1))));
+      const mean = n.reduce((a: number, b: number) => a + b, 0) / n.length;
+      return Math.sqrt(n.reduce((a: number, b: number) => a + (b - mean) ** 2, 0) / n.length) / mean;
+    };
+    const w = o.softIron as number[][];
+    const calibrated = (v: number[]) => {
+      const x = [v[0] - o.offset[0], v[1] - o.offset[1], v[2] - o.offset[2]];
+      return w.map((row) => row[0] * x[0] + row[1] * x[1] + row[2] * x[2]);
+    };
+    const rawSpread = radii((v) => v), calSpread = radii(calibrated);
+    console.log(`HMC5883L: |B| spread ${(rawSpread * 100).toFixed(1)}% raw, ${(calSpread * 100).toFixed(2)}% calibrated`);
+    expect(rawSpread).toBeGreaterThan(0.05);
+    expect(calSpread).toBeLessThan(0.01);
+  });
+
+  it('degenerate data exits 2 with the reason: a phone that only lay flat, a handful of readings', () => {
+    const flat = compass('calibrate', SYN);
+    expect(flat.code).toBe(2);
+    expect(flat.stdout).toBe('');
+    expect(flat.stderr).toMatch(/cannot calibrate: .*(not diverse|too few)/);
+    const j = JSON.parse(gunzipSync(readFileSync(join(ROOT, 'tests/traces/tyrex/nexus5_magcal_d1.trace.json.gz'))).toString('utf8'));
+    j.magnetometer = j.magnetometer.slice(0, 20);
+    const f = join(tmp, 'handful.trace.json');
+    writeFileSync(f, JSON.stringify(j));
+    const few = compass('calibrate', f);
+    expect(few.code).toBe(2);
+    expect(few.stderr).toMatch(/too few samples/);
+  });
+
+  it('replay --calibration starts from a saved calibration; a bad file exits 2; --no-calibration keeps it fixed', () => {
+    const cal = compass('calibrate', 'tests/traces/tyrex/nexus5_magcal_d1.trace.json.gz');
+    const f = join(tmp, 'cal.json');
+    writeFileSync(f, cal.stdout);
+    const withCal = compass('replay', SYN, '--calibration', f, '--no-calibration');
+    expect(withCal.code).toBe(0);
+    expect(JSON.parse(withCal.stdout.trim().split('\n')[0]).calibration).toBe('good');
+    expect(withCal.stderr).toMatch(/background calibration off/);
+    for (const [text, msg] of [['{"solver": "5"}', /solver must be/], ['[1,2]', /must be a JSON object/], ['{', /not valid JSON/],
+      [JSON.stringify({ ...JSON.parse(cal.stdout), softIron: [[1, 0.5, 0], [0, 1, 0], [0, 0, 1]] }), /symmetric/]] as const) {
+      const bad = join(tmp, 'bad-cal.json');
+      writeFileSync(bad, text);
+      const r = compass('replay', SYN, '--calibration', bad);
+      expect(r.code).toBe(2);
+      expect(r.stderr).toMatch(msg);
+    }
   });
 });

@@ -49,7 +49,7 @@ function batch(): Float64Array {
 // calibration shows as a heading that differs from the uncalibrated one.
 const calibration: MagCalibration = {
   offsetUt: Float64Array.from([4, -3, 1]), softIron: Float64Array.from([1, 0, 0, 0, 1, 0, 0, 0, 1]),
-  fieldStrengthUt: 52, fitErrorPercent: 1, quality: 'good',
+  fieldStrengthUt: 52, fitErrorPercent: 1, quality: 'good', solver: 4, samplesUsed: 100, coverage: 0.8,
 };
 
 describe('worker client', () => {

@@ -14,6 +14,11 @@ export interface MagCalibration {
   fieldStrengthUt: number;
   fitErrorPercent: number;
   quality: CalibrationQuality;
+  /** Which solver found it: 4, 7 or 10 parameters; 0 for none. */
+  solver: 0 | 4 | 7 | 10;
+  /** Samples the fit used and the share of orientation bins they covered. */
+  samplesUsed: number;
+  coverage: number;
 }
 
 export function createIdentityCalibration(): MagCalibration {
@@ -23,6 +28,9 @@ export function createIdentityCalibration(): MagCalibration {
     fieldStrengthUt: 0,
     fitErrorPercent: 0,
     quality: 'none',
+    solver: 0,
+    samplesUsed: 0,
+    coverage: 0,
   };
 }
 

@@ -1,0 +1,218 @@
+/**
+ * Background calibration: samples go into the diverse buffer as readings arrive; now and then
+ * the best solver the buffer supports is run, the fit is judged against sane bounds, and it
+ * replaces the calibration in use only if it is better on the same samples. Refusals carry
+ * their reason, so `compass calibrate` and the guided screen can say why.
+ */
+import { type MagCalibration, type CalibrationQuality } from './model';
+import { SampleBuffer, type SampleBufferSettings } from './buffer';
+import { type FitResult, type Solver, fit, fit4, fitErrorPercent } from './fit';
+import { jacobiEigen } from './linalg';
+
+export interface CalibratorSettings {
+  buffer: Partial<SampleBufferSettings>;
+  /** Samples and coverage each solver needs (NXP v7 and MotionCal wait for 10-30× the unknowns). */
+  minSamples: Record<Solver, number>;
+  minCoverage: Record<Solver, number>;
+  /** The samples' spread: smallest over largest eigenvalue of their covariance (Android's hub refuses above 15:1). */
+  minSpreadRatio: number;
+  /** Earth's field is 22-67 µT everywhere (NXP, MotionCal); a wider window admits distorted units. */
+  fieldRangeUt: [number, number];
+  /** With a position, the fitted strength may differ from the WMM's by this share (ArduPilot allows 30%). */
+  expectedFieldShare: number;
+  maxOffsetUt: number;
+  maxFitErrorPercent: number;
+  /** The soft-iron correction's eigenvalues must lie in this range (it has determinant 1). */
+  softIronRange: [number, number];
+  /** `good` below this fit error (NXP's "5 bars": 3.5%) with at least `goodCoverage`. */
+  goodFitErrorPercent: number;
+  goodCoverage: number;
+  /** Background solving: at most this often, and only after this many new samples. */
+  solveEveryMs: number;
+  minNewSamples: number;
+  /** A calibration's claim on its coverage fades with this time constant, so a changed phone is relearned, ms. */
+  ageTimeConstantMs: number;
+}
+
+export const defaultCalibratorSettings: Readonly<CalibratorSettings> = {
+  buffer: {},
+  minSamples: { 4: 30, 7: 80, 10: 120 },
+  minCoverage: { 4: 0.25, 7: 0.4, 10: 0.5 },
+  minSpreadRatio: 1 / 15,
+  fieldRangeUt: [15, 100],
+  expectedFieldShare: 0.3,
+  maxOffsetUt: 1500,
+  maxFitErrorPercent: 6,
+  softIronRange: [0.6, 1.6],
+  goodFitErrorPercent: 3.5,
+  goodCoverage: 0.5,
+  solveEveryMs: 2000,
+  minNewSamples: 10,
+  ageTimeConstantMs: 24 * 3600 * 1000,
+};
+
+export type Refusal =
+  | { reason: 'too-few-samples'; message: string }
+  | { reason: 'not-diverse'; message: string }
+  | { reason: 'out-of-bounds'; message: string };
+
+export interface Fitted extends FitResult {
+  samplesUsed: number;
+  coverage: number;
+  quality: CalibrationQuality;
+}
+
+export function toCalibration(f: Fitted): MagCalibration {
+  return {
+    offsetUt: Float64Array.from(f.offsetUt), softIron: Float64Array.from(f.softIron), fieldStrengthUt: f.fieldStrengthUt,
+    fitErrorPercent: f.fitErrorPercent, quality: f.quality, solver: f.solver, samplesUsed: f.samplesUsed, coverage: f.coverage,
+  };
+}
+
+const cov = new Float64Array(9), covVal = new Float64Array(3), covVec = new Float64Array(9);
+
+/** Smallest over largest eigenvalue of the samples' covariance: ~1 for a sphere, ~0 for a plane or a line. */
+export function spreadRatio(samples: Float64Array, n: number): number {
+  let mx = 0, my = 0, mz = 0;
+  for (let i = 0; i < n; i++) { mx += samples[3 * i]; my += samples[3 * i + 1]; mz += samples[3 * i + 2]; }
+  mx /= n; my /= n; mz /= n;
+  cov.fill(0);
+  for (let i = 0; i < n; i++) {
+    const x = samples[3 * i] - mx, y = samples[3 * i + 1] - my, z = samples[3 * i + 2] - mz;
+    cov[0] += x * x; cov[1] += x * y; cov[2] += x * z; cov[4] += y * y; cov[5] += y * z; cov[8] += z * z;
+  }
+  cov[3] = cov[1]; cov[6] = cov[2]; cov[7] = cov[5];
+  jacobiEigen(cov, 3, covVal, covVec);
+  const lo = Math.min(covVal[0], covVal[1], covVal[2]), hi = Math.max(covVal[0], covVal[1], covVal[2]);
+  return hi > 0 ? Math.max(0, lo) / hi : 0;
+}
+
+export class Calibrator {
+  readonly settings: CalibratorSettings;
+  readonly buffer: SampleBuffer;
+  /** The fit in use, if any. */
+  current: Fitted | null = null;
+  private currentAtMs = 0;
+  /** Bumped whenever `current` changes. */
+  version = 0;
+  lastRefusal: Refusal | null = null;
+  private readonly scratch: Float64Array;
+  private lastSolveMs = -Infinity;
+  private sizeAtLastSolve = 0;
+  private keptSinceSolve = 0;
+
+  constructor(settings: Partial<CalibratorSettings> = {}) {
+    this.settings = { ...defaultCalibratorSettings, ...settings };
+    this.buffer = new SampleBuffer(this.settings.buffer);
+    this.scratch = new Float64Array(this.buffer.capacity * 3);
+  }
+
+  /** Starts from a calibration found earlier (stored, or given to `replay --calibration`). */
+  adopt(cal: MagCalibration, atMs: number): void {
+    this.current = {
+      solver: (cal.solver || 4) as Solver, offsetUt: Float64Array.from(cal.offsetUt), softIron: Float64Array.from(cal.softIron),
+      fieldStrengthUt: cal.fieldStrengthUt, fitErrorPercent: cal.fitErrorPercent, softIronMin: 1, softIronMax: 1,
+      samplesUsed: cal.samplesUsed, coverage: cal.coverage, quality: cal.quality,
+    };
+    this.currentAtMs = atMs;
+    this.buffer.setCentre(cal.offsetUt[0], cal.offsetUt[1], cal.offsetUt[2]);
+  }
+
+  /** Offers a raw reading and the gravity estimate; true when it became a sample. */
+  add(tMs: number, x: number, y: number, z: number, gx: number, gy: number, gz: number): boolean {
+    const b = this.buffer;
+    const kept = b.add(tMs, x, y, z, gx, gy, gz);
+    if (!kept) return false;
+    this.keptSinceSolve++;
+    // The first offset estimate, for binning only: a sphere fit on what has arrived so far.
+    if (!b.centred && b.size >= this.settings.minSamples[4] && b.size % 10 === 0) {
+      const n = b.copySamples(this.scratch);
+      if (spreadRatio(this.scratch, n) >= this.settings.minSpreadRatio) {
+        const f = fit4(this.scratch, n);
+        if (f && f.fieldStrengthUt > 5 && f.fieldStrengthUt < 200) b.setCentre(f.offsetUt[0], f.offsetUt[1], f.offsetUt[2]);
+      }
+    }
+    return true;
+  }
+
+  /** Whether a background solve is due. */
+  due(tMs: number): boolean {
+    return this.keptSinceSolve >= this.settings.minNewSamples && tMs - this.lastSolveMs >= this.settings.solveEveryMs;
+  }
+
+  /**
+   * Fits the buffer with the best solver it supports (falling back to simpler ones) and
+   * judges the result. `expectedFieldUt` is the WMM's strength at the position, or null.
+   */
+  solve(expectedFieldUt: number | null): Fitted | Refusal {
+    const n = this.buffer.copySamples(this.scratch);
+    const coverage = this.buffer.coverage();
+    const s = this.settings;
+    if (n < s.minSamples[4]) {
+      return { reason: 'too-few-samples', message: `too few samples: ${n} from different orientations, at least ${s.minSamples[4]} are needed. Turn the phone through many orientations.` };
+    }
+    const spread = spreadRatio(this.scratch, n);
+    if (spread < s.minSpreadRatio || coverage < s.minCoverage[4]) {
+      return { reason: 'not-diverse', message: `the samples are not diverse enough (they cover ${Math.round(coverage * 100)}% of the orientations and lie ${spread < s.minSpreadRatio ? 'near a plane' : 'in a few directions'}): for instance the phone only turned while lying flat. Tip it forwards, backwards, onto each side and face down.` };
+    }
+    let last: Refusal | null = null;
+    for (const solver of [10, 7, 4] as const) {
+      if (n < s.minSamples[solver] || coverage < s.minCoverage[solver]) continue;
+      const f = fit(solver, this.scratch, n);
+      const why = f ? this.outOfBounds(f, expectedFieldUt) : 'the fit did not converge to an ellipsoid';
+      if (f && !why) {
+        const quality: CalibrationQuality = f.fitErrorPercent <= s.goodFitErrorPercent && coverage >= s.goodCoverage ? 'good' : 'provisional';
+        return { ...f, samplesUsed: n, coverage, quality };
+      }
+      last = { reason: 'out-of-bounds', message: `the ${solver}-parameter fit was refused: ${why}` };
+    }
+    return last ?? { reason: 'not-diverse', message: 'the samples support no solver' };
+  }
+
+  private outOfBounds(f: FitResult, expectedFieldUt: number | null): string | null {
+    const s = this.settings;
+    const b = f.fieldStrengthUt;
+    if (b < s.fieldRangeUt[0] || b > s.fieldRangeUt[1]) return `field strength ${b.toFixed(1)} µT is outside ${s.fieldRangeUt[0]}-${s.fieldRangeUt[1]} µT`;
+    if (expectedFieldUt !== null && Math.abs(b - expectedFieldUt) > s.expectedFieldShare * expectedFieldUt) {
+      return `field strength ${b.toFixed(1)} µT is too far from the ${expectedFieldUt.toFixed(1)} µT expected here`;
+    }
+    const off = Math.hypot(f.offsetUt[0], f.offsetUt[1], f.offsetUt[2]);
+    if (off > s.maxOffsetUt) return `offset ${off.toFixed(0)} µT is larger than ${s.maxOffsetUt} µT`;
+    if (f.fitErrorPercent > s.maxFitErrorPercent) return `fit error ${f.fitErrorPercent.toFixed(1)}% is above ${s.maxFitErrorPercent}% (a disturbed field, or too little data)`;
+    if (f.softIronMin < s.softIronRange[0] || f.softIronMax > s.softIronRange[1]) return `soft iron ${f.softIronMin.toFixed(2)}-${f.softIronMax.toFixed(2)} is outside ${s.softIronRange[0]}-${s.softIronRange[1]}`;
+    return null;
+  }
+
+  /**
+   * A background step: when due, solves, and adopts the result if it is better than the
+   * calibration in use on the same samples. Returns whether the calibration changed.
+   */
+  step(tMs: number, expectedFieldUt: number | null): boolean {
+    if (!this.due(tMs)) return false;
+    this.lastSolveMs = tMs;
+    this.keptSinceSolve = 0;
+    const r = this.solve(expectedFieldUt);
+    if ('reason' in r) { this.lastRefusal = r; return false; }
+    this.lastRefusal = null;
+    // Until there is a fit, bin around the best estimate so far so coverage means something.
+    this.buffer.setCentre(r.offsetUt[0], r.offsetUt[1], r.offsetUt[2]);
+    if (!this.better(r, tMs)) return false;
+    this.current = r;
+    this.currentAtMs = tMs;
+    this.version++;
+    return true;
+  }
+
+  private better(candidate: Fitted, tMs: number): boolean {
+    const cur = this.current;
+    if (!cur) return true;
+    const n = this.buffer.copySamples(this.scratch);
+    const curError = fitErrorPercent(this.scratch, n, cur.offsetUt, cur.softIron, cur.fieldStrengthUt);
+    // Today's samples say the old calibration is wrong (a new case, a magnet): replace it.
+    if (curError > this.settings.maxFitErrorPercent) return true;
+    // Otherwise the new one must fit today's samples clearly better and cover about as much of
+    // the sphere as the old one did; the old one's coverage counts for less as it ages.
+    const agedCoverage = cur.coverage * Math.exp(-(tMs - this.currentAtMs) / this.settings.ageTimeConstantMs);
+    return candidate.fitErrorPercent <= 0.97 * curError && candidate.coverage >= agedCoverage - 0.05;
+  }
+}

@@ -1,0 +1,131 @@
+/**
+ * Calibration against known answers: a phone tumbled through every orientation with a known
+ * hard-iron offset and soft-iron matrix; the solvers must find them. Degenerate data must be
+ * refused, with the reason.
+ */
+import { describe, expect, it } from 'vitest';
+import { Calibrator } from '../../src/core/calibration/calibrator';
+import { fit4, fit7, fit10 } from '../../src/core/calibration/fit';
+import { det3 } from '../../src/core/calibration/linalg';
+import { CompassEngine } from '../../src/core/engine';
+import { nodeMagneticModel } from '../../src/cli/node-model';
+import { type Distortion, randomDistortion, tumble } from '../helpers/tumble';
+import { type M3, attitude, headingError, readings, referenceDevice, trueHeadingOf, worldField } from '../helpers/scenario';
+
+function calibrate(rows: ReturnType<typeof tumble>) {
+  const c = new Calibrator();
+  for (const r of rows) c.add(r.tMs, r.raw[0], r.raw[1], r.raw[2], r.acc[0], r.acc[1], r.acc[2]);
+  return c;
+}
+
+/** max |M − I| for M = W⁻¹_fit · W_true scaled to determinant 1: the soft iron "up to scale". */
+function softIronError(fitInv: ArrayLike<number>, w: M3): number {
+  const m = new Float64Array(9);
+  for (let i = 0; i < 3; i++) for (let j = 0; j < 3; j++) for (let k = 0; k < 3; k++) m[i * 3 + j] += fitInv[i * 3 + k] * w[k * 3 + j];
+  const s = Math.cbrt(det3(m));
+  let worst = 0;
+  for (let i = 0; i < 9; i++) worst = Math.max(worst, Math.abs(m[i] / s - (i % 4 === 0 ? 1 : 0)));
+  return worst;
+}
+
+describe('calibration solvers on 40 s of tumbling (0.4 µT noise)', () => {
+  const cases: Array<{ name: string; offset: number; field: number; seed: number }> = [];
+  let seed = 1;
+  for (const offset of [15, 40, 90, 420]) for (const field of [25, 48, 65]) cases.push({ name: `offset ${offset} µT, field ${field} µT`, offset, field, seed: seed++ });
+
+  for (const c of cases) {
+    it(`10-parameter: ${c.name}, soft iron ±12% / ±6%`, () => {
+      const d = randomDistortion(c.seed, c.offset);
+      const cal = calibrate(tumble({ seed: c.seed, seconds: 40, hz: 10, fieldUt: c.field, distortion: d }));
+      const r = cal.solve(null);
+      if ('reason' in r) throw new Error(r.message);
+      expect(r.solver).toBe(10);
+      const offErr = Math.hypot(r.offsetUt[0] - d.offsetUt[0], r.offsetUt[1] - d.offsetUt[1], r.offsetUt[2] - d.offsetUt[2]);
+      expect(offErr).toBeLessThan(0.5);
+      expect(softIronError(r.softIron, d.softIron)).toBeLessThan(0.015);
+      // The soft iron's overall scale cannot be told from the field's: the fit gives the
+      // strength seen through W scaled to determinant 1, i.e. B·det(W)^⅓.
+      const expected = c.field * Math.cbrt(det3(d.softIron));
+      expect(Math.abs(r.fieldStrengthUt - expected) / expected).toBeLessThan(0.01);
+      expect(r.quality).toBe('good');
+    });
+  }
+
+  it('the 4- and 7-parameter solvers on the distortions they model', () => {
+    const hardOnly: Distortion = { offsetUt: [30, -60, 12], softIron: [1, 0, 0, 0, 1, 0, 0, 0, 1] };
+    const rows4 = tumble({ seed: 50, seconds: 40, hz: 10, fieldUt: 50, distortion: hardOnly });
+    const s4 = new Float64Array(rows4.flatMap((r) => r.raw));
+    const f4 = fit4(s4, rows4.length)!;
+    expect(Math.hypot(f4.offsetUt[0] - 30, f4.offsetUt[1] + 60, f4.offsetUt[2] - 12)).toBeLessThan(0.5);
+    expect(f4.fieldStrengthUt).toBeCloseTo(50, 0);
+    const diag: Distortion = { offsetUt: [-20, 5, 70], softIron: [1.1, 0, 0, 0, 0.92, 0, 0, 0, 1.03] };
+    const rows7 = tumble({ seed: 51, seconds: 40, hz: 10, fieldUt: 45, distortion: diag });
+    const f7 = fit7(new Float64Array(rows7.flatMap((r) => r.raw)), rows7.length)!;
+    expect(Math.hypot(f7.offsetUt[0] + 20, f7.offsetUt[1] - 5, f7.offsetUt[2] - 70)).toBeLessThan(0.5);
+    expect(softIronError(f7.softIron, diag.softIron)).toBeLessThan(0.015);
+    // And the 10-parameter solver agrees on the same data.
+    const f10 = fit10(new Float64Array(rows7.flatMap((r) => r.raw)), rows7.length)!;
+    expect(softIronError(f10.softIron, diag.softIron)).toBeLessThan(0.015);
+  });
+});
+
+describe('refusals: data that cannot support a fit', () => {
+  const d = randomDistortion(7, 50);
+  it('a phone only turned while lying flat', () => {
+    const c = new Calibrator();
+    const field = worldField(0, 60, 50);
+    for (let k = 0; k < 600; k++) {
+      const { mag, acc } = readings(attitude(k * 3, 2 * Math.sin(k / 10), 2 * Math.cos(k / 13)), field);
+      c.add(k * 50, mag[0] + 40, mag[1] - 20, mag[2] + 5, acc[0], acc[1], acc[2]);
+    }
+    const r = c.solve(null);
+    expect('reason' in r && r.reason).toMatch(/too-few-samples|not-diverse/);
+  });
+
+  it('a handful of samples', () => {
+    const c = calibrate(tumble({ seed: 8, seconds: 1.5, hz: 10, fieldUt: 50, distortion: d }));
+    const r = c.solve(null);
+    expect('reason' in r && r.reason).toBe('too-few-samples');
+    expect('reason' in r && r.message).toMatch(/too few samples/);
+  });
+
+  it('one orientation, held still for a minute', () => {
+    const c = calibrate(tumble({ seed: 9, seconds: 0, hz: 50, fieldUt: 50, distortion: d, holdS: 60, holdAt: [20, 10, 5] }));
+    expect(c.buffer.size).toBeLessThanOrEqual(2); // the accelerometer gate keeps the first attitude and the held one
+    expect('reason' in c.solve(null)).toBe(true);
+  });
+
+  it('a fit whose field strength is far from the WMM at the position is refused', () => {
+    const c = calibrate(tumble({ seed: 10, seconds: 40, hz: 10, fieldUt: 30, distortion: d }));
+    const r = c.solve(50);
+    expect('reason' in r && r.reason).toBe('out-of-bounds');
+    expect('reason' in r && r.message).toMatch(/expected here/);
+  });
+});
+
+describe('background calibration in the engine', () => {
+  it('30 s of tumbling then holding still: the heading comes out within 1° RMS of the truth with no calibration given', () => {
+    const model = nodeMagneticModel();
+    const when = Date.UTC(2026, 5, 1);
+    const f = model.fieldAt(60.17, 24.94, 0, when);
+    const d = randomDistortion(21, 80);
+    const hold: [number, number, number] = [137, 4, -3];
+    const rows = tumble({ seed: 21, seconds: 30, hz: 10, fieldUt: f.totalIntensityNt / 1000, inclinationDeg: f.inclinationDeg, declinationDeg: f.declinationDeg, distortion: d, holdS: 20, holdAt: hold });
+    const e = new CompassEngine({}, model);
+    e.position(60.17, 24.94, 0, when);
+    const truth = trueHeadingOf(attitude(...hold), referenceDevice('screen-up', 0))!;
+    const errs: number[] = [];
+    for (const r of rows) {
+      // The accelerometer at 60 Hz, the magnetometer at 10 Hz, as in Chrome.
+      for (let k = 0; k < 6; k++) e.accelerometer(r.tMs - 100 + k * (100 / 6), r.acc[0], r.acc[1], r.acc[2]);
+      e.magnetometer(r.tMs, r.raw[0], r.raw[1], r.raw[2]);
+      if (r.tMs > 1000 + 32_000 && e.state.headingDeg !== null) errs.push(headingError(e.state.headingDeg, truth));
+    }
+    expect(e.state.calibration).not.toBe('none');
+    expect(e.state.calibrationVersion).toBeGreaterThan(0);
+    const rms = Math.sqrt(errs.reduce((a, b) => a + b * b, 0) / errs.length);
+    console.log(`tumble then hold: ${errs.length} readings, RMS ${rms.toFixed(2)}°, calibration ${e.state.calibration}, fit error ${e.calibration.fitErrorPercent.toFixed(2)}%, solver ${e.calibration.solver}`);
+    expect(errs.length).toBeGreaterThan(150);
+    expect(rms).toBeLessThan(1);
+  });
+});

@@ -11,13 +11,16 @@ import { keepScreenOn } from './page/wake-lock';
 import { WorkerClient, type WorkerLike } from './page/worker-client';
 import { NO_SENSOR, chooseSource, detectCandidates, needsTap } from './sensors/choose-source';
 import { type ReadingSink, type RunningSource, SourceFailure, type SourceId } from './sensors/source';
+import { CalibrationView } from './ui/calibration-view';
 import { RoseView, buildTicks } from './ui/rose';
+import { forgetCalibration, loadCalibration, MAX_CALIBRATION_FILE_BYTES, parseImport, saveCalibration, toStored } from './page/calibration-store';
+import type { MagCalibration } from './core/calibration/model';
 import { wireSettings } from './ui/settings';
 
 const $ = <T extends Element>(id: string) => document.getElementById(id) as unknown as T;
 
 // ---- Messages: one line per topic, most important first.
-const topics = ['sensor', 'position', 'storage', 'app'] as const;
+const topics = ['sensor', 'position', 'calibration', 'storage', 'app'] as const;
 const board = new Map<(typeof topics)[number], string>();
 function say(topic: (typeof topics)[number], text: string | null): void {
   if (text) board.set(topic, text); else board.delete(topic);
@@ -32,15 +35,29 @@ const rose = new RoseView({
 buildTicks($('ticks'));
 const lockButton = $<HTMLButtonElement>('lock');
 
+// ---- Calibration screen
+const calibrationDialog = $<HTMLDialogElement>('calibration');
+const calibrationView = new CalibrationView({
+  front: $('coverage-front'), back: $('coverage-back'), progress: $('calibration-progress'),
+  instructions: $('calibration-instructions'), result: $('calibration-result'),
+});
+let currentCalibration: MagCalibration | null = null;
+
 // ---- Worker
 let lastAppliedTMs = -Infinity;
 const onWorkerMessage = metrics.timed((m: FromWorker) => {
   if (m.type === 'state') {
     rose.update(m.state);
+    if (calibrationDialog.open) calibrationView.update(m.state);
     const shown = rose.shown() !== null;
     if (lockButton.getAttribute('aria-pressed') !== 'true') lockButton.disabled = !shown;
     if (shown) metrics.firstHeading();
     if (m.state.tMs !== lastAppliedTMs) { lastAppliedTMs = m.state.tMs; metrics.applied(m.state.tMs); }
+  } else if (m.type === 'calibration') {
+    // The background calibration found a better fit: keep it for a restart, and store it.
+    currentCalibration = m.calibration;
+    client.remember({ type: 'calibration', calibration: m.calibration });
+    void saveCalibration(m.calibration).then((problem) => say('calibration', problem));
   } else if (m.type === 'error') {
     say('app', m.message);
   }
@@ -150,6 +167,54 @@ wireSettings({
     client.send({ type: 'manual-declination', declinationDeg });
     say('storage', saveManualDeclination(storage, declinationDeg));
   },
+});
+
+// ---- Calibration: stored, reset, exported, imported
+void loadCalibration().then((r) => {
+  if (r.calibration) {
+    currentCalibration = r.calibration;
+    client.send({ type: 'calibration', calibration: r.calibration });
+  }
+  say('calibration', r.message);
+});
+const calibrationError = $<HTMLElement>('calibration-error');
+$<HTMLButtonElement>('open-calibration').addEventListener('click', () => {
+  calibrationError.textContent = '';
+  client.send({ type: 'guided', on: true });
+  calibrationDialog.showModal();
+});
+calibrationDialog.addEventListener('close', () => client.send({ type: 'guided', on: false }));
+$<HTMLButtonElement>('calibration-reset').addEventListener('click', () => {
+  currentCalibration = null;
+  client.send({ type: 'calibration', calibration: null });
+  void forgetCalibration();
+  say('calibration', 'Calibration reset: turn the phone through many orientations to calibrate afresh.');
+});
+$<HTMLButtonElement>('calibration-export').addEventListener('click', () => {
+  if (!currentCalibration) { calibrationError.textContent = 'There is no calibration to export yet.'; return; }
+  const blob = new Blob([JSON.stringify(toStored(currentCalibration), null, 2)], { type: 'application/json' });
+  const a = document.createElement('a');
+  a.href = URL.createObjectURL(blob);
+  a.download = `compass-calibration-${new Date().toISOString().slice(0, 10)}.json`;
+  a.click();
+  setTimeout(() => URL.revokeObjectURL(a.href), 10_000);
+});
+const importInput = $<HTMLInputElement>('calibration-import');
+$<HTMLButtonElement>('calibration-import-button').addEventListener('click', () => importInput.click());
+importInput.addEventListener('change', async () => {
+  const file = importInput.files?.[0];
+  importInput.value = '';
+  if (!file) return;
+  // Refuse a large file before reading it: nothing a calibration needs is that big.
+  const r = file.size > MAX_CALIBRATION_FILE_BYTES
+    ? { calibration: null, message: `${file.name} is too large to be a calibration (${file.size} bytes).` }
+    : parseImport(await file.text(), file.name);
+  calibrationError.textContent = r.calibration ? '' : r.message ?? '';
+  if (!r.calibration) return;
+  currentCalibration = r.calibration;
+  client.send({ type: 'calibration', calibration: r.calibration });
+  say('calibration', r.message);
+  say('calibration', (await saveCalibration(r.calibration)) ?? r.message);
 });
 
 // ---- Sensors

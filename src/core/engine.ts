@@ -248,6 +248,15 @@ export class CompassEngine {
     if (cal.quality !== 'none') this.calibrator?.adopt(cal, this.lastMagTMs > -Infinity ? this.lastMagTMs : 0);
   }
 
+  /** Forgets the calibration and the samples gathered (a new case, a reset by the user). */
+  resetCalibration(): void {
+    this.calibrator?.reset();
+    this.useCalibration(createIdentityCalibration());
+    this.state.calibrationSamples = 0;
+    this.state.calibrationCoverage = 0;
+    this.state.calibrationRefusal = null;
+  }
+
   private useCalibration(cal: MagCalibration): void {
     this.calibration = {
       offsetUt: Float64Array.from(cal.offsetUt),

@@ -45,6 +45,11 @@ export class WorkerClient {
     this.worker.postMessage(m, transfer);
   }
 
+  /** Keeps a context message for a restart without sending it (the worker told us). */
+  remember(m: ContextMessage): void {
+    this.context.set(m.type, m);
+  }
+
   /** Call now and then (each animation frame): replaces a worker that stopped answering. */
   check(): void {
     if (this.waitingSinceMs !== null && this.settings.now() - this.waitingSinceMs > this.settings.hangAfterMs) this.restart();

@@ -36,8 +36,10 @@ export type ToWorker =
   | { type: 'readings'; readings: Float64Array; count: number }
   | { type: 'position'; latDeg: number; lonDeg: number; altKm: number; epochMs: number }
   | { type: 'manual-declination'; declinationDeg: number | null }
-  /** The calibration to use (kept by the page across worker restarts); null: none. */
-  | { type: 'calibration'; calibration: MagCalibration | null };
+  /** The calibration to use (kept by the page across worker restarts); null: forget it and start afresh. */
+  | { type: 'calibration'; calibration: MagCalibration | null }
+  /** While the guided calibration screen is open, states carry the orientation bins. */
+  | { type: 'guided'; on: boolean };
 
 /** What the page draws: small and plain, once per batch; the engine's own fields, plus the model in use. */
 export type DrawState = Pick<
@@ -49,9 +51,20 @@ export type DrawState = Pick<
   modelValidUntil: string | null;
   modelOutOfRange: boolean;
   skippedReadings: number;
+  calibrationSamples: number;
+  calibrationCoverage: number;
+  calibrationRefusal: string | null;
+  calibrationFitErrorPercent: number | null;
+  calibrationSolver: number;
+  /** Samples per orientation bin (bands × sectors, band 0 = field towards −z), only while guided. */
+  coverageBins: number[] | null;
+  coverageBands: number;
+  coverageSectors: number;
 };
 
 export type FromWorker =
   | { type: 'ready'; version: number }
   | { type: 'state'; state: DrawState }
+  /** The background calibration found a better fit: the page stores it. */
+  | { type: 'calibration'; calibration: MagCalibration }
   | { type: 'error'; message: string };

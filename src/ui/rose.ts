@@ -100,7 +100,8 @@ export class RoseView {
       : `declination ${signed(s.declinationDeg)}${s.declinationSource === 'manual' ? ' (set by hand)' : ''}`;
     const acc = shown === null ? '' : s.accuracyDeg === null ? ' · accuracy not given by the phone' : ` · ±${Math.max(1, Math.round(s.accuracyDeg))}°`;
     const model = s.declinationSource === 'wmm' && s.modelValidUntil ? ` · ${s.modelName} until ${s.modelValidUntil.slice(0, 10)}` : '';
-    el.details.textContent = `${north} · ${decl}${acc}${model}`;
+    const cal = s.source === 'magnetometer' ? ` · calibration ${s.calibration}` : '';
+    el.details.textContent = `${north} · ${decl}${acc}${cal}${model}`;
 
     const warn: string[] = [];
     if (s.noHeadingReason === 'os-uncalibrated') warn.push('The phone’s compass needs calibrating: wave it in a figure eight.');

@@ -1,15 +1,29 @@
 /** The worker's logic as a pure reducer, so vitest can drive it without a Worker. */
-import { createIdentityCalibration } from '../core/calibration/model';
 import { CompassEngine } from '../core/engine';
 import type { MagneticModel } from '../core/declination';
 import { type DrawState, type FromWorker, PROTOCOL_VERSION, READING_STRIDE, ReadingKind, type ToWorker } from '../protocol/messages';
 
 export interface WorkerState {
   engine: CompassEngine;
+  /** The calibration version the page already knows. */
+  announcedVersion: number;
+  guided: boolean;
+  bins: Uint8Array;
 }
 
 export function createWorkerState(model: MagneticModel): WorkerState {
-  return { engine: new CompassEngine({}, model) };
+  const engine = new CompassEngine({}, model);
+  return { engine, announcedVersion: engine.state.calibrationVersion, guided: false, bins: new Uint8Array(engine.calibrator?.buffer.bins ?? 0) };
+}
+
+/** Events to send after a message: a calibration the background found, for the page to store. */
+export function events(ws: WorkerState): FromWorker[] {
+  const e = ws.engine;
+  if (e.state.calibrationVersion === ws.announcedVersion) return [];
+  ws.announcedVersion = e.state.calibrationVersion;
+  if (e.calibration.quality === 'none') return [];
+  const c = e.calibration;
+  return [{ type: 'calibration', calibration: { ...c, offsetUt: Float64Array.from(c.offsetUt), softIron: Float64Array.from(c.softIron) } }];
 }
 
 export function drawState(ws: WorkerState): DrawState {
@@ -33,6 +47,14 @@ export function drawState(ws: WorkerState): DrawState {
     tiltDeg: s.tiltDeg,
     noHeadingReason: s.noHeadingReason,
     skippedReadings: sk.magnetometer + sk.accelerometer + sk.gyroscope + sk.screen + sk.position + sk.orientation,
+    calibrationSamples: s.calibrationSamples,
+    calibrationCoverage: s.calibrationCoverage,
+    calibrationRefusal: s.calibrationRefusal,
+    calibrationFitErrorPercent: ws.engine.calibration.quality === 'none' ? null : ws.engine.calibration.fitErrorPercent,
+    calibrationSolver: ws.engine.calibration.solver,
+    coverageBins: ws.guided && ws.engine.calibrator ? Array.from(ws.engine.calibrator.buffer.binCounts(ws.bins)) : null,
+    coverageBands: ws.engine.calibrator?.buffer.settings.bands ?? 0,
+    coverageSectors: ws.engine.calibrator?.buffer.settings.sectors ?? 0,
   };
 }
 
@@ -66,7 +88,12 @@ export function handle(ws: WorkerState, msg: ToWorker): FromWorker | null {
       e.position(msg.latDeg, msg.lonDeg, msg.altKm, msg.epochMs);
       return { type: 'state', state: drawState(ws) };
     case 'calibration':
-      e.setCalibration(msg.calibration ?? createIdentityCalibration());
+      if (msg.calibration) e.setCalibration(msg.calibration);
+      else e.resetCalibration();
+      ws.announcedVersion = e.state.calibrationVersion; // the page knows this one
+      return { type: 'state', state: drawState(ws) };
+    case 'guided':
+      ws.guided = msg.on;
       return { type: 'state', state: drawState(ws) };
     case 'manual-declination':
       e.setManualDeclination(msg.declinationDeg);

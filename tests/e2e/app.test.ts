@@ -11,7 +11,7 @@ import { chromium, type Browser } from 'playwright-core';
 import { nodeMagneticModel } from '../../src/cli/node-model';
 import {
   CHROME, CHROME_ARGS, ALL_PERMISSIONS, feedFor, feedUntil, flatQuaternion, flatReadings, haveChrome, headingData, headingError,
-  near, openApp, ROOT, serveBuiltApp, uprightReadings,
+  near, openApp, push, ROOT, serveBuiltApp, tumbleReadings, uprightReadings,
 } from './harness';
 
 if (process.env.CI && !haveChrome) throw new Error(`CI needs Chromium at ${CHROME} for the end-to-end tests (.ci/run installs it)`);
@@ -299,6 +299,77 @@ describe.skipIf(!haveChrome)('the app in Chromium', () => {
       expect(headingError(Number(d.trueHeading), 55 + decl)).toBeLessThan(0.5);
       await context.close();
     }, 60_000);
+  });
+
+  describe('calibration', () => {
+    it('guided: the rings fill as the phone tumbles, a fit is found, stored, and used on the next start; reset forgets it', async () => {
+      const { context, page, cdp } = await open(['magnetometer', 'accelerometer']);
+      const offset: [number, number, number] = [35, -20, 60];
+      // The phone's own hard iron is there from the start: uncalibrated, flat and north reads off.
+      await feedUntil(page, cdp, { acc: [0, 0, 9.81], mag: [offset[0], 19 + offset[1], -46 + offset[2]] }, (x) => x.magneticHeading !== '');
+      await page.click('#open-calibration');
+      expect(await page.isVisible('#calibration')).toBe(true);
+      const n = 110;
+      for (let i = 0; i < n; i++) {
+        await push(cdp, tumbleReadings(i, n, offset));
+        await page.waitForTimeout(115);
+      }
+      await expect.poll(async () => page.textContent('#calibration-result'), { timeout: 10_000 }).toMatch(/Calibration (good|provisional)/);
+      const lit = await page.locator('#coverage .cell.some, #coverage .cell.full').count();
+      expect(lit).toBeGreaterThan(30);
+      expect(Number(await page.getAttribute('#calibration-progress', 'data-coverage'))).toBeGreaterThan(0.3);
+      await page.keyboard.press('Escape');
+      // With the offset removed the flat phone reads true again.
+      const d = await feedUntil(page, cdp, { acc: [0, 0, 9.81], mag: [offset[0], 19 + offset[1], -46 + offset[2]] }, near('magneticHeading', 0, 1));
+      expect(d.details).toMatch(/calibration (good|provisional)/);
+      // Stored: the next start says so and uses it at once.
+      await page.reload();
+      await expect.poll(async () => (await headingData(page)).status).toMatch(/Using the calibration from \d{4}-\d\d-\d\d/);
+      await feedUntil(page, cdp, { acc: [0, 0, 9.81], mag: [offset[0] - 19, offset[1], -46 + offset[2]] }, near('magneticHeading', 90, 1)); // north to the left: the top points east
+      // Reset: forgotten, here and in storage.
+      await page.click('#open-calibration');
+      await page.click('#calibration-reset');
+      await page.keyboard.press('Escape');
+      await expect.poll(async () => (await headingData(page)).status).toMatch(/Calibration reset/);
+      await page.reload();
+      await feedUntil(page, cdp, flatReadings(0), near('magneticHeading', 0, 1));
+      expect((await headingData(page)).status).not.toMatch(/Using the calibration/);
+      await context.close();
+    }, 90_000);
+
+    it('import: a good file is used, a bad one is refused with the reason; a damaged stored record is ignored with a message', async () => {
+      const { context, page, cdp } = await open(['magnetometer', 'accelerometer']);
+      await feedUntil(page, cdp, flatReadings(0), near('magneticHeading', 0, 1));
+      await page.click('#open-calibration');
+      const good = { solver: '4', offset: [10, 0, 0], softIron: [[1, 0, 0], [0, 1, 0], [0, 0, 1]], fieldStrength: 49.8, fitErrorPercent: 1.1, samplesUsed: 200, coverage: 0.8 };
+      const chooser = async (name: string, text: string) => {
+        const [fc] = await Promise.all([page.waitForEvent('filechooser'), page.click('#calibration-import-button')]);
+        await fc.setFiles({ name, mimeType: 'application/json', buffer: Buffer.from(text) });
+      };
+      await chooser('bad.json', JSON.stringify({ ...good, softIron: [[1, 2, 0], [0, 1, 0], [0, 0, 1]] }));
+      await expect.poll(() => page.textContent('#calibration-error')).toMatch(/bad\.json: softIron must be symmetric/);
+      await chooser('huge.json', ' '.repeat(100_000));
+      await expect.poll(() => page.textContent('#calibration-error')).toMatch(/too large/);
+      await chooser('good.json', JSON.stringify(good));
+      await expect.poll(async () => (await headingData(page)).status).toMatch(/Imported the calibration from good\.json/);
+      await page.keyboard.press('Escape');
+      // The 10 µT x offset is now taken off: raw (10, 19, −46) reads north.
+      await feedUntil(page, cdp, { acc: [0, 0, 9.81], mag: [10, 19, -46] }, near('magneticHeading', 0, 0.5));
+      // A damaged record in IndexedDB: ignored, with a message.
+      await page.evaluate(() => new Promise<void>((resolve, reject) => {
+        const req = indexedDB.open('keyval-store');
+        req.onsuccess = () => {
+          const tx = req.result.transaction('keyval', 'readwrite');
+          tx.objectStore('keyval').put({ format: 'compass-calibration', version: 1, solver: '10', offset: 'garbage' }, 'calibration.v1');
+          tx.oncomplete = () => resolve();
+          tx.onerror = () => reject(tx.error);
+        };
+        req.onerror = () => reject(req.error);
+      }));
+      await page.reload();
+      await expect.poll(async () => (await headingData(page)).status).toMatch(/stored calibration: offset must be a list of 3 numbers.*ignored/);
+      await context.close();
+    }, 90_000);
   });
 
   describe('the PWA', () => {

@@ -118,6 +118,15 @@ export class Calibrator {
     this.buffer.setCentre(cal.offsetUt[0], cal.offsetUt[1], cal.offsetUt[2]);
   }
 
+  /** Forgets the fit and the samples. */
+  reset(): void {
+    this.current = null;
+    this.buffer.clear();
+    this.keptSinceSolve = 0;
+    this.lastRefusal = null;
+    this.version++;
+  }
+
   /** Offers a raw reading and the gravity estimate; true when it became a sample. */
   add(tMs: number, x: number, y: number, z: number, gx: number, gy: number, gz: number): boolean {
     const b = this.buffer;
@@ -158,7 +167,7 @@ export class Calibrator {
     let last: Refusal | null = null;
     for (const solver of [10, 7, 4] as const) {
       if (n < s.minSamples[solver] || coverage < s.minCoverage[solver]) continue;
-      const f = fit(solver, this.scratch, n);
+      const f = this.robustFit(solver, n);
       const why = f ? this.outOfBounds(f, expectedFieldUt) : 'the fit did not converge to an ellipsoid';
       if (f && !why) {
         const quality: CalibrationQuality = f.fitErrorPercent <= s.goodFitErrorPercent && coverage >= s.goodCoverage ? 'good' : 'provisional';
@@ -167,6 +176,34 @@ export class Calibrator {
       last = { reason: 'out-of-bounds', message: `the ${solver}-parameter fit was refused: ${why}` };
     }
     return last ?? { reason: 'not-diverse', message: 'the samples support no solver' };
+  }
+
+  /**
+   * Fits, then drops the samples far off the fitted surface (a magnet passing by, a reading
+   * from before the phone's case changed) and fits again, if they are few. Returns the fit on
+   * the kept samples; `this.scratch` then holds them first.
+   */
+  private robustFit(solver: Solver, n: number): FitResult | null {
+    const f = fit(solver, this.scratch, n);
+    if (!f) return f;
+    const w = f.softIron, v = f.offsetUt, b = f.fieldStrengthUt;
+    const limitUt = Math.max(4 * (f.fitErrorPercent / 100) * b, 0.01 * b);
+    let kept = 0;
+    for (let i = 0; i < n; i++) {
+      const x = this.scratch[3 * i] - v[0], y = this.scratch[3 * i + 1] - v[1], z = this.scratch[3 * i + 2] - v[2];
+      const r = Math.hypot(w[0] * x + w[1] * y + w[2] * z, w[3] * x + w[4] * y + w[5] * z, w[6] * x + w[7] * y + w[8] * z) - b;
+      if (Math.abs(r) <= limitUt) {
+        this.scratch[3 * kept] = this.scratch[3 * i]; this.scratch[3 * kept + 1] = this.scratch[3 * i + 1]; this.scratch[3 * kept + 2] = this.scratch[3 * i + 2];
+        kept++;
+      }
+    }
+    if (kept === n || kept < 0.9 * n || kept < this.settings.minSamples[solver]) {
+      this.buffer.copySamples(this.scratch);
+      return f;
+    }
+    const again = fit(solver, this.scratch, kept);
+    this.buffer.copySamples(this.scratch);
+    return again && again.fitErrorPercent < f.fitErrorPercent ? again : f;
   }
 
   private outOfBounds(f: FitResult, expectedFieldUt: number | null): string | null {

@@ -13,6 +13,9 @@ import { nodeMagneticModel } from '../src/cli/node-model';
 import { createWorkerState, handle } from '../src/worker/handle';
 import { READING_STRIDE, ReadingKind } from '../src/protocol/messages';
 import { browserFigures } from './browser';
+import { fit } from '../src/core/calibration/fit';
+import { Calibrator } from '../src/core/calibration/calibrator';
+import { randomDistortion, tumble } from '../tests/helpers/tumble';
 import { attitude, headingError, readings, rng, worldField } from '../tests/helpers/scenario';
 
 const model = nodeMagneticModel();
@@ -168,6 +171,25 @@ for (const [label, noiseDeg] of [['mid-latitude (1.1°/reading)', 1.1], ['78°N 
   const N = 20_000;
   const ns = nsPer(N, () => { for (let k = 0; k < N; k++) { fill(); handle(ws, { type: 'readings', readings: buf, count: n }); } });
   report('worker handle(), one batch of 9 readings with its state reply, µs', (ns / 1000).toFixed(2));
+}
+
+// --- calibration: solve times, the per-reading cost of the sample gate, and the buffer's memory ---
+{
+  const rows = tumble({ seed: 3, seconds: 1000, hz: 10, fieldUt: 48, distortion: randomDistortion(3, 60) });
+  const all = new Float64Array(rows.flatMap((r) => r.raw));
+  for (const solver of [4, 7, 10] as const) {
+    for (const n of [100, 1000, 10_000]) {
+      const reps = Math.max(3, Math.round(20_000 / n));
+      const ns = nsPer(reps, () => { for (let k = 0; k < reps; k++) fit(solver, all, n); });
+      report(`calibration ${solver}-parameter fit, ${n} samples, ms`, (ns / 1e6).toFixed(3));
+    }
+  }
+  const cal = new Calibrator();
+  const ns = nsPer(rows.length, () => { for (const r of rows) cal.add(r.tMs, r.raw[0], r.raw[1], r.raw[2], r.acc[0], r.acc[1], r.acc[2]); }, 3);
+  report('calibration sample gate + buffer, per reading, ns', ns.toFixed(0));
+  report(`calibration buffer: ${cal.buffer.capacity} samples in ${cal.buffer.bins} bins, bytes`, String(cal.buffer.bytes));
+  const solveNs = nsPer(10, () => { for (let k = 0; k < 10; k++) cal.solve(48); });
+  report(`calibration background solve on the full buffer (${cal.buffer.size} samples, best solver with outlier refit), ms`, (solveNs / 1e6).toFixed(2));
 }
 
 await browserFigures(report);

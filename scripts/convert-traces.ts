@@ -24,7 +24,7 @@ function writeGz(file: string, json: unknown): void {
 }
 
 mkdirSync(join(out, 'tyrex'), { recursive: true });
-for (const name of ['tyrex_nexus5_magcal_d1', 'tyrex_nexus5_magcal_d2']) {
+for (const name of ['tyrex_nexus5_magcal_d1', 'tyrex_nexus5_magcal_d2', 'tyrex_nexus5_texting_nodist', 'tyrex_nexus5_texting_dist', 'tyrex_nexus5_ar_nodist']) {
   writeGz(join(out, 'tyrex', `${name.replace('tyrex_', '')}.trace.json.gz`), JSON.parse(readFileSync(join(src, 'v1', `${name}.trace.json`), 'utf8')));
 }
 
@@ -63,6 +63,46 @@ function sunsided(csvName: string, outName: string, notes: string): void {
     },
     magnetometer: mag, accelerometer: acc, gyroscope: gyro,
   });
+}
+
+/** x-io Fusion's example: g → m/s², deg/s → rad/s, the magnetometer's repeated values (it updates at ~20 Hz) dropped; sensor X forward, Y left, Z up → device frame as for the boards. */
+function xio(): void {
+  const lines = readFileSync(join(src, 'xio_fusion_sensor_data.csv'), 'utf8').trim().split('\n');
+  const mag: number[][] = [], acc: number[][] = [], gyro: number[][] = [];
+  let last = '';
+  const rad = Math.PI / 180;
+  for (const line of lines.slice(1)) {
+    const v = line.split(',').map(Number);
+    const t = r(v[0] * 1000, 3);
+    const toDevice = (x: number, y: number, z: number) => [-y, x, z];
+    const [gx, gy, gz] = toDevice(v[1] * rad, v[2] * rad, v[3] * rad);
+    const [ax, ay, az] = toDevice(v[4] * G, v[5] * G, v[6] * G);
+    gyro.push([t, r(gx, 6), r(gy, 6), r(gz, 6)]);
+    acc.push([t, r(ax, 5), r(ay, 5), r(az, 5)]);
+    const key = `${v[7]},${v[8]},${v[9]}`;
+    if (key !== last) {
+      last = key;
+      const [mx, my, mz] = toDevice(v[7], v[8], v[9]);
+      mag.push([t, r(mx, 4), r(my, 4), r(mz, 4)]);
+    }
+  }
+  writeGz(join(out, 'xio', 'fusion_sensor_data.trace.json.gz'), {
+    format: 'compass-trace', version: 1,
+    meta: {
+      recordedAt: '2021-01-01T00:00:00Z', device: 'x-io Technologies IMU (the example file of x-io Fusion)',
+      source: 'converted from xioTechnologies/Fusion (MIT) commit d69784c8f7058a6545802b8852d26d6fcfd5e119, Examples/Python/sensor_data.csv, by scripts/convert-traces.ts',
+      notes: 'No truth, date or place (recordedAt is a placeholder). 0-12 s still, 12-40 s tilts at a steady heading, 40-60 s yaw turns, 60-75 s a fast spin (~840° in 5 s), ~100-120 s still but the magnetometer disturbed, 120-135 s still. The magnetometer is already calibrated (|B| ≈ 43.5 µT) and updates at ~20 Hz: repeated values were dropped. g → m/s², deg/s → rad/s; sensor X forward, Y left, Z up → device x = −Y, y = X, z = Z, so the sensor\'s +X heading is screen-up.',
+    },
+    magnetometer: mag, accelerometer: acc, gyroscope: gyro,
+  });
+}
+
+mkdirSync(join(out, 'xio'), { recursive: true });
+xio();
+// The peer headings, one row per source row, copied unchanged.
+mkdirSync(join(out, 'reference'), { recursive: true });
+for (const f of ['tyrex_nexus5_texting_nodist', 'tyrex_nexus5_texting_dist', 'tyrex_nexus5_ar_nodist', 'xio_fusion_sensor_data', 'sunsided_hmc5883l_roll_tilt_45_90']) {
+  writeFileSync(join(out, 'reference', `${f}.csv.gz`), gzipSync(readFileSync(join(src, 'reference', `${f}.csv`)), { level: 9 }));
 }
 
 mkdirSync(join(out, 'sunsided'), { recursive: true });

@@ -16,6 +16,9 @@ import {
   type HeadingFilterSettings, type HeadingFilterState, createHeadingFilter, resetHeadingFilter, updateHeadingFilter,
 } from './heading-filter';
 import { deviceOrientationQuaternion, quaternionUpNorth } from './orientation';
+import {
+  type AttitudeSettings, type AttitudeState, accelUpdate, attitudeUpNorth, createAttitude, gyroUpdate, initAttitude, magUpdate, resetAttitude,
+} from './attitude';
 import { type ReadingCheckSettings, type SkipReason, checkVector, defaultReadingCheckSettings } from './reading-check';
 import { type TiltResult, type TiltSettings, createTiltResult, defaultTiltSettings, tiltHeadingEuler, tiltHeadingVector } from './tilt';
 
@@ -29,6 +32,11 @@ export interface EngineSettings {
   formulation: Formulation;
   /** Low-pass time constant of the gravity estimate from the accelerometer, s (0 turns it off). */
   gravityTimeConstantS: number;
+  /**
+   * Without a gyroscope, accelerometer readings further than this share from 1 g (steps while
+   * walking, bumps) do not update the gravity estimate (0 turns the gate off).
+   */
+  gravityRejectShare: number;
   /** An accelerometer reading older than this is too stale to tilt-compensate with, ms. */
   maxGravityAgeMs: number;
   /**
@@ -44,6 +52,11 @@ export interface EngineSettings {
   disturbedFieldShare: number;
   /** Dip may differ from the expected inclination by this many degrees before it counts as disturbed. */
   disturbedDipDeg: number;
+  /** Fuse the gyroscope when there is one (`compass replay --no-gyro` leaves it out). */
+  gyroFusion: boolean;
+  attitude: Partial<AttitudeSettings>;
+  /** A gyroscope reading older than this at a magnetometer reading means there is no gyroscope now, ms. */
+  maxGyroAgeMs: number;
   /** Calibrate in the background from the raw readings (`compass replay --no-calibration` turns it off). */
   backgroundCalibration: boolean;
   calibrator: Partial<CalibratorSettings>;
@@ -53,6 +66,7 @@ export const defaultEngineSettings: Readonly<EngineSettings> = {
   axisMode: 'auto',
   formulation: 'vector',
   gravityTimeConstantS: 0.12,
+  gravityRejectShare: 0,
   maxGravityAgeMs: 1000,
   uncalibratedResidualUt: 2,
   filter: {},
@@ -61,6 +75,9 @@ export const defaultEngineSettings: Readonly<EngineSettings> = {
   readings: defaultReadingCheckSettings,
   disturbedFieldShare: 0.25,
   disturbedDipDeg: 15,
+  gyroFusion: true,
+  attitude: {},
+  maxGyroAgeMs: 250,
   backgroundCalibration: true,
   calibrator: {},
 };
@@ -98,6 +115,8 @@ export interface EngineState {
   calibrationCoverage: number;
   /** Why the last background fit was refused, or null. */
   calibrationRefusal: Refusal['reason'] | null;
+  /** Whether the heading comes from the gyroscope-fused attitude (else from the tilt compass alone). */
+  fused: boolean;
   /** Estimated error of `headingDeg` (1σ-ish), degrees; null when there is no heading. */
   accuracyDeg: number | null;
   disturbed: boolean;
@@ -134,6 +153,7 @@ function createState(): EngineState {
     calibrationSamples: 0,
     calibrationCoverage: 0,
     calibrationRefusal: null,
+    fused: false,
     accuracyDeg: null,
     disturbed: false,
     source: 'none',
@@ -158,6 +178,8 @@ export class CompassEngine {
   private readonly filter: HeadingFilterState;
   private readonly axisSelect: AxisSelectState;
   private readonly tilt: TiltResult = createTiltResult();
+  private readonly fusedTilt: TiltResult = createTiltResult();
+  private readonly attitude: AttitudeState;
   private readonly magCal = new Float64Array(3);
   private readonly gravity = new Float64Array(3);
   private readonly gyroRadS = new Float64Array(3);
@@ -180,6 +202,7 @@ export class CompassEngine {
     this.filter = createHeadingFilter(this.settings.filter);
     this.axisSelect = createAxisSelect(this.settings.axisMode, this.settings.axis);
     this.calibrator = this.settings.backgroundCalibration ? new Calibrator(this.settings.calibrator) : null;
+    this.attitude = createAttitude(this.settings.attitude);
     this.state.axis = this.axisSelect.axis;
   }
 
@@ -194,10 +217,13 @@ export class CompassEngine {
       g[0] = x; g[1] = y; g[2] = z;
       this.haveGravity = true;
     } else {
-      const a = 1 - Math.exp(-dtS / tau);
+      const share = this.settings.gravityRejectShare;
+      const dev = Math.abs(Math.sqrt(x * x + y * y + z * z) - 9.80665);
+      const a = share > 0 && dev > share * 9.80665 ? 0 : 1 - Math.exp(-dtS / tau);
       g[0] += a * (x - g[0]); g[1] += a * (y - g[1]); g[2] += a * (z - g[2]);
     }
     this.gravityTMs = tMs;
+    if (this.settings.gyroFusion) accelUpdate(this.attitude, tMs, x, y, z);
     return true;
   }
 
@@ -207,6 +233,13 @@ export class CompassEngine {
     if (why && why !== 'zero-vector') return this.skip('gyroscope', why);
     this.gyroRadS[0] = x; this.gyroRadS[1] = y; this.gyroRadS[2] = z;
     this.lastGyroTMs = tMs;
+    if (!this.settings.gyroFusion) return true;
+    gyroUpdate(this.attitude, tMs, x, y, z);
+    // Between magnetometer readings (Chrome's come at 10 Hz) the heading turns with the gyroscope.
+    const st = this.state;
+    if (st.fused && this.attitude.ready && st.magneticHeadingDeg !== null && tMs - this.lastMagTMs < this.settings.maxGyroAgeMs * 4) {
+      if (this.fusedHeading(tMs)) this.refreshTrueHeading();
+    }
     return true;
   }
 
@@ -301,7 +334,25 @@ export class CompassEngine {
     if (!this.haveGravity) return this.noHeading('no-accelerometer');
     if (tMs - this.gravityTMs > this.settings.maxGravityAgeMs) return this.noHeading('stale-accelerometer');
 
-    const ok = this.tiltToHeading(tMs, m, this.gravity, 'magnetometer');
+    const fuse = this.settings.gyroFusion && tMs - this.lastGyroTMs <= this.settings.maxGyroAgeMs;
+    if (!fuse && st.fused) { st.fused = false; resetAttitude(this.attitude); resetHeadingFilter(this.filter); }
+    let ok: boolean;
+    if (fuse) {
+      const att = this.attitude;
+      if (!att.ready) {
+        const g = this.gravity;
+        initAttitude(att, g[0], g[1], g[2], m[0], m[1], m[2]);
+      } else {
+        magUpdate(att, tMs, m[0], m[1], m[2]);
+      }
+      // Field strength, dip and the horizontal field come from the readings themselves.
+      const tiltFn = this.settings.formulation === 'euler' ? tiltHeadingEuler : tiltHeadingVector;
+      tiltFn(this.tilt, m, this.gravity, st.axis, st.screenAngleDeg, this.settings.tilt);
+      ok = att.ready && this.fusedHeading(tMs);
+      st.fused = ok;
+    } else {
+      ok = this.tiltToHeading(this.tilt, tMs, m, this.gravity, 'magnetometer', true);
+    }
     st.fieldUt = this.tilt.fieldUt;
     st.dipDeg = this.tilt.dipDeg;
     if (!ok) return false;
@@ -309,6 +360,12 @@ export class CompassEngine {
     st.accuracyDeg = this.estimateAccuracyDeg(this.tilt);
     this.refreshTrueHeading();
     return true;
+  }
+
+  /** The heading of the reference direction from the fused attitude (no heading filter: the fusion is the filter). */
+  private fusedHeading(tMs: number): boolean {
+    attitudeUpNorth(this.attitude, this.upDevice, this.northDevice);
+    return this.tiltToHeading(this.fusedTilt, tMs, this.northDevice, this.upDevice, 'magnetometer', false);
   }
 
   /**
@@ -359,7 +416,7 @@ export class CompassEngine {
     const st = this.state;
     this.lastOrientationTMs = tMs;
     st.tMs = tMs;
-    if (!this.tiltToHeading(tMs, this.northDevice, this.upDevice, source)) return false;
+    if (!this.tiltToHeading(this.tilt, tMs, this.northDevice, this.upDevice, source, true)) return false;
     // The OS neither tells its fused heading's error nor shows the field, so say nothing
     // rather than guess: no accuracy, and no interference verdict.
     st.fieldUt = 0;
@@ -374,7 +431,7 @@ export class CompassEngine {
    * The shared tail of every attitude source: the axis choice, the tilt-compensated heading of
    * the reference direction, and the filter. `m` and `a` are device-frame field and up vectors.
    */
-  private tiltToHeading(tMs: number, m: Float64Array, a: Float64Array, source: HeadingSource): boolean {
+  private tiltToHeading(out: TiltResult, tMs: number, m: Float64Array, a: Float64Array, source: HeadingSource, filter: boolean): boolean {
     const st = this.state;
     if (st.source !== source) {
       // A new source may disagree with the old one by a few degrees: start the filter afresh.
@@ -384,20 +441,20 @@ export class CompassEngine {
     }
     const tiltFn = this.settings.formulation === 'euler' ? tiltHeadingEuler : tiltHeadingVector;
     // Choose the axis from the tilt first (tiltDeg does not depend on the axis).
-    tiltFn(this.tilt, m, a, st.axis, st.screenAngleDeg, this.settings.tilt);
-    const axis = updateAxisSelect(this.axisSelect, this.tilt.tiltDeg);
+    tiltFn(out, m, a, st.axis, st.screenAngleDeg, this.settings.tilt);
+    const axis = updateAxisSelect(this.axisSelect, out.tiltDeg);
     if (axis !== st.axis) {
       st.axis = axis;
-      tiltFn(this.tilt, m, a, axis, st.screenAngleDeg, this.settings.tilt);
+      tiltFn(out, m, a, axis, st.screenAngleDeg, this.settings.tilt);
     }
-    const r = this.tilt;
+    const r = out;
     st.tiltDeg = r.tiltDeg;
     if (!r.valid) {
       return this.noHeading(r.horizontalShare < this.settings.tilt.minHorizontalShare ? 'vertical-axis' : 'field-parallel-to-gravity');
     }
     const prev = st.magneticHeadingDeg;
-    const filtered = updateHeadingFilter(this.filter, tMs, r.headingDeg);
-    if (prev !== null) {
+    const filtered = filter ? updateHeadingFilter(this.filter, tMs, r.headingDeg) : r.headingDeg;
+    if (prev !== null && filter) {
       let d = r.headingDeg - filtered;
       d = d > 180 ? d - 360 : d < -180 ? d + 360 : d;
       this.innovationVarDeg2 += 0.05 * (d * d - this.innovationVarDeg2);

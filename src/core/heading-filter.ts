@@ -32,6 +32,13 @@ export interface HeadingFilterSettings {
   noiseFloorDeg: number;
   /** adaptive: per-reading noise assumed before any has been measured, degrees. */
   initialNoiseDeg: number;
+  /**
+   * adaptive: the fast companion also tracks the turn rate (an α-β tracker), so a steady turn,
+   * such as walking round a corner, is followed without the lag of a plain low-pass.
+   */
+  trackRate: boolean;
+  /** adaptive: at rest the tracked rate decays with this time constant, s, so noise cannot build a drift. */
+  restRateTimeConstantS: number;
   /** A gap longer than this (s) restarts the filter at the new reading instead of gliding. */
   maxGapS: number;
 }
@@ -44,6 +51,8 @@ export const defaultHeadingFilterSettings: Readonly<HeadingFilterSettings> = {
   motionSigma: 4,
   noiseFloorDeg: 0.1,
   initialNoiseDeg: 1.5,
+  trackRate: true,
+  restRateTimeConstantS: 0.3,
   maxGapS: 2,
 };
 
@@ -59,11 +68,13 @@ export interface HeadingFilterState {
   restS: number;
   /** adaptive: measured variance of one reading about the fast filter, deg². */
   noiseVarDeg2: number;
+  /** adaptive: the fast companion's turn rate, deg/s. */
+  rateDegS: number;
 }
 
 export function createHeadingFilter(settings: Partial<HeadingFilterSettings> = {}): HeadingFilterState {
   const s = { ...defaultHeadingFilterSettings, ...settings };
-  return { settings: s, started: false, lastTMs: 0, headingDeg: 0, fastDeg: 0, restS: 0, noiseVarDeg2: s.initialNoiseDeg ** 2 };
+  return { settings: s, started: false, lastTMs: 0, headingDeg: 0, fastDeg: 0, restS: 0, noiseVarDeg2: s.initialNoiseDeg ** 2, rateDegS: 0 };
 }
 
 /** Forgets the heading (not the measured noise): the next reading starts afresh. */
@@ -86,6 +97,7 @@ export function updateHeadingFilter(f: HeadingFilterState, tMs: number, headingD
     f.headingDeg = wrap360(headingDeg);
     f.fastDeg = f.headingDeg;
     f.restS = 0;
+    f.rateDegS = 0;
     return f.headingDeg;
   }
   f.lastTMs = tMs;
@@ -94,8 +106,11 @@ export function updateHeadingFilter(f: HeadingFilterState, tMs: number, headingD
     f.headingDeg += (1 - Math.exp(-dtS / s.timeConstantS)) * angleDiffDeg(headingDeg, f.headingDeg);
   } else {
     const aFast = 1 - Math.exp(-dtS / s.fastTimeConstantS);
-    const dFast = angleDiffDeg(headingDeg, f.fastDeg);
-    f.fastDeg += aFast * dFast;
+    const predicted = f.fastDeg + f.rateDegS * dtS;
+    const dFast = angleDiffDeg(headingDeg, predicted);
+    f.fastDeg = predicted + aFast * dFast;
+    // Benedict-Bordner: β = α² / (2 − α) for the rate.
+    if (s.trackRate) f.rateDegS += ((aFast * aFast) / (2 - aFast) / dtS) * dFast;
     // Standard deviation of the fast filter's output at rest, from the per-reading noise.
     const sigmaFast = Math.sqrt(Math.max(f.noiseVarDeg2, s.noiseFloorDeg ** 2) * (aFast / (2 - aFast)));
     const gap = angleDiffDeg(f.fastDeg, f.headingDeg);
@@ -105,6 +120,7 @@ export function updateHeadingFilter(f: HeadingFilterState, tMs: number, headingD
       f.headingDeg = f.fastDeg;
     } else {
       f.restS += dtS;
+      f.rateDegS *= Math.exp(-dtS / s.restRateTimeConstantS);
       // Running mean since the phone stopped (α = Δt / time at rest), never longer than the cap.
       const tau = Math.min(s.maxRestTimeConstantS, f.restS);
       f.headingDeg += Math.min(1, dtS / tau) * angleDiffDeg(headingDeg, f.headingDeg);

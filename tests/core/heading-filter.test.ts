@@ -27,12 +27,14 @@ describe.each(KINDS)('%s heading filter', (kind) => {
   });
 
   it('works on time, not sample count: the same motion at 10 Hz and 50 Hz settles alike', () => {
+    // A 90° turn in 0.5 s (a hand's quick turn), then still; settling counted from the turn's end.
+    const at = (t: number) => (t < 2000 ? 0 : t < 2500 ? 90 * (1 - Math.cos((Math.PI * (t - 2000)) / 500)) / 2 : 90);
     const settle = (hz: number) => {
       const f = createHeadingFilter({ kind });
       const dt = 1000 / hz;
-      for (let t = 0; t < 2000; t += dt) updateHeadingFilter(f, t, 0);
-      for (let t = 2000; t < 10000; t += dt) {
-        if (headingError(updateHeadingFilter(f, t, 90), 90) < 2) return t - 2000;
+      for (let t = 0; t < 2500; t += dt) updateHeadingFilter(f, t, at(t));
+      for (let t = 2500; t < 10000; t += dt) {
+        if (headingError(updateHeadingFilter(f, t, at(t)), 90) < 2) return t - 2500;
       }
       return Infinity;
     };

@@ -1,0 +1,67 @@
+/** Loading and scoring the recorded traces in tests/traces/ (shared by the tests, `compass report` and the bench). */
+import { readFileSync } from 'node:fs';
+import { gunzipSync } from 'node:zlib';
+import { CompassEngine, type EngineSettings, type EngineState } from '../../src/core/engine';
+import { replayTrace } from '../../src/core/replay';
+import { type Trace, readTrace, truthAt } from '../../src/core/trace';
+import { nodeMagneticModel } from '../../src/cli/node-model';
+import type { MagCalibration } from '../../src/core/calibration/model';
+import { toCalibration } from '../../src/core/calibration/calibrator';
+
+export const ROOT = new URL('../../', import.meta.url).pathname;
+
+export function loadTrace(path: string): Trace {
+  const bytes = readFileSync(ROOT + path);
+  return readTrace(JSON.parse((path.endsWith('.gz') ? gunzipSync(bytes) : bytes).toString('utf8')), path);
+}
+
+/** The calibration `compass calibrate` finds on a calibration run. */
+export function calibrationFrom(path: string): MagCalibration {
+  const e = new CompassEngine({}, nodeMagneticModel());
+  replayTrace(loadTrace(path), e, () => {});
+  const r = e.calibrator!.solve(e.state.field ? e.state.field.totalIntensityNt / 1000 : null);
+  if ('reason' in r) throw new Error(`${path}: ${r.message}`);
+  return toCalibration(r);
+}
+
+export interface Row { tMs: number; headingDeg: number | null; magneticHeadingDeg: number | null; truthDeg: number | null; fieldUt: number; dipDeg: number; disturbed: boolean; accuracyDeg: number | null }
+
+/** Replays a trace from a given calibration (none: background only), one row per magnetometer reading. */
+export function replayRows(trace: Trace, opts: { calibration?: MagCalibration; settings?: Partial<EngineSettings>; noGyro?: boolean } = {}): Row[] {
+  const e = new CompassEngine({ axisMode: (trace.truth?.axis as EngineSettings['axisMode']) ?? 'auto', ...opts.settings }, nodeMagneticModel());
+  if (opts.calibration) e.setCalibration(opts.calibration);
+  const rows: Row[] = [];
+  const cursor = { i: 0 };
+  replayTrace(trace, e, (s: EngineState) => {
+    rows.push({
+      tMs: s.tMs, headingDeg: s.headingDeg, magneticHeadingDeg: s.magneticHeadingDeg, truthDeg: trace.truth ? truthAt(trace.truth, s.tMs, cursor) : null,
+      fieldUt: s.fieldUt, dipDeg: s.dipDeg, disturbed: s.disturbed, accuracyDeg: s.accuracyDeg,
+    });
+  }, { noGyro: opts.noGyro ?? false });
+  return rows;
+}
+
+export const diffDeg = (a: number, b: number) => ((((a - b) % 360) + 540) % 360) - 180;
+
+/** Mean absolute error against the truth after `fromMs`; rows without truth are left out, rows without a heading counted. */
+export function maeAfter(rows: Row[], fromMs = 5000): { mae: number; n: number; missing: number } {
+  let sum = 0, n = 0, missing = 0;
+  for (const r of rows) {
+    if (r.tMs < fromMs || r.truthDeg === null) continue;
+    if (r.headingDeg === null) { missing++; continue; }
+    sum += Math.abs(diffDeg(r.headingDeg, r.truthDeg));
+    n++;
+  }
+  return { mae: sum / n, n, missing };
+}
+
+/** Peer headings (tests/traces/reference/*.csv.gz): time_s and named columns. */
+export function loadPeers(path: string): { tMs: Float64Array; columns: Record<string, Float64Array> } {
+  const lines = gunzipSync(readFileSync(ROOT + path)).toString('utf8').trim().split('\n');
+  const head = lines[0].split(',');
+  const cols = head.map(() => new Float64Array(lines.length - 1));
+  lines.slice(1).forEach((l, i) => l.split(',').forEach((v, j) => { cols[j][i] = v === '' ? NaN : Number(v); }));
+  const columns: Record<string, Float64Array> = {};
+  head.forEach((h, j) => { columns[h] = cols[j]; });
+  return { tMs: cols[0].map((s) => s * 1000), columns };
+}

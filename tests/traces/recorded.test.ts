@@ -1,0 +1,117 @@
+/**
+ * Recorded traces from real phones and boards (tests/traces/*, each folder with its provenance
+ * and licence): heading accuracy against motion capture, with and without the gyroscope, and
+ * the behaviours the boards' recordings show. Each test prints the figures it measured.
+ */
+import { describe, expect, it } from 'vitest';
+import { nodeMagneticModel } from '../../src/cli/node-model';
+import { truthAt } from '../../src/core/trace';
+import { calibrationFrom, diffDeg, loadPeers, loadTrace, maeAfter, replayRows } from '../helpers/recorded';
+
+const TYREX = 'tests/traces/tyrex';
+const walks = [
+  { name: 'texting_nodist', label: 'flat walk', cal: 'd1', fused: 2.5, noGyro: 6 },
+  { name: 'ar_nodist', label: 'upright (camera) walk', cal: 'd1', fused: 3.5, noGyro: 6 },
+] as const;
+
+/** A peer's heading (magnetic, per source row) against the same truth, for scale. */
+function peerMae(walk: string, column: string): number {
+  const trace = loadTrace(`${TYREX}/nexus5_${walk}.trace.json.gz`);
+  const peers = loadPeers(`tests/traces/reference/tyrex_nexus5_${walk}.csv.gz`);
+  const decl = nodeMagneticModel().fieldAt(trace.location!.lat, trace.location!.lon, trace.location!.altKm, Date.parse(trace.meta.recordedAt)).declinationDeg;
+  const cursor = { i: 0 };
+  let sum = 0, n = 0;
+  const col = peers.columns[column];
+  for (let i = 0; i < peers.tMs.length; i++) {
+    const t = peers.tMs[i];
+    if (t < 5000 || !Number.isFinite(col[i])) continue;
+    const tr = truthAt(trace.truth!, t, cursor);
+    if (tr === null) continue;
+    sum += Math.abs(diffDeg(col[i] + decl, tr));
+    n++;
+  }
+  return sum / n;
+}
+
+describe('Nexus 5 walks against motion capture (mean absolute error after the first 5 s)', () => {
+  for (const w of walks) {
+    it(`${w.label}: ≤ ${w.fused}° with the gyroscope fused, ≤ ${w.noGyro}° without`, () => {
+      const trace = loadTrace(`${TYREX}/nexus5_${w.name}.trace.json.gz`);
+      const calibration = calibrationFrom(`${TYREX}/nexus5_magcal_${w.cal}.trace.json.gz`);
+      const fused = maeAfter(replayRows(trace, { calibration }));
+      const plain = maeAfter(replayRows(trace, { calibration, noGyro: true }));
+      const negz = w.name === 'ar_nodist' ? '_negz' : '';
+      const xio = peerMae(w.name, `imufusion_ahrs_heading_deg${negz}`), ecompass = peerMae(w.name, `ahrs_ecompass_heading_deg${negz}`);
+      console.log(`${w.label}: fused ${fused.mae.toFixed(2)}°, no gyro ${plain.mae.toFixed(2)}° (n ${fused.n}, missing ${fused.missing}); peers on the same scoring: x-io Fusion ${xio.toFixed(2)}°, tilt-compensated compass ${ecompass.toFixed(2)}°`);
+      expect(fused.missing).toBe(0);
+      expect(fused.mae).toBeLessThanOrEqual(w.fused);
+      expect(plain.mae).toBeLessThanOrEqual(w.noGyro);
+    });
+  }
+
+  it('disturbed walk (calibrated on its own day, d2): the figure the trust issue improves on', () => {
+    const trace = loadTrace(`${TYREX}/nexus5_texting_dist.trace.json.gz`);
+    const calibration = calibrationFrom(`${TYREX}/nexus5_magcal_d2.trace.json.gz`);
+    const fused = maeAfter(replayRows(trace, { calibration }));
+    const plain = maeAfter(replayRows(trace, { calibration, noGyro: true }));
+    console.log(`disturbed walk: fused ${fused.mae.toFixed(2)}°, no gyro ${plain.mae.toFixed(2)}°`);
+    // Gyroscope fusion alone must already beat the plain compass here.
+    expect(fused.mae).toBeLessThan(plain.mae);
+  });
+});
+
+describe('x-io Fusion example (no truth; its own segments and the imufusion AHRS for reference)', () => {
+  const trace = loadTrace('tests/traces/xio/fusion_sensor_data.trace.json.gz');
+  const rows = replayRows(trace, { settings: { axisMode: 'screen-up' } }).filter((r) => r.magneticHeadingDeg !== null);
+  const peers = loadPeers('tests/traces/reference/xio_fusion_sensor_data.csv.gz');
+  const ahrs = (tMs: number) => {
+    let lo = 0, hi = peers.tMs.length - 1;
+    while (lo < hi) { const mid = (lo + hi + 1) >> 1; if (peers.tMs[mid] <= tMs) lo = mid; else hi = mid - 1; }
+    return peers.columns.imufusion_ahrs_heading_deg[lo];
+  };
+  const between = (a: number, b: number) => rows.filter((r) => r.tMs >= a * 1000 && r.tMs < b * 1000);
+
+  it('steady at rest (3-10 s)', () => {
+    const w = between(3, 10);
+    const ref = w[0].magneticHeadingDeg!;
+    const d = w.map((r) => diffDeg(r.magneticHeadingDeg!, ref));
+    const mean = d.reduce((a, b) => a + b, 0) / d.length;
+    const sd = Math.sqrt(d.reduce((a, b) => a + (b - mean) ** 2, 0) / d.length);
+    console.log(`x-io at rest: heading jitter ${sd.toFixed(3)}° (1σ; the plain compass on this file: 1.3°, imufusion's AHRS: 0.07°)`);
+    expect(sd).toBeLessThan(0.5);
+  });
+
+  it('tilting at a steady heading (12-40 s) and the fast spin (60-75 s, up to 365°/s): follows, as the AHRS does', () => {
+    for (const [a, b, bound] of [[12, 40, 3], [60, 75, 8]] as const) {
+      const w = between(a, b);
+      const mae = w.reduce((s, r) => s + Math.abs(diffDeg(r.magneticHeadingDeg!, ahrs(r.tMs))), 0) / w.length;
+      console.log(`x-io ${a}-${b} s: ${mae.toFixed(2)}° from imufusion's AHRS`);
+      expect(mae).toBeLessThan(bound);
+    }
+  });
+});
+
+describe('HMC5883L roll and tilt (calibrated with the full-sphere fit of the same board)', () => {
+  it('the heading holds each plateau while the board rolls and pitches through ±90°', () => {
+    const calibration = calibrationFrom('tests/traces/sunsided/hmc5883l_full_sphere.trace.json.gz');
+    const rows = replayRows(loadTrace('tests/traces/sunsided/hmc5883l_roll_tilt_45_90.trace.json.gz'), { calibration, settings: { backgroundCalibration: false, axisMode: 'screen-up' } })
+      .filter((r) => r.magneticHeadingDeg !== null);
+    // The dataset's own measurements of the plateaus (its README): ~335-346° at the start, 16-41°
+    // in the "45°" block, 77-83° in the "90°" block, 349-356° at the end. Each must hold for
+    // seconds, rolls and pitches included (5° of slack on each side).
+    const secondsWithin = (lo: number, hi: number) => {
+      let s = 0;
+      for (let i = 1; i < rows.length; i++) {
+        const h = rows[i].magneticHeadingDeg!;
+        const inside = lo <= hi ? h >= lo && h <= hi : h >= lo || h <= hi;
+        if (inside) s += (rows[i].tMs - rows[i - 1].tMs) / 1000;
+      }
+      return s;
+    };
+    const plateaus: Array<[string, number, number]> = [['start', 330, 351], ['45°', 11, 46], ['90°', 72, 88], ['end', 344, 1]];
+    // (The end plateau is the recording's last 1.5 s or so, hence the shorter bound below.)
+    const held = plateaus.map(([name, lo, hi]) => [name, secondsWithin(lo, hi)] as const);
+    console.log(`HMC5883L plateaus held: ${held.map(([n, s]) => `${n} ${s.toFixed(1)} s`).join(', ')} of ${((rows[rows.length - 1].tMs - rows[0].tMs) / 1000).toFixed(1)} s`);
+    for (const [name, s] of held) expect(s).toBeGreaterThan(name === 'end' ? 1 : 2);
+  });
+});

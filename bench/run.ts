@@ -114,6 +114,26 @@ for (const [label, noiseDeg] of [['mid-latitude (1.1°/reading)', 1.1], ['78°N 
   report('engine, one magnetometer + one accelerometer reading, ns', ns.toFixed(0));
 }
 
+// --- the fused path: one magnetometer, one accelerometer and one gyroscope reading ---
+{
+  const e = new CompassEngine({ backgroundCalibration: false }, model);
+  e.position(60.2, 24.6, 0, Date.UTC(2026, 0, 1));
+  const field = worldField(9.6, 74.5, 52.3);
+  const n = 1_000_000;
+  let t = 0;
+  const rd = readings(attitude(40, 5, -3), field);
+  const ns = nsPer(n, () => {
+    for (let i = 0; i < n; i++) {
+      t += 20;
+      e.gyroscope(t, 0.001, -0.002, 0.01);
+      e.accelerometer(t, rd.acc[0], rd.acc[1], rd.acc[2]);
+      e.magnetometer(t, rd.mag[0], rd.mag[1], rd.mag[2]);
+      sink += e.state.magneticHeadingDeg ?? 0;
+    }
+  });
+  report('engine, gyroscope fused: one magnetometer + one accelerometer + one gyroscope reading, ns', ns.toFixed(0));
+}
+
 // --- declination lookup ---
 {
   const n = 2000;

@@ -82,6 +82,16 @@ describe('compass replay', () => {
     expect(r.stderr).toMatch(/calibration at the end: none/);
   });
 
+  it('--no-gyro leaves the gyroscope out: a recorded walk replays differently, with one line per magnetometer reading either way', () => {
+    const walk = 'tests/traces/tyrex/nexus5_texting_nodist.trace.json.gz';
+    const a = compass('replay', walk), b = compass('replay', walk, '--no-gyro');
+    expect(a.code).toBe(0);
+    expect(b.code).toBe(0);
+    const la = a.stdout.trim().split('\n'), lb = b.stdout.trim().split('\n');
+    expect(la.length).toBe(lb.length);
+    expect(a.stdout).not.toBe(b.stdout);
+  });
+
   it('reads gzipped traces', () => {
     const f = join(tmp, 'a.trace.json.gz');
     writeFileSync(f, gzipSync(readFileSync(join(ROOT, SYN))));

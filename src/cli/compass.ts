@@ -3,47 +3,29 @@
  * JSON to stdout only; messages to stderr; exit 0 ok, 2 bad input, 1 anything else.
  */
 import { readFileSync } from 'node:fs';
-import { gunzipSync } from 'node:zlib';
-import { CalibrationFileError, calibrationFromJson, calibrationToJson } from '../core/calibration/json';
+import { CalibrationFileError, calibrationToJson } from '../core/calibration/json';
 import { DeclinationInputError, type FieldAtPoint } from '../core/declination';
 import { CompassEngine, type EngineState } from '../core/engine';
 import type { AxisMode } from '../core/frames';
 import { replayTrace } from '../core/replay';
-import { type Trace, TraceError, readTrace } from '../core/trace';
+import { TraceError } from '../core/trace';
 import { nodeMagneticModel } from './node-model';
 import { ArgError, parseCliArgs } from './args';
 import { StdoutWriter } from './stdout-writer';
 
-export class BadInput extends Error {}
+import { BadInput, loadCalibrationFile, loadTraceFile } from './trace-file';
+import { cmdReport } from './report';
+import { cmdPlot } from './plot';
+
+export { BadInput };
 
 const USAGE = `usage: compass <subcommand> [options]
   replay FILE [--axis auto|screen-up|camera] [--calibration CAL.json] [--no-calibration] [--no-gyro]
   calibrate FILE
+  report [DIR] [--json]
+  plot FILE [--out FILE.svg] [--calibration CAL.json]
   declination --lat DEG --lon DEG [--alt-km KM] [--date ISO-8601]
   declination --points FILE`;
-
-/** Reads a trace file (.trace.json or .trace.json.gz), validated. */
-export function loadTraceFile(file: string): Trace {
-  let bytes: Buffer;
-  try {
-    bytes = readFileSync(file);
-  } catch (e) {
-    throw new BadInput(`${file}: cannot read (${(e as NodeJS.ErrnoException).code ?? String(e)})`);
-  }
-  let text: string;
-  try {
-    text = (file.endsWith('.gz') || (bytes[0] === 0x1f && bytes[1] === 0x8b) ? gunzipSync(bytes) : bytes).toString('utf8');
-  } catch (e) {
-    throw new BadInput(`${file}: not valid gzip (${(e as Error).message})`);
-  }
-  let json: unknown;
-  try {
-    json = JSON.parse(text);
-  } catch (e) {
-    throw new BadInput(`${file}: not valid JSON (${(e as Error).message})`);
-  }
-  return readTrace(json, file);
-}
 
 function num(v: number | null, digits: number): string {
   if (v === null || !Number.isFinite(v)) return 'null';
@@ -74,23 +56,6 @@ function cmdReplay(args: string[], out: StdoutWriter): void {
   const sk = engine.state.skipped;
   const skippedTotal = sk.magnetometer + sk.accelerometer + sk.gyroscope + sk.screen + sk.position + sk.orientation;
   if (skippedTotal > 0) process.stderr.write(`compass: skipped readings ${JSON.stringify(sk)}\n`);
-}
-
-function loadCalibrationFile(file: string) {
-  let text: string;
-  try {
-    text = readFileSync(file, 'utf8');
-  } catch (e) {
-    throw new BadInput(`${file}: cannot read (${(e as NodeJS.ErrnoException).code ?? String(e)})`);
-  }
-  if (text.length > 65_536) throw new BadInput(`${file}: too large for a calibration (${text.length} bytes)`);
-  let json: unknown;
-  try {
-    json = JSON.parse(text);
-  } catch (e) {
-    throw new BadInput(`${file}: not valid JSON (${(e as Error).message})`);
-  }
-  return calibrationFromJson(json, file);
 }
 
 /**
@@ -200,6 +165,8 @@ export function main(argv: string[]): number {
       case 'replay': cmdReplay(rest, out); break;
       case 'declination': cmdDeclination(rest, out); break;
       case 'calibrate': cmdCalibrate(rest, out); break;
+      case 'report': cmdReport(rest, out); break;
+      case 'plot': cmdPlot(rest, out); break;
       case undefined: case '-h': case '--help':
         process.stderr.write(USAGE + '\n');
         return sub === undefined ? 2 : 0;

@@ -224,3 +224,28 @@ describe('compass calibrate', () => {
     }
   });
 });
+
+describe('compass report and plot', () => {
+  it('report: every trace in tests/traces/index.json with the figures the tests assert', () => {
+    const r = compass('report', '--json');
+    expect(r.code).toBe(0);
+    const rows = JSON.parse(r.stdout) as Array<{ trace: string; maeFusedDeg: number | null; maeNoGyroDeg: number | null }>;
+    const index = JSON.parse(readFileSync(join(ROOT, 'tests/traces/index.json'), 'utf8')).traces;
+    expect(rows.map((x) => x.trace)).toEqual(index.map((x: { file: string }) => x.file));
+    const flat = rows.find((x) => x.trace.includes('texting_nodist'))!;
+    expect(flat.maeFusedDeg!).toBeLessThanOrEqual(2.5);
+    expect(flat.maeNoGyroDeg!).toBeLessThanOrEqual(6);
+    const md = compass('report');
+    expect(md.stdout).toMatch(/^\| trace \| heading MAE, gyroscope fused/);
+  });
+
+  it('plot: an SVG with the heading (truth and peer too), field strength, dip and the samples before and after calibration', () => {
+    const out = join(tmp, 'walk.svg');
+    const r = compass('plot', 'tests/traces/tyrex/nexus5_ar_nodist.trace.json.gz', '--out', out);
+    expect(r.code).toBe(0);
+    const svg = readFileSync(out, 'utf8');
+    expect(svg.startsWith('<svg')).toBe(true);
+    for (const t of ['Heading', 'truth', 'x-io Fusion (peer)', 'Field strength', 'Dip angle', 'Magnetometer samples, raw', 'Calibrated (10-parameter fit']) expect(svg).toContain(t);
+    expect(compass('plot', join(tmp, 'nope.trace.json')).code).toBe(2);
+  });
+});

@@ -15,6 +15,10 @@ import { CalibrationView } from './ui/calibration-view';
 import { RoseView, buildTicks } from './ui/rose';
 import { forgetCalibration, loadCalibration, MAX_CALIBRATION_FILE_BYTES, parseImport, saveCalibration, toStored } from './page/calibration-store';
 import type { MagCalibration } from './core/calibration/model';
+import { del as idbDel, get as idbGet, set as idbSet } from 'idb-keyval';
+import { type ChunkStore, type RecordingHeader, TraceRecorder, assemble, discard, unfinished } from './page/recorder';
+import { deviceKey } from './page/calibration-store';
+import { DiagnosticsView } from './ui/diagnostics-view';
 import { wireSettings } from './ui/settings';
 
 const $ = <T extends Element>(id: string) => document.getElementById(id) as unknown as T;
@@ -42,6 +46,9 @@ const calibrationView = new CalibrationView({
   instructions: $('calibration-instructions'), result: $('calibration-result'),
 });
 let currentCalibration: MagCalibration | null = null;
+const diagnosticsDialog = $<HTMLDialogElement>('diagnostics');
+const diagnostics = new DiagnosticsView($('diagnostics-canvas'), $('diagnostics-summary'));
+let expectedFieldUt: number | null = null;
 
 // ---- Worker
 let lastAppliedTMs = -Infinity;
@@ -49,6 +56,8 @@ const onWorkerMessage = metrics.timed((m: FromWorker) => {
   if (m.type === 'state') {
     rose.update(m.state);
     if (calibrationDialog.open) calibrationView.update(m.state);
+    diagnostics.add(m.state, performance.now());
+    expectedFieldUt = m.state.expectedFieldUt;
     const shown = rose.shown() !== null;
     if (lockButton.getAttribute('aria-pressed') !== 'true') lockButton.disabled = !shown;
     if (shown) metrics.firstHeading();
@@ -71,6 +80,7 @@ const client = new WorkerClient(
 let batch = new Float64Array(16 * READING_STRIDE);
 let count = 0;
 let flushQueued = false;
+let recorder: TraceRecorder | null = null;
 let lastReadingMs = performance.now();
 /** The running source has gone quiet (see the frame loop). */
 let silent = false;
@@ -93,6 +103,7 @@ const push: ReadingSink = metrics.timed((kind, tMs, a, b, c, d) => {
   const o = count * READING_STRIDE;
   batch[o] = kind; batch[o + 1] = tMs; batch[o + 2] = a; batch[o + 3] = b; batch[o + 4] = c; batch[o + 5] = d;
   count++;
+  recorder?.reading(kind, tMs, a, b, c);
   // Only a reading that moves the heading proves the compass is alive (an accelerometer alone is not).
   if (kind !== ReadingKind.Screen && kind !== ReadingKind.Accelerometer && kind !== ReadingKind.Gyroscope) {
     lastReadingMs = performance.now();
@@ -137,6 +148,7 @@ function describePosition(): string {
   return position.source === 'gps' ? `Position from location services: ${where} (${day(position.fixMs)}).` : `Position entered by hand: ${where}.`;
 }
 
+let lastFix: GeolocationPosition | null = null;
 function watchPosition(): void {
   if (!('geolocation' in navigator)) {
     if (!position) say('position', 'No location on this device: showing magnetic north. Set a position or declination with ⚙.');
@@ -145,6 +157,8 @@ function watchPosition(): void {
   navigator.geolocation.watchPosition(
     (p) => {
       say('position', null);
+      lastFix = p;
+      recorder?.position(performance.now(), p.coords.latitude, p.coords.longitude, p.coords.accuracy, p.coords.speed, p.coords.heading);
       usePosition({ latDeg: p.coords.latitude, lonDeg: p.coords.longitude, altKm: (p.coords.altitude ?? 0) / 1000, fixMs: p.timestamp, source: 'gps' }, true);
     },
     (err) => {
@@ -217,6 +231,96 @@ importInput.addEventListener('change', async () => {
   say('calibration', (await saveCalibration(r.calibration)) ?? r.message);
 });
 
+// ---- Diagnostics
+$<HTMLButtonElement>('open-diagnostics').addEventListener('click', () => diagnosticsDialog.showModal());
+
+// ---- Recorder: chunks go to IndexedDB as they fill, so nothing is lost if the page goes away.
+const chunkStore: ChunkStore = { put: (k, v) => idbSet(k, v), get: (k) => idbGet(k), del: (k) => idbDel(k) };
+const recordButton = $<HTMLButtonElement>('record');
+const recordDone = $<HTMLDialogElement>('record-done');
+let finishedBlob: Blob | null = null;
+let finishedHeader: RecordingHeader | null = null;
+let flushTimer = 0;
+const megabytes = (b: number) => `${(b / 1e6).toFixed(b < 1e6 ? 2 : 1)} MB`;
+function showFinished(header: RecordingHeader, blob: Blob, note = ''): void {
+  finishedBlob = blob;
+  finishedHeader = header;
+  $<HTMLElement>('record-summary').textContent = `${note}${megabytes(blob.size)}, ${header.keepPosition ? 'with' : 'without'} your position.`;
+  const file = new File([blob], fileName(header), { type: 'application/json' });
+  $<HTMLElement>('record-share').hidden = !(navigator.canShare?.({ files: [file] }));
+  $<HTMLElement>('record-error').textContent = '';
+  recordDone.showModal();
+}
+const fileName = (h: RecordingHeader) => `compass-${h.startedAtIso.slice(0, 19).replace(/[:T]/g, '-')}.trace.json`;
+recordButton.addEventListener('click', async () => {
+  if (!recorder) { ($<HTMLInputElement>('record-position')).checked = false; $<HTMLDialogElement>('record-start').showModal(); return; }
+  const rec = recorder;
+  recorder = null;
+  clearInterval(flushTimer);
+  recordButton.dataset.recording = 'false';
+  recordButton.textContent = '● Record';
+  try {
+    showFinished(rec.header, await rec.finish());
+  } catch {
+    say('app', 'The recording could not be read back from storage; it is kept there and offered again on the next start.');
+  }
+});
+$<HTMLDialogElement>('record-start').addEventListener('close', async () => {
+  if ($<HTMLDialogElement>('record-start').returnValue !== 'start') return;
+  const keep = $<HTMLInputElement>('record-position').checked;
+  const fix = lastFix?.coords;
+  const header: RecordingHeader = {
+    id: `${Date.now().toString(36)}`, startedAtIso: new Date().toISOString(), t0Ms: performance.now(), keepPosition: keep,
+    device: deviceKey(), userAgent: navigator.userAgent,
+    location: keep && fix ? { lat: fix.latitude, lon: fix.longitude, altKm: (fix.altitude ?? 0) / 1000, accuracyM: fix.accuracy } : null,
+  };
+  try {
+    recorder = await TraceRecorder.start(header, chunkStore);
+  } catch {
+    say('app', 'Recording needs storage on this phone, and it is full or blocked.');
+    return;
+  }
+  recordButton.dataset.recording = 'true';
+  // The screen angle at the start, so the trace knows it.
+  recorder.reading(ReadingKind.Screen, performance.now(), screenAngle(), 0, 0);
+  flushTimer = window.setInterval(() => {
+    if (!recorder) return;
+    void recorder.flush();
+    const i = recorder.info();
+    recordButton.textContent = `■ Stop · ${Math.floor(i.seconds / 60)}:${String(Math.floor(i.seconds % 60)).padStart(2, '0')} · ${megabytes(i.bytes)}`;
+  }, 1000);
+  recordButton.textContent = '■ Stop · 0:00';
+});
+document.addEventListener('visibilitychange', () => { if (document.visibilityState === 'hidden') void recorder?.flush(); });
+$<HTMLButtonElement>('record-save').addEventListener('click', () => {
+  if (!finishedBlob || !finishedHeader) return;
+  const a = document.createElement('a');
+  a.href = URL.createObjectURL(finishedBlob);
+  a.download = fileName(finishedHeader);
+  a.click();
+  setTimeout(() => URL.revokeObjectURL(a.href), 30_000);
+  // Saved: the chunks are no longer needed (the file is in memory until the dialog closes).
+  void discard(finishedHeader, chunkStore).catch(() => {});
+});
+$<HTMLButtonElement>('record-share').addEventListener('click', async () => {
+  if (!finishedBlob || !finishedHeader) return;
+  try {
+    await navigator.share({ files: [new File([finishedBlob], fileName(finishedHeader), { type: 'application/json' })], title: 'Compass trace' });
+  } catch (e) {
+    if ((e as Error).name !== 'AbortError') $<HTMLElement>('record-error').textContent = 'Sharing failed; save the file instead.';
+  }
+});
+$<HTMLButtonElement>('record-discard').addEventListener('click', async () => {
+  if (finishedHeader) await discard(finishedHeader, chunkStore).catch(() => {});
+  finishedBlob = null;
+  finishedHeader = null;
+  recordDone.close();
+});
+void unfinished(chunkStore).then(async (h) => {
+  if (!h) return;
+  showFinished(h, await assemble(h, chunkStore), 'A recording was left unfinished; here is what was saved: ');
+}).catch(() => {});
+
 // ---- Sensors
 const SOURCE_NAMES: Record<SourceId, string> = {
   magnetometer: 'Magnetometer + accelerometer',
@@ -229,6 +333,8 @@ let lastRestartMs = -Infinity;
 
 function sourceStarted(s: RunningSource): void {
   running = s;
+  // A trace needs the raw magnetometer and accelerometer.
+  recordButton.disabled = s.id !== 'magnetometer';
   lastReadingMs = performance.now();
   $<HTMLElement>('source').textContent = SOURCE_NAMES[s.id];
   // The flag that unlocks the raw magnetometer is worth a mention, never a requirement.
@@ -307,6 +413,7 @@ function frame(nowMs: number): void {
     }
   }
   rose.frame(nowMs - lastFrameMs);
+  if (diagnosticsDialog.open) diagnostics.draw(t0, expectedFieldUt);
   lastFrameMs = nowMs;
   metrics.frame(performance.now() - t0);
   requestAnimationFrame(frame);

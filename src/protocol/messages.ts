@@ -45,7 +45,7 @@ export type ToWorker =
 export type DrawState = Pick<
   EngineState,
   | 'tMs' | 'headingDeg' | 'magneticHeadingDeg' | 'declinationDeg' | 'declinationSource' | 'axis'
-  | 'calibration' | 'accuracyDeg' | 'disturbed' | 'source' | 'fieldUt' | 'tiltDeg' | 'noHeadingReason'
+  | 'calibration' | 'accuracyDeg' | 'disturbed' | 'source' | 'fieldUt' | 'dipDeg' | 'tiltDeg' | 'fused' | 'noHeadingReason'
 > & {
   modelName: string | null;
   modelValidUntil: string | null;
@@ -60,6 +60,8 @@ export type DrawState = Pick<
   coverageBins: number[] | null;
   coverageBands: number;
   coverageSectors: number;
+  /** The WMM's total intensity at the position, µT, or null. */
+  expectedFieldUt: number | null;
 };
 
 export type FromWorker =

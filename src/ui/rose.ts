@@ -89,6 +89,7 @@ export class RoseView {
     h.declination = s ? fmt(s.declinationDeg) : '';
     h.source = shown === null || !s ? 'none' : s.source;
     h.accuracy = shown === null || !s || s.accuracyDeg === null ? '' : fmt(s.accuracyDeg, 1);
+    h.fused = String(shown !== null && !!s?.fused);
     el.digits.textContent = shown === null ? '---' : `${Math.round(shown.deg) % 360}°`;
     el.cardinal.textContent = shown === null ? '' : cardinal16(shown.deg);
     el.dial.classList.toggle('no-heading', shown === null);

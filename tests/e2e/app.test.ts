@@ -9,6 +9,7 @@ import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import type { PreviewServer } from 'vite';
 import { chromium, type Browser } from 'playwright-core';
 import { nodeMagneticModel } from '../../src/cli/node-model';
+import { readTrace } from '../../src/core/trace';
 import {
   CHROME, CHROME_ARGS, ALL_PERMISSIONS, feedFor, feedUntil, flatQuaternion, flatReadings, haveChrome, headingData, headingError,
   near, openApp, push, ROOT, serveBuiltApp, tumbleReadings, uprightReadings,
@@ -59,6 +60,13 @@ describe.skipIf(!haveChrome)('the app in Chromium', () => {
       // Turn across north: 45° → 330° magnetic.
       d = await feedUntil(page, cdp, flatReadings(330), near('magneticHeading', 330, 0.5));
       expect(headingError(Number(d.trueHeading), 330 + decl)).toBeLessThan(0.5);
+      await context.close();
+    }, 60_000);
+
+    it('with a gyroscope: it is fused (the heading then turns between the 10 Hz magnetometer readings)', async () => {
+      const { context, page, cdp } = await openApp(browser, url, { overrides: ['magnetometer', 'accelerometer', 'gyroscope'] });
+      const d = await feedUntil(page, cdp, { ...flatReadings(200), gyro: [0, 0, 0.0001] }, (x) => near('magneticHeading', 200, 0.5)(x) && x.fused === 'true');
+      expect(d.source).toBe('magnetometer');
       await context.close();
     }, 60_000);
 
@@ -370,6 +378,36 @@ describe.skipIf(!haveChrome)('the app in Chromium', () => {
       await expect.poll(async () => (await headingData(page)).status).toMatch(/stored calibration: offset must be a list of 3 numbers.*ignored/);
       await context.close();
     }, 90_000);
+  });
+
+  describe('recorder and diagnostics', () => {
+    it('records the raw streams into a v1 trace that the project reads, without the position unless asked; diagnostics show the field', async () => {
+      const { context, page, cdp } = await open(['magnetometer', 'accelerometer']);
+      await feedUntil(page, cdp, flatReadings(30), near('magneticHeading', 30, 1));
+      await page.click('#open-diagnostics');
+      // The virtual field is 19 µT horizontal and 46 µT down: |B| 49.8 µT, dip 67.6°; expected: the WMM's at Berlin.
+      const expected = (model.fieldAt(BERLIN.latitude, BERLIN.longitude, 0, Date.now()).totalIntensityNt / 1000).toFixed(1);
+      await expect.poll(() => page.textContent('#diagnostics-summary')).toBe(`|B| 49.8 µT (expected ${expected}) · dip 67.6°`);
+      await page.keyboard.press('Escape');
+      await page.click('#record');
+      expect(await page.isChecked('#record-position')).toBe(false);
+      await page.click('#record-go');
+      await expect.poll(() => page.getAttribute('#record', 'data-recording')).toBe('true');
+      for (let i = 0; i < 20; i++) { await push(cdp, flatReadings(30 + i)); await page.waitForTimeout(110); }
+      await expect.poll(() => page.textContent('#record')).toMatch(/Stop · 0:0\d · 0\.\d\d MB/);
+      await page.click('#record');
+      await expect.poll(() => page.isVisible('#record-done')).toBe(true);
+      expect(await page.textContent('#record-summary')).toMatch(/without your position/);
+      const [download] = await Promise.all([page.waitForEvent('download'), page.click('#record-save')]);
+      expect(download.suggestedFilename()).toMatch(/^compass-.*\.trace\.json$/);
+      const text = readFileSync(await download.path(), 'utf8');
+      const trace = readTrace(JSON.parse(text), 'recorded in the browser');
+      expect(trace.magnetometer.rows).toBeGreaterThan(10);
+      expect(trace.accelerometer.rows).toBeGreaterThan(10);
+      expect(trace.geolocation).toBeNull();
+      expect(trace.meta.source).toBe('recorded in the app');
+      await context.close();
+    }, 60_000);
   });
 
   describe('the PWA', () => {

@@ -77,13 +77,14 @@ export function flatQuaternion(topHeadingDeg: number): Readings {
   return { quat: { x: 0, y: 0, z: Math.sin(-h / 2), w: Math.cos(-h / 2) } };
 }
 
-export interface Readings { acc?: readonly number[]; mag?: readonly number[]; quat?: { x: number; y: number; z: number; w: number } }
+export interface Readings { acc?: readonly number[]; mag?: readonly number[]; gyro?: readonly number[]; quat?: { x: number; y: number; z: number; w: number } }
 
 /** Pushes one set of readings. */
 export async function push(cdp: CDPSession, r: Readings): Promise<void> {
   const xyz = (v: readonly number[]) => ({ xyz: { x: v[0], y: v[1], z: v[2] } });
   if (r.acc) await cdp.send('Emulation.setSensorOverrideReadings', { type: 'accelerometer', reading: xyz(r.acc) });
   if (r.mag) await cdp.send('Emulation.setSensorOverrideReadings', { type: 'magnetometer', reading: xyz(r.mag) });
+  if (r.gyro) await cdp.send('Emulation.setSensorOverrideReadings', { type: 'gyroscope', reading: xyz(r.gyro) });
   if (r.quat) await cdp.send('Emulation.setSensorOverrideReadings', { type: 'absolute-orientation', reading: { quaternion: r.quat } });
 }
 
@@ -109,7 +110,7 @@ export async function feedFor(page: Page, cdp: CDPSession, r: Readings, ms: numb
 }
 
 export interface HeadingData {
-  trueHeading: string; magneticHeading: string; declination: string; source: string; accuracy: string;
+  trueHeading: string; magneticHeading: string; declination: string; source: string; accuracy: string; fused: string;
   status: string; details: string; warnings: string; badge: string; digits: string; spoken: string;
 }
 
@@ -121,7 +122,7 @@ const READ_HEADING = `(() => {
   const d = h ? h.dataset : {};
   return {
     trueHeading: d.trueHeading ?? '', magneticHeading: d.magneticHeading ?? '', declination: d.declination ?? '',
-    source: d.source ?? '', accuracy: d.accuracy ?? '',
+    source: d.source ?? '', accuracy: d.accuracy ?? '', fused: d.fused ?? '',
     status: text('status'), details: text('details'), warnings: text('warnings'), badge: text('source'), digits: text('heading-digits'), spoken: text('spoken'),
   };
 })()`;

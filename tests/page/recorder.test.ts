@@ -1,0 +1,67 @@
+/** The recorder writes trace format v1 that the project's own reader accepts, from chunks, and keeps position only when asked. */
+import { describe, expect, it } from 'vitest';
+import { type ChunkStore, type RecordingHeader, TraceRecorder, assemble, discard, unfinished } from '../../src/page/recorder';
+import { ReadingKind } from '../../src/protocol/messages';
+import { readTrace } from '../../src/core/trace';
+
+class MemoryStore implements ChunkStore {
+  readonly m = new Map<string, unknown>();
+  async put(k: string, v: unknown) { this.m.set(k, structuredClone(v)); }
+  async get(k: string) { return this.m.get(k); }
+  async del(k: string) { this.m.delete(k); }
+}
+
+const header = (keepPosition: boolean): RecordingHeader => ({
+  id: 'r1', startedAtIso: '2026-12-12T10:00:00.000Z', t0Ms: 5000, keepPosition, device: 'test', userAgent: 'test',
+  location: keepPosition ? { lat: 60.17, lon: 24.94, altKm: 0.01, accuracyM: 12 } : null,
+});
+
+async function record(keepPosition: boolean, store = new MemoryStore()) {
+  const rec = await TraceRecorder.start(header(keepPosition), store);
+  for (let i = 0; i < 300; i++) {
+    const t = 5000 + i * (1000 / 60);
+    rec.reading(ReadingKind.Accelerometer, t, 0.1, 0.2, 9.8);
+    rec.reading(ReadingKind.Gyroscope, t, 0.001, -0.002, 0.003);
+    if (i % 6 === 0) rec.reading(ReadingKind.Magnetometer, t, 10, 20.5, -40.25);
+    if (i === 0) rec.reading(ReadingKind.Screen, t, 90, 0, 0);
+    if (i % 60 === 0) rec.position(t, 60.17, 24.94, 12, null, null);
+    if (i % 100 === 99) await rec.flush(); // as the timer and page hiding do
+  }
+  return { rec, store };
+}
+
+describe('trace recorder', () => {
+  it('writes a v1 trace from chunks that readTrace accepts, with every stream and the screen angle', async () => {
+    const { rec, store } = await record(false);
+    expect(rec.info().rows).toBeGreaterThan(600);
+    const text = await (await rec.finish()).text();
+    const t = readTrace(JSON.parse(text), 'recorded');
+    expect(t.magnetometer.rows).toBe(50);
+    expect(t.accelerometer.rows).toBe(300);
+    expect(t.gyroscope!.rows).toBe(300);
+    expect(t.screen!.rows).toBe(1);
+    expect(t.magnetometer.values.slice(0, 4)).toEqual(Float64Array.from([0, 10, 20.5, -40.25]));
+    expect([...store.m.keys()].filter((k) => k.startsWith('rec.r1.accelerometer.')).length).toBeGreaterThan(1);
+    // The user did not keep the position: none in the file.
+    expect(t.geolocation).toBeNull();
+    expect(t.location).toBeNull();
+  });
+
+  it('keeps the position only when asked', async () => {
+    const { rec } = await record(true);
+    const t = readTrace(JSON.parse(await (await rec.finish()).text()), 'recorded');
+    expect(t.geolocation!.rows).toBe(5);
+    expect(t.location).toMatchObject({ lat: 60.17, lon: 24.94 });
+  });
+
+  it('a recording the page never finished is found, assembled from what was flushed, and can be discarded', async () => {
+    const store = new MemoryStore();
+    await record(false, store); // no finish(): the page was closed
+    const h = await unfinished(store);
+    expect(h?.id).toBe('r1');
+    const t = readTrace(JSON.parse(await (await assemble(h!, store)).text()), 'recovered');
+    expect(t.accelerometer.rows).toBe(300);
+    await discard(h!, store);
+    expect(store.m.size).toBe(0);
+  });
+});

@@ -33,11 +33,12 @@ describe('synthetic traces', () => {
     console.log(`${name}: ${n} readings after settling, RMS ${rms.toFixed(2)}°, worst ${max.toFixed(2)}°`);
     expect(missing).toBe(0);
     expect(rows.every((r) => r.headingDeg === null || (r.headingDeg >= 0 && r.headingDeg < 360))).toBe(true);
-    if (spec.place.lat > 75) {
-      // 78°N: the horizontal field is 7 µT, so one reading with 0.4 µT of noise is worth 3.2°;
-      // the README states this shortfall. Bound it at what averaging since the turn allows.
-      expect(rms).toBeLessThan(spec.magHz >= 50 ? 0.6 : 1.6);
-      expect(max).toBeLessThan(spec.magHz >= 50 ? 2 : 5);
+    if (spec.place.lat > 75 && spec.magHz < 50) {
+      // 78°N at Chrome's 10 Hz: the horizontal field is 7 µT, so one reading with 0.4 µT of
+      // noise is worth 3.2°, and 15 readings in 1.5 s average to 0.8° at best; the README
+      // states this shortfall (these traces have no gyroscope). Bound it at that.
+      expect(rms).toBeLessThan(1);
+      expect(max).toBeLessThanOrEqual(2);
     } else {
       expect(rms).toBeLessThanOrEqual(0.5);
       expect(max).toBeLessThanOrEqual(2);

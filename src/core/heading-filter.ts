@@ -39,6 +39,8 @@ export interface HeadingFilterSettings {
   trackRate: boolean;
   /** adaptive: at rest the tracked rate decays with this time constant, s, so noise cannot build a drift. */
   restRateTimeConstantS: number;
+  /** adaptive: the tracked rate's bound, deg/s (a fast hand-held spin is about 360°/s). */
+  maxRateDegS: number;
   /** A gap longer than this (s) restarts the filter at the new reading instead of gliding. */
   maxGapS: number;
 }
@@ -53,6 +55,7 @@ export const defaultHeadingFilterSettings: Readonly<HeadingFilterSettings> = {
   initialNoiseDeg: 1.5,
   trackRate: true,
   restRateTimeConstantS: 0.3,
+  maxRateDegS: 400,
   maxGapS: 2,
 };
 
@@ -110,7 +113,13 @@ export function updateHeadingFilter(f: HeadingFilterState, tMs: number, headingD
     const dFast = angleDiffDeg(headingDeg, predicted);
     f.fastDeg = predicted + aFast * dFast;
     // Benedict-Bordner: β = α² / (2 − α) for the rate.
-    if (s.trackRate) f.rateDegS += ((aFast * aFast) / (2 - aFast) / dtS) * dFast;
+    if (s.trackRate) {
+      // A jump no turn explains (over 90° between readings) resets the rate instead of feeding
+      // it, and the rate stays within what a hand does: otherwise, at 10 Hz, the tracker can lock
+      // onto an aliased spin and never let go.
+      const rate = Math.abs(dFast) > 90 ? 0 : f.rateDegS + ((aFast * aFast) / (2 - aFast) / dtS) * dFast;
+      f.rateDegS = Math.max(-s.maxRateDegS, Math.min(s.maxRateDegS, rate));
+    }
     // Standard deviation of the fast filter's output at rest, from the per-reading noise.
     const sigmaFast = Math.sqrt(Math.max(f.noiseVarDeg2, s.noiseFloorDeg ** 2) * (aFast / (2 - aFast)));
     const gap = angleDiffDeg(f.fastDeg, f.headingDeg);
@@ -124,8 +133,10 @@ export function updateHeadingFilter(f: HeadingFilterState, tMs: number, headingD
       // Running mean since the phone stopped (α = Δt / time at rest), never longer than the cap.
       const tau = Math.min(s.maxRestTimeConstantS, f.restS);
       f.headingDeg += Math.min(1, dtS / tau) * angleDiffDeg(headingDeg, f.headingDeg);
-      // Learn the noise only at rest, over a few seconds.
-      f.noiseVarDeg2 += (1 - Math.exp(-dtS / 3)) * (dFast * dFast - f.noiseVarDeg2);
+      // Learn the noise only at rest, over a few seconds, and robustly (one innovation counts
+      // for at most 3σ): a jump the detector missed must not inflate the noise.
+      const capDeg2 = 9 * Math.max(f.noiseVarDeg2, s.noiseFloorDeg ** 2);
+      f.noiseVarDeg2 += (1 - Math.exp(-dtS / 3)) * (Math.min(dFast * dFast, capDeg2) - f.noiseVarDeg2);
     }
   }
   // Keep the unwrapped values bounded so precision never erodes over hours of turning.

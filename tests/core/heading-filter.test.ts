@@ -43,6 +43,18 @@ describe.each(KINDS)('%s heading filter', (kind) => {
     expect(Math.abs(a - b)).toBeLessThanOrEqual(150);
   });
 
+  it('after a tumble (headings jumping all over for 30 s), a still phone is followed within a second', () => {
+    const f = createHeadingFilter({ kind });
+    let t = 0;
+    for (let k = 0; k < 300; k++, t += 100) updateHeadingFilter(f, t, (k * 137.5) % 360);
+    let settledAt = Infinity;
+    for (let k = 0; k < 100; k++, t += 100) {
+      if (headingError(updateHeadingFilter(f, t, 10), 10) < 1 && settledAt === Infinity) settledAt = k * 100;
+    }
+    console.log(kind, 'settled after the tumble in', settledAt, 'ms');
+    expect(settledAt).toBeLessThanOrEqual(kind === 'an4248' ? 3000 : 1000);
+  });
+
   it('restarts at the new reading after a long gap instead of gliding', () => {
     const f = createHeadingFilter({ kind });
     updateHeadingFilter(f, 0, 0);

@@ -317,12 +317,16 @@ describe.skipIf(!haveChrome)('the app in Chromium', () => {
       await feedUntil(page, cdp, { acc: [0, 0, 9.81], mag: [offset[0], 19 + offset[1], -46 + offset[2]] }, (x) => x.magneticHeading !== '');
       await page.click('#open-calibration');
       expect(await page.isVisible('#calibration')).toBe(true);
+      // Turn until the screen says the calibration is good, as a user would (at most three rounds).
       const n = 110;
-      for (let i = 0; i < n; i++) {
-        await push(cdp, tumbleReadings(i, n, offset));
-        await page.waitForTimeout(115);
+      for (let round = 0; round < 3; round++) {
+        for (let i = 0; i < n; i++) {
+          await push(cdp, tumbleReadings((i + round * 37) % n, n, offset));
+          await page.waitForTimeout(115);
+        }
+        if (/Calibration good/.test((await page.textContent('#calibration-result')) ?? '')) break;
       }
-      await expect.poll(async () => page.textContent('#calibration-result'), { timeout: 10_000 }).toMatch(/Calibration (good|provisional)/);
+      await expect.poll(async () => page.textContent('#calibration-result'), { timeout: 10_000 }).toMatch(/Calibration good/);
       const lit = await page.locator('#coverage .cell.some, #coverage .cell.full').count();
       expect(lit).toBeGreaterThan(30);
       expect(Number(await page.getAttribute('#calibration-progress', 'data-coverage'))).toBeGreaterThan(0.3);

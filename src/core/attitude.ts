@@ -20,9 +20,14 @@ export interface AttitudeSettings {
   headingTimeConstantS: number;
   /** Accelerometer readings further than this share from 1 g do not correct the tilt. */
   accelRejectShare: number;
-  /** Still: rotation below this (rad/s) and the accelerometer within `stillAccelShare` of 1 g ... */
+  /**
+   * Still: the gyroscope below this (rad/s, above any plausible bias), the accelerometer within
+   * `stillAccelShare` of 1 g, and the magnetometer's direction within `stillMagDeg` (a slow turn
+   * about the vertical moves the field, not the accelerometer) ...
+   */
   stillRateRadS: number;
   stillAccelShare: number;
+  stillMagDeg: number;
   /** ... for this long, s, before the bias is learned. */
   stillForS: number;
   /** Time constant of the bias estimate while still, s. */
@@ -35,9 +40,10 @@ export const defaultAttitudeSettings: Readonly<AttitudeSettings> = {
   tiltTimeConstantS: 1,
   headingTimeConstantS: 5,
   accelRejectShare: 0.15,
-  stillRateRadS: 0.05,
+  stillRateRadS: 0.1,
   stillAccelShare: 0.03,
-  stillForS: 0.5,
+  stillMagDeg: 1.5,
+  stillForS: 2,
   biasTimeConstantS: 2,
   maxGyroGapS: 0.2,
 };
@@ -57,6 +63,12 @@ export interface AttitudeState {
   stillSinceTMs: number;
   /** |a| of the last accelerometer reading, m/s². */
   accelNorm: number;
+  /** The field direction (unit, device frame) the phone has held since `magStillSinceTMs`. */
+  magRef: Float64Array;
+  /** The field direction, low-passed (τ 0.3 s) so that noise does not look like motion. */
+  magLp: Float64Array;
+  magStillSinceTMs: number;
+  magNoteTMs: number;
 }
 
 export function createAttitude(settings: Partial<AttitudeSettings> = {}): AttitudeState {
@@ -64,6 +76,7 @@ export function createAttitude(settings: Partial<AttitudeSettings> = {}): Attitu
     settings: { ...defaultAttitudeSettings, ...settings },
     q: new Float64Array([0, 0, 0, 1]), ready: false, biasRadS: new Float64Array(3),
     lastGyroTMs: -Infinity, lastAccelTMs: -Infinity, lastMagTMs: -Infinity, stillSinceTMs: Infinity, accelNorm: G,
+    magRef: new Float64Array(3), magLp: new Float64Array(3), magStillSinceTMs: Infinity, magNoteTMs: -Infinity,
   };
 }
 
@@ -152,7 +165,8 @@ export function gyroUpdate(s: AttitudeState, tMs: number, gx: number, gy: number
   const wx = gx - b[0], wy = gy - b[1], wz = gz - b[2];
   const rate = Math.hypot(wx, wy, wz);
   // Bias: learned only after the phone has been still for a while.
-  const still = rate < s.settings.stillRateRadS && Math.abs(s.accelNorm - G) < s.settings.stillAccelShare * G;
+  const magStill = tMs - s.magNoteTMs < 500 && tMs - s.magStillSinceTMs > s.settings.stillForS * 1000;
+  const still = magStill && rate < s.settings.stillRateRadS && Math.abs(s.accelNorm - G) < s.settings.stillAccelShare * G;
   if (!still) s.stillSinceTMs = Infinity;
   else if (s.stillSinceTMs === Infinity) s.stillSinceTMs = tMs;
   if (!(dtS > 0) || dtS > s.settings.maxGyroGapS) return;
@@ -195,6 +209,7 @@ export function accelUpdate(s: AttitudeState, tMs: number, ax: number, ay: numbe
 /** A calibrated magnetometer reading, µT: pulls the heading towards magnetic north about the vertical. */
 export function magUpdate(s: AttitudeState, tMs: number, mx: number, my: number, mz: number, gain = 1): void {
   if (!Number.isFinite(mx + my + mz + tMs)) return;
+  noteMagDirection(s, tMs, mx, my, mz);
   const dtS = Math.min(0.5, Math.max(0, (tMs - s.lastMagTMs) / 1000));
   s.lastMagTMs = tMs;
   if (!s.ready) return;
@@ -204,6 +219,35 @@ export function magUpdate(s: AttitudeState, tMs: number, mx: number, my: number,
   const err = Math.atan2(tmp[0], tmp[1]);
   const angle = err * gain * (1 - Math.exp(-dtS / s.settings.headingTimeConstantS));
   preMultiply(s.q, 0, 0, Math.sin(angle / 2), Math.cos(angle / 2));
+}
+
+/** Tracks whether the field's direction in the device frame has held still (for the bias). */
+export function noteMagDirection(s: AttitudeState, tMs: number, mx: number, my: number, mz: number): void {
+  const n = Math.hypot(mx, my, mz);
+  if (!(n > 0)) return;
+  const dtS = (tMs - s.magNoteTMs) / 1000;
+  s.magNoteTMs = tMs;
+  const lp = s.magLp;
+  const k = dtS > 0 && dtS < 1 ? 1 - Math.exp(-dtS / 0.3) : 1;
+  lp[0] += k * (mx / n - lp[0]); lp[1] += k * (my / n - lp[1]); lp[2] += k * (mz / n - lp[2]);
+  const ln = Math.hypot(lp[0], lp[1], lp[2]);
+  const r = s.magRef;
+  const c = (lp[0] * r[0] + lp[1] * r[1] + lp[2] * r[2]) / ln;
+  if (!(c > Math.cos((s.settings.stillMagDeg * Math.PI) / 180))) {
+    r[0] = lp[0] / ln; r[1] = lp[1] / ln; r[2] = lp[2] / ln;
+    s.magStillSinceTMs = tMs;
+  }
+}
+
+/**
+ * The heading innovation of a calibrated magnetometer reading: how far (degrees, clockwise) the
+ * field says the heading is from where the gyroscope has carried it. Null before an attitude.
+ */
+export function magInnovationDeg(s: AttitudeState, mx: number, my: number, mz: number): number | null {
+  if (!s.ready || !Number.isFinite(mx + my + mz)) return null;
+  rotateToWorld(tmp, s.q, mx, my, mz);
+  if (!(Math.hypot(tmp[0], tmp[1]) > 1e-9)) return null;
+  return (Math.atan2(tmp[0], tmp[1]) * 180) / Math.PI;
 }
 
 /** Up and magnetic north (unit, device frame) of the attitude: Rᵀẑ and Rᵀŷ. */

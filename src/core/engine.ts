@@ -16,8 +16,9 @@ import {
   type HeadingFilterSettings, type HeadingFilterState, createHeadingFilter, resetHeadingFilter, updateHeadingFilter,
 } from './heading-filter';
 import { deviceOrientationQuaternion, quaternionUpNorth } from './orientation';
+import { type InterferenceReason, type InterferenceSettings, type InterferenceState, createInterference, judgeInterference } from './interference';
 import {
-  type AttitudeSettings, type AttitudeState, accelUpdate, attitudeUpNorth, createAttitude, gyroUpdate, initAttitude, magUpdate, resetAttitude,
+  type AttitudeSettings, type AttitudeState, accelUpdate, attitudeUpNorth, createAttitude, gyroUpdate, initAttitude, magInnovationDeg, magUpdate, noteMagDirection, resetAttitude,
 } from './attitude';
 import { type ReadingCheckSettings, type SkipReason, checkVector, defaultReadingCheckSettings } from './reading-check';
 import { type TiltResult, type TiltSettings, createTiltResult, defaultTiltSettings, tiltHeadingEuler, tiltHeadingVector } from './tilt';
@@ -48,15 +49,19 @@ export interface EngineSettings {
   tilt: TiltSettings;
   axis: Partial<AxisSelectSettings>;
   readings: ReadingCheckSettings;
-  /** |B| may differ from the expected strength by this share before the field counts as disturbed. */
-  disturbedFieldShare: number;
-  /** Dip may differ from the expected inclination by this many degrees before it counts as disturbed. */
-  disturbedDipDeg: number;
+  /** Interference gates with the gyroscope fused, and without it (see interference.ts). */
+  interference: Partial<InterferenceSettings>;
+  interferenceWithoutGyro: Partial<InterferenceSettings>;
   /** Fuse the gyroscope when there is one (`compass replay --no-gyro` leaves it out). */
   gyroFusion: boolean;
   attitude: Partial<AttitudeSettings>;
   /** A gyroscope reading older than this at a magnetometer reading means there is no gyroscope now, ms. */
   maxGyroAgeMs: number;
+  /** The accuracy model's terms (estimateAccuracyDeg); chosen on the flat clean walk, checked on the others. */
+  accuracy: {
+    mismatchShare: number; shakeShare: number; floorDeg: number;
+    disturbedDeg: number; heldGrowthDegS: number; heldGrowthFusedDegS: number;
+  };
   /** Calibrate in the background from the raw readings (`compass replay --no-calibration` turns it off). */
   backgroundCalibration: boolean;
   calibrator: Partial<CalibratorSettings>;
@@ -73,11 +78,12 @@ export const defaultEngineSettings: Readonly<EngineSettings> = {
   tilt: defaultTiltSettings,
   axis: {},
   readings: defaultReadingCheckSettings,
-  disturbedFieldShare: 0.25,
-  disturbedDipDeg: 15,
+  interference: {},
+  interferenceWithoutGyro: {},
   gyroFusion: true,
   attitude: {},
   maxGyroAgeMs: 250,
+  accuracy: { mismatchShare: 0.2, shakeShare: 0.6, floorDeg: 1, disturbedDeg: 3, heldGrowthDegS: 10, heldGrowthFusedDegS: 0.25 },
   backgroundCalibration: true,
   calibrator: {},
 };
@@ -119,7 +125,9 @@ export interface EngineState {
   fused: boolean;
   /** Estimated error of `headingDeg` (1σ-ish), degrees; null when there is no heading. */
   accuracyDeg: number | null;
+  /** The field is not trusted now (see interference.ts); the heading is held or carried by the gyroscope. */
   disturbed: boolean;
+  disturbedReason: InterferenceReason;
   source: HeadingSource;
   /** Measured |B| after calibration, µT. */
   fieldUt: number;
@@ -156,6 +164,7 @@ function createState(): EngineState {
     fused: false,
     accuracyDeg: null,
     disturbed: false,
+    disturbedReason: null,
     source: 'none',
     fieldUt: 0,
     dipDeg: 0,
@@ -180,10 +189,18 @@ export class CompassEngine {
   private readonly tilt: TiltResult = createTiltResult();
   private readonly fusedTilt: TiltResult = createTiltResult();
   private readonly attitude: AttitudeState;
+  private readonly interference: InterferenceState;
+  /** When the heading was last corrected by a clean field, ms (for the accuracy while it is held). */
+  private lastCleanTMs = -Infinity;
   private readonly magCal = new Float64Array(3);
   private readonly gravity = new Float64Array(3);
   private readonly gyroRadS = new Float64Array(3);
   private gravityTMs = -Infinity;
+  /** Mean square of (|a| − g) over the last second, (m/s²)²: how much the phone is being shaken. */
+  private shakeVar = 0;
+  /** Doubt left over from a disturbance, degrees, fading once the field is clean. */
+  private carriedDeg = 0;
+  private carriedTMs = 0;
   private haveGravity = false;
   private lastMagTMs = -Infinity;
   private lastGyroTMs = -Infinity;
@@ -203,6 +220,7 @@ export class CompassEngine {
     this.axisSelect = createAxisSelect(this.settings.axisMode, this.settings.axis);
     this.calibrator = this.settings.backgroundCalibration ? new Calibrator(this.settings.calibrator) : null;
     this.attitude = createAttitude(this.settings.attitude);
+    this.interference = createInterference(this.settings.interference, this.settings.interferenceWithoutGyro);
     this.state.axis = this.axisSelect.axis;
   }
 
@@ -213,6 +231,8 @@ export class CompassEngine {
     const g = this.gravity;
     const tau = this.settings.gravityTimeConstantS;
     const dtS = (tMs - this.gravityTMs) / 1000;
+    const dev = Math.sqrt(x * x + y * y + z * z) - 9.80665;
+    this.shakeVar += (dtS > 0 && dtS < 1 ? 1 - Math.exp(-dtS / 1) : 1) * (dev * dev - this.shakeVar);
     if (!this.haveGravity || tau <= 0 || dtS > 1) {
       g[0] = x; g[1] = y; g[2] = z;
       this.haveGravity = true;
@@ -336,28 +356,41 @@ export class CompassEngine {
 
     const fuse = this.settings.gyroFusion && tMs - this.lastGyroTMs <= this.settings.maxGyroAgeMs;
     if (!fuse && st.fused) { st.fused = false; resetAttitude(this.attitude); resetHeadingFilter(this.filter); }
+    const att = this.attitude;
+    if (fuse && !att.ready) {
+      const g = this.gravity;
+      initAttitude(att, g[0], g[1], g[2], m[0], m[1], m[2]);
+    }
+    // The field as measured: strength, dip, horizontal part. With the fused attitude "up" comes
+    // from it, which walking does not shake the way it shakes the accelerometer.
+    const tiltFn = this.settings.formulation === 'euler' ? tiltHeadingEuler : tiltHeadingVector;
+    let up: Float64Array = this.gravity;
+    if (fuse && att.ready) { attitudeUpNorth(att, this.upDevice, this.northDevice); up = this.upDevice; }
+    tiltFn(this.tilt, m, up, st.axis, st.screenAngleDeg, this.settings.tilt);
+    st.fieldUt = this.tilt.fieldUt;
+    st.dipDeg = this.tilt.dipDeg;
+    const f = st.field;
+    const expectedUt = f ? f.totalIntensityNt / 1000 : this.calibration.quality !== 'none' ? this.calibration.fieldStrengthUt : null;
+    const innovation = fuse ? magInnovationDeg(att, m[0], m[1], m[2]) : null;
+    st.disturbed = judgeInterference(this.interference, tMs, st.fieldUt, st.dipDeg, expectedUt, f ? f.inclinationDeg : null, fuse && att.ready, innovation);
+    st.disturbedReason = this.interference.reason;
     let ok: boolean;
     if (fuse) {
-      const att = this.attitude;
-      if (!att.ready) {
-        const g = this.gravity;
-        initAttitude(att, g[0], g[1], g[2], m[0], m[1], m[2]);
-      } else {
-        magUpdate(att, tMs, m[0], m[1], m[2]);
-      }
-      // Field strength, dip and the horizontal field come from the readings themselves.
-      const tiltFn = this.settings.formulation === 'euler' ? tiltHeadingEuler : tiltHeadingVector;
-      tiltFn(this.tilt, m, this.gravity, st.axis, st.screenAngleDeg, this.settings.tilt);
+      // Distrusted field: the gyroscope alone carries the heading until the field is clean again,
+      // and then the usual slow pull brings it back without a jump.
+      if (!st.disturbed) magUpdate(att, tMs, m[0], m[1], m[2]);
+      else { att.lastMagTMs = tMs; noteMagDirection(att, tMs, m[0], m[1], m[2]); }
       ok = att.ready && this.fusedHeading(tMs);
       st.fused = ok;
+    } else if (st.disturbed && st.magneticHeadingDeg !== null) {
+      // No gyroscope: hold the last good heading rather than follow a field that lies.
+      ok = true;
     } else {
       ok = this.tiltToHeading(this.tilt, tMs, m, this.gravity, 'magnetometer', true);
     }
-    st.fieldUt = this.tilt.fieldUt;
-    st.dipDeg = this.tilt.dipDeg;
     if (!ok) return false;
-    this.judgeField();
-    st.accuracyDeg = this.estimateAccuracyDeg(this.tilt);
+    if (!st.disturbed) this.lastCleanTMs = tMs;
+    st.accuracyDeg = this.estimateAccuracyDeg(this.tilt, tMs);
     this.refreshTrueHeading();
     return true;
   }
@@ -464,33 +497,49 @@ export class CompassEngine {
     return true;
   }
 
-  private judgeField(): void {
-    const st = this.state;
-    const f = st.field;
-    if (f) {
-      const expectedUt = f.totalIntensityNt / 1000;
-      st.disturbed =
-        Math.abs(st.fieldUt - expectedUt) > this.settings.disturbedFieldShare * expectedUt ||
-        Math.abs(st.dipDeg - f.inclinationDeg) > this.settings.disturbedDipDeg;
-    } else {
-      // Earth's field is 22..67 µT everywhere (NXP's bounds).
-      st.disturbed = st.fieldUt < 20 || st.fieldUt > 70;
-    }
-  }
-
   /**
    * A first estimate of the heading error, degrees: the residual hard iron against the
    * horizontal field (asin(e/H)), the measured noise after filtering, and the loss of
    * resolution as the reference direction nears vertical.
    */
-  private estimateAccuracyDeg(r: TiltResult): number {
+  private estimateAccuracyDeg(r: TiltResult, tMs: number): number {
+    const st = this.state;
+    const a = this.settings.accuracy;
     const cal = this.calibration;
-    const residualUt = cal.quality === 'none' ? this.settings.uncalibratedResidualUt : Math.max(0.3, (cal.fitErrorPercent / 100) * cal.fieldStrengthUt);
     const h = Math.max(r.horizontalFieldUt, 1e-3);
-    const calDeg = Math.asin(Math.min(1, residualUt / h)) / RAD_PER_DEG;
-    const noiseDeg = Math.sqrt(this.innovationVarDeg2) * 0.3;
-    let acc = Math.sqrt(calDeg * calDeg + noiseDeg * noiseDeg) / Math.max(r.horizontalShare, 0.1);
-    if (this.state.disturbed) acc = Math.max(acc * 3, 20);
+    const asinDeg = (e: number) => Math.asin(Math.min(1, e / h)) / RAD_PER_DEG;
+    // The calibration's residual, as a hard-iron error in the horizontal field.
+    const residualUt = cal.quality === 'none' ? this.settings.uncalibratedResidualUt : Math.max(0.3, (cal.fitErrorPercent / 100) * cal.fieldStrengthUt);
+    const calDeg = asinDeg(residualUt);
+    // A field whose strength is not the expected one is bent by something nearby; part of that
+    // bends its direction too.
+    const f = st.field;
+    const expectedUt = f ? f.totalIntensityNt / 1000 : cal.quality !== 'none' ? cal.fieldStrengthUt : null;
+    const mismatchDeg = expectedUt === null ? 0 : a.mismatchShare * asinDeg(Math.abs(st.fieldUt - expectedUt));
+    let motionDeg = 0, noiseDeg = 0;
+    if (!st.fused) {
+      // Without a gyroscope, shaking tilts the accelerometer's "up", and a tilt error becomes a
+      // heading error through the dip (×tan(dip)); plus the scatter the filter measured.
+      const tiltErr = Math.atan(Math.sqrt(this.shakeVar) / 9.80665);
+      motionDeg = (a.shakeShare * tiltErr * Math.tan(Math.min(80, Math.abs(st.dipDeg)) * RAD_PER_DEG)) / RAD_PER_DEG;
+      noiseDeg = Math.sqrt(this.innovationVarDeg2) * 0.3;
+    }
+    let acc = Math.sqrt(calDeg ** 2 + mismatchDeg ** 2 + motionDeg ** 2 + noiseDeg ** 2 + a.floorDeg ** 2) / Math.max(r.horizontalShare, 0.1);
+    if (st.disturbed) {
+      // Held (or carried by the gyroscope) since the field was last clean: the longer, the less sure.
+      const heldS = Math.max(0, (tMs - this.lastCleanTMs) / 1000);
+      acc += (st.fused ? a.heldGrowthFusedDegS : a.heldGrowthDegS) * heldS + a.disturbedDeg;
+      this.carriedDeg = acc;
+    } else if (st.fused) {
+      // The fused heading returns to the field slowly (the heading time constant), and so does
+      // the doubt: what built up while the field was distrusted fades at the same pace.
+      const dtS = Math.max(0, (tMs - this.carriedTMs) / 1000);
+      this.carriedDeg *= Math.exp(-dtS / this.attitude.settings.headingTimeConstantS);
+      acc = Math.max(acc, this.carriedDeg);
+    } else {
+      this.carriedDeg = 0;
+    }
+    this.carriedTMs = tMs;
     return Math.min(180, acc);
   }
 

@@ -4,7 +4,7 @@
  */
 import { describe, expect, it } from 'vitest';
 import { CompassEngine } from '../../src/core/engine';
-import { createAttitude, gyroUpdate } from '../../src/core/attitude';
+import { createAttitude, gyroUpdate, noteMagDirection } from '../../src/core/attitude';
 import { attitude, headingError, readings, referenceDevice, rng, trueHeadingOf, worldField } from '../helpers/scenario';
 
 const FIELD = worldField(0, 60, 48);
@@ -51,11 +51,24 @@ describe('gyroscope fusion', () => {
     expect(worstPlain).toBeGreaterThan(3);
   });
 
-  it('learns a gyroscope bias while the phone is still', () => {
+  it('learns a gyroscope bias while the phone is still (gyroscope, accelerometer and field all steady)', () => {
     const s = createAttitude();
-    const bias = [0.01, -0.02, 0.015];
-    for (let k = 0; k < 6000; k++) gyroUpdate(s, k * 10, bias[0], bias[1], bias[2]);
+    const bias = [0.01, -0.02, 0.015]; // 1.7°/s in all
+    for (let k = 0; k < 6000; k++) {
+      if (k % 5 === 0) noteMagDirection(s, k * 10, 10, 20, -40);
+      gyroUpdate(s, k * 10, bias[0], bias[1], bias[2]);
+    }
     for (let i = 0; i < 3; i++) expect(s.biasRadS[i]).toBeCloseTo(bias[i], 4);
+  });
+
+  it('does not mistake a slow turn for a bias: the field moves, so nothing is learned', () => {
+    const s = createAttitude();
+    for (let k = 0; k < 6000; k++) {
+      const a = (k * 10 / 1000) * 0.03; // 1.7°/s about the vertical
+      if (k % 5 === 0) noteMagDirection(s, k * 10, 20 * Math.sin(a), 20 * Math.cos(a), -40);
+      gyroUpdate(s, k * 10, 0, 0, -0.03);
+    }
+    expect(Math.hypot(s.biasRadS[0], s.biasRadS[1], s.biasRadS[2])).toBeLessThan(0.003);
   });
 
   it('a biased gyroscope does not pull the heading away while still: the magnetometer holds it', () => {

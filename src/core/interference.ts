@@ -1,0 +1,124 @@
+/**
+ * Magnetic interference: is the field the magnetometer measures the Earth's? Each reading's
+ * strength is compared with the strength expected (the WMM's at the position, else the
+ * calibration's fitted strength, else Earth's 22-67 µT), its dip (the angle below the
+ * horizontal, from gravity) with the WMM's inclination, and its change since the last reading
+ * with what turning the phone can do (a turning phone's |B| barely changes; a magnet going by
+ * changes it fast). A disturbance starts at once and ends only after the field has been clean
+ * for a while, so a heading is not trusted again on one lucky reading.
+ */
+
+export interface InterferenceSettings {
+  /** |B| may differ from the expected strength by this share. */
+  fieldShare: number;
+  /** The dip may differ from the WMM's inclination by this many degrees. */
+  dipDeg: number;
+  /** |B| this far from its own average over the last seconds is a magnet or a car, not a turn, µT. */
+  jumpUt: number;
+  /** Time constant of that average, s. */
+  averageTimeConstantS: number;
+  /**
+   * With a gyroscope: the field may disagree with the heading the gyroscope carried by this much
+   * (a turn the gyroscope did not see is a field that moved), degrees.
+   */
+  innovationDeg: number;
+  /**
+   * ... unless it has disagreed, with a field that otherwise looks clean, for this long: then
+   * the heading, not the field, is what was wrong (it started inside a disturbance), s.
+   */
+  realignAfterS: number;
+  /** Clean for this long before the field is trusted again, s. */
+  clearAfterS: number;
+}
+
+/**
+ * Two sets, because a false alarm costs differently. With a gyroscope, distrusting the field
+ * costs little (the gyroscope carries the heading), so the gates are tight, and the dip is
+ * measured against the fused attitude's up, which walking does not shake. Without one, a false
+ * alarm freezes the heading, so only a gross disturbance counts. Chosen on the Nexus 5 walks
+ * (README: clean walks flagged 0-4% of the time with the gyroscope, the disturbed walk 42%).
+ */
+export const defaultInterferenceSettings: Readonly<InterferenceSettings> = {
+  fieldShare: 0.2,
+  dipDeg: 10,
+  jumpUt: 5,
+  averageTimeConstantS: 2,
+  innovationDeg: 15,
+  realignAfterS: 5,
+  clearAfterS: 1,
+};
+export const defaultInterferenceSettingsWithoutGyro: Readonly<InterferenceSettings> = {
+  fieldShare: 0.25,
+  dipDeg: 15,
+  jumpUt: 8,
+  averageTimeConstantS: 2,
+  innovationDeg: Infinity,
+  realignAfterS: 5,
+  clearAfterS: 1,
+};
+
+export type InterferenceReason = 'field-strength' | 'dip' | 'sudden-change' | 'heading-innovation' | null;
+
+export interface InterferenceState {
+  readonly settings: InterferenceSettings;
+  readonly settingsWithoutGyro: InterferenceSettings;
+  disturbed: boolean;
+  reason: InterferenceReason;
+  /** When the field last looked disturbed, ms. */
+  lastBadTMs: number;
+  /** When this disturbance began, ms. */
+  sinceTMs: number;
+  /** Since when the only complaint has been the heading innovation, ms. */
+  innovationSinceTMs: number;
+  /** |B| averaged over the last seconds (clean readings only), µT. */
+  averageFieldUt: number;
+  lastTMs: number;
+}
+
+export function createInterference(settings: Partial<InterferenceSettings> = {}, withoutGyro: Partial<InterferenceSettings> = {}): InterferenceState {
+  return { settings: { ...defaultInterferenceSettings, ...settings }, settingsWithoutGyro: { ...defaultInterferenceSettingsWithoutGyro, ...withoutGyro }, disturbed: false, reason: null, lastBadTMs: -Infinity, sinceTMs: 0, innovationSinceTMs: Infinity, averageFieldUt: NaN, lastTMs: -Infinity };
+}
+
+/** Judges one reading; returns whether the field is to be distrusted now. */
+export function judgeInterference(
+  s: InterferenceState, tMs: number, fieldUt: number, dipDeg: number, expectedFieldUt: number | null, expectedDipDeg: number | null, gyro: boolean,
+  innovationDeg: number | null = null,
+): boolean {
+  const st = gyro ? s.settings : s.settingsWithoutGyro;
+  let reason: InterferenceReason = null;
+  if (expectedFieldUt !== null && expectedFieldUt > 0) {
+    if (Math.abs(fieldUt - expectedFieldUt) > st.fieldShare * expectedFieldUt) reason = 'field-strength';
+  } else if (fieldUt < 22 || fieldUt > 67) {
+    reason = 'field-strength';
+  }
+  if (!reason && expectedDipDeg !== null && Math.abs(dipDeg - expectedDipDeg) > st.dipDeg) reason = 'dip';
+  const dtS = (tMs - s.lastTMs) / 1000;
+  s.lastTMs = tMs;
+  if (!Number.isFinite(s.averageFieldUt) || !(dtS > 0) || dtS > 5) {
+    s.averageFieldUt = fieldUt;
+  } else {
+    if (!reason && Math.abs(fieldUt - s.averageFieldUt) > st.jumpUt) {
+      reason = 'sudden-change';
+      // A step that lasts (and passes the other checks) is the new normal, not a magnet going by.
+      if (tMs - s.sinceTMs > 3000 && s.reason === 'sudden-change') s.averageFieldUt = fieldUt;
+    }
+    // The average follows clean readings only, so a lasting disturbance does not become "normal".
+    if (!reason) s.averageFieldUt += (1 - Math.exp(-dtS / st.averageTimeConstantS)) * (fieldUt - s.averageFieldUt);
+  }
+  if (!reason && gyro && innovationDeg !== null && Math.abs(innovationDeg) > st.innovationDeg) {
+    if (s.innovationSinceTMs === Infinity) s.innovationSinceTMs = tMs;
+    if (tMs - s.innovationSinceTMs < st.realignAfterS * 1000) reason = 'heading-innovation';
+  } else if (!reason) {
+    s.innovationSinceTMs = Infinity;
+  }
+  if (reason) {
+    if (!s.disturbed) s.sinceTMs = tMs;
+    s.disturbed = true;
+    s.reason = reason;
+    s.lastBadTMs = tMs;
+  } else if (s.disturbed && tMs - s.lastBadTMs > st.clearAfterS * 1000) {
+    s.disturbed = false;
+    s.reason = null;
+  }
+  return s.disturbed;
+}

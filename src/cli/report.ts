@@ -44,25 +44,33 @@ export function fitCalibration(trace: Trace): { calibration: MagCalibration | nu
 
 const diff = (a: number, b: number) => ((((a - b) % 360) + 540) % 360) - 180;
 
-export function scoreTrace(trace: Trace, calibration: MagCalibration | null, axis: EngineSettings['axisMode'], noGyro: boolean): { mae: number; n: number; missing: number } {
+export function scoreTrace(trace: Trace, calibration: MagCalibration | null, axis: EngineSettings['axisMode'], noGyro: boolean): { mae: number; n: number; missing: number; coverage: number; disturbedShare: number } {
   const e = new CompassEngine({ axisMode: axis }, nodeMagneticModel());
   if (calibration) e.setCalibration(calibration);
-  let sum = 0, n = 0, missing = 0;
+  let sum = 0, n = 0, missing = 0, covered = 0, disturbed = 0, all = 0;
   const cursor = { i: 0 };
   replayTrace(trace, e, (s) => {
+    all++;
+    if (s.disturbed) disturbed++;
     if (!trace.truth || s.tMs < 5000) return;
     const truth = truthAt(trace.truth, s.tMs, cursor);
     if (truth === null) return;
     if (s.headingDeg === null) { missing++; return; }
-    sum += Math.abs(diff(s.headingDeg, truth));
+    const err = Math.abs(diff(s.headingDeg, truth));
+    sum += err;
+    if (s.accuracyDeg !== null && err <= s.accuracyDeg) covered++;
     n++;
   }, { noGyro });
-  return { mae: n ? sum / n : NaN, n, missing };
+  return { mae: n ? sum / n : NaN, n, missing, coverage: n ? covered / n : NaN, disturbedShare: all ? disturbed / all : 0 };
 }
 
 export interface ReportRow {
   trace: string; truth: boolean; gyroscope: boolean; calibration: string;
   maeFusedDeg: number | null; maeNoGyroDeg: number | null; scored: number; missing: number;
+  /** Share of scored readings whose true error lay within the stated accuracy. */
+  accuracyCoverageFused: number | null; accuracyCoverageNoGyro: number | null;
+  /** Share of readings flagged as disturbed (the app's own mode: fused when there is a gyroscope). */
+  disturbedShare: number;
 }
 
 export function report(dir: string): ReportRow[] {
@@ -85,6 +93,8 @@ export function report(dir: string): ReportRow[] {
       trace: entry.file, truth: trace.truth !== null, gyroscope: trace.gyroscope !== null, calibration: calText,
       maeFusedDeg: fused && trace.gyroscope ? fused.mae : null, maeNoGyroDeg: plain ? plain.mae : null,
       scored: fused?.n ?? 0, missing: fused?.missing ?? 0,
+      accuracyCoverageFused: fused && trace.gyroscope ? fused.coverage : null, accuracyCoverageNoGyro: plain ? plain.coverage : null,
+      disturbedShare: (trace.gyroscope ? fused : plain)?.disturbedShare ?? 0,
     };
   });
 }
@@ -95,6 +105,9 @@ export function cmdReport(args: string[], out: StdoutWriter): void {
   const rows = report(positionals[0] ?? 'tests/traces');
   if (values.json === true) { out.write(JSON.stringify(rows) + '\n'); return; }
   const f = (v: number | null) => (v === null || !Number.isFinite(v) ? '—' : `${v.toFixed(2)}°`);
-  out.write('| trace | heading MAE, gyroscope fused | heading MAE, no gyroscope | readings scored | calibration |\n|---|---|---|---|---|\n');
-  for (const r of rows) out.write(`| ${r.trace} | ${r.truth ? f(r.maeFusedDeg) : 'no truth'} | ${r.truth ? f(r.maeNoGyroDeg) : '—'} | ${r.truth ? r.scored : '—'} | ${r.calibration} |\n`);
+  const p = (v: number | null) => (v === null || !Number.isFinite(v) ? '—' : `${Math.round(v * 100)}%`);
+  out.write('| trace | heading MAE, gyroscope fused | heading MAE, no gyroscope | error within the stated accuracy, fused / no gyroscope | flagged disturbed | readings scored | calibration |\n|---|---|---|---|---|---|---|\n');
+  for (const r of rows) {
+    out.write(`| ${r.trace} | ${r.truth ? f(r.maeFusedDeg) : 'no truth'} | ${r.truth ? f(r.maeNoGyroDeg) : '—'} | ${r.truth ? `${p(r.accuracyCoverageFused)} / ${p(r.accuracyCoverageNoGyro)}` : '—'} | ${p(r.disturbedShare)} | ${r.truth ? r.scored : '—'} | ${r.calibration} |\n`);
+  }
 }

@@ -65,3 +65,22 @@ export function loadPeers(path: string): { tMs: Float64Array; columns: Record<st
   head.forEach((h, j) => { columns[h] = cols[j]; });
   return { tMs: cols[0].map((s) => s * 1000), columns };
 }
+
+/**
+ * How honest the stated accuracy is, after `fromMs`: the share of readings whose true error lies
+ * within it, and, to show it is not padded, the median stated figure beside the error that 68% of
+ * readings stay within.
+ */
+export function accuracyFigures(rows: Row[], fromMs = 5000): { coverage: number; medianStatedDeg: number; errorP68Deg: number; disturbedShare: number } {
+  const scored = rows.filter((r) => r.tMs >= fromMs && r.truthDeg !== null && r.headingDeg !== null && r.accuracyDeg !== null);
+  const err = scored.map((r) => Math.abs(diffDeg(r.headingDeg!, r.truthDeg!)));
+  const within = scored.filter((r, i) => err[i] <= r.accuracyDeg!).length;
+  const stated = scored.map((r) => r.accuracyDeg!).sort((a, b) => a - b);
+  const sortedErr = [...err].sort((a, b) => a - b);
+  return {
+    coverage: within / scored.length,
+    medianStatedDeg: stated[stated.length >> 1],
+    errorP68Deg: sortedErr[Math.floor(0.68 * (sortedErr.length - 1))],
+    disturbedShare: rows.filter((r) => r.disturbed).length / rows.length,
+  };
+}

@@ -6,7 +6,7 @@
 import { describe, expect, it } from 'vitest';
 import { nodeMagneticModel } from '../../src/cli/node-model';
 import { truthAt } from '../../src/core/trace';
-import { calibrationFrom, diffDeg, loadPeers, loadTrace, maeAfter, replayRows } from '../helpers/recorded';
+import { accuracyFigures, calibrationFrom, diffDeg, loadPeers, loadTrace, maeAfter, replayRows } from '../helpers/recorded';
 
 const TYREX = 'tests/traces/tyrex';
 const walks = [
@@ -49,15 +49,38 @@ describe('Nexus 5 walks against motion capture (mean absolute error after the fi
     });
   }
 
-  it('disturbed walk (calibrated on its own day, d2): the figure the trust issue improves on', () => {
+  it('disturbed walk (calibrated on its own day, d2): ≤ 15° with the gyroscope riding through the disturbances', () => {
     const trace = loadTrace(`${TYREX}/nexus5_texting_dist.trace.json.gz`);
     const calibration = calibrationFrom(`${TYREX}/nexus5_magcal_d2.trace.json.gz`);
     const fused = maeAfter(replayRows(trace, { calibration }));
     const plain = maeAfter(replayRows(trace, { calibration, noGyro: true }));
-    console.log(`disturbed walk: fused ${fused.mae.toFixed(2)}°, no gyro ${plain.mae.toFixed(2)}°`);
-    // Gyroscope fusion alone must already beat the plain compass here.
+    console.log(`disturbed walk: fused ${fused.mae.toFixed(2)}°, no gyro ${plain.mae.toFixed(2)}° (Android's own 28.9°, x-io's fusion 37.5°, the dataset authors' ~6°)`);
+    expect(fused.mae).toBeLessThanOrEqual(15);
     expect(fused.mae).toBeLessThan(plain.mae);
   });
+});
+
+describe('interference and honest accuracy on the Nexus 5 walks', () => {
+  const cases = [
+    { walk: 'texting_nodist', cal: 'd1', clean: true },
+    { walk: 'ar_nodist', cal: 'd1', clean: true },
+    { walk: 'texting_dist', cal: 'd2', clean: false },
+  ];
+  for (const c of cases) {
+    it(`${c.walk}: interference ${c.clean ? 'not flagged on a clean walk' : 'flagged during the perturbations'}; the true error within the stated accuracy ≥ 68% of the time`, () => {
+      const trace = loadTrace(`${TYREX}/nexus5_${c.walk}.trace.json.gz`);
+      const calibration = calibrationFrom(`${TYREX}/nexus5_magcal_${c.cal}.trace.json.gz`);
+      const fused = accuracyFigures(replayRows(trace, { calibration }));
+      const plain = accuracyFigures(replayRows(trace, { calibration, noGyro: true }));
+      const line = (f: typeof fused) => `flagged ${(f.disturbedShare * 100).toFixed(0)}% of readings; error within the stated accuracy ${(f.coverage * 100).toFixed(0)}% of the time; stated accuracy median ${f.medianStatedDeg.toFixed(1)}° against a 68th-percentile error of ${f.errorP68Deg.toFixed(1)}°`;
+      console.log(`${c.walk}, fused: ${line(fused)}\n${c.walk}, no gyro: ${line(plain)}`);
+      if (c.clean) expect(fused.disturbedShare).toBeLessThan(0.05);
+      else expect(fused.disturbedShare).toBeGreaterThan(0.3);
+      expect(fused.coverage).toBeGreaterThanOrEqual(0.68);
+      // Not padded: the typical stated figure is within twice the error it has to cover.
+      expect(fused.medianStatedDeg).toBeLessThan(2 * fused.errorP68Deg);
+    });
+  }
 });
 
 describe('x-io Fusion example (no truth; its own segments and the imufusion AHRS for reference)', () => {

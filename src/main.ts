@@ -4,7 +4,7 @@
  * Keep this bundle small: the engine lives in the worker.
  */
 import { registerSW } from 'virtual:pwa-register';
-import { type FromWorker, READING_STRIDE, ReadingKind } from './protocol/messages';
+import { type DrawState as FromWorkerState, type FromWorker, READING_STRIDE, ReadingKind } from './protocol/messages';
 import { metrics } from './page/metrics';
 import { type StoredPosition, browserStorage, loadManualDeclination, loadPosition, saveManualDeclination, savePosition } from './page/stored-settings';
 import { keepScreenOn } from './page/wake-lock';
@@ -50,6 +50,26 @@ const diagnosticsDialog = $<HTMLDialogElement>('diagnostics');
 const diagnostics = new DiagnosticsView($('diagnostics-canvas'), $('diagnostics-summary'));
 let expectedFieldUt: number | null = null;
 
+// ---- GNSS course: offered when moving fast, or shown instead of the compass in vehicle mode.
+let courseMode: 'offer' | 'vehicle' = 'offer';
+function showCourse(st: FromWorkerState): void {
+  const el = $<HTMLElement>('course');
+  const shown = st.source === 'gnss' || st.gnssCourseDeg !== null;
+  el.hidden = !shown;
+  if (!shown) return;
+  const kmh = st.gnssSpeedMps === null ? '' : `Moving at ${Math.round(st.gnssSpeedMps * 3.6)} km/h · `;
+  const diff = st.courseDifferenceDeg === null ? '' : ` · the compass differs by ${Math.round(Math.abs(st.courseDifferenceDeg))}°`;
+  $<HTMLElement>('course-text').textContent = st.source === 'gnss'
+    ? `${kmh}showing the GNSS course (vehicle mode)`
+    : `${kmh}GNSS course ${Math.round(st.gnssCourseDeg!) % 360}°${diff}`;
+  el.dataset.difference = st.courseDifferenceDeg === null ? '' : st.courseDifferenceDeg.toFixed(1);
+  $<HTMLButtonElement>('course-toggle').textContent = courseMode === 'vehicle' ? 'Use the compass' : 'Use the GNSS course';
+}
+$<HTMLButtonElement>('course-toggle').addEventListener('click', () => {
+  courseMode = courseMode === 'vehicle' ? 'offer' : 'vehicle';
+  client.send({ type: 'course-mode', mode: courseMode });
+});
+
 // ---- Worker
 let lastAppliedTMs = -Infinity;
 const onWorkerMessage = metrics.timed((m: FromWorker) => {
@@ -57,6 +77,7 @@ const onWorkerMessage = metrics.timed((m: FromWorker) => {
     rose.update(m.state);
     if (calibrationDialog.open) calibrationView.update(m.state);
     diagnostics.add(m.state, performance.now());
+    showCourse(m.state);
     expectedFieldUt = m.state.expectedFieldUt;
     const shown = rose.shown() !== null;
     if (lockButton.getAttribute('aria-pressed') !== 'true') lockButton.disabled = !shown;
@@ -105,7 +126,7 @@ const push: ReadingSink = metrics.timed((kind, tMs, a, b, c, d) => {
   count++;
   recorder?.reading(kind, tMs, a, b, c);
   // Only a reading that moves the heading proves the compass is alive (an accelerometer alone is not).
-  if (kind !== ReadingKind.Screen && kind !== ReadingKind.Accelerometer && kind !== ReadingKind.Gyroscope) {
+  if (kind !== ReadingKind.Screen && kind !== ReadingKind.Accelerometer && kind !== ReadingKind.Gyroscope && kind !== ReadingKind.Course) {
     lastReadingMs = performance.now();
     metrics.received(tMs);
     if (silent) { silent = false; say('sensor', HINT); }
@@ -158,6 +179,7 @@ function watchPosition(): void {
     (p) => {
       say('position', null);
       lastFix = p;
+      push(ReadingKind.Course, performance.now(), p.coords.speed ?? NaN, p.coords.heading ?? NaN, 0, 0);
       recorder?.position(performance.now(), p.coords.latitude, p.coords.longitude, p.coords.accuracy, p.coords.speed, p.coords.heading);
       usePosition({ latDeg: p.coords.latitude, lonDeg: p.coords.longitude, altKm: (p.coords.altitude ?? 0) / 1000, fixMs: p.timestamp, source: 'gps' }, true);
     },

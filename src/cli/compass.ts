@@ -20,7 +20,7 @@ import { cmdPlot } from './plot';
 export { BadInput };
 
 const USAGE = `usage: compass <subcommand> [options]
-  replay FILE [--axis auto|screen-up|camera] [--calibration CAL.json] [--no-calibration] [--no-gyro]
+  replay FILE [--axis auto|screen-up|camera] [--calibration CAL.json] [--no-calibration] [--no-gyro] [--vehicle]
   calibrate FILE
   report [DIR] [--json]
   plot FILE [--out FILE.svg] [--calibration CAL.json]
@@ -39,7 +39,7 @@ export function replayLine(s: EngineState): string {
 }
 
 function cmdReplay(args: string[], out: StdoutWriter): void {
-  const { values, positionals } = parseCliArgs(args, { axis: 'string', calibration: 'string', 'no-calibration': 'boolean', 'no-gyro': 'boolean' });
+  const { values, positionals } = parseCliArgs(args, { axis: 'string', calibration: 'string', 'no-calibration': 'boolean', 'no-gyro': 'boolean', vehicle: 'boolean' });
   if (positionals.length !== 1) throw new BadInput('replay needs exactly one trace FILE');
   const axis = (values.axis ?? 'auto') as AxisMode;
   if (axis !== 'auto' && axis !== 'screen-up' && axis !== 'camera') throw new BadInput(`--axis must be auto, screen-up or camera, got "${values.axis}"`);
@@ -47,7 +47,7 @@ function cmdReplay(args: string[], out: StdoutWriter): void {
   const start = typeof values.calibration === 'string' ? loadCalibrationFile(values.calibration) : null;
   const trace = loadTraceFile(positionals[0]);
   if (!trace.location && !trace.geolocation) process.stderr.write('compass: the trace has no location, so only magnetic headings are given\n');
-  const engine = new CompassEngine({ axisMode: axis, backgroundCalibration: background }, nodeMagneticModel());
+  const engine = new CompassEngine({ axisMode: axis, backgroundCalibration: background, courseMode: values.vehicle === true ? 'vehicle' : 'offer' }, nodeMagneticModel());
   if (start) engine.setCalibration(start);
   replayTrace(trace, engine, (state) => out.write(replayLine(state)), { noGyro: values['no-gyro'] === true });
   if (engine.state.field?.outOfRange) process.stderr.write(`compass: the date is outside ${engine.state.field.model}'s validity; declination is extrapolated\n`);

@@ -6,7 +6,7 @@
  * Per reading it allocates nothing, never throws and never yields NaN: a reading it cannot use
  * is skipped and counted in `state.skipped`, with the last reason in `state.lastSkip`.
  */
-import { RAD_PER_DEG, wrap360 } from './angles';
+import { RAD_PER_DEG, wrap180, wrap360 } from './angles';
 import { type AxisSelectSettings, createAxisSelect, updateAxisSelect, type AxisSelectState } from './axis-select';
 import { type MagCalibration, applyCalibration, createIdentityCalibration, type CalibrationQuality } from './calibration/model';
 import { Calibrator, type CalibratorSettings, type Refusal, toCalibration } from './calibration/calibrator';
@@ -16,6 +16,7 @@ import {
   type HeadingFilterSettings, type HeadingFilterState, createHeadingFilter, resetHeadingFilter, updateHeadingFilter,
 } from './heading-filter';
 import { deviceOrientationQuaternion, quaternionUpNorth } from './orientation';
+import { type CourseSettings, type CourseState, courseAccuracyDeg, createCourse, reliableCourseDeg, updateCourse } from './course';
 import { type InterferenceReason, type InterferenceSettings, type InterferenceState, createInterference, judgeInterference } from './interference';
 import {
   type AttitudeSettings, type AttitudeState, accelUpdate, attitudeUpNorth, createAttitude, gyroUpdate, initAttitude, magInnovationDeg, magUpdate, noteMagDirection, resetAttitude,
@@ -57,6 +58,12 @@ export interface EngineSettings {
   attitude: Partial<AttitudeSettings>;
   /** A gyroscope reading older than this at a magnetometer reading means there is no gyroscope now, ms. */
   maxGyroAgeMs: number;
+  /**
+   * `offer`: the GNSS course is reported (and the difference from the compass) but the compass is
+   * shown; `vehicle`: once the course is reliable it is shown instead, with source `gnss`.
+   */
+  courseMode: 'offer' | 'vehicle';
+  course: Partial<CourseSettings>;
   /** The accuracy model's terms (estimateAccuracyDeg); chosen on the flat clean walk, checked on the others. */
   accuracy: {
     mismatchShare: number; shakeShare: number; floorDeg: number;
@@ -83,6 +90,8 @@ export const defaultEngineSettings: Readonly<EngineSettings> = {
   gyroFusion: true,
   attitude: {},
   maxGyroAgeMs: 250,
+  courseMode: 'offer',
+  course: {},
   accuracy: { mismatchShare: 0.2, shakeShare: 0.6, floorDeg: 1, disturbedDeg: 3, heldGrowthDegS: 10, heldGrowthFusedDegS: 0.25 },
   backgroundCalibration: true,
   calibrator: {},
@@ -139,6 +148,11 @@ export interface EngineState {
   /** Readings skipped, per stream. */
   skipped: SkipCounts;
   lastSkip: { stream: keyof SkipCounts; reason: SkipReason | 'bad-position' | 'bad-angle' } | null;
+  /** The reliable GNSS course (true north), when moving fast enough, else null. */
+  gnssCourseDeg: number | null;
+  gnssSpeedMps: number | null;
+  /** The compass's true heading minus the GNSS course, degrees (−180, 180], when both exist. */
+  courseDifferenceDeg: number | null;
   /** Why there is no heading right now, or null when there is one. */
   noHeadingReason:
     | 'no-magnetometer' | 'no-accelerometer' | 'stale-accelerometer' | 'vertical-axis' | 'field-parallel-to-gravity'
@@ -172,6 +186,9 @@ function createState(): EngineState {
     screenAngleDeg: 0,
     skipped: { magnetometer: 0, accelerometer: 0, gyroscope: 0, screen: 0, position: 0, orientation: 0 },
     lastSkip: null,
+    gnssCourseDeg: null,
+    gnssSpeedMps: null,
+    courseDifferenceDeg: null,
     noHeadingReason: 'no-magnetometer',
   };
 }
@@ -190,6 +207,9 @@ export class CompassEngine {
   private readonly fusedTilt: TiltResult = createTiltResult();
   private readonly attitude: AttitudeState;
   private readonly interference: InterferenceState;
+  private readonly courseState: CourseState;
+  /** The source the heading filter was last fed from (the shown source may be `gnss`). */
+  private compassSource: HeadingSource = 'none';
   /** When the heading was last corrected by a clean field, ms (for the accuracy while it is held). */
   private lastCleanTMs = -Infinity;
   private readonly magCal = new Float64Array(3);
@@ -220,6 +240,7 @@ export class CompassEngine {
     this.axisSelect = createAxisSelect(this.settings.axisMode, this.settings.axis);
     this.calibrator = this.settings.backgroundCalibration ? new Calibrator(this.settings.calibrator) : null;
     this.attitude = createAttitude(this.settings.attitude);
+    this.courseState = createCourse(this.settings.course);
     this.interference = createInterference(this.settings.interference, this.settings.interferenceWithoutGyro);
     this.state.axis = this.axisSelect.axis;
   }
@@ -433,7 +454,8 @@ export class CompassEngine {
     if (tMs < this.lastOrientationTMs) return this.skip('orientation', 'time-backwards');
     this.lastOrientationTMs = tMs;
     st.tMs = tMs;
-    if (st.source !== 'webkit') resetHeadingFilter(this.filter);
+    if (this.compassSource !== 'webkit') resetHeadingFilter(this.filter);
+    this.compassSource = 'webkit';
     st.source = 'webkit';
     if (!(accuracyDeg >= 0)) return this.noHeading('os-uncalibrated');
     st.axis = 'screen-up';
@@ -466,12 +488,13 @@ export class CompassEngine {
    */
   private tiltToHeading(out: TiltResult, tMs: number, m: Float64Array, a: Float64Array, source: HeadingSource, filter: boolean): boolean {
     const st = this.state;
-    if (st.source !== source) {
+    if (this.compassSource !== source) {
       // A new source may disagree with the old one by a few degrees: start the filter afresh.
       resetHeadingFilter(this.filter);
       this.innovationVarDeg2 = 0;
-      st.source = source;
+      this.compassSource = source;
     }
+    st.source = source;
     const tiltFn = this.settings.formulation === 'euler' ? tiltHeadingEuler : tiltHeadingVector;
     // Choose the axis from the tilt first (tiltDeg does not depend on the axis).
     tiltFn(out, m, a, st.axis, st.screenAngleDeg, this.settings.tilt);
@@ -558,9 +581,33 @@ export class CompassEngine {
     this.refreshTrueHeading();
   }
 
+  /**
+   * The GNSS course's velocity (m/s, degrees from true north; NaN when the receiver gives none).
+   * Replay feeds it from the trace's geolocation rows, the page from `watchPosition`.
+   */
+  course(tMs: number, speedMps: number, courseDeg: number): boolean {
+    if (!updateCourse(this.courseState, tMs, speedMps, courseDeg)) return this.skip('position', 'bad-position');
+    this.refreshTrueHeading();
+    return true;
+  }
+
   private refreshTrueHeading(): void {
     const st = this.state;
     st.headingDeg = st.magneticHeadingDeg === null || st.declinationDeg === null ? null : wrap360(st.magneticHeadingDeg + st.declinationDeg);
+    const course = reliableCourseDeg(this.courseState, st.tMs);
+    st.gnssCourseDeg = course;
+    st.gnssSpeedMps = course === null ? null : this.courseState.speedMps;
+    st.courseDifferenceDeg = course === null || st.headingDeg === null || st.source === 'gnss' ? null : wrap180(st.headingDeg - course);
+    if (course !== null && this.settings.courseMode === 'vehicle') {
+      // In a vehicle the course is the heading: the compass inside a car is not to be believed.
+      st.source = 'gnss';
+      st.headingDeg = course;
+      st.magneticHeadingDeg = st.declinationDeg === null ? null : wrap360(course - st.declinationDeg);
+      st.accuracyDeg = courseAccuracyDeg(this.courseState.speedMps);
+      st.noHeadingReason = null;
+    } else if (st.source === 'gnss') {
+      st.source = this.compassSource;
+    }
   }
 
   private noHeading(reason: NonNullable<EngineState['noHeadingReason']>): boolean {

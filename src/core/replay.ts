@@ -44,7 +44,10 @@ export function replayTrace(
     const v = s.values;
     switch (best) {
       case 0: engine.screen(v[o], v[o + 1]); break;
-      case 1: engine.position(v[o + 1], v[o + 2], altKm, trace.recordedAtMs); break;
+      case 1:
+        engine.position(v[o + 1], v[o + 2], altKm, trace.recordedAtMs);
+        engine.course(v[o], v[o + 4], v[o + 5]);
+        break;
       case 2: engine.gyroscope(v[o], v[o + 1], v[o + 2], v[o + 3]); break;
       case 3: engine.accelerometer(v[o], v[o + 1], v[o + 2], v[o + 3]); break;
       case 4: onMagnetometer(engine.state, engine.magnetometer(v[o], v[o + 1], v[o + 2], v[o + 3])); break;

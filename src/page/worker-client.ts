@@ -18,7 +18,7 @@ export interface WorkerClientSettings {
   now: () => number;
 }
 
-type ContextMessage = Extract<ToWorker, { type: 'position' | 'manual-declination' | 'calibration' }>;
+type ContextMessage = Extract<ToWorker, { type: 'position' | 'manual-declination' | 'calibration' | 'course-mode' }>;
 
 export class WorkerClient {
   /** How many times the worker was replaced. */
@@ -40,7 +40,7 @@ export class WorkerClient {
 
   /** Sends a control message; position, declination and calibration are kept for a restart. */
   send(m: ToWorker, transfer: Transferable[] = []): void {
-    if (m.type === 'position' || m.type === 'manual-declination' || m.type === 'calibration') this.context.set(m.type, m);
+    if (m.type === 'position' || m.type === 'manual-declination' || m.type === 'calibration' || m.type === 'course-mode') this.context.set(m.type, m);
     if (m.type === 'readings' && this.waitingSinceMs === null) this.waitingSinceMs = this.settings.now();
     this.worker.postMessage(m, transfer);
   }

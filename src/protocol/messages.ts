@@ -27,6 +27,8 @@ export const enum ReadingKind {
   DeviceOrientationAbsolute = 6,
   /** iOS, degrees: webkitCompassHeading, webkitCompassAccuracy */
   WebkitCompass = 7,
+  /** GNSS velocity: coords.speed (m/s), coords.heading (degrees from true north); NaN when unknown */
+  Course = 8,
 }
 export const READING_STRIDE = 6;
 
@@ -39,13 +41,16 @@ export type ToWorker =
   /** The calibration to use (kept by the page across worker restarts); null: forget it and start afresh. */
   | { type: 'calibration'; calibration: MagCalibration | null }
   /** While the guided calibration screen is open, states carry the orientation bins. */
-  | { type: 'guided'; on: boolean };
+  | { type: 'guided'; on: boolean }
+  /** Whether a reliable GNSS course replaces the compass (a vehicle) or is only offered. */
+  | { type: 'course-mode'; mode: 'offer' | 'vehicle' };
 
 /** What the page draws: small and plain, once per batch; the engine's own fields, plus the model in use. */
 export type DrawState = Pick<
   EngineState,
   | 'tMs' | 'headingDeg' | 'magneticHeadingDeg' | 'declinationDeg' | 'declinationSource' | 'axis'
-  | 'calibration' | 'accuracyDeg' | 'disturbed' | 'source' | 'fieldUt' | 'dipDeg' | 'tiltDeg' | 'fused' | 'noHeadingReason'
+  | 'calibration' | 'accuracyDeg' | 'disturbed' | 'disturbedReason' | 'source' | 'fieldUt' | 'dipDeg' | 'tiltDeg' | 'fused' | 'noHeadingReason'
+  | 'gnssCourseDeg' | 'gnssSpeedMps' | 'courseDifferenceDeg'
 > & {
   modelName: string | null;
   modelValidUntil: string | null;

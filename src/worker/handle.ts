@@ -46,6 +46,10 @@ export function drawState(ws: WorkerState): DrawState {
     fieldUt: s.fieldUt,
     tiltDeg: s.tiltDeg,
     dipDeg: s.dipDeg,
+    disturbedReason: s.disturbedReason,
+    gnssCourseDeg: s.gnssCourseDeg,
+    gnssSpeedMps: s.gnssSpeedMps,
+    courseDifferenceDeg: s.courseDifferenceDeg,
     fused: s.fused,
     expectedFieldUt: s.field ? s.field.totalIntensityNt / 1000 : null,
     noHeadingReason: s.noHeadingReason,
@@ -82,6 +86,7 @@ export function handle(ws: WorkerState, msg: ToWorker): FromWorker | null {
           case ReadingKind.AbsoluteOrientation: e.orientationQuaternion(r[o + 1], r[o + 2], r[o + 3], r[o + 4], r[o + 5], 'absolute-orientation'); break;
           case ReadingKind.DeviceOrientationAbsolute: e.orientationAngles(r[o + 1], r[o + 2], r[o + 3], r[o + 4]); break;
           case ReadingKind.WebkitCompass: e.compassHeading(r[o + 1], r[o + 2], r[o + 3]); break;
+          case ReadingKind.Course: e.course(r[o + 1], r[o + 2], r[o + 3]); break;
           default: break;
         }
       }
@@ -94,6 +99,9 @@ export function handle(ws: WorkerState, msg: ToWorker): FromWorker | null {
       if (msg.calibration) e.setCalibration(msg.calibration);
       else e.resetCalibration();
       ws.announcedVersion = e.state.calibrationVersion; // the page knows this one
+      return { type: 'state', state: drawState(ws) };
+    case 'course-mode':
+      e.settings.courseMode = msg.mode === 'vehicle' ? 'vehicle' : 'offer';
       return { type: 'state', state: drawState(ws) };
     case 'guided':
       ws.guided = msg.on;

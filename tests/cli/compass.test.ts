@@ -92,6 +92,21 @@ describe('compass replay', () => {
     expect(a.stdout).not.toBe(b.stdout);
   });
 
+  it('--vehicle: with geolocation rows at driving speed the lines switch to source "gnss" and the course; without it they stay "magnetometer"', () => {
+    const j = JSON.parse(readFileSync(join(ROOT, SYN), 'utf8'));
+    const t0 = j.magnetometer[0][0], t1 = j.magnetometer[j.magnetometer.length - 1][0];
+    j.geolocation = [];
+    for (let t = t0; t <= t1; t += 1000) j.geolocation.push([t, j.location.lat, j.location.lon, 5, 20, 135]);
+    const f = join(tmp, 'drive.trace.json');
+    writeFileSync(f, JSON.stringify(j));
+    const v = compass('replay', f, '--vehicle').stdout.trim().split('\n').map((l) => JSON.parse(l));
+    const last = v[v.length - 1];
+    expect(last.source).toBe('gnss');
+    expect(last.heading).toBe(135);
+    const plain = compass('replay', f).stdout.trim().split('\n').map((l) => JSON.parse(l));
+    expect(plain.every((l: { source: string }) => l.source === 'magnetometer')).toBe(true);
+  });
+
   it('reads gzipped traces', () => {
     const f = join(tmp, 'a.trace.json.gz');
     writeFileSync(f, gzipSync(readFileSync(join(ROOT, SYN))));

@@ -19,6 +19,7 @@ if (process.env.CI && !haveChrome) throw new Error(`CI needs Chromium at ${CHROM
 
 const model = nodeMagneticModel();
 const declinationAt = (lat: number, lon: number) => model.fieldAt(lat, lon, 0, Date.now()).declinationDeg;
+const wrap = (d: number) => ((((d % 360) + 540) % 360) - 180);
 const BERLIN = { latitude: 52.52, longitude: 13.405 };
 const CAPE_TOWN = { latitude: -33.9249, longitude: 18.4241 };
 
@@ -247,6 +248,35 @@ describe.skipIf(!haveChrome)('the app in Chromium', () => {
       await expect.poll(async () => (await headingData(page)).status).toMatch(/damaged and has been ignored/);
       await feedUntil(page, cdp, flatReadings(10), near('magneticHeading', 10, 0.5));
       expect(await page.evaluate(() => localStorage.getItem('compass.position.v1'))).toBeNull();
+      await context.close();
+    }, 60_000);
+  });
+
+  describe('in a vehicle', () => {
+    it('moving fast: the GNSS course is offered with the difference; tapping it shows the course, source gnss', async () => {
+      const { context, page, cdp } = await open(['magnetometer', 'accelerometer']);
+      await feedUntil(page, cdp, flatReadings(30), near('magneticHeading', 30, 1));
+      // Driving at 20 m/s on a course of 100° true; fixes once a second (each override is a new fix).
+      let lat = BERLIN.latitude;
+      const drive = async (ms: number) => {
+        const until = Date.now() + ms;
+        while (Date.now() < until) {
+          lat += 0.0001;
+          await cdp.send('Emulation.setGeolocationOverride', { latitude: lat, longitude: BERLIN.longitude, accuracy: 5, heading: 100, speed: 20 });
+          for (let i = 0; i < 5; i++) { await push(cdp, flatReadings(30)); await page.waitForTimeout(110); }
+        }
+      };
+      await drive(5000);
+      await expect.poll(() => page.isVisible('#course'), { timeout: 10_000 }).toBe(true);
+      expect(await page.textContent('#course-text')).toMatch(/Moving at 72 km\/h · GNSS course 100° · the compass differs by \d+°/);
+      const decl = declinationAt(lat, BERLIN.longitude);
+      expect(Number(await page.getAttribute('#course', 'data-difference'))).toBeCloseTo(wrap(30 + decl - 100), 0);
+      await page.click('#course-toggle');
+      await drive(1500);
+      const d = await headingData(page);
+      expect(d.source).toBe('gnss');
+      expect(Number(d.trueHeading)).toBeCloseTo(100, 5);
+      expect(await page.textContent('#course-text')).toMatch(/showing the GNSS course/);
       await context.close();
     }, 60_000);
   });

@@ -67,7 +67,7 @@ export interface EngineSettings {
   /** The accuracy model's terms (estimateAccuracyDeg); chosen on the flat clean walk, checked on the others. */
   accuracy: {
     mismatchShare: number; shakeShare: number; floorDeg: number;
-    disturbedDeg: number; heldGrowthDegS: number; heldGrowthFusedDegS: number;
+    disturbedDeg: number; heldGrowthDegS: number; heldGrowthFusedDegS: number; innovationShare: number;
   };
   /** Calibrate in the background from the raw readings (`compass replay --no-calibration` turns it off). */
   backgroundCalibration: boolean;
@@ -92,7 +92,7 @@ export const defaultEngineSettings: Readonly<EngineSettings> = {
   maxGyroAgeMs: 250,
   courseMode: 'offer',
   course: {},
-  accuracy: { mismatchShare: 0.2, shakeShare: 0.6, floorDeg: 1, disturbedDeg: 3, heldGrowthDegS: 10, heldGrowthFusedDegS: 0.25 },
+  accuracy: { mismatchShare: 0.2, shakeShare: 0.6, floorDeg: 1, disturbedDeg: 3, heldGrowthDegS: 10, heldGrowthFusedDegS: 0.25, innovationShare: 0.5 },
   backgroundCalibration: true,
   calibrator: {},
 };
@@ -220,6 +220,8 @@ export class CompassEngine {
   private shakeVar = 0;
   /** Doubt left over from a disturbance, degrees, fading once the field is clean. */
   private carriedDeg = 0;
+  /** The last heading innovation (field against the gyroscope's heading), degrees. */
+  private lastInnovationDeg = 0;
   private carriedTMs = 0;
   private haveGravity = false;
   private lastMagTMs = -Infinity;
@@ -393,6 +395,7 @@ export class CompassEngine {
     const f = st.field;
     const expectedUt = f ? f.totalIntensityNt / 1000 : this.calibration.quality !== 'none' ? this.calibration.fieldStrengthUt : null;
     const innovation = fuse ? magInnovationDeg(att, m[0], m[1], m[2]) : null;
+    this.lastInnovationDeg = innovation ?? 0;
     st.disturbed = judgeInterference(this.interference, tMs, st.fieldUt, st.dipDeg, expectedUt, f ? f.inclinationDeg : null, fuse && att.ready, innovation);
     st.disturbedReason = this.interference.reason;
     let ok: boolean;
@@ -563,6 +566,8 @@ export class CompassEngine {
       this.carriedDeg = 0;
     }
     this.carriedTMs = tMs;
+    // Field and gyroscope disagreeing by x means one of them is off by about that much.
+    if (st.fused) acc = Math.max(acc, a.innovationShare * Math.abs(this.lastInnovationDeg));
     return Math.min(180, acc);
   }
 

@@ -24,9 +24,13 @@ export interface InterferenceSettings {
   innovationDeg: number;
   /**
    * ... unless it has disagreed, with a field that otherwise looks clean, for this long: then
-   * the heading, not the field, is what was wrong (it started inside a disturbance), s.
+   * the heading, not the field, is what was wrong (it started inside a disturbance), s. A
+   * heading that has been confirmed by a clean field (`verifyAfterS` of agreement) waits
+   * `realignVerifiedAfterS` instead: a lasting disturbance must not take over a good heading.
    */
   realignAfterS: number;
+  realignVerifiedAfterS: number;
+  verifyAfterS: number;
   /** Clean for this long before the field is trusted again, s. */
   clearAfterS: number;
 }
@@ -45,6 +49,8 @@ export const defaultInterferenceSettings: Readonly<InterferenceSettings> = {
   averageTimeConstantS: 2,
   innovationDeg: 15,
   realignAfterS: 5,
+  realignVerifiedAfterS: 30,
+  verifyAfterS: 5,
   clearAfterS: 1,
 };
 export const defaultInterferenceSettingsWithoutGyro: Readonly<InterferenceSettings> = {
@@ -54,6 +60,8 @@ export const defaultInterferenceSettingsWithoutGyro: Readonly<InterferenceSettin
   averageTimeConstantS: 2,
   innovationDeg: Infinity,
   realignAfterS: 5,
+  realignVerifiedAfterS: 30,
+  verifyAfterS: 5,
   clearAfterS: 1,
 };
 
@@ -70,13 +78,16 @@ export interface InterferenceState {
   sinceTMs: number;
   /** Since when the only complaint has been the heading innovation, ms. */
   innovationSinceTMs: number;
+  /** Since when field and heading have agreed, ms; a heading is verified after `verifyAfterS`. */
+  agreeSinceTMs: number;
+  verified: boolean;
   /** |B| averaged over the last seconds (clean readings only), µT. */
   averageFieldUt: number;
   lastTMs: number;
 }
 
 export function createInterference(settings: Partial<InterferenceSettings> = {}, withoutGyro: Partial<InterferenceSettings> = {}): InterferenceState {
-  return { settings: { ...defaultInterferenceSettings, ...settings }, settingsWithoutGyro: { ...defaultInterferenceSettingsWithoutGyro, ...withoutGyro }, disturbed: false, reason: null, lastBadTMs: -Infinity, sinceTMs: 0, innovationSinceTMs: Infinity, averageFieldUt: NaN, lastTMs: -Infinity };
+  return { settings: { ...defaultInterferenceSettings, ...settings }, settingsWithoutGyro: { ...defaultInterferenceSettingsWithoutGyro, ...withoutGyro }, disturbed: false, reason: null, lastBadTMs: -Infinity, sinceTMs: 0, innovationSinceTMs: Infinity, agreeSinceTMs: Infinity, verified: false, averageFieldUt: NaN, lastTMs: -Infinity };
 }
 
 /** Judges one reading; returns whether the field is to be distrusted now. */
@@ -97,19 +108,30 @@ export function judgeInterference(
   if (!Number.isFinite(s.averageFieldUt) || !(dtS > 0) || dtS > 5) {
     s.averageFieldUt = fieldUt;
   } else {
+    const innovationBad = gyro && innovationDeg !== null && Math.abs(innovationDeg) > st.innovationDeg;
     if (!reason && Math.abs(fieldUt - s.averageFieldUt) > st.jumpUt) {
       reason = 'sudden-change';
-      // A step that lasts (and passes the other checks) is the new normal, not a magnet going by.
-      if (tMs - s.sinceTMs > 3000 && s.reason === 'sudden-change') s.averageFieldUt = fieldUt;
+      // A step that lasts (and passes the other checks) is the new normal, not a magnet going
+      // by, unless the gyroscope says the field's direction moved too.
+      if (tMs - s.sinceTMs > 3000 && s.reason === 'sudden-change' && !innovationBad) s.averageFieldUt = fieldUt;
     }
     // The average follows clean readings only, so a lasting disturbance does not become "normal".
     if (!reason) s.averageFieldUt += (1 - Math.exp(-dtS / st.averageTimeConstantS)) * (fieldUt - s.averageFieldUt);
   }
   if (!reason && gyro && innovationDeg !== null && Math.abs(innovationDeg) > st.innovationDeg) {
     if (s.innovationSinceTMs === Infinity) s.innovationSinceTMs = tMs;
-    if (tMs - s.innovationSinceTMs < st.realignAfterS * 1000) reason = 'heading-innovation';
+    const wait = (s.verified ? st.realignVerifiedAfterS : st.realignAfterS) * 1000;
+    if (tMs - s.innovationSinceTMs < wait) reason = 'heading-innovation';
+    else s.verified = false; // realigning: the heading is the field's again, to be confirmed
   } else if (!reason) {
     s.innovationSinceTMs = Infinity;
+  }
+  // A heading confirmed by a clean, agreeing field for a while is verified.
+  if (!reason && gyro && innovationDeg !== null && Math.abs(innovationDeg) <= st.innovationDeg) {
+    if (s.agreeSinceTMs === Infinity) s.agreeSinceTMs = tMs;
+    if (tMs - s.agreeSinceTMs >= st.verifyAfterS * 1000) s.verified = true;
+  } else {
+    s.agreeSinceTMs = Infinity;
   }
   if (reason) {
     if (!s.disturbed) s.sinceTMs = tMs;

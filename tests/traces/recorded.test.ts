@@ -114,6 +114,22 @@ describe('x-io Fusion example (no truth; its own segments and the imufusion AHRS
   });
 });
 
+describe('x-io Fusion example: the disturbed stretch', () => {
+  it('~100-120 s the field is disturbed while the sensor barely moves (its README: the compass swings to ≈205°, the truth stays ≈0-5°): flagged, the heading held, back without a jump', () => {
+    const trace = loadTrace('tests/traces/xio/fusion_sensor_data.trace.json.gz');
+    const rows = replayRows(trace, { settings: { axisMode: 'screen-up' } }).filter((r) => r.magneticHeadingDeg !== null);
+    const w = rows.filter((r) => r.tMs >= 101_000 && r.tMs < 117_000);
+    const flagged = w.filter((r) => r.disturbed).length / w.length;
+    const worstDisturbed = Math.max(...w.map((r) => Math.abs(diffDeg(r.magneticHeadingDeg!, 2.5))));
+    const after = rows.filter((r) => r.tMs >= 118_000);
+    const worstAfter = Math.max(...after.map((r) => Math.abs(diffDeg(r.magneticHeadingDeg!, 2.5))));
+    console.log(`x-io disturbance: flagged ${(flagged * 100).toFixed(0)}% of 101-117 s, heading at most ${worstDisturbed.toFixed(1)}° from 2.5° during, ${worstAfter.toFixed(1)}° after; stated accuracy during ≥ ${Math.min(...w.map((r) => r.accuracyDeg!)).toFixed(0)}°`);
+    expect(flagged).toBeGreaterThan(0.9);
+    expect(worstDisturbed).toBeLessThan(7.5);
+    expect(worstAfter).toBeLessThan(7.5);
+  });
+});
+
 describe('HMC5883L roll and tilt (calibrated with the full-sphere fit of the same board)', () => {
   it('the heading holds each plateau while the board rolls and pitches through ±90°', () => {
     const calibration = calibrationFrom('tests/traces/sunsided/hmc5883l_full_sphere.trace.json.gz');

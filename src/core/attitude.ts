@@ -49,6 +49,7 @@ export const defaultAttitudeSettings: Readonly<AttitudeSettings> = {
 };
 
 const G = 9.80665;
+const DEG = Math.PI / 180;
 
 export interface AttitudeState {
   readonly settings: AttitudeSettings;
@@ -87,7 +88,7 @@ export function resetAttitude(s: AttitudeState): void {
 }
 
 function normalise(q: Float64Array): void {
-  const n = Math.hypot(q[0], q[1], q[2], q[3]);
+  const n = Math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
   if (!(n > 0)) { q[0] = q[1] = q[2] = 0; q[3] = 1; return; }
   q[0] /= n; q[1] /= n; q[2] /= n; q[3] /= n;
 }
@@ -120,11 +121,11 @@ const rows = new Float64Array(9);
  * up from a, east = m × up, north = up × east. Returns false when they are parallel or zero.
  */
 export function initAttitude(s: AttitudeState, ax: number, ay: number, az: number, mx: number, my: number, mz: number): boolean {
-  const an = Math.hypot(ax, ay, az);
+  const an = Math.sqrt(ax * ax + ay * ay + az * az);
   if (!(an > 0)) return false;
   const ux = ax / an, uy = ay / an, uz = az / an;
   let ex = my * uz - mz * uy, ey = mz * ux - mx * uz, ez = mx * uy - my * ux;
-  const en = Math.hypot(ex, ey, ez);
+  const en = Math.sqrt(ex * ex + ey * ey + ez * ez);
   if (!(en > 1e-9)) return false;
   ex /= en; ey /= en; ez /= en;
   const nx = uy * ez - uz * ey, ny = uz * ex - ux * ez, nz = ux * ey - uy * ex;
@@ -163,7 +164,7 @@ export function gyroUpdate(s: AttitudeState, tMs: number, gx: number, gy: number
   s.lastGyroTMs = tMs;
   const b = s.biasRadS;
   const wx = gx - b[0], wy = gy - b[1], wz = gz - b[2];
-  const rate = Math.hypot(wx, wy, wz);
+  const rate = Math.sqrt(wx * wx + wy * wy + wz * wz);
   // Bias: learned only after the phone has been still for a while.
   const magStill = tMs - s.magNoteTMs < 500 && tMs - s.magStillSinceTMs > s.settings.stillForS * 1000;
   const still = magStill && rate < s.settings.stillRateRadS && Math.abs(s.accelNorm - G) < s.settings.stillAccelShare * G;
@@ -190,7 +191,7 @@ export function gyroUpdate(s: AttitudeState, tMs: number, gx: number, gy: number
 
 /** An accelerometer reading, m/s² (specific force): pulls up towards it about a horizontal axis. */
 export function accelUpdate(s: AttitudeState, tMs: number, ax: number, ay: number, az: number): void {
-  const n = Math.hypot(ax, ay, az);
+  const n = Math.sqrt(ax * ax + ay * ay + az * az);
   if (!(n > 0) || !Number.isFinite(tMs)) return;
   s.accelNorm = n;
   const dtS = Math.min(0.2, Math.max(0, (tMs - s.lastAccelTMs) / 1000));
@@ -199,7 +200,7 @@ export function accelUpdate(s: AttitudeState, tMs: number, ax: number, ay: numbe
   rotateToWorld(tmp, s.q, ax / n, ay / n, az / n);
   // Rotate the measured up (in the world, by the estimate) towards +z: axis = up × z.
   const axX = tmp[1], axY = -tmp[0];
-  const sinA = Math.hypot(axX, axY);
+  const sinA = Math.sqrt(axX * axX + axY * axY);
   if (!(sinA > 1e-12)) return;
   const angle = Math.atan2(sinA, tmp[2]) * (1 - Math.exp(-dtS / s.settings.tiltTimeConstantS));
   const h = Math.sin(angle / 2) / sinA;
@@ -214,7 +215,7 @@ export function magUpdate(s: AttitudeState, tMs: number, mx: number, my: number,
   s.lastMagTMs = tMs;
   if (!s.ready) return;
   rotateToWorld(tmp, s.q, mx, my, mz);
-  if (!(Math.hypot(tmp[0], tmp[1]) > 1e-9)) return;
+  if (!(Math.sqrt(tmp[0] * tmp[0] + tmp[1] * tmp[1]) > 1e-9)) return;
   // Clockwise angle of the measured field from the estimate's north; turn the world that way.
   const err = Math.atan2(tmp[0], tmp[1]);
   const angle = err * gain * (1 - Math.exp(-dtS / s.settings.headingTimeConstantS));
@@ -223,17 +224,17 @@ export function magUpdate(s: AttitudeState, tMs: number, mx: number, my: number,
 
 /** Tracks whether the field's direction in the device frame has held still (for the bias). */
 export function noteMagDirection(s: AttitudeState, tMs: number, mx: number, my: number, mz: number): void {
-  const n = Math.hypot(mx, my, mz);
+  const n = Math.sqrt(mx * mx + my * my + mz * mz);
   if (!(n > 0)) return;
   const dtS = (tMs - s.magNoteTMs) / 1000;
   s.magNoteTMs = tMs;
   const lp = s.magLp;
   const k = dtS > 0 && dtS < 1 ? 1 - Math.exp(-dtS / 0.3) : 1;
   lp[0] += k * (mx / n - lp[0]); lp[1] += k * (my / n - lp[1]); lp[2] += k * (mz / n - lp[2]);
-  const ln = Math.hypot(lp[0], lp[1], lp[2]);
+  const ln = Math.sqrt(lp[0] * lp[0] + lp[1] * lp[1] + lp[2] * lp[2]);
   const r = s.magRef;
   const c = (lp[0] * r[0] + lp[1] * r[1] + lp[2] * r[2]) / ln;
-  if (!(c > Math.cos((s.settings.stillMagDeg * Math.PI) / 180))) {
+  if (!(c > Math.cos(s.settings.stillMagDeg * DEG))) {
     r[0] = lp[0] / ln; r[1] = lp[1] / ln; r[2] = lp[2] / ln;
     s.magStillSinceTMs = tMs;
   }
@@ -246,13 +247,13 @@ export function noteMagDirection(s: AttitudeState, tMs: number, mx: number, my: 
 export function magInnovationDeg(s: AttitudeState, mx: number, my: number, mz: number): number | null {
   if (!s.ready || !Number.isFinite(mx + my + mz)) return null;
   rotateToWorld(tmp, s.q, mx, my, mz);
-  if (!(Math.hypot(tmp[0], tmp[1]) > 1e-9)) return null;
+  if (!(Math.sqrt(tmp[0] * tmp[0] + tmp[1] * tmp[1]) > 1e-9)) return null;
   return (Math.atan2(tmp[0], tmp[1]) * 180) / Math.PI;
 }
 
 /** Up and magnetic north (unit, device frame) of the attitude: Rᵀẑ and Rᵀŷ. */
 export function attitudeUpNorth(s: AttitudeState, outUp: Float64Array, outNorth: Float64Array): void {
-  const [x, y, z, w] = [s.q[0], s.q[1], s.q[2], s.q[3]];
+  const q = s.q, x = q[0], y = q[1], z = q[2], w = q[3];
   outUp[0] = 2 * (x * z - w * y); outUp[1] = 2 * (y * z + w * x); outUp[2] = 1 - 2 * (x * x + y * y);
   outNorth[0] = 2 * (x * y + w * z); outNorth[1] = 1 - 2 * (x * x + z * z); outNorth[2] = 2 * (y * z - w * x);
 }

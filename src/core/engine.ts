@@ -193,6 +193,11 @@ function createState(): EngineState {
   };
 }
 
+/** The heading error (degrees) that a field error of e µT can make in a horizontal field of h µT. */
+function asinDeg(eUt: number, hUt: number): number {
+  return Math.asin(Math.min(1, eUt / hUt)) / RAD_PER_DEG;
+}
+
 export class CompassEngine {
   readonly settings: EngineSettings;
   readonly state: EngineState = createState();
@@ -533,15 +538,14 @@ export class CompassEngine {
     const a = this.settings.accuracy;
     const cal = this.calibration;
     const h = Math.max(r.horizontalFieldUt, 1e-3);
-    const asinDeg = (e: number) => Math.asin(Math.min(1, e / h)) / RAD_PER_DEG;
     // The calibration's residual, as a hard-iron error in the horizontal field.
     const residualUt = cal.quality === 'none' ? this.settings.uncalibratedResidualUt : Math.max(0.3, (cal.fitErrorPercent / 100) * cal.fieldStrengthUt);
-    const calDeg = asinDeg(residualUt);
+    const calDeg = asinDeg(residualUt, h);
     // A field whose strength is not the expected one is bent by something nearby; part of that
     // bends its direction too.
     const f = st.field;
     const expectedUt = f ? f.totalIntensityNt / 1000 : cal.quality !== 'none' ? cal.fieldStrengthUt : null;
-    const mismatchDeg = expectedUt === null ? 0 : a.mismatchShare * asinDeg(Math.abs(st.fieldUt - expectedUt));
+    const mismatchDeg = expectedUt === null ? 0 : a.mismatchShare * asinDeg(Math.abs(st.fieldUt - expectedUt), h);
     let motionDeg = 0, noiseDeg = 0;
     if (!st.fused) {
       // Without a gyroscope, shaking tilts the accelerometer's "up", and a tilt error becomes a

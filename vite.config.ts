@@ -1,9 +1,36 @@
+import { readFileSync } from 'node:fs';
 import basicSsl from '@vitejs/plugin-basic-ssl';
+import type { Plugin } from 'vite';
 import { VitePWA } from 'vite-plugin-pwa';
 import { defineConfig } from 'vitest/config';
 
+/** The security headers of public/_headers, parsed, so `npm run preview` (and the e2e tests) serve the build as a host would. */
+function securityHeaders(): Record<string, string> {
+  const headers: Record<string, string> = {};
+  for (const line of readFileSync(new URL('./public/_headers', import.meta.url), 'utf8').split('\n')) {
+    const m = /^\s+([A-Za-z-]+):\s*(.+)$/.exec(line);
+    if (m) headers[m[1]] = m[2].trim();
+  }
+  return headers;
+}
+
+/**
+ * The Content-Security-Policy as a meta tag too, for hosts that cannot set headers; only in the
+ * build, because the dev server injects styles at run time. A meta tag cannot carry
+ * frame-ancestors, so that part stays in the header.
+ */
+function cspMeta(): Plugin {
+  const csp = securityHeaders()['Content-Security-Policy'].replace(/;\s*frame-ancestors[^;]*/, '');
+  return {
+    name: 'csp-meta',
+    apply: 'build',
+    transformIndexHtml: () => [{ tag: 'meta', attrs: { 'http-equiv': 'Content-Security-Policy', content: csp }, injectTo: 'head-prepend' }],
+  };
+}
+
 export default defineConfig(({ command }) => ({
   plugins: [
+    cspMeta(),
     // `npm start` serves over HTTPS with a self-signed certificate: phones only expose motion
     // sensors to secure contexts, and a phone reaches this machine by its LAN address, not localhost.
     ...(command === 'serve' && !process.env.VITEST && !process.env.COMPASS_HTTP ? [basicSsl()] : []),
@@ -37,6 +64,7 @@ export default defineConfig(({ command }) => ({
       },
     }),
   ],
+  preview: { headers: securityHeaders() },
   worker: { format: 'es' },
   build: { target: 'es2022' },
   test: {

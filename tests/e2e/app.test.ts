@@ -504,6 +504,35 @@ describe.skipIf(!haveChrome)('the app in Chromium', () => {
     }, 90_000);
   });
 
+  it('security: a strict CSP and a narrow Permissions-Policy, no violations and no request leaves the origin while it works', async () => {
+    const context = await browser.newContext({ permissions: ALL_PERMISSIONS, geolocation: { ...BERLIN, accuracy: 10 } });
+    const origins = new Set<string>();
+    context.on('request', (r) => { origins.add(new URL(r.url()).origin); });
+    await context.addInitScript(() => {
+      (window as unknown as { violations: string[] }).violations = [];
+      document.addEventListener('securitypolicyviolation', (e) => (window as unknown as { violations: string[] }).violations.push(`${e.violatedDirective} ${e.blockedURI}`));
+    });
+    const response = await context.request.get(url);
+    expect(response.headers()['permissions-policy']).toMatch(/magnetometer=\(self\).*camera=\(\)/);
+    expect(response.headers()['content-security-policy']).toMatch(/default-src 'self'.*frame-ancestors 'none'/);
+    const { page, cdp } = await openApp(context, url, { overrides: ['magnetometer', 'accelerometer'] });
+    await feedUntil(page, cdp, flatReadings(45), near('magneticHeading', 45, 1));
+    // Use it: the dialogs, diagnostics, a lock, a recording.
+    await page.click('#open-diagnostics'); await page.waitForTimeout(300); await page.keyboard.press('Escape');
+    await page.click('#open-calibration'); await page.keyboard.press('Escape');
+    await page.click('#lock');
+    const csp = await page.getAttribute('meta[http-equiv="Content-Security-Policy"]', 'content');
+    expect(csp).toMatch(/script-src 'self'/);
+    expect(await page.$$eval('script:not([src])', (s) => s.length)).toBe(0); // no inline scripts
+    const allowed = await page.evaluate(() => (document as unknown as { featurePolicy?: { allowedFeatures(): string[] } }).featurePolicy?.allowedFeatures() ?? []);
+    expect(allowed).toEqual(expect.arrayContaining(['accelerometer', 'gyroscope', 'magnetometer', 'geolocation', 'screen-wake-lock']));
+    expect(allowed).not.toContain('camera');
+    expect(allowed).not.toContain('microphone');
+    expect(await page.evaluate(() => (window as unknown as { violations: string[] }).violations)).toEqual([]);
+    expect([...origins]).toEqual([new URL(url).origin]);
+    await context.close();
+  }, 60_000);
+
   it('an insecure connection: says to use https, and shows no heading', async () => {
     const port = new URL(url).port;
     const insecure = await chromium.launch({ executablePath: CHROME, args: [...CHROME_ARGS, '--host-resolver-rules=MAP compass.test 127.0.0.1'] });

@@ -124,7 +124,8 @@ export function createMagneticModel(sets: readonly WmmCoefficients[]): MagneticM
     if (typeof altKm !== 'number' || !Number.isFinite(altKm) || altKm < -10 || altKm > 1000) {
       throw new DeclinationInputError(`height above the ellipsoid must be a number of km in [-10, 1000], got ${String(altKm)}`);
     }
-    if (typeof epochMs !== 'number' || !Number.isFinite(epochMs)) {
+    // ±8.64e15 ms is the range of a JavaScript Date (about ±275 000 years).
+    if (typeof epochMs !== 'number' || !Number.isFinite(epochMs) || Math.abs(epochMs) > 8.64e15) {
       throw new DeclinationInputError(`date must be a valid time, got ${String(epochMs)}`);
     }
     const { coefficients, outOfRange } = modelFor(epochMs);
@@ -132,6 +133,9 @@ export function createMagneticModel(sets: readonly WmmCoefficients[]): MagneticM
     // Longitude in (−180, 180]: the package's Legendre code expects it so.
     const lon = ((((lonDeg + 180) % 360) + 360) % 360) - 180;
     const p = timedModel(coefficients, year).point([latDeg, lon, altKm]);
+    if (![p.decl, p.incl, p.f, p.h, p.x, p.y, p.z].every(Number.isFinite)) {
+      throw new DeclinationInputError(`the model has no answer at ${latDeg}, ${lonDeg}, ${altKm} km on ${new Date(epochMs).toISOString()}`);
+    }
     return {
       model: coefficients.name.replace('-', ''),
       validFrom: isoDateOfYear(coefficients.validFromYear),

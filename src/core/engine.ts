@@ -147,6 +147,10 @@ export interface EngineState {
   screenAngleDeg: ScreenAngleDeg;
   /** Readings skipped, per stream. */
   skipped: SkipCounts;
+  /** Readings used but not trusted: accelerometer readings in free fall or under strong acceleration. */
+  discounted: { accelerometer: number };
+  /** Times a stream's clock jumped back by more than `clockResetMs` and was started again. */
+  clockResets: number;
   lastSkip: { stream: keyof SkipCounts; reason: SkipReason | 'bad-position' | 'bad-angle' } | null;
   /** The reliable GNSS course (true north), when moving fast enough, else null. */
   gnssCourseDeg: number | null;
@@ -158,6 +162,8 @@ export interface EngineState {
     | 'no-magnetometer' | 'no-accelerometer' | 'stale-accelerometer' | 'vertical-axis' | 'field-parallel-to-gravity'
     /** iOS says its own compass is not calibrated (webkitCompassAccuracy < 0). */
     | 'os-uncalibrated'
+    /** The magnetometer repeats one value exactly: it has stopped measuring. */
+    | 'frozen-magnetometer'
     | null;
 }
 
@@ -185,6 +191,8 @@ function createState(): EngineState {
     tiltDeg: 0,
     screenAngleDeg: 0,
     skipped: { magnetometer: 0, accelerometer: 0, gyroscope: 0, screen: 0, position: 0, orientation: 0 },
+    discounted: { accelerometer: 0 },
+    clockResets: 0,
     lastSkip: null,
     gnssCourseDeg: null,
     gnssSpeedMps: null,
@@ -223,6 +231,8 @@ export class CompassEngine {
   private gravityTMs = -Infinity;
   /** Mean square of (|a| − g) over the last second, (m/s²)²: how much the phone is being shaken. */
   private shakeVar = 0;
+  private readonly lastRawMag = new Float64Array([NaN, NaN, NaN]);
+  private sameMagSinceTMs = -Infinity;
   /** Doubt left over from a disturbance, degrees, fading once the field is clean. */
   private carriedDeg = 0;
   /** The last heading innovation (field against the gyroscope's heading), degrees. */
@@ -254,8 +264,9 @@ export class CompassEngine {
 
   /** Accelerometer reading: specific force in m/s², device frame (flat and still: z ≈ +9.81). */
   accelerometer(tMs: number, x: number, y: number, z: number): boolean {
-    const why = checkVector(tMs, this.gravityTMs, x, y, z, this.settings.readings.maxAccelMs2);
+    const why = checkVector(tMs, this.gravityTMs, x, y, z, this.settings.readings.maxAccelMs2, this.settings.readings.clockResetMs);
     if (why) return this.skip('accelerometer', why);
+    if (tMs < this.gravityTMs) { this.clockReset(); }
     const g = this.gravity;
     const tau = this.settings.gravityTimeConstantS;
     const dtS = (tMs - this.gravityTMs) / 1000;
@@ -266,8 +277,12 @@ export class CompassEngine {
       this.haveGravity = true;
     } else {
       const share = this.settings.gravityRejectShare;
-      const dev = Math.abs(Math.sqrt(x * x + y * y + z * z) - 9.80665);
-      const a = share > 0 && dev > share * 9.80665 ? 0 : 1 - Math.exp(-dtS / tau);
+      const norm = Math.sqrt(x * x + y * y + z * z);
+      const absDev = Math.abs(norm - 9.80665);
+      // Free fall (under 0.5 g) and strong acceleration (over 2 g) are not gravity: discounted.
+      const notGravity = norm < 0.5 * 9.80665 || norm > 2 * 9.80665;
+      if (notGravity) this.state.discounted.accelerometer++;
+      const a = notGravity || (share > 0 && absDev > share * 9.80665) ? 0 : 1 - Math.exp(-dtS / tau);
       g[0] += a * (x - g[0]); g[1] += a * (y - g[1]); g[2] += a * (z - g[2]);
     }
     this.gravityTMs = tMs;
@@ -277,8 +292,9 @@ export class CompassEngine {
 
   /** Gyroscope reading, rad/s, device frame. Kept for the fused attitude; not used by the tilt compass. */
   gyroscope(tMs: number, x: number, y: number, z: number): boolean {
-    const why = checkVector(tMs, this.lastGyroTMs, x, y, z, Infinity);
+    const why = checkVector(tMs, this.lastGyroTMs, x, y, z, Infinity, this.settings.readings.clockResetMs);
     if (why && why !== 'zero-vector') return this.skip('gyroscope', why);
+    if (tMs < this.lastGyroTMs) this.clockReset();
     this.gyroRadS[0] = x; this.gyroRadS[1] = y; this.gyroRadS[2] = z;
     this.lastGyroTMs = tMs;
     if (!this.settings.gyroFusion) return true;
@@ -359,8 +375,20 @@ export class CompassEngine {
    */
   magnetometer(tMs: number, x: number, y: number, z: number): boolean {
     const st = this.state;
-    const why = checkVector(tMs, this.lastMagTMs, x, y, z, this.settings.readings.maxFieldUt);
+    const why = checkVector(tMs, this.lastMagTMs, x, y, z, this.settings.readings.maxFieldUt, this.settings.readings.clockResetMs);
     if (why) return this.skip('magnetometer', why);
+    if (tMs < this.lastMagTMs) this.clockReset();
+    // A real magnetometer has noise: bit-identical readings for seconds mean it is frozen.
+    if (x === this.lastRawMag[0] && y === this.lastRawMag[1] && z === this.lastRawMag[2]) {
+      if (tMs - this.sameMagSinceTMs > this.settings.readings.frozenAfterMs) {
+        this.lastMagTMs = tMs;
+        this.skip('magnetometer', 'frozen');
+        return this.noHeading('frozen-magnetometer');
+      }
+    } else {
+      this.lastRawMag[0] = x; this.lastRawMag[1] = y; this.lastRawMag[2] = z;
+      this.sameMagSinceTMs = tMs;
+    }
     this.lastMagTMs = tMs;
     st.tMs = tMs;
     const cal = this.calibrator;
@@ -617,6 +645,20 @@ export class CompassEngine {
     } else if (st.source === 'gnss') {
       st.source = this.compassSource;
     }
+  }
+
+  /** A stream's clock went back far: start every stream's clock and the filters afresh. */
+  private clockReset(): void {
+    this.state.clockResets++;
+    this.gravityTMs = -Infinity;
+    this.haveGravity = false;
+    this.lastMagTMs = -Infinity;
+    this.lastGyroTMs = -Infinity;
+    this.lastOrientationTMs = -Infinity;
+    this.sameMagSinceTMs = -Infinity;
+    resetHeadingFilter(this.filter);
+    resetAttitude(this.attitude);
+    this.state.fused = false;
   }
 
   private noHeading(reason: NonNullable<EngineState['noHeadingReason']>): boolean {

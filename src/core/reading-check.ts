@@ -7,24 +7,39 @@ export type SkipReason =
   | 'non-finite'
   | 'zero-vector'
   | 'out-of-range'
-  | 'time-backwards';
+  | 'time-backwards'
+  /** The magnetometer has sent bit-identical readings for seconds: a real one has noise. */
+  | 'frozen';
 
 export interface ReadingCheckSettings {
   /** A magnetometer reading longer than this is saturated or broken, µT. */
   maxFieldUt: number;
   /** An accelerometer reading longer than this is a shock, not gravity, m/s². */
   maxAccelMs2: number;
+  /**
+   * A reading this far behind the last one is not a glitch but a clock that was reset (or a
+   * bogus reading far ahead that came before it): start the stream's clock again, ms.
+   */
+  clockResetMs: number;
+  /** Identical magnetometer readings for this long mean a frozen sensor, ms. */
+  frozenAfterMs: number;
 }
 
 export const defaultReadingCheckSettings: Readonly<ReadingCheckSettings> = {
   maxFieldUt: 2000,
   maxAccelMs2: 80,
+  clockResetMs: 10_000,
+  frozenAfterMs: 3000,
 };
 
-/** Returns why a vector reading is unusable, or null when it is fine. */
-export function checkVector(tMs: number, lastTMs: number, x: number, y: number, z: number, maxNorm: number): SkipReason | null {
+/**
+ * Returns why a vector reading is unusable, or null when it is fine. A reading more than
+ * `clockResetMs` behind the last one passes (the caller restarts the stream's clock): otherwise
+ * one bogus timestamp far ahead would have every later reading skipped for ever.
+ */
+export function checkVector(tMs: number, lastTMs: number, x: number, y: number, z: number, maxNorm: number, clockResetMs = Infinity): SkipReason | null {
   if (!Number.isFinite(tMs) || !Number.isFinite(x) || !Number.isFinite(y) || !Number.isFinite(z)) return 'non-finite';
-  if (tMs < lastTMs) return 'time-backwards';
+  if (tMs < lastTMs && lastTMs - tMs <= clockResetMs) return 'time-backwards';
   const n2 = x * x + y * y + z * z;
   if (n2 === 0) return 'zero-vector';
   if (n2 > maxNorm * maxNorm) return 'out-of-range';

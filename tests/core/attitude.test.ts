@@ -83,7 +83,7 @@ describe('gyroscope fusion', () => {
     expect(e.state.fused).toBe(true);
     const att = attitude(123, 0, 0);
     const { mag, acc } = readings(att, FIELD);
-    for (let t = 10_000; t < 14_000; t += 20) { e.accelerometer(t, acc[0], acc[1], acc[2]); e.magnetometer(t, mag[0], mag[1], mag[2]); }
+    for (let t = 10_000; t < 14_000; t += 20) { e.accelerometer(t, acc[0], acc[1], acc[2]); e.magnetometer(t, mag[0] + ((t / 20) % 2) * 0.01, mag[1], mag[2]); }
     expect(e.state.fused).toBe(false);
     expect(headingError(e.state.magneticHeadingDeg!, 123)).toBeLessThan(0.1);
   });

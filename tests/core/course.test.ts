@@ -23,7 +23,7 @@ function drive(mode: 'offer' | 'vehicle', speedMps: number, seconds = 10) {
   for (let k = 0; k <= seconds * 50; k++) {
     const t = 1000 + k * 20;
     e.accelerometer(t, acc[0], acc[1], acc[2]);
-    e.magnetometer(t, mag[0] + car[0], mag[1] + car[1], mag[2] + car[2]);
+    e.magnetometer(t, mag[0] + car[0] + (k % 2) * 0.01, mag[1] + car[1], mag[2] + car[2]); // a real sensor's noise
     if (k % 50 === 0) e.course(t, speedMps, 90);
   }
   return e.state;
@@ -61,7 +61,7 @@ describe('GNSS course', () => {
     for (let k = 0; k <= 500; k++) {
       const t = 1000 + k * 20;
       e.accelerometer(t, acc[0], acc[1], acc[2]);
-      e.magnetometer(t, mag[0], mag[1], mag[2]);
+      e.magnetometer(t, mag[0] + (k % 2) * 0.01, mag[1], mag[2]);
       if (k % 50 === 0 && k <= 250) e.course(t, 15, 90);
     }
     expect(e.state.source).toBe('magnetometer');

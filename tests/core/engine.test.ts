@@ -112,9 +112,49 @@ describe('engine: bad readings are skipped and said, never NaN, never thrown', (
     e.accelerometer(10, acc[0], acc[1], acc[2]);
     e.magnetometer(20, mag[0], mag[1], mag[2]);
     expect(e.state.magneticHeadingDeg).not.toBeNull();
-    e.magnetometer(5000, mag[0], mag[1], mag[2]);
+    e.magnetometer(5000, mag[0] + 0.01, mag[1], mag[2]); // a real sensor's reading differs a little
     expect(e.state.magneticHeadingDeg).toBeNull();
     expect(e.state.noHeadingReason).toBe('stale-accelerometer');
+  });
+
+  it('a frozen magnetometer (one value, bit for bit, for seconds) gives no heading, and the reason', () => {
+    const { enu } = fieldHere();
+    const e = new CompassEngine({}, model);
+    const { mag, acc } = readings(attitude(30, 0, 0), enu);
+    for (let t = 0; t <= 5000; t += 100) { e.accelerometer(t, acc[0], acc[1], acc[2]); e.magnetometer(t, mag[0], mag[1], mag[2]); }
+    expect(e.state.magneticHeadingDeg).toBeNull();
+    expect(e.state.noHeadingReason).toBe('frozen-magnetometer');
+    expect(e.state.lastSkip).toEqual({ stream: 'magnetometer', reason: 'frozen' });
+    e.magnetometer(5100, mag[0] + 0.02, mag[1], mag[2]);
+    expect(e.state.magneticHeadingDeg).not.toBeNull();
+  });
+
+  it('a clock that jumps back far (or one bogus reading far ahead) restarts the stream instead of starving it', () => {
+    const { enu } = fieldHere();
+    const e = new CompassEngine({}, model);
+    const { mag, acc } = readings(attitude(30, 0, 0), enu);
+    const feed = (t: number, k: number) => { e.accelerometer(t, acc[0], acc[1], acc[2]); e.magnetometer(t, mag[0] + k * 1e-3, mag[1], mag[2]); };
+    for (let k = 0; k < 20; k++) feed(1000 + k * 20, k);
+    feed(1e9, 99); // a bogus timestamp far ahead
+    for (let k = 0; k < 20; k++) feed(1500 + k * 20, k + 100);
+    expect(e.state.clockResets).toBeGreaterThan(0);
+    expect(e.state.magneticHeadingDeg).not.toBeNull();
+    // A small step back is still a glitch, skipped.
+    expect(e.magnetometer(1500, mag[0], mag[1], mag[2])).toBe(false);
+    expect(e.state.lastSkip?.reason).toBe('time-backwards');
+  });
+
+  it('free fall and strong acceleration are not taken as gravity', () => {
+    const { enu } = fieldHere();
+    const e = new CompassEngine({ gyroFusion: false }, model);
+    const { mag, acc } = readings(attitude(30, 0, 0), enu);
+    for (let t = 0; t < 1000; t += 20) { e.accelerometer(t, acc[0], acc[1], acc[2]); e.magnetometer(t, mag[0] + t * 1e-6, mag[1], mag[2]); }
+    const before = e.state.magneticHeadingDeg!;
+    // Dropped (0.1 g), then a shock sideways (3 g): the heading must not swing.
+    for (let t = 1000; t < 1300; t += 20) { e.accelerometer(t, 0.1, 0.2, 0.5); e.magnetometer(t, mag[0] + t * 1e-6, mag[1], mag[2]); }
+    for (let t = 1300; t < 1500; t += 20) { e.accelerometer(t, 29, 0, 9.8); e.magnetometer(t, mag[0] + t * 1e-6, mag[1], mag[2]); }
+    expect(e.state.discounted.accelerometer).toBeGreaterThan(20);
+    expect(Math.abs(((e.state.magneticHeadingDeg! - before + 540) % 360) - 180)).toBeLessThan(1);
   });
 
   it('random garbage never produces NaN or a throw', () => {

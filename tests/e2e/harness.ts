@@ -79,11 +79,14 @@ export function flatQuaternion(topHeadingDeg: number): Readings {
 
 export interface Readings { acc?: readonly number[]; mag?: readonly number[]; gyro?: readonly number[]; quat?: { x: number; y: number; z: number; w: number } }
 
-/** Pushes one set of readings. */
+/**
+ * Pushes one set of readings. The magnetometer gets ±0.03 µT of noise, as a real one has (the
+ * app takes bit-identical readings for seconds as a frozen sensor).
+ */
 export async function push(cdp: CDPSession, r: Readings): Promise<void> {
-  const xyz = (v: readonly number[]) => ({ xyz: { x: v[0], y: v[1], z: v[2] } });
+  const xyz = (v: readonly number[], noise = 0) => ({ xyz: { x: v[0] + noise * (Math.random() * 2 - 1), y: v[1] + noise * (Math.random() * 2 - 1), z: v[2] + noise * (Math.random() * 2 - 1) } });
   if (r.acc) await cdp.send('Emulation.setSensorOverrideReadings', { type: 'accelerometer', reading: xyz(r.acc) });
-  if (r.mag) await cdp.send('Emulation.setSensorOverrideReadings', { type: 'magnetometer', reading: xyz(r.mag) });
+  if (r.mag) await cdp.send('Emulation.setSensorOverrideReadings', { type: 'magnetometer', reading: xyz(r.mag, 0.03) });
   if (r.gyro) await cdp.send('Emulation.setSensorOverrideReadings', { type: 'gyroscope', reading: xyz(r.gyro) });
   if (r.quat) await cdp.send('Emulation.setSensorOverrideReadings', { type: 'absolute-orientation', reading: { quaternion: r.quat } });
 }

@@ -40,10 +40,10 @@ export const defaultAttitudeSettings: Readonly<AttitudeSettings> = {
   tiltTimeConstantS: 1,
   headingTimeConstantS: 5,
   accelRejectShare: 0.15,
-  stillRateRadS: 0.1,
+  stillRateRadS: 0.02,
   stillAccelShare: 0.03,
-  stillMagDeg: 1.5,
-  stillForS: 2,
+  stillMagDeg: 0.75,
+  stillForS: 3,
   biasTimeConstantS: 2,
   maxGyroGapS: 0.2,
 };
@@ -55,8 +55,9 @@ export interface AttitudeState {
   readonly settings: AttitudeSettings;
   /** device → ENU, [x, y, z, w] */
   q: Float64Array;
-  /** Whether q holds an attitude yet. */
+  /** Whether q holds an attitude yet, and since when. */
   ready: boolean;
+  readySinceTMs: number;
   biasRadS: Float64Array;
   lastGyroTMs: number;
   lastAccelTMs: number;
@@ -66,7 +67,7 @@ export interface AttitudeState {
   accelNorm: number;
   /** The field direction (unit, device frame) the phone has held since `magStillSinceTMs`. */
   magRef: Float64Array;
-  /** The field direction, low-passed (τ 0.3 s) so that noise does not look like motion. */
+  /** The field direction, low-passed (τ 0.5 s) so that noise does not look like motion. */
   magLp: Float64Array;
   magStillSinceTMs: number;
   magNoteTMs: number;
@@ -75,7 +76,7 @@ export interface AttitudeState {
 export function createAttitude(settings: Partial<AttitudeSettings> = {}): AttitudeState {
   return {
     settings: { ...defaultAttitudeSettings, ...settings },
-    q: new Float64Array([0, 0, 0, 1]), ready: false, biasRadS: new Float64Array(3),
+    q: new Float64Array([0, 0, 0, 1]), ready: false, readySinceTMs: Infinity, biasRadS: new Float64Array(3),
     lastGyroTMs: -Infinity, lastAccelTMs: -Infinity, lastMagTMs: -Infinity, stillSinceTMs: Infinity, accelNorm: G,
     magRef: new Float64Array(3), magLp: new Float64Array(3), magStillSinceTMs: Infinity, magNoteTMs: -Infinity,
   };
@@ -135,6 +136,7 @@ export function initAttitude(s: AttitudeState, ax: number, ay: number, az: numbe
   rows[6] = ux; rows[7] = uy; rows[8] = uz;
   matrixToQuaternion(s.q, rows);
   s.ready = true;
+  s.readySinceTMs = s.lastAccelTMs;
   return true;
 }
 
@@ -222,16 +224,29 @@ export function magUpdate(s: AttitudeState, tMs: number, mx: number, my: number,
   preMultiply(s.q, 0, 0, Math.sin(angle / 2), Math.cos(angle / 2));
 }
 
-/** Tracks whether the field's direction in the device frame has held still (for the bias). */
+/**
+ * Tracks whether the field's horizontal direction in the device frame has held still (for the
+ * bias). The horizontal part, because where the dip is steep the whole field barely moves when
+ * the phone turns about the vertical (at 74° of dip, a turn of 1°/s moves it 0.27°/s), while its
+ * horizontal part turns with the phone one for one.
+ */
 export function noteMagDirection(s: AttitudeState, tMs: number, mx: number, my: number, mz: number): void {
-  const n = Math.sqrt(mx * mx + my * my + mz * mz);
+  let hx = mx, hy = my, hz = mz;
+  if (s.ready) {
+    const q = s.q, x = q[0], y = q[1], z = q[2], w = q[3];
+    const ux = 2 * (x * z - w * y), uy = 2 * (y * z + w * x), uz = 1 - 2 * (x * x + y * y);
+    const d = mx * ux + my * uy + mz * uz;
+    hx -= d * ux; hy -= d * uy; hz -= d * uz;
+  }
+  const n = Math.sqrt(hx * hx + hy * hy + hz * hz);
   if (!(n > 0)) return;
   const dtS = (tMs - s.magNoteTMs) / 1000;
   s.magNoteTMs = tMs;
   const lp = s.magLp;
-  const k = dtS > 0 && dtS < 1 ? 1 - Math.exp(-dtS / 0.3) : 1;
-  lp[0] += k * (mx / n - lp[0]); lp[1] += k * (my / n - lp[1]); lp[2] += k * (mz / n - lp[2]);
+  const k = dtS > 0 && dtS < 1 ? 1 - Math.exp(-dtS / 0.5) : 1;
+  lp[0] += k * (hx / n - lp[0]); lp[1] += k * (hy / n - lp[1]); lp[2] += k * (hz / n - lp[2]);
   const ln = Math.sqrt(lp[0] * lp[0] + lp[1] * lp[1] + lp[2] * lp[2]);
+  if (!(ln > 0)) return;
   const r = s.magRef;
   const c = (lp[0] * r[0] + lp[1] * r[1] + lp[2] * r[2]) / ln;
   if (!(c > Math.cos(s.settings.stillMagDeg * DEG))) {

@@ -17,7 +17,7 @@ import {
 } from './heading-filter';
 import { deviceOrientationQuaternion, quaternionUpNorth } from './orientation';
 import { type CourseSettings, type CourseState, courseAccuracyDeg, createCourse, reliableCourseDeg, updateCourse } from './course';
-import { type InterferenceReason, type InterferenceSettings, type InterferenceState, createInterference, judgeInterference } from './interference';
+import { type InterferenceReason, type InterferenceSettings, type InterferenceState, createInterference, forgetHeadingVerification, judgeInterference } from './interference';
 import {
   type AttitudeSettings, type AttitudeState, accelUpdate, attitudeUpNorth, createAttitude, gyroUpdate, initAttitude, magInnovationDeg, magUpdate, noteMagDirection, resetAttitude,
 } from './attitude';
@@ -415,7 +415,7 @@ export class CompassEngine {
     const att = this.attitude;
     if (fuse && !att.ready) {
       const g = this.gravity;
-      initAttitude(att, g[0], g[1], g[2], m[0], m[1], m[2]);
+      if (initAttitude(att, g[0], g[1], g[2], m[0], m[1], m[2])) forgetHeadingVerification(this.interference);
     }
     // The field as measured: strength, dip, horizontal part. With the fused attitude "up" comes
     // from it, which walking does not shake the way it shakes the accelerometer.
@@ -429,7 +429,10 @@ export class CompassEngine {
     const expectedUt = f ? f.totalIntensityNt / 1000 : this.calibration.quality !== 'none' ? this.calibration.fieldStrengthUt : null;
     const innovation = fuse ? magInnovationDeg(att, m[0], m[1], m[2]) : null;
     this.lastInnovationDeg = innovation ?? 0;
-    st.disturbed = judgeInterference(this.interference, tMs, st.fieldUt, st.dipDeg, expectedUt, f ? f.inclinationDeg : null, fuse && att.ready, innovation);
+    // A fresh attitude's tilt is still settling (the accelerometer's pull takes a few seconds):
+    // agreement then proves nothing, so the heading is verified only after 10 s.
+    const settled = att.ready && tMs - att.readySinceTMs > 10_000;
+    st.disturbed = judgeInterference(this.interference, tMs, st.fieldUt, st.dipDeg, expectedUt, f ? f.inclinationDeg : null, fuse && att.ready, innovation, settled);
     st.disturbedReason = this.interference.reason;
     let ok: boolean;
     if (fuse) {

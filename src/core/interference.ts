@@ -81,19 +81,23 @@ export interface InterferenceState {
   /** Since when field and heading have agreed, ms; a heading is verified after `verifyAfterS`. */
   agreeSinceTMs: number;
   verified: boolean;
+  /** The field has been let in to correct the heading, until they agree closely again. */
+  realigning: boolean;
   /** |B| averaged over the last seconds (clean readings only), µT. */
   averageFieldUt: number;
   lastTMs: number;
 }
 
 export function createInterference(settings: Partial<InterferenceSettings> = {}, withoutGyro: Partial<InterferenceSettings> = {}): InterferenceState {
-  return { settings: { ...defaultInterferenceSettings, ...settings }, settingsWithoutGyro: { ...defaultInterferenceSettingsWithoutGyro, ...withoutGyro }, disturbed: false, reason: null, lastBadTMs: -Infinity, sinceTMs: 0, innovationSinceTMs: Infinity, agreeSinceTMs: Infinity, verified: false, averageFieldUt: NaN, lastTMs: -Infinity };
+  return { settings: { ...defaultInterferenceSettings, ...settings }, settingsWithoutGyro: { ...defaultInterferenceSettingsWithoutGyro, ...withoutGyro }, disturbed: false, reason: null, lastBadTMs: -Infinity, sinceTMs: 0, innovationSinceTMs: Infinity, agreeSinceTMs: Infinity, verified: false, realigning: false, averageFieldUt: NaN, lastTMs: -Infinity };
 }
 
 /** Judges one reading; returns whether the field is to be distrusted now. */
 export function judgeInterference(
   s: InterferenceState, tMs: number, fieldUt: number, dipDeg: number, expectedFieldUt: number | null, expectedDipDeg: number | null, gyro: boolean,
   innovationDeg: number | null = null,
+  /** Whether the heading may be verified now (the attitude has settled since it was started). */
+  verifiable = true,
 ): boolean {
   const st = gyro ? s.settings : s.settingsWithoutGyro;
   let reason: InterferenceReason = null;
@@ -118,16 +122,18 @@ export function judgeInterference(
     // The average follows clean readings only, so a lasting disturbance does not become "normal".
     if (!reason) s.averageFieldUt += (1 - Math.exp(-dtS / st.averageTimeConstantS)) * (fieldUt - s.averageFieldUt);
   }
-  if (!reason && gyro && innovationDeg !== null && Math.abs(innovationDeg) > st.innovationDeg) {
+  const innovationAbs = innovationDeg === null ? 0 : Math.abs(innovationDeg);
+  if (s.realigning && (!gyro || reason || innovationAbs < st.innovationDeg / 3)) s.realigning = false;
+  if (!reason && gyro && !s.realigning && innovationAbs > st.innovationDeg) {
     if (s.innovationSinceTMs === Infinity) s.innovationSinceTMs = tMs;
     const wait = (s.verified ? st.realignVerifiedAfterS : st.realignAfterS) * 1000;
     if (tMs - s.innovationSinceTMs < wait) reason = 'heading-innovation';
-    else s.verified = false; // realigning: the heading is the field's again, to be confirmed
-  } else if (!reason) {
+    else { s.verified = false; s.realigning = true; } // the field corrects the heading, to be confirmed again
+  } else if (!reason && !s.realigning) {
     s.innovationSinceTMs = Infinity;
   }
-  // A heading confirmed by a clean, agreeing field for a while is verified.
-  if (!reason && gyro && innovationDeg !== null && Math.abs(innovationDeg) <= st.innovationDeg) {
+  // A heading confirmed by a clean field agreeing closely (within a third of the gate) for a while is verified.
+  if (!reason && gyro && verifiable && innovationDeg !== null && Math.abs(innovationDeg) <= st.innovationDeg / 3) {
     if (s.agreeSinceTMs === Infinity) s.agreeSinceTMs = tMs;
     if (tMs - s.agreeSinceTMs >= st.verifyAfterS * 1000) s.verified = true;
   } else {
@@ -143,4 +149,12 @@ export function judgeInterference(
     s.reason = null;
   }
   return s.disturbed;
+}
+
+/** A new attitude (the gyroscope came back, the worker restarted): nothing about it is verified yet. */
+export function forgetHeadingVerification(s: InterferenceState): void {
+  s.verified = false;
+  s.realigning = false;
+  s.innovationSinceTMs = Infinity;
+  s.agreeSinceTMs = Infinity;
 }

@@ -53,7 +53,7 @@ describe('gyroscope fusion', () => {
 
   it('learns a gyroscope bias while the phone is still (gyroscope, accelerometer and field all steady)', () => {
     const s = createAttitude();
-    const bias = [0.01, -0.02, 0.015]; // 1.7°/s in all
+    const bias = [0.006, -0.01, 0.008]; // 0.8°/s in all
     for (let k = 0; k < 6000; k++) {
       if (k % 5 === 0) noteMagDirection(s, k * 10, 10, 20, -40);
       gyroUpdate(s, k * 10, bias[0], bias[1], bias[2]);
@@ -73,7 +73,7 @@ describe('gyroscope fusion', () => {
 
   it('a biased gyroscope does not pull the heading away while still: the magnetometer holds it', () => {
     const e = new CompassEngine({ backgroundCalibration: false });
-    turning(e, { rateDegS: 0, seconds: 30, gyro: true, gyroBiasRadS: rad(1.5), noiseUt: 0.4 });
+    turning(e, { rateDegS: 0, seconds: 30, gyro: true, gyroBiasRadS: rad(0.8), noiseUt: 0.4 });
     expect(headingError(e.state.magneticHeadingDeg!, 0)).toBeLessThan(0.5);
   });
 

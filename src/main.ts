@@ -367,7 +367,8 @@ function sourceStarted(s: RunningSource): void {
 function sourceFailed(f: unknown): void {
   running = null;
   rose.setStale(true);
-  $<HTMLElement>('source').textContent = 'No compass sensor';
+  const kind = f instanceof SourceFailure ? f.kind : 'unavailable';
+  $<HTMLElement>('source').textContent = kind === 'denied' ? 'Sensors not allowed' : kind === 'policy' ? 'Sensors blocked' : 'No compass sensor';
   say('sensor', f instanceof SourceFailure ? f.message : NO_SENSOR().message);
 }
 const hooks = {
@@ -422,7 +423,7 @@ function frame(nowMs: number): void {
   const t0 = performance.now();
   metrics.restarted(client.restarts);
   client.check();
-  if (running && t0 - lastReadingMs > SENSOR_SILENT_MS) {
+  if (running && document.visibilityState === 'visible' && t0 - lastReadingMs > SENSOR_SILENT_MS) {
     if (!silent) {
       silent = true;
       rose.setStale(true);

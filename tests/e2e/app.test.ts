@@ -158,6 +158,47 @@ describe.skipIf(!haveChrome)('the app in Chromium', () => {
       await context.close();
     }, 60_000);
 
+    it('permission withdrawn while running: the heading goes, and the page says what to do', async () => {
+      const { context, page, cdp } = await open(['magnetometer', 'accelerometer']);
+      await feedUntil(page, cdp, flatReadings(30), near('magneticHeading', 30, 1));
+      await context.clearPermissions();
+      await context.grantPermissions(['geolocation']);
+      await feedFor(page, cdp, flatReadings(30), 2000);
+      const d = await headingData(page);
+      expect(d.digits).toBe('---');
+      expect(d.source).toBe('none');
+      expect(d.status).toMatch(/refused.*Allow motion sensors/);
+      expect(d.badge).toBe('Sensors not allowed');
+      await context.close();
+    }, 60_000);
+
+    it('hidden and shown again: a recording is flushed to storage when hidden; no "stopped" while hidden; the compass resumes', async () => {
+      const { context, page, cdp } = await open(['magnetometer', 'accelerometer']);
+      await feedUntil(page, cdp, flatReadings(30), near('magneticHeading', 30, 1));
+      await page.click('#record');
+      await page.click('#record-go');
+      await feedFor(page, cdp, flatReadings(30), 500);
+      const setVisibility = (state: 'hidden' | 'visible') => page.evaluate((v) => {
+        Object.defineProperty(document, 'visibilityState', { get: () => v, configurable: true });
+        document.dispatchEvent(new Event('visibilitychange'));
+      }, state);
+      await setVisibility('hidden');
+      const chunks = async () => page.evaluate(() => new Promise<number>((resolve) => {
+        const req = indexedDB.open('keyval-store');
+        req.onsuccess = () => {
+          const keys = req.result.transaction('keyval').objectStore('keyval').getAllKeys();
+          keys.onsuccess = () => resolve((keys.result as string[]).filter((k) => /^rec\..*\.magnetometer\.\d+$/.test(String(k))).length);
+        };
+      }));
+      await expect.poll(chunks).toBeGreaterThan(0);
+      // Hidden pages get no readings: that is not a failure.
+      await page.waitForTimeout(3500);
+      expect((await headingData(page)).status).not.toMatch(/stopped/);
+      await setVisibility('visible');
+      await feedUntil(page, cdp, flatReadings(80), near('magneticHeading', 80, 1));
+      await context.close();
+    }, 60_000);
+
     it('motion sensors refused: says so and how to allow them', async () => {
       const { context, page } = await open(['magnetometer', 'accelerometer', 'absolute-orientation'], { permissions: ['geolocation'] });
       await expect.poll(async () => (await headingData(page)).status, { timeout: 15_000 }).toMatch(/refused.*Allow motion sensors/);
@@ -378,6 +419,22 @@ describe.skipIf(!haveChrome)('the app in Chromium', () => {
       expect((await headingData(page)).status).not.toMatch(/Using the calibration/);
       await context.close();
     }, 90_000);
+
+    it('storage full: the calibration is used anyway, and the page says it could not be saved', async () => {
+      const { context, page, cdp } = await open(['magnetometer', 'accelerometer'], {
+        init: () => {
+          IDBObjectStore.prototype.put = function () { throw new DOMException('The quota has been exceeded.', 'QuotaExceededError'); };
+        },
+      });
+      await feedUntil(page, cdp, flatReadings(0), near('magneticHeading', 0, 1));
+      await page.click('#open-calibration');
+      const [fc] = await Promise.all([page.waitForEvent('filechooser'), page.click('#calibration-import-button')]);
+      await fc.setFiles({ name: 'cal.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify({ solver: '4', offset: [10, 0, 0], softIron: [[1, 0, 0], [0, 1, 0], [0, 0, 1]], fieldStrength: 49.8, fitErrorPercent: 1.1 })) });
+      await expect.poll(async () => (await headingData(page)).status).toMatch(/could not be saved on this phone \(storage full or blocked\)/);
+      await page.keyboard.press('Escape');
+      await feedUntil(page, cdp, { acc: [0, 0, 9.81], mag: [10, 19, -46] }, near('magneticHeading', 0, 0.5));
+      await context.close();
+    }, 60_000);
 
     it('import: a good file is used, a bad one is refused with the reason; a damaged stored record is ignored with a message', async () => {
       const { context, page, cdp } = await open(['magnetometer', 'accelerometer']);

@@ -161,6 +161,29 @@ describe('compass replay', () => {
     expect(r.stderr.trim().split('\n').length).toBeLessThanOrEqual(2);
   });
 
+  it('hostile files are refused quickly with a message: deep nesting, a huge row, wrong types, an oversized calibration', () => {
+    const deep = join(tmp, 'deep.trace.json');
+    writeFileSync(deep, '['.repeat(200_000) + ']'.repeat(200_000));
+    const huge = join(tmp, 'huge-row.trace.json');
+    writeFileSync(huge, JSON.stringify({ format: 'compass-trace', version: 1, meta: { recordedAt: '2026-01-01T00:00:00Z' }, magnetometer: [new Array(1_000_000).fill(1)], accelerometer: [] }));
+    const types = join(tmp, 'types.trace.json');
+    writeFileSync(types, JSON.stringify({ format: 'compass-trace', version: 1, meta: { recordedAt: 42 }, magnetometer: 'lots', accelerometer: {} }));
+    const bigCal = join(tmp, 'big-cal.json');
+    writeFileSync(bigCal, ' '.repeat(100_000));
+    for (const [args, msg] of [
+      [['replay', deep], /deep\.trace\.json: (not valid JSON|a trace must be a JSON object)/],
+      [['replay', huge], /huge-row\.trace\.json: magnetometer row 0: expected 4 values/],
+      [['replay', types], /types\.trace\.json: meta\.recordedAt/],
+      [['replay', SYN, '--calibration', bigCal], /too large for a calibration/],
+    ] as const) {
+      const t0 = Date.now();
+      const r = compass(...args);
+      expect(r.code).toBe(2);
+      expect(r.stderr).toMatch(msg);
+      expect(Date.now() - t0).toBeLessThan(10_000);
+    }
+  });
+
   it('an unknown subcommand or option exits 2', () => {
     expect(compass('fly').code).toBe(2);
     expect(compass('replay', SYN, '--bogus').code).toBe(2);

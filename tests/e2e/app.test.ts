@@ -478,7 +478,8 @@ describe.skipIf(!haveChrome)('the app in Chromium', () => {
       await page.click('#open-diagnostics');
       // The virtual field is 19 µT horizontal and 46 µT down: |B| 49.8 µT, dip 67.6°; expected: the WMM's at Berlin.
       const expected = (model.fieldAt(BERLIN.latitude, BERLIN.longitude, 0, Date.now()).totalIntensityNt / 1000).toFixed(1);
-      await expect.poll(() => page.textContent('#diagnostics-summary')).toBe(`|B| 49.8 µT (expected ${expected}) · dip 67.6°`);
+      // (The harness adds a real sensor's ±0.03 µT of noise, so the last digit may move.)
+      await expect.poll(() => page.textContent('#diagnostics-summary')).toMatch(new RegExp(`^\\|B\\| 49\\.[789] µT \\(expected ${expected.replace('.', '\\.')}\\) · dip 67\\.[4-8]°$`));
       await page.keyboard.press('Escape');
       await page.click('#record');
       expect(await page.isChecked('#record-position')).toBe(false);

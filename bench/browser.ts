@@ -62,7 +62,8 @@ export async function browserFigures(report: Report): Promise<void> {
       const times: number[] = [];
       for (let i = 0; i < 6; i++) {
         if (i > 0) await page.reload();
-        await page.waitForFunction('window.__compassMetrics && window.__compassMetrics.firstHeadingMs !== null', undefined, { timeout: 10_000 });
+        // Polled with evaluate (waitForFunction's string predicate is an eval, which the app's CSP forbids).
+        for (let k = 0; k < 200 && !(await page.evaluate('!!(window.__compassMetrics && window.__compassMetrics.firstHeadingMs !== null)')); k++) await page.waitForTimeout(50);
         times.push((await readMetrics(page)).firstHeadingMs!);
       }
       stop = true;

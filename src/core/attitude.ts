@@ -209,18 +209,20 @@ export function accelUpdate(s: AttitudeState, tMs: number, ax: number, ay: numbe
   preMultiply(s.q, axX * h, axY * h, 0, Math.cos(angle / 2));
 }
 
-/** A calibrated magnetometer reading, µT: pulls the heading towards magnetic north about the vertical. */
-export function magUpdate(s: AttitudeState, tMs: number, mx: number, my: number, mz: number, gain = 1): void {
+/**
+ * A calibrated magnetometer reading, µT: pulls the heading towards magnetic north about the
+ * vertical by its innovation (`magInnovationDeg`, computed once by the caller, who also judges
+ * it); null makes no correction (a distrusted field), while the reading still counts for the
+ * stillness that the bias needs.
+ */
+export function magUpdate(s: AttitudeState, tMs: number, mx: number, my: number, mz: number, innovationDeg: number | null): void {
   if (!Number.isFinite(mx + my + mz + tMs)) return;
   noteMagDirection(s, tMs, mx, my, mz);
   const dtS = Math.min(0.5, Math.max(0, (tMs - s.lastMagTMs) / 1000));
   s.lastMagTMs = tMs;
-  if (!s.ready) return;
-  rotateToWorld(tmp, s.q, mx, my, mz);
-  if (!(Math.sqrt(tmp[0] * tmp[0] + tmp[1] * tmp[1]) > 1e-9)) return;
-  // Clockwise angle of the measured field from the estimate's north; turn the world that way.
-  const err = Math.atan2(tmp[0], tmp[1]);
-  const angle = err * gain * (1 - Math.exp(-dtS / s.settings.headingTimeConstantS));
+  if (!s.ready || innovationDeg === null) return;
+  // The field lies clockwise of the estimate's north by the innovation: turn the world that way.
+  const angle = innovationDeg * DEG * (1 - Math.exp(-dtS / s.settings.headingTimeConstantS));
   preMultiply(s.q, 0, 0, Math.sin(angle / 2), Math.cos(angle / 2));
 }
 

@@ -19,7 +19,7 @@ import { deviceOrientationQuaternion, quaternionUpNorth } from './orientation';
 import { type CourseSettings, type CourseState, courseAccuracyDeg, createCourse, reliableCourseDeg, updateCourse } from './course';
 import { type InterferenceReason, type InterferenceSettings, type InterferenceState, createInterference, forgetHeadingVerification, judgeInterference } from './interference';
 import {
-  type AttitudeSettings, type AttitudeState, accelUpdate, attitudeUpNorth, createAttitude, gyroUpdate, initAttitude, magInnovationDeg, magUpdate, noteMagDirection, resetAttitude,
+  type AttitudeSettings, type AttitudeState, accelUpdate, attitudeUpNorth, createAttitude, gyroUpdate, initAttitude, magInnovationDeg, magUpdate, resetAttitude,
 } from './attitude';
 import { type ReadingCheckSettings, type SkipReason, checkVector, defaultReadingCheckSettings } from './reading-check';
 import { type TiltResult, type TiltSettings, createTiltResult, defaultTiltSettings, tiltHeadingEuler, tiltHeadingVector } from './tilt';
@@ -34,11 +34,6 @@ export interface EngineSettings {
   formulation: Formulation;
   /** Low-pass time constant of the gravity estimate from the accelerometer, s (0 turns it off). */
   gravityTimeConstantS: number;
-  /**
-   * Without a gyroscope, accelerometer readings further than this share from 1 g (steps while
-   * walking, bumps) do not update the gravity estimate (0 turns the gate off).
-   */
-  gravityRejectShare: number;
   /** An accelerometer reading older than this is too stale to tilt-compensate with, ms. */
   maxGravityAgeMs: number;
   /**
@@ -78,7 +73,6 @@ export const defaultEngineSettings: Readonly<EngineSettings> = {
   axisMode: 'auto',
   formulation: 'vector',
   gravityTimeConstantS: 0.12,
-  gravityRejectShare: 0,
   maxGravityAgeMs: 1000,
   uncalibratedResidualUt: 2,
   filter: {},
@@ -217,6 +211,7 @@ export class CompassEngine {
   private readonly filter: HeadingFilterState;
   private readonly axisSelect: AxisSelectState;
   private readonly tilt: TiltResult = createTiltResult();
+  private readonly tiltFn: typeof tiltHeadingVector;
   private readonly fusedTilt: TiltResult = createTiltResult();
   private readonly attitude: AttitudeState;
   private readonly interference: InterferenceState;
@@ -227,7 +222,6 @@ export class CompassEngine {
   private lastCleanTMs = -Infinity;
   private readonly magCal = new Float64Array(3);
   private readonly gravity = new Float64Array(3);
-  private readonly gyroRadS = new Float64Array(3);
   private gravityTMs = -Infinity;
   /** Mean square of (|a| − g) over the last second, (m/s²)²: how much the phone is being shaken. */
   private shakeVar = 0;
@@ -255,6 +249,7 @@ export class CompassEngine {
     this.model = model;
     this.filter = createHeadingFilter(this.settings.filter);
     this.axisSelect = createAxisSelect(this.settings.axisMode, this.settings.axis);
+    this.tiltFn = this.settings.formulation === 'euler' ? tiltHeadingEuler : tiltHeadingVector;
     this.calibrator = this.settings.backgroundCalibration ? new Calibrator(this.settings.calibrator) : null;
     this.attitude = createAttitude(this.settings.attitude);
     this.courseState = createCourse(this.settings.course);
@@ -270,19 +265,17 @@ export class CompassEngine {
     const g = this.gravity;
     const tau = this.settings.gravityTimeConstantS;
     const dtS = (tMs - this.gravityTMs) / 1000;
-    const dev = Math.sqrt(x * x + y * y + z * z) - 9.80665;
+    const norm = Math.sqrt(x * x + y * y + z * z);
+    const dev = norm - 9.80665;
     this.shakeVar += (dtS > 0 && dtS < 1 ? 1 - Math.exp(-dtS / 1) : 1) * (dev * dev - this.shakeVar);
     if (!this.haveGravity || tau <= 0 || dtS > 1) {
       g[0] = x; g[1] = y; g[2] = z;
       this.haveGravity = true;
     } else {
-      const share = this.settings.gravityRejectShare;
-      const norm = Math.sqrt(x * x + y * y + z * z);
-      const absDev = Math.abs(norm - 9.80665);
       // Free fall (under 0.5 g) and strong acceleration (over 2 g) are not gravity: discounted.
       const notGravity = norm < 0.5 * 9.80665 || norm > 2 * 9.80665;
       if (notGravity) this.state.discounted.accelerometer++;
-      const a = notGravity || (share > 0 && absDev > share * 9.80665) ? 0 : 1 - Math.exp(-dtS / tau);
+      const a = notGravity ? 0 : 1 - Math.exp(-dtS / tau);
       g[0] += a * (x - g[0]); g[1] += a * (y - g[1]); g[2] += a * (z - g[2]);
     }
     this.gravityTMs = tMs;
@@ -290,12 +283,11 @@ export class CompassEngine {
     return true;
   }
 
-  /** Gyroscope reading, rad/s, device frame. Kept for the fused attitude; not used by the tilt compass. */
+  /** Gyroscope reading, rad/s, device frame: turns the fused attitude (the tilt compass does not use it). */
   gyroscope(tMs: number, x: number, y: number, z: number): boolean {
     const why = checkVector(tMs, this.lastGyroTMs, x, y, z, Infinity, this.settings.readings.clockResetMs);
     if (why && why !== 'zero-vector') return this.skip('gyroscope', why);
     if (tMs < this.lastGyroTMs) this.clockReset();
-    this.gyroRadS[0] = x; this.gyroRadS[1] = y; this.gyroRadS[2] = z;
     this.lastGyroTMs = tMs;
     if (!this.settings.gyroFusion) return true;
     gyroUpdate(this.attitude, tMs, x, y, z);
@@ -419,14 +411,13 @@ export class CompassEngine {
     }
     // The field as measured: strength, dip, horizontal part. With the fused attitude "up" comes
     // from it, which walking does not shake the way it shakes the accelerometer.
-    const tiltFn = this.settings.formulation === 'euler' ? tiltHeadingEuler : tiltHeadingVector;
     let up: Float64Array = this.gravity;
     if (fuse && att.ready) { attitudeUpNorth(att, this.upDevice, this.northDevice); up = this.upDevice; }
-    tiltFn(this.tilt, m, up, st.axis, st.screenAngleDeg, this.settings.tilt);
+    this.tiltFn(this.tilt, m, up, st.axis, st.screenAngleDeg, this.settings.tilt);
     st.fieldUt = this.tilt.fieldUt;
     st.dipDeg = this.tilt.dipDeg;
     const f = st.field;
-    const expectedUt = f ? f.totalIntensityNt / 1000 : this.calibration.quality !== 'none' ? this.calibration.fieldStrengthUt : null;
+    const expectedUt = this.expectedFieldUt();
     const innovation = fuse ? magInnovationDeg(att, m[0], m[1], m[2]) : null;
     this.lastInnovationDeg = innovation ?? 0;
     // A fresh attitude's tilt is still settling (the accelerometer's pull takes a few seconds):
@@ -438,8 +429,7 @@ export class CompassEngine {
     if (fuse) {
       // Distrusted field: the gyroscope alone carries the heading until the field is clean again,
       // and then the usual slow pull brings it back without a jump.
-      if (!st.disturbed) magUpdate(att, tMs, m[0], m[1], m[2]);
-      else { att.lastMagTMs = tMs; noteMagDirection(att, tMs, m[0], m[1], m[2]); }
+      magUpdate(att, tMs, m[0], m[1], m[2], st.disturbed ? null : innovation);
       ok = att.ready && this.fusedHeading(tMs);
       st.fused = ok;
     } else if (st.disturbed && st.magneticHeadingDeg !== null) {
@@ -534,13 +524,12 @@ export class CompassEngine {
       this.compassSource = source;
     }
     st.source = source;
-    const tiltFn = this.settings.formulation === 'euler' ? tiltHeadingEuler : tiltHeadingVector;
     // Choose the axis from the tilt first (tiltDeg does not depend on the axis).
-    tiltFn(out, m, a, st.axis, st.screenAngleDeg, this.settings.tilt);
+    this.tiltFn(out, m, a, st.axis, st.screenAngleDeg, this.settings.tilt);
     const axis = updateAxisSelect(this.axisSelect, out.tiltDeg);
     if (axis !== st.axis) {
       st.axis = axis;
-      tiltFn(out, m, a, axis, st.screenAngleDeg, this.settings.tilt);
+      this.tiltFn(out, m, a, axis, st.screenAngleDeg, this.settings.tilt);
     }
     const r = out;
     st.tiltDeg = r.tiltDeg;
@@ -559,6 +548,12 @@ export class CompassEngine {
     return true;
   }
 
+  /** The field strength expected here: the WMM's at the position, else the calibration's fit, else unknown, µT. */
+  private expectedFieldUt(): number | null {
+    const f = this.state.field;
+    return f ? f.totalIntensityNt / 1000 : this.calibration.quality !== 'none' ? this.calibration.fieldStrengthUt : null;
+  }
+
   /**
    * A first estimate of the heading error, degrees: the residual hard iron against the
    * horizontal field (asin(e/H)), the measured noise after filtering, and the loss of
@@ -574,8 +569,7 @@ export class CompassEngine {
     const calDeg = asinDeg(residualUt, h);
     // A field whose strength is not the expected one is bent by something nearby; part of that
     // bends its direction too.
-    const f = st.field;
-    const expectedUt = f ? f.totalIntensityNt / 1000 : cal.quality !== 'none' ? cal.fieldStrengthUt : null;
+    const expectedUt = this.expectedFieldUt();
     const mismatchDeg = expectedUt === null ? 0 : a.mismatchShare * asinDeg(Math.abs(st.fieldUt - expectedUt), h);
     let motionDeg = 0, noiseDeg = 0;
     if (!st.fused) {

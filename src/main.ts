@@ -205,6 +205,15 @@ wireSettings({
   },
 });
 
+/** Hands a file to the browser's download (the URL is freed once the download has surely begun). */
+function saveFile(blob: Blob, name: string): void {
+  const a = document.createElement('a');
+  a.href = URL.createObjectURL(blob);
+  a.download = name;
+  a.click();
+  setTimeout(() => URL.revokeObjectURL(a.href), 30_000);
+}
+
 // ---- Calibration: stored, reset, exported, imported
 void loadCalibration().then((r) => {
   if (r.calibration) {
@@ -229,11 +238,7 @@ $<HTMLButtonElement>('calibration-reset').addEventListener('click', () => {
 $<HTMLButtonElement>('calibration-export').addEventListener('click', () => {
   if (!currentCalibration) { calibrationError.textContent = 'There is no calibration to export yet.'; return; }
   const blob = new Blob([JSON.stringify(toStored(currentCalibration), null, 2)], { type: 'application/json' });
-  const a = document.createElement('a');
-  a.href = URL.createObjectURL(blob);
-  a.download = `compass-calibration-${new Date().toISOString().slice(0, 10)}.json`;
-  a.click();
-  setTimeout(() => URL.revokeObjectURL(a.href), 10_000);
+  saveFile(blob, `compass-calibration-${new Date().toISOString().slice(0, 10)}.json`);
 });
 const importInput = $<HTMLInputElement>('calibration-import');
 $<HTMLButtonElement>('calibration-import-button').addEventListener('click', () => importInput.click());
@@ -316,11 +321,7 @@ $<HTMLDialogElement>('record-start').addEventListener('close', async () => {
 document.addEventListener('visibilitychange', () => { if (document.visibilityState === 'hidden') void recorder?.flush(); });
 $<HTMLButtonElement>('record-save').addEventListener('click', () => {
   if (!finishedBlob || !finishedHeader) return;
-  const a = document.createElement('a');
-  a.href = URL.createObjectURL(finishedBlob);
-  a.download = fileName(finishedHeader);
-  a.click();
-  setTimeout(() => URL.revokeObjectURL(a.href), 30_000);
+  saveFile(finishedBlob, fileName(finishedHeader));
   // Saved: the chunks are no longer needed (the file is in memory until the dialog closes).
   void discard(finishedHeader, chunkStore).catch(() => {});
 });

@@ -13,11 +13,10 @@ import { NO_SENSOR, chooseSource, detectCandidates, needsTap } from './sensors/c
 import { type ReadingSink, type RunningSource, SourceFailure, type SourceId } from './sensors/source';
 import { CalibrationView } from './ui/calibration-view';
 import { RoseView, buildTicks } from './ui/rose';
-import { forgetCalibration, loadCalibration, MAX_CALIBRATION_FILE_BYTES, parseImport, saveCalibration, toStored } from './page/calibration-store';
+import { deviceKey, forgetCalibration, loadCalibration, MAX_CALIBRATION_FILE_BYTES, parseImport, saveCalibration, toStored } from './page/calibration-store';
 import type { MagCalibration } from './core/calibration/model';
 import { del as idbDel, get as idbGet, set as idbSet } from 'idb-keyval';
 import { type ChunkStore, type RecordingHeader, TraceRecorder, assemble, discard, unfinished } from './page/recorder';
-import { deviceKey } from './page/calibration-store';
 import { DiagnosticsView } from './ui/diagnostics-view';
 import { wireSettings } from './ui/settings';
 

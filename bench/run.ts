@@ -96,9 +96,10 @@ for (const [label, noiseDeg] of [['mid-latitude (1.1°/reading)', 1.1], ['78°N 
   }
 }
 
-// --- whole engine ---
-{
-  const e = new CompassEngine({}, model);
+// --- whole engine: a random attitude at every reading, so with background calibration on every
+// reading is a new sample and the buffer is refitted every 2 s of readings; and the same without ---
+for (const background of [true, false]) {
+  const e = new CompassEngine({ backgroundCalibration: background }, model);
   e.position(60.2, 24.6, 0, Date.UTC(2026, 0, 1));
   const n = 1_000_000;
   let t = 0;
@@ -111,7 +112,7 @@ for (const [label, noiseDeg] of [['mid-latitude (1.1°/reading)', 1.1], ['78°N 
       sink += e.state.magneticHeadingDeg ?? 0;
     }
   });
-  report('engine, one magnetometer + one accelerometer reading, ns', ns.toFixed(0));
+  report(`engine, one magnetometer + one accelerometer reading${background ? '' : ', background calibration off'}, ns`, ns.toFixed(0));
 }
 
 // --- the fused path: one magnetometer, one accelerometer and one gyroscope reading ---

@@ -213,16 +213,16 @@ export function accelUpdate(s: AttitudeState, tMs: number, ax: number, ay: numbe
  * A calibrated magnetometer reading, µT: pulls the heading towards magnetic north about the
  * vertical by its innovation (`magInnovationDeg`, computed once by the caller, who also judges
  * it); null makes no correction (a distrusted field), while the reading still counts for the
- * stillness that the bias needs.
+ * stillness that the bias needs. `whole` turns it all the way (a heading that was never right).
  */
-export function magUpdate(s: AttitudeState, tMs: number, mx: number, my: number, mz: number, innovationDeg: number | null): void {
+export function magUpdate(s: AttitudeState, tMs: number, mx: number, my: number, mz: number, innovationDeg: number | null, whole = false): void {
   if (!Number.isFinite(mx + my + mz + tMs)) return;
   noteMagDirection(s, tMs, mx, my, mz);
   const dtS = Math.min(0.5, Math.max(0, (tMs - s.lastMagTMs) / 1000));
   s.lastMagTMs = tMs;
   if (!s.ready || innovationDeg === null) return;
   // The field lies clockwise of the estimate's north by the innovation: turn the world that way.
-  const angle = innovationDeg * DEG * (1 - Math.exp(-dtS / s.settings.headingTimeConstantS));
+  const angle = innovationDeg * DEG * (whole ? 1 : 1 - Math.exp(-dtS / s.settings.headingTimeConstantS));
   preMultiply(s.q, 0, 0, Math.sin(angle / 2), Math.cos(angle / 2));
 }
 

@@ -17,7 +17,7 @@ import {
 } from './heading-filter';
 import { deviceOrientationQuaternion, quaternionUpNorth } from './orientation';
 import { type CourseSettings, type CourseState, courseAccuracyDeg, createCourse, reliableCourseDeg, updateCourse } from './course';
-import { type InterferenceReason, type InterferenceSettings, type InterferenceState, createInterference, forgetHeadingVerification, judgeInterference } from './interference';
+import { type InterferenceReason, type InterferenceSettings, type InterferenceState, createInterference, forgetHeadingVerification, judgeInterference, restartFieldHistory } from './interference';
 import {
   type AttitudeSettings, type AttitudeState, accelUpdate, attitudeUpNorth, createAttitude, gyroUpdate, initAttitude, magInnovationDeg, magUpdate, resetAttitude,
 } from './attitude';
@@ -359,6 +359,7 @@ export class CompassEngine {
     };
     this.state.calibration = cal.quality;
     this.state.calibrationVersion++;
+    restartFieldHistory(this.interference);
   }
 
   /**
@@ -429,7 +430,10 @@ export class CompassEngine {
     if (fuse) {
       // Distrusted field: the gyroscope alone carries the heading until the field is clean again,
       // and then the usual slow pull brings it back without a jump.
-      magUpdate(att, tMs, m[0], m[1], m[2], st.disturbed ? null : innovation);
+      const whole = !st.disturbed && this.interference.takeHeadingNow;
+      magUpdate(att, tMs, m[0], m[1], m[2], st.disturbed ? null : innovation, whole);
+      // A heading set from a clean field carries nothing from the disturbance before it.
+      if (whole) this.carriedDeg = 0;
       ok = att.ready && this.fusedHeading(tMs);
       st.fused = ok;
     } else if (st.disturbed && st.magneticHeadingDeg !== null) {
@@ -584,7 +588,7 @@ export class CompassEngine {
       // Held (or carried by the gyroscope) since the field was last clean: the longer, the less sure.
       const heldS = Math.max(0, (tMs - this.lastCleanTMs) / 1000);
       acc += (st.fused ? a.heldGrowthFusedDegS : a.heldGrowthDegS) * heldS + a.disturbedDeg;
-      this.carriedDeg = acc;
+      this.carriedDeg = Math.min(180, acc);
     } else if (st.fused) {
       // The fused heading returns to the field slowly (the heading time constant), and so does
       // the doubt: what built up while the field was distrusted fades at the same pace.

@@ -81,6 +81,13 @@ export interface InterferenceState {
   /** Since when field and heading have agreed, ms; a heading is verified after `verifyAfterS`. */
   agreeSinceTMs: number;
   verified: boolean;
+  /**
+   * The heading has agreed with a clean field at least once since it was started. One that never
+   * has (it was started inside a disturbance) has nothing to defend: the first clean field sets it.
+   */
+  agreedOnce: boolean;
+  /** This reading is the first clean field for a heading that never agreed with one: set the heading from it. */
+  takeHeadingNow: boolean;
   /** The field has been let in to correct the heading, until they agree closely again. */
   realigning: boolean;
   /** |B| averaged over the last seconds (clean readings only), µT. */
@@ -89,7 +96,7 @@ export interface InterferenceState {
 }
 
 export function createInterference(settings: Partial<InterferenceSettings> = {}, withoutGyro: Partial<InterferenceSettings> = {}): InterferenceState {
-  return { settings: { ...defaultInterferenceSettings, ...settings }, settingsWithoutGyro: { ...defaultInterferenceSettingsWithoutGyro, ...withoutGyro }, disturbed: false, reason: null, lastBadTMs: -Infinity, sinceTMs: 0, innovationSinceTMs: Infinity, agreeSinceTMs: Infinity, verified: false, realigning: false, averageFieldUt: NaN, lastTMs: -Infinity };
+  return { settings: { ...defaultInterferenceSettings, ...settings }, settingsWithoutGyro: { ...defaultInterferenceSettingsWithoutGyro, ...withoutGyro }, disturbed: false, reason: null, lastBadTMs: -Infinity, sinceTMs: 0, innovationSinceTMs: Infinity, agreeSinceTMs: Infinity, verified: false, agreedOnce: false, takeHeadingNow: false, realigning: false, averageFieldUt: NaN, lastTMs: -Infinity };
 }
 
 /** Judges one reading; returns whether the field is to be distrusted now. */
@@ -110,7 +117,9 @@ export function judgeInterference(
   const dtS = (tMs - s.lastTMs) / 1000;
   s.lastTMs = tMs;
   if (!Number.isFinite(s.averageFieldUt) || !(dtS > 0) || dtS > 5) {
-    s.averageFieldUt = fieldUt;
+    // Seeded only by a reading that looks like the Earth's: a disturbed first reading (the app
+    // opened beside a magnet) would make the clean field after it look like a sudden change.
+    s.averageFieldUt = reason ? NaN : fieldUt;
   } else {
     const innovationBad = gyro && innovationDeg !== null && Math.abs(innovationDeg) > st.innovationDeg;
     if (!reason && Math.abs(fieldUt - s.averageFieldUt) > st.jumpUt) {
@@ -126,12 +135,14 @@ export function judgeInterference(
   if (s.realigning && (!gyro || reason || innovationAbs < st.innovationDeg / 3)) s.realigning = false;
   if (!reason && gyro && !s.realigning && innovationAbs > st.innovationDeg) {
     if (s.innovationSinceTMs === Infinity) s.innovationSinceTMs = tMs;
-    const wait = (s.verified ? st.realignVerifiedAfterS : st.realignAfterS) * 1000;
+    const wait = (s.verified ? st.realignVerifiedAfterS : s.agreedOnce ? st.realignAfterS : 0) * 1000;
     if (tMs - s.innovationSinceTMs < wait) reason = 'heading-innovation';
     else { s.verified = false; s.realigning = true; } // the field corrects the heading, to be confirmed again
   } else if (!reason && !s.realigning) {
     s.innovationSinceTMs = Infinity;
   }
+  if (!reason && gyro && innovationAbs <= st.innovationDeg) s.agreedOnce = true;
+  s.takeHeadingNow = s.realigning && !s.agreedOnce;
   // A heading confirmed by a clean field agreeing closely (within a third of the gate) for a while is verified.
   if (!reason && gyro && verifiable && innovationDeg !== null && Math.abs(innovationDeg) <= st.innovationDeg / 3) {
     if (s.agreeSinceTMs === Infinity) s.agreeSinceTMs = tMs;
@@ -154,7 +165,20 @@ export function judgeInterference(
 /** A new attitude (the gyroscope came back, the worker restarted): nothing about it is verified yet. */
 export function forgetHeadingVerification(s: InterferenceState): void {
   s.verified = false;
+  s.agreedOnce = false;
+  s.takeHeadingNow = false;
   s.realigning = false;
   s.innovationSinceTMs = Infinity;
   s.agreeSinceTMs = Infinity;
+}
+
+/**
+ * The calibration in use changed: the strengths and dips judged so far were measured through
+ * the old one, so a step between them and the next reading is the model's, not the world's.
+ */
+export function restartFieldHistory(s: InterferenceState): void {
+  s.averageFieldUt = NaN;
+  s.disturbed = false;
+  s.reason = null;
+  s.lastBadTMs = -Infinity;
 }

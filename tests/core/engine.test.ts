@@ -1,6 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import { CompassEngine } from '../../src/core/engine';
 import { nodeMagneticModel } from '../../src/cli/node-model';
+import { createIdentityCalibration } from '../../src/core/calibration/model';
 import { attitude, headingError, readings, referenceDevice, trueHeadingOf, worldField } from '../helpers/scenario';
 
 const model = nodeMagneticModel();
@@ -171,5 +172,46 @@ describe('engine: bad readings are skipped and said, never NaN, never thrown', (
       }
       if (s.magneticHeadingDeg !== null) { expect(s.magneticHeadingDeg).toBeGreaterThanOrEqual(0); expect(s.magneticHeadingDeg).toBeLessThan(360); }
     }
+  });
+});
+
+describe('engine: a calibration that arrives while readings flow', () => {
+  it('is used at once: the step it makes in the measured field is not taken for interference', () => {
+    // The phone's own hard iron (a known offset) and a stored calibration for it that the page
+    // hands over a moment after the sensors start (IndexedDB is asynchronous).
+    const { enu } = fieldHere();
+    const offsetUt = [35, -20, 60];
+    const e = new CompassEngine({ backgroundCalibration: false }, model);
+    e.position(ESPOO.lat, ESPOO.lon, ESPOO.altKm, WHEN);
+    const r = attitude(90, 0, 0);
+    const { mag, acc } = readings(r, enu);
+    const truth = trueHeadingOf(r, referenceDevice('screen-up', 0))!;
+    let t = 0;
+    const feed = (ms: number, after: () => void = () => {}) => {
+      for (const end = t + ms; t < end; t += 100) {
+        e.accelerometer(t, acc[0], acc[1], acc[2]);
+        // A real magnetometer's noise (bit-identical readings are taken as a frozen sensor).
+        const n = () => 0.03 * Math.sin(t * 0.37 + Math.random());
+        e.magnetometer(t, mag[0] + offsetUt[0] + n(), mag[1] + offsetUt[1] + n(), mag[2] + offsetUt[2] + n());
+        after();
+      }
+    };
+    feed(300);
+    expect(headingError(e.state.headingDeg!, truth)).toBeGreaterThan(20); // uncalibrated: far off
+    const cal = createIdentityCalibration();
+    cal.offsetUt.set(offsetUt);
+    cal.fieldStrengthUt = Math.hypot(...enu);
+    cal.fitErrorPercent = 1;
+    cal.quality = 'good';
+    cal.solver = 4;
+    e.setCalibration(cal);
+    let disturbedReadings = 0;
+    feed(1000);
+    feed(3000, () => {
+      if (e.state.disturbed) disturbedReadings++;
+      expect(headingError(e.state.headingDeg!, truth)).toBeLessThan(1);
+    });
+    expect(disturbedReadings).toBe(0);
+    expect(e.state.accuracyDeg).toBeLessThan(5);
   });
 });

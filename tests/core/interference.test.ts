@@ -82,6 +82,21 @@ describe('interference', () => {
     }
   });
 
+  it('a magnet there from the start (the app opened beside it), then taken away: trusted again within two seconds', () => {
+    // The first readings are disturbed, so they say nothing about the Earth's field; the clean
+    // field that follows is not a "sudden change" from them.
+    const magnet = (tS: number): [number, number, number] => (tS < 3 ? [30, -15, -25] : ZERO);
+    for (const gyro of [true, false]) {
+      const o = run(gyro, magnet);
+      expect(during(o, 0, 3).every((x) => x.disturbed)).toBe(true);
+      expect(during(o, 5, 40).every((x) => !x.disturbed)).toBe(true);
+      const clean = during(run(gyro, () => ZERO), 8, 40);
+      expect(worst(during(o, 8, 40))).toBeLessThan(worst(clean) + 1);
+      // And says so: the accuracy is back to what the same phone states with no magnet, not ±180°.
+      expect(Math.max(...during(o, 6, 40).map((x) => x.accuracy!))).toBeLessThan(Math.max(...clean.map((x) => x.accuracy!)) + 1);
+    }
+  });
+
   it('a magnet going by (1 s, 15 µT at its closest): flagged by the sudden change; the heading does not follow it', () => {
     const passing = (tS: number): [number, number, number] => {
       // Passing under the phone: mostly along the vertical, which the strength shows.

@@ -83,9 +83,8 @@ const onWorkerMessage = metrics.timed((m: FromWorker) => {
     if (shown) metrics.firstHeading();
     if (m.state.tMs !== lastAppliedTMs) { lastAppliedTMs = m.state.tMs; metrics.applied(m.state.tMs); }
   } else if (m.type === 'calibration') {
-    // The background calibration found a better fit: keep it for a restart, and store it.
+    // The background calibration found a better fit (the client keeps it for a restart): store it.
     currentCalibration = m.calibration;
-    client.remember({ type: 'calibration', calibration: m.calibration });
     void saveCalibration(m.calibration).then((problem) => say('calibration', problem));
   } else if (m.type === 'error') {
     say('app', m.message);
@@ -214,13 +213,13 @@ function saveFile(blob: Blob, name: string): void {
 }
 
 // ---- Calibration: stored, reset, exported, imported
-void loadCalibration().then((r) => {
+const storedCalibrationRead = loadCalibration().then((r) => {
   if (r.calibration) {
     currentCalibration = r.calibration;
-    client.send({ type: 'calibration', calibration: r.calibration });
+    client.setCalibration(r.calibration);
   }
   say('calibration', r.message);
-});
+}, () => {});
 const calibrationError = $<HTMLElement>('calibration-error');
 $<HTMLButtonElement>('open-calibration').addEventListener('click', () => {
   calibrationError.textContent = '';
@@ -230,9 +229,9 @@ $<HTMLButtonElement>('open-calibration').addEventListener('click', () => {
 calibrationDialog.addEventListener('close', () => client.send({ type: 'guided', on: false }));
 $<HTMLButtonElement>('calibration-reset').addEventListener('click', () => {
   currentCalibration = null;
-  client.send({ type: 'calibration', calibration: null });
-  void forgetCalibration();
-  say('calibration', 'Calibration reset: turn the phone through many orientations to calibrate afresh.');
+  client.setCalibration(null);
+  // Said once storage has forgotten it too: an app closed at once after Reset starts afresh.
+  void forgetCalibration().then((problem) => say('calibration', problem ?? 'Calibration reset: turn the phone through many orientations to calibrate afresh.'));
 });
 $<HTMLButtonElement>('calibration-export').addEventListener('click', () => {
   if (!currentCalibration) { calibrationError.textContent = 'There is no calibration to export yet.'; return; }
@@ -252,7 +251,7 @@ importInput.addEventListener('change', async () => {
   calibrationError.textContent = r.calibration ? '' : r.message ?? '';
   if (!r.calibration) return;
   currentCalibration = r.calibration;
-  client.send({ type: 'calibration', calibration: r.calibration });
+  client.setCalibration(r.calibration);
   say('calibration', r.message);
   say('calibration', (await saveCalibration(r.calibration)) ?? r.message);
 });
@@ -443,7 +442,9 @@ function frame(nowMs: number): void {
 }
 requestAnimationFrame(frame);
 
-startSensors();
+// The sensors start once the stored calibration is in the worker (IndexedDB answers in
+// milliseconds; a second at most), so the first heading drawn is already a calibrated one.
+void Promise.race([storedCalibrationRead, new Promise((resolve) => setTimeout(resolve, 1000))]).then(startSensors);
 watchPosition();
 keepScreenOn((state) => { document.body.dataset.wakeLock = state; });
 

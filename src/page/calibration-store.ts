@@ -79,8 +79,14 @@ export async function saveCalibration(cal: MagCalibration): Promise<string | nul
   }
 }
 
-export async function forgetCalibration(): Promise<void> {
-  await del(KEY).catch(() => {});
+/** Returns null once the stored calibration is gone, or what went wrong. */
+export async function forgetCalibration(): Promise<string | null> {
+  try {
+    await del(KEY);
+    return null;
+  } catch {
+    return 'The calibration is reset for now, but it could not be removed from storage; it may come back on the next start.';
+  }
 }
 
 /** Parses an imported file's text, refusing oversized or hostile input quickly. */

@@ -2,7 +2,10 @@
  * The page's side of the worker: sends messages, and keeps what the worker must not forget
  * (position, manual declination, calibration) so that a worker that crashed or hung is
  * replaced by a new one that knows the same. A hang is a batch of readings left unanswered.
+ * The page's calibration choices are numbered, so a fit the worker found from an earlier one
+ * (a reset, then a fit that was already on its way) is dropped, not stored over the reset.
  */
+import type { MagCalibration } from '../core/calibration/model';
 import { type FromWorker, PROTOCOL_VERSION, type ToWorker } from '../protocol/messages';
 
 export interface WorkerLike {
@@ -28,6 +31,7 @@ export class WorkerClient {
   /** When the oldest unanswered batch was sent, or null. */
   private waitingSinceMs: number | null = null;
   private readonly settings: WorkerClientSettings;
+  private calibrationEpoch = 0;
 
   constructor(
     private readonly create: () => WorkerLike,
@@ -38,16 +42,16 @@ export class WorkerClient {
     this.worker = this.spawn();
   }
 
+  /** The calibration to use from now on (stored, imported), or null to forget it (a reset). */
+  setCalibration(calibration: MagCalibration | null): void {
+    this.send({ type: 'calibration', calibration, epoch: ++this.calibrationEpoch });
+  }
+
   /** Sends a control message; position, declination and calibration are kept for a restart. */
   send(m: ToWorker, transfer: Transferable[] = []): void {
     if (m.type === 'position' || m.type === 'manual-declination' || m.type === 'calibration' || m.type === 'course-mode') this.context.set(m.type, m);
     if (m.type === 'readings' && this.waitingSinceMs === null) this.waitingSinceMs = this.settings.now();
     this.worker.postMessage(m, transfer);
-  }
-
-  /** Keeps a context message for a restart without sending it (the worker told us). */
-  remember(m: ContextMessage): void {
-    this.context.set(m.type, m);
   }
 
   /** Call now and then (each animation frame): replaces a worker that stopped answering. */
@@ -67,8 +71,14 @@ export class WorkerClient {
     const w = this.create();
     this.waitingSinceMs = null;
     w.onmessage = (ev) => {
-      if (ev.data.type === 'state') this.waitingSinceMs = null;
-      this.onMessage(ev.data);
+      const m = ev.data;
+      if (m.type === 'state') this.waitingSinceMs = null;
+      if (m.type === 'calibration') {
+        if (m.epoch !== this.calibrationEpoch) return; // found before the page's latest choice
+        // The worker's own fit: a replacement worker starts from it.
+        this.context.set('calibration', { type: 'calibration', calibration: m.calibration, epoch: m.epoch });
+      }
+      this.onMessage(m);
     };
     // An uncaught error inside the worker (or a failed load) ends it: start afresh.
     w.onerror = (ev) => { ev.preventDefault?.(); this.restart(); };

@@ -5,7 +5,7 @@
 import type { MagCalibration } from '../core/calibration/model';
 import type { EngineState } from '../core/engine';
 
-export const PROTOCOL_VERSION = 2;
+export const PROTOCOL_VERSION = 3;
 
 /**
  * Reading kinds in a batch. Each reading is 6 numbers: kind, tMs, then up to four values
@@ -38,8 +38,12 @@ export type ToWorker =
   | { type: 'readings'; readings: Float64Array; count: number }
   | { type: 'position'; latDeg: number; lonDeg: number; altKm: number; epochMs: number }
   | { type: 'manual-declination'; declinationDeg: number | null }
-  /** The calibration to use (kept by the page across worker restarts); null: forget it and start afresh. */
-  | { type: 'calibration'; calibration: MagCalibration | null }
+  /**
+   * The calibration to use (kept by the page across worker restarts); null: forget it and start
+   * afresh. `epoch` counts the page's choices (stored, imported, reset), so a fit the worker found
+   * before the latest one, still on its way, is known as stale.
+   */
+  | { type: 'calibration'; calibration: MagCalibration | null; epoch: number }
   /** While the guided calibration screen is open, states carry the orientation bins. */
   | { type: 'guided'; on: boolean }
   /** Whether a reliable GNSS course replaces the compass (a vehicle) or is only offered. */
@@ -72,6 +76,6 @@ export type DrawState = Pick<
 export type FromWorker =
   | { type: 'ready'; version: number }
   | { type: 'state'; state: DrawState }
-  /** The background calibration found a better fit: the page stores it. */
-  | { type: 'calibration'; calibration: MagCalibration }
+  /** The background calibration found a better fit: the page stores it (unless `epoch`, the page's choice it built on, is an old one). */
+  | { type: 'calibration'; calibration: MagCalibration; epoch: number }
   | { type: 'error'; message: string };

@@ -7,13 +7,15 @@ export interface WorkerState {
   engine: CompassEngine;
   /** The calibration version the page already knows. */
   announcedVersion: number;
+  /** The epoch of the page's last calibration message, sent back with each fit found from it. */
+  calibrationEpoch: number;
   guided: boolean;
   bins: Uint8Array;
 }
 
 export function createWorkerState(model: MagneticModel): WorkerState {
   const engine = new CompassEngine({}, model);
-  return { engine, announcedVersion: engine.state.calibrationVersion, guided: false, bins: new Uint8Array(engine.calibrator?.buffer.bins ?? 0) };
+  return { engine, announcedVersion: engine.state.calibrationVersion, calibrationEpoch: 0, guided: false, bins: new Uint8Array(engine.calibrator?.buffer.bins ?? 0) };
 }
 
 /** Events to send after a message: a calibration the background found, for the page to store. */
@@ -23,7 +25,7 @@ export function events(ws: WorkerState): FromWorker[] {
   ws.announcedVersion = e.state.calibrationVersion;
   if (e.calibration.quality === 'none') return [];
   const c = e.calibration;
-  return [{ type: 'calibration', calibration: { ...c, offsetUt: Float64Array.from(c.offsetUt), softIron: Float64Array.from(c.softIron) } }];
+  return [{ type: 'calibration', calibration: { ...c, offsetUt: Float64Array.from(c.offsetUt), softIron: Float64Array.from(c.softIron) }, epoch: ws.calibrationEpoch }];
 }
 
 export function drawState(ws: WorkerState): DrawState {
@@ -98,6 +100,7 @@ export function handle(ws: WorkerState, msg: ToWorker): FromWorker | null {
     case 'calibration':
       if (msg.calibration) e.setCalibration(msg.calibration);
       else e.resetCalibration();
+      ws.calibrationEpoch = Number.isFinite(msg.epoch) ? msg.epoch : 0;
       ws.announcedVersion = e.state.calibrationVersion; // the page knows this one
       return { type: 'state', state: drawState(ws) };
     case 'course-mode':

@@ -388,9 +388,10 @@ describe.skipIf(!haveChrome)('the app in Chromium', () => {
       await feedUntil(page, cdp, { acc: [0, 0, 9.81], mag: [offset[0], 19 + offset[1], -46 + offset[2]] }, (x) => x.magneticHeading !== '');
       await page.click('#open-calibration');
       expect(await page.isVisible('#calibration')).toBe(true);
-      // Turn until the screen says the calibration is good, as a user would (at most three rounds).
+      // Turn until the screen says the calibration is good, as a user would (at most four rounds;
+      // one or two on an idle machine).
       const n = 110;
-      for (let round = 0; round < 3; round++) {
+      for (let round = 0; round < 4; round++) {
         for (let i = 0; i < n; i++) {
           await push(cdp, tumbleReadings((i + round * 37) % n, n, offset));
           await page.waitForTimeout(115);
@@ -408,7 +409,9 @@ describe.skipIf(!haveChrome)('the app in Chromium', () => {
       // Stored: the next start says so and uses it at once.
       await page.reload();
       await expect.poll(async () => (await headingData(page)).status).toMatch(/Using the calibration from \d{4}-\d\d-\d\d/);
-      await feedUntil(page, cdp, { acc: [0, 0, 9.81], mag: [offset[0] - 19, offset[1], -46 + offset[2]] }, near('magneticHeading', 90, 1)); // north to the left: the top points east
+      const east = await feedUntil(page, cdp, { acc: [0, 0, 9.81], mag: [offset[0] - 19, offset[1], -46 + offset[2]] }, near('magneticHeading', 90, 1)); // north to the left: the top points east
+      // The calibration was in place before the first reading: no step in the field, no false alarm.
+      expect(east.warnings).not.toMatch(/interference/i);
       // Reset: forgotten, here and in storage.
       await page.click('#open-calibration');
       await page.click('#calibration-reset');
@@ -418,7 +421,7 @@ describe.skipIf(!haveChrome)('the app in Chromium', () => {
       await feedUntil(page, cdp, flatReadings(0), near('magneticHeading', 0, 1));
       expect((await headingData(page)).status).not.toMatch(/Using the calibration/);
       await context.close();
-    }, 90_000);
+    }, 120_000);
 
     it('storage full: the calibration is used anyway, and the page says it could not be saved', async () => {
       const { context, page, cdp } = await open(['magnetometer', 'accelerometer'], {

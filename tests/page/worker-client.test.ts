@@ -5,10 +5,11 @@
  */
 import { describe, expect, it } from 'vitest';
 import { WorkerClient, type WorkerLike } from '../../src/page/worker-client';
-import { createWorkerState, handle } from '../../src/worker/handle';
+import { createWorkerState, events, handle } from '../../src/worker/handle';
 import { type DrawState, type FromWorker, READING_STRIDE, ReadingKind, type ToWorker } from '../../src/protocol/messages';
 import { nodeMagneticModel } from '../../src/cli/node-model';
 import { attitude, readings, worldField } from '../helpers/scenario';
+import { randomDistortion, tumble } from '../helpers/tumble';
 import type { MagCalibration } from '../../src/core/calibration/model';
 
 const model = nodeMagneticModel();
@@ -59,7 +60,7 @@ describe('worker client', () => {
     const client = new WorkerClient(() => { const w = new FakeWorker(); workers.push(w); return w; }, (m) => { if (m.type === 'state') states.push(m.state); });
     client.send({ type: 'position', latDeg: 60.17, lonDeg: 24.94, altKm: 0, epochMs: WHEN });
     client.send({ type: 'manual-declination', declinationDeg: 3 });
-    client.send({ type: 'calibration', calibration });
+    client.setCalibration(calibration);
     client.send({ type: 'readings', readings: batch(), count: 20 });
     const before = states.at(-1)!;
     expect(before.headingDeg).not.toBeNull();
@@ -95,5 +96,64 @@ describe('worker client', () => {
     client.check();
     expect(client.restarts).toBe(1);
     expect(workers[1].received).toEqual(['hello', 'position']);
+  });
+
+  it('a reset is not undone by a fit the worker found just before it, still on its way to the page', () => {
+    // Like compass.worker.ts (a reply, then events), but what the worker posts waits in a queue
+    // until delivered, as it does between two threads.
+    class QueuedWorker implements WorkerLike {
+      onmessage: ((ev: MessageEvent<FromWorker>) => void) | null = null;
+      onerror: ((ev: Event) => void) | null = null;
+      readonly received: ToWorker[] = [];
+      readonly outbox: FromWorker[] = [];
+      private readonly ws = createWorkerState(model);
+      postMessage(m: ToWorker): void {
+        this.received.push(m);
+        const reply = handle(this.ws, m);
+        if (reply) this.outbox.push(reply);
+        this.outbox.push(...events(this.ws));
+      }
+      deliver(): void { for (const m of this.outbox.splice(0)) this.onmessage?.({ data: m } as MessageEvent<FromWorker>); }
+      terminate(): void {}
+      crash(): void { this.onerror?.({ preventDefault() {} } as unknown as Event); }
+    }
+    const workers: QueuedWorker[] = [];
+    const stored: MagCalibration[] = [];
+    const states: DrawState[] = [];
+    const client = new WorkerClient(() => { const w = new QueuedWorker(); workers.push(w); return w; }, (m) => {
+      if (m.type === 'calibration') stored.push(m.calibration);
+      if (m.type === 'state') states.push(m.state);
+    });
+    // A phone with a 40 µT hard iron tumbled by hand: the background calibration finds it.
+    const rows = tumble({ seed: 5, seconds: 120, hz: 20, fieldUt: 50, distortion: randomDistortion(5, 40) });
+    let next = 0;
+    const sendBatch = () => {
+      const n = Math.min(20, rows.length - next);
+      const buf = new Float64Array(2 * n * READING_STRIDE);
+      for (let i = 0; i < n; i++) {
+        const r = rows[next + i];
+        buf.set([ReadingKind.Accelerometer, r.tMs, r.acc[0], r.acc[1], r.acc[2], 0], 2 * i * READING_STRIDE);
+        buf.set([ReadingKind.Magnetometer, r.tMs, r.raw[0], r.raw[1], r.raw[2], 0], (2 * i + 1) * READING_STRIDE);
+      }
+      next += n;
+      client.send({ type: 'readings', readings: buf, count: 2 * n });
+    };
+    const fitQueued = () => workers[0].outbox.some((m) => m.type === 'calibration');
+    while (next < rows.length && !fitQueued()) { sendBatch(); if (!fitQueued()) workers[0].deliver(); }
+    expect(fitQueued()).toBe(true);
+    // The user taps Reset before the fit's message is handled.
+    client.setCalibration(null);
+    workers[0].deliver();
+    expect(stored).toEqual([]);
+    expect(states.at(-1)!.calibration).toBe('none');
+    // A replacement worker is told of the reset, not of the stale fit.
+    workers[0].crash();
+    const resent = workers[1].received.find((m) => m.type === 'calibration');
+    expect(resent).toMatchObject({ type: 'calibration', calibration: null });
+    // Fits found after the reset are the page's to store again.
+    workers[0] = workers[1];
+    while (next < rows.length && stored.length === 0) { sendBatch(); workers[0].deliver(); }
+    expect(stored.length).toBe(1);
+    expect(stored[0].quality).not.toBe('none');
   });
 });

@@ -235,7 +235,6 @@ export class CompassEngine {
   private haveGravity = false;
   private lastMagTMs = -Infinity;
   private lastGyroTMs = -Infinity;
-  private lastScreenTMs = -Infinity;
   private lastOrientationTMs = -Infinity;
   private readonly upDevice = new Float64Array(3);
   private readonly northDevice = new Float64Array(3);
@@ -303,7 +302,6 @@ export class CompassEngine {
   screen(tMs: number, angleDeg: number): boolean {
     if (!isScreenAngle(angleDeg) || !Number.isFinite(tMs)) return this.skip('screen', 'bad-angle');
     this.state.screenAngleDeg = angleDeg;
-    this.lastScreenTMs = tMs;
     return true;
   }
 

@@ -45,6 +45,7 @@ export class RoseView {
   private locked: LockedBearing | null = null;
   private last: DrawState | null = null;
   private stale = false;
+  private detailsText = '';
 
   constructor(private readonly el: RoseElements, private readonly reducedMotion: boolean) {}
 
@@ -99,10 +100,21 @@ export class RoseView {
     const decl = s.declinationDeg === null
       ? 'declination unknown: no position'
       : `declination ${signed(s.declinationDeg)}${s.declinationSource === 'manual' ? ' (set by hand)' : ''}`;
-    const acc = shown === null ? '' : s.accuracyDeg === null ? ' · accuracy not given by the phone' : ` · ±${Math.max(1, Math.round(s.accuracyDeg))}°`;
-    const model = s.declinationSource === 'wmm' && s.modelValidUntil ? ` · ${s.modelName} until ${s.modelValidUntil.slice(0, 10)}` : '';
-    const cal = s.source === 'magnetometer' ? ` · calibration ${s.calibration}` : '';
-    el.details.textContent = `${north} · ${decl}${acc}${cal}${model}`;
+    const parts = [north, decl];
+    if (shown !== null) parts.push(s.accuracyDeg === null ? 'accuracy not given by the phone' : `±${Math.max(1, Math.round(s.accuracyDeg))}°`);
+    if (s.source === 'magnetometer') parts.push(`calibration ${s.calibration}`);
+    if (s.declinationSource === 'wmm' && s.modelValidUntil) parts.push(`${s.modelName} until ${s.modelValidUntil.slice(0, 10)}`);
+    const details = parts.join(' · ');
+    if (details !== this.detailsText) {
+      // One unbreakable span per fact, so a narrow screen wraps between them, never inside a date.
+      this.detailsText = details;
+      el.details.replaceChildren(...parts.flatMap((p, i) => {
+        const span = document.createElement('span');
+        span.className = 'fact';
+        span.textContent = p;
+        return i === 0 ? [span] : [' · ', span];
+      }));
+    }
 
     const warn: string[] = [];
     if (s.noHeadingReason === 'os-uncalibrated') warn.push('The phone’s compass needs calibrating: wave it in a figure eight.');

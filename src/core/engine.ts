@@ -63,6 +63,8 @@ export interface EngineSettings {
   accuracy: {
     mismatchShare: number; shakeShare: number; floorDeg: number;
     disturbedDeg: number; heldGrowthDegS: number; heldGrowthFusedDegS: number; innovationShare: number;
+    /** Without a gyroscope, the doubt a disturbance left fades with this time constant, s. */
+    afterDisturbanceS: number;
   };
   /** Calibrate in the background from the raw readings (`compass replay --no-calibration` turns it off). */
   backgroundCalibration: boolean;
@@ -86,7 +88,7 @@ export const defaultEngineSettings: Readonly<EngineSettings> = {
   maxGyroAgeMs: 250,
   courseMode: 'offer',
   course: {},
-  accuracy: { mismatchShare: 0.2, shakeShare: 0.6, floorDeg: 1, disturbedDeg: 3, heldGrowthDegS: 10, heldGrowthFusedDegS: 0.25, innovationShare: 0.5 },
+  accuracy: { mismatchShare: 0.2, shakeShare: 0.6, floorDeg: 1, disturbedDeg: 3, heldGrowthDegS: 10, heldGrowthFusedDegS: 0.25, innovationShare: 0.5, afterDisturbanceS: 5 },
   backgroundCalibration: true,
   calibrator: {},
 };
@@ -357,7 +359,10 @@ export class CompassEngine {
     };
     this.state.calibration = cal.quality;
     this.state.calibrationVersion++;
+    // What looked disturbed was measured through the old calibration: neither the verdict nor
+    // the doubt it left carries over (a field still disturbed is judged afresh at once).
     restartFieldHistory(this.interference);
+    this.carriedDeg = 0;
   }
 
   /**
@@ -587,14 +592,16 @@ export class CompassEngine {
       const heldS = Math.max(0, (tMs - this.lastCleanTMs) / 1000);
       acc += (st.fused ? a.heldGrowthFusedDegS : a.heldGrowthDegS) * heldS + a.disturbedDeg;
       this.carriedDeg = Math.min(180, acc);
-    } else if (st.fused) {
-      // The fused heading returns to the field slowly (the heading time constant), and so does
-      // the doubt: what built up while the field was distrusted fades at the same pace.
-      const dtS = Math.max(0, (tMs - this.carriedTMs) / 1000);
-      this.carriedDeg *= Math.exp(-dtS / this.attitude.settings.headingTimeConstantS);
-      acc = Math.max(acc, this.carriedDeg);
     } else {
-      this.carriedDeg = 0;
+      // With a gyroscope the fused heading returns to the field slowly (the heading time
+      // constant), and so does the doubt: what built up while the field was distrusted fades at
+      // the same pace. Without one the heading follows the field at once, but the field just
+      // after a disturbance is often still bent below the gates, which are wide without a
+      // gyroscope (the disturbed Nexus 5 walk: 7-18° errors in the seconds after one), so the
+      // doubt fades too, not at once.
+      const dtS = Math.max(0, (tMs - this.carriedTMs) / 1000);
+      this.carriedDeg *= Math.exp(-dtS / (st.fused ? this.attitude.settings.headingTimeConstantS : a.afterDisturbanceS));
+      acc = Math.max(acc, this.carriedDeg);
     }
     this.carriedTMs = tMs;
     // Field and gyroscope disagreeing by x means one of them is off by about that much.

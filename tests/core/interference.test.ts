@@ -82,7 +82,7 @@ describe('interference', () => {
     }
   });
 
-  it('a magnet there from the start (the app opened beside it), then taken away: trusted again within two seconds', () => {
+  it('a magnet there from the start (the app opened beside it), then taken away: trusted again within two seconds, its doubt gone (with a gyroscope) or fading', () => {
     // The first readings are disturbed, so they say nothing about the Earth's field; the clean
     // field that follows is not a "sudden change" from them.
     const magnet = (tS: number): [number, number, number] => (tS < 3 ? [30, -15, -25] : ZERO);
@@ -92,8 +92,14 @@ describe('interference', () => {
       expect(during(o, 5, 40).every((x) => !x.disturbed)).toBe(true);
       const clean = during(run(gyro, () => ZERO), 8, 40);
       expect(worst(during(o, 8, 40))).toBeLessThan(worst(clean) + 1);
-      // And says so: the accuracy is back to what the same phone states with no magnet, not ±180°.
-      expect(Math.max(...during(o, 6, 40).map((x) => x.accuracy!))).toBeLessThan(Math.max(...clean.map((x) => x.accuracy!)) + 1);
+      // And says so. With a gyroscope the heading is set from the first clean field and the
+      // accuracy is back at once to what the same phone states with no magnet. Without one the
+      // field just after a disturbance may still be bent, so the doubt fades over seconds (and
+      // covers the error meanwhile), not ±180° for ever.
+      const cleanAcc = Math.max(...clean.map((x) => x.accuracy!)) + 1;
+      const back = during(o, gyro ? 6 : 25, 40);
+      expect(Math.max(...back.map((x) => x.accuracy!))).toBeLessThan(cleanAcc);
+      expect(during(o, 4, 40).every((x) => x.err! <= x.accuracy!)).toBe(true);
     }
   });
 

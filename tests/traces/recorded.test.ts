@@ -79,6 +79,7 @@ describe('interference and honest accuracy on the Nexus 5 walks', () => {
       expect(fused.coverage).toBeGreaterThanOrEqual(0.68);
       // Not padded: the typical stated figure is within twice the error it has to cover.
       expect(fused.medianStatedDeg).toBeLessThan(2 * fused.errorP68Deg);
+      expect(plain.medianStatedDeg).toBeLessThan(2 * plain.errorP68Deg);
     });
   }
 });

@@ -578,6 +578,10 @@ export class CompassEngine {
     // bends its direction too.
     const expectedUt = this.expectedFieldUt();
     const mismatchDeg = expectedUt === null ? 0 : a.mismatchShare * asinDeg(Math.abs(st.fieldUt - expectedUt), h);
+    // So is a field whose dip is not the WMM's: bent by Δdip in the vertical plane, and a bend of
+    // that size across the horizontal turns the heading by Δdip·B/H = Δdip / cos(dip).
+    const dipMismatchDeg = st.field === null ? 0
+      : (a.mismatchShare * Math.abs(st.dipDeg - st.field.inclinationDeg)) / Math.max(0.2, Math.cos(st.dipDeg * RAD_PER_DEG));
     let motionDeg = 0, noiseDeg = 0;
     if (!st.fused) {
       // Without a gyroscope, shaking tilts the accelerometer's "up", and a tilt error becomes a
@@ -586,7 +590,7 @@ export class CompassEngine {
       motionDeg = (a.shakeShare * tiltErr * Math.tan(Math.min(80, Math.abs(st.dipDeg)) * RAD_PER_DEG)) / RAD_PER_DEG;
       noiseDeg = Math.sqrt(this.innovationVarDeg2) * 0.3;
     }
-    let acc = Math.sqrt(calDeg ** 2 + mismatchDeg ** 2 + motionDeg ** 2 + noiseDeg ** 2 + a.floorDeg ** 2) / Math.max(r.horizontalShare, 0.1);
+    let acc = Math.sqrt(calDeg ** 2 + mismatchDeg ** 2 + dipMismatchDeg ** 2 + motionDeg ** 2 + noiseDeg ** 2 + a.floorDeg ** 2) / Math.max(r.horizontalShare, 0.1);
     if (st.disturbed) {
       // Held (or carried by the gyroscope) since the field was last clean: the longer, the less sure.
       const heldS = Math.max(0, (tMs - this.lastCleanTMs) / 1000);

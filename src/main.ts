@@ -104,9 +104,15 @@ let lastReadingMs = performance.now();
 /** The running source has gone quiet (see the frame loop). */
 let silent = false;
 const HINT = 'Hold the phone flat, or upright to aim the camera.';
+/**
+ * Readings wait for the stored calibration to reach the worker (IndexedDB answers in
+ * milliseconds; a second at most), so the first heading drawn is already a calibrated one; the
+ * sensors start meanwhile, and nothing read is lost.
+ */
+let calibrationSettled = false;
 function flush(): void {
   flushQueued = false;
-  if (count === 0) return;
+  if (count === 0 || !calibrationSettled) return;
   const buf = batch;
   const capacity = buf.length; // read before the transfer detaches it
   client.send({ type: 'readings', readings: buf, count }, [buf.buffer]);
@@ -442,9 +448,8 @@ function frame(nowMs: number): void {
 }
 requestAnimationFrame(frame);
 
-// The sensors start once the stored calibration is in the worker (IndexedDB answers in
-// milliseconds; a second at most), so the first heading drawn is already a calibrated one.
-void Promise.race([storedCalibrationRead, new Promise((resolve) => setTimeout(resolve, 1000))]).then(startSensors);
+void Promise.race([storedCalibrationRead, new Promise((resolve) => setTimeout(resolve, 1000))]).then(() => { calibrationSettled = true; flush(); });
+startSensors();
 watchPosition();
 keepScreenOn((state) => { document.body.dataset.wakeLock = state; });
 

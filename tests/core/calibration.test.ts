@@ -10,7 +10,7 @@ import { det3 } from '../../src/core/calibration/linalg';
 import { CompassEngine } from '../../src/core/engine';
 import { nodeMagneticModel } from '../../src/cli/node-model';
 import { type Distortion, randomDistortion, tumble } from '../helpers/tumble';
-import { type M3, attitude, headingError, readings, referenceDevice, trueHeadingOf, worldField } from '../helpers/scenario';
+import { type M3, attitude, headingError, readings, referenceDevice, rng, trueHeadingOf, worldField } from '../helpers/scenario';
 
 function calibrate(rows: ReturnType<typeof tumble>) {
   const c = new Calibrator();
@@ -127,5 +127,55 @@ describe('background calibration in the engine', () => {
     console.log(`tumble then hold: ${errs.length} readings, RMS ${rms.toFixed(2)}°, calibration ${e.state.calibration}, fit error ${e.calibration.fitErrorPercent.toFixed(2)}%, solver ${e.calibration.solver}`);
     expect(errs.length).toBeGreaterThan(150);
     expect(rms).toBeLessThan(1);
+  });
+});
+
+describe('background calibration: promotion', () => {
+  it('a quiet phone turned once through 110 evenly spread orientations ends "good", not stuck at its early provisional fit', () => {
+    // A low-noise magnetometer (±0.03 µT) and a plain hard iron: the first fit, from a quarter of
+    // the sphere, is already exact, so no later fit is "clearly better" on error alone; the
+    // coverage is what makes it good. Ten noise draws, as ten users would turn it.
+    const model = nodeMagneticModel();
+    const when = Date.UTC(2026, 5, 1);
+    const f = model.fieldAt(52.52, 13.405, 0, when);
+    const field = worldField(f.declinationDeg, f.inclinationDeg, f.totalIntensityNt / 1000);
+    const offsetUt = [35, -20, 60];
+    const n = 110;
+    // Orientation i: "up" (in device axes) from a Fibonacci lattice, north turned about it by
+    // an angle of its own.
+    const orientation = (i: number): M3 => {
+      const z = 1 - (2 * (i + 0.5)) / n, r = Math.sqrt(1 - z * z), phi = i * 2.399963;
+      const up = [r * Math.cos(phi), r * Math.sin(phi), z];
+      const seed = Math.abs(up[0]) < 0.9 ? [1, 0, 0] : [0, 1, 0];
+      const dot = seed[0] * up[0] + seed[1] * up[1] + seed[2] * up[2];
+      const e1 = [seed[0] - dot * up[0], seed[1] - dot * up[1], seed[2] - dot * up[2]];
+      const n1 = Math.hypot(e1[0], e1[1], e1[2]);
+      for (let k = 0; k < 3; k++) e1[k] /= n1;
+      const e2 = [up[1] * e1[2] - up[2] * e1[1], up[2] * e1[0] - up[0] * e1[2], up[0] * e1[1] - up[1] * e1[0]];
+      const a = i * 2.399963 * 1.7;
+      const north = [0, 1, 2].map((k) => Math.cos(a) * e1[k] + Math.sin(a) * e2[k]);
+      const east = [north[1] * up[2] - north[2] * up[1], north[2] * up[0] - north[0] * up[2], north[0] * up[1] - north[1] * up[0]];
+      // world = R · device, so R's rows are the world's east, north and up in device axes.
+      return [...east, ...north, ...up] as M3;
+    };
+    for (let draw = 0; draw < 10; draw++) {
+      const noise = rng(100 + draw);
+      const e = new CompassEngine({}, model);
+      e.position(52.52, 13.405, 0, when);
+      let tMs = 0;
+      for (let i = 0; i < n; i++) {
+        const { mag, acc } = readings(orientation((i + draw * 37) % n), field);
+        // About 0.12 s in each orientation: the accelerometer at 60 Hz, the magnetometer at 10 Hz.
+        for (let k = 0; k < 7; k++) {
+          tMs += 17;
+          e.accelerometer(tMs, acc[0], acc[1], acc[2]);
+          if (k % 6 === 0) e.magnetometer(tMs, mag[0] + offsetUt[0] + 0.03 * (2 * noise.uniform() - 1), mag[1] + offsetUt[1] + 0.03 * (2 * noise.uniform() - 1), mag[2] + offsetUt[2] + 0.03 * (2 * noise.uniform() - 1));
+        }
+      }
+      expect(e.state.calibrationCoverage).toBeGreaterThan(0.5);
+      expect(e.state.calibration).toBe('good');
+      const c = e.calibration.offsetUt;
+      expect(Math.hypot(c[0] - offsetUt[0], c[1] - offsetUt[1], c[2] - offsetUt[2])).toBeLessThan(0.2);
+    }
   });
 });

@@ -250,6 +250,11 @@ export class Calibrator {
     // Otherwise the new one must fit today's samples clearly better and cover about as much of
     // the sphere as the old one did; the old one's coverage counts for less as it ages.
     const agedCoverage = cur.coverage * Math.exp(-(tMs - this.currentAtMs) / this.settings.ageTimeConstantMs);
-    return candidate.fitErrorPercent <= 0.97 * curError && candidate.coverage >= agedCoverage - 0.05;
+    const clearlyBetter = candidate.fitErrorPercent <= 0.97 * curError && candidate.coverage >= agedCoverage - 0.05;
+    // Or it fits as well from clearly more of the sphere: the same answer, better founded. A quiet
+    // magnetometer's first fit from a third of the sphere can already be exact, and without this
+    // it would stay "provisional" however far the phone is then turned.
+    const betterFounded = candidate.fitErrorPercent <= 1.03 * curError && candidate.coverage >= agedCoverage + 0.1;
+    return clearlyBetter || betterFounded;
   }
 }

@@ -138,7 +138,9 @@ export function judgeInterference(
     const wait = (s.verified ? st.realignVerifiedAfterS : s.agreedOnce ? st.realignAfterS : 0) * 1000;
     if (tMs - s.innovationSinceTMs < wait) reason = 'heading-innovation';
     else { s.verified = false; s.realigning = true; } // the field corrects the heading, to be confirmed again
-  } else if (!reason && !s.realigning) {
+  } else if (!reason && !s.realigning && innovationAbs < (2 / 3) * st.innovationDeg) {
+    // Only clear agreement restarts the wait: a heading off by about the gate, with noise
+    // carrying the innovation back and forth across it, would otherwise never be realigned.
     s.innovationSinceTMs = Infinity;
   }
   if (!reason && gyro && innovationAbs <= st.innovationDeg) s.agreedOnce = true;

@@ -5,6 +5,7 @@
  */
 import { describe, expect, it } from 'vitest';
 import { CompassEngine } from '../../src/core/engine';
+import { createInterference, defaultInterferenceSettings, judgeInterference } from '../../src/core/interference';
 import { nodeMagneticModel } from '../../src/cli/node-model';
 import { attitude, headingError, readings, referenceDevice, rng, trueHeadingOf, worldField } from '../helpers/scenario';
 
@@ -125,5 +126,25 @@ describe('interference', () => {
     // Honest throughout: the error stays inside the stated accuracy.
     const d = during(o, 3, 40);
     expect(d.filter((x) => x.err! <= x.accuracy!).length / d.length).toBeGreaterThan(0.9);
+  });
+});
+
+describe('the innovation gate on its own', () => {
+  it('a heading about one gate off (noise carrying the disagreement back and forth across 15°) is still realigned after the wait', () => {
+    // Clean strength and dip, a gyroscope, a heading that has agreed with the field before (so
+    // it is defended for 5 s) and now disagrees by 15° ± 2° at 10 Hz.
+    const s = createInterference();
+    const expectedUt = 50, dip = 70;
+    let t = 0;
+    for (; t < 2000; t += 100) judgeInterference(s, t, expectedUt, dip, expectedUt, dip, true, 0.5);
+    expect(s.agreedOnce).toBe(true);
+    let realignedAtMs = Infinity;
+    const r = rng(4);
+    for (const start = t; t < start + 15_000; t += 100) {
+      judgeInterference(s, t, expectedUt, dip, expectedUt, dip, true, 15 + 2 * (2 * r.uniform() - 1));
+      if (s.realigning) { realignedAtMs = t - start; break; }
+    }
+    expect(realignedAtMs).toBeGreaterThanOrEqual(defaultInterferenceSettings.realignAfterS * 1000);
+    expect(realignedAtMs).toBeLessThan(defaultInterferenceSettings.realignAfterS * 1000 + 1000);
   });
 });

@@ -11,7 +11,7 @@ import { chromium, type Browser } from 'playwright-core';
 import { nodeMagneticModel } from '../../src/cli/node-model';
 import { readTrace } from '../../src/core/trace';
 import {
-  CHROME, CHROME_ARGS, ALL_PERMISSIONS, feedFor, feedUntil, flatQuaternion, flatReadings, haveChrome, headingData, headingError,
+  CHROME, CHROME_ARGS, ALL_PERMISSIONS, feedFor, feedUntil, flatQuaternion, flatReadings, haveChrome, headingData, type HeadingData, headingError,
   near, openApp, push, ROOT, serveBuiltApp, tumbleReadings, uprightReadings,
 } from './harness';
 
@@ -389,11 +389,12 @@ describe.skipIf(!haveChrome)('the app in Chromium', () => {
       await page.click('#open-calibration');
       expect(await page.isVisible('#calibration')).toBe(true);
       // Turn until the screen says the calibration is good, as a user would (at most four rounds;
-      // one or two on an idle machine).
+      // one or two on an idle machine), each round through orientations a little apart from the
+      // last one's, as a hand's would be.
       const n = 110;
       for (let round = 0; round < 4; round++) {
         for (let i = 0; i < n; i++) {
-          await push(cdp, tumbleReadings((i + round * 37) % n, n, offset));
+          await push(cdp, tumbleReadings(((i + round * 37) % n) + round / 4, n, offset));
           await page.waitForTimeout(115);
         }
         if (/Calibration good/.test((await page.textContent('#calibration-result')) ?? '')) break;
@@ -406,8 +407,21 @@ describe.skipIf(!haveChrome)('the app in Chromium', () => {
       // With the offset removed the flat phone reads true again.
       const d = await feedUntil(page, cdp, { acc: [0, 0, 9.81], mag: [offset[0], 19 + offset[1], -46 + offset[2]] }, near('magneticHeading', 0, 1));
       expect(d.details).toMatch(/calibration (good|provisional)/);
-      // Stored: the next start says so and uses it at once.
+      // Stored: the next start says so and uses it from the first heading drawn (uncalibrated,
+      // this phone would read 268°), with no false alarm while it arrives.
       await page.reload();
+      const seen: HeadingData[] = [];
+      for (const until = Date.now() + 2000; Date.now() < until;) {
+        await push(cdp, { acc: [0, 0, 9.81], mag: [offset[0], 19 + offset[1], -46 + offset[2]] });
+        await page.waitForTimeout(50);
+        const x = await headingData(page);
+        if (x.magneticHeading !== '') seen.push(x);
+      }
+      expect(seen.length).toBeGreaterThan(5);
+      for (const x of seen) {
+        expect(headingError(Number(x.magneticHeading), 0)).toBeLessThan(2);
+        expect(x.warnings).not.toMatch(/interference/i);
+      }
       await expect.poll(async () => (await headingData(page)).status).toMatch(/Using the calibration from \d{4}-\d\d-\d\d/);
       const east = await feedUntil(page, cdp, { acc: [0, 0, 9.81], mag: [offset[0] - 19, offset[1], -46 + offset[2]] }, near('magneticHeading', 90, 1)); // north to the left: the top points east
       // The calibration was in place before the first reading: no step in the field, no false alarm.

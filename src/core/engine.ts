@@ -17,7 +17,7 @@ import {
 } from './heading-filter';
 import { deviceOrientationQuaternion, quaternionUpNorth } from './orientation';
 import { type CourseSettings, type CourseState, courseAccuracyDeg, createCourse, reliableCourseDeg, updateCourse } from './course';
-import { type InterferenceReason, type InterferenceSettings, type InterferenceState, createInterference, forgetHeadingVerification, judgeInterference, restartFieldHistory } from './interference';
+import { type InterferenceReason, type InterferenceSettings, type InterferenceState, createInterference, forgetHeadingVerification, judgeInterference, restartFieldHistory, takesHeadingWhole } from './interference';
 import {
   type AttitudeSettings, type AttitudeState, accelUpdate, attitudeUpNorth, createAttitude, gyroUpdate, initAttitude, magInnovationDeg, magUpdate, resetAttitude,
 } from './attitude';
@@ -433,7 +433,7 @@ export class CompassEngine {
     if (fuse) {
       // Distrusted field: the gyroscope alone carries the heading until the field is clean again,
       // and then the usual slow pull brings it back without a jump.
-      const whole = !st.disturbed && this.interference.takeHeadingNow;
+      const whole = !st.disturbed && takesHeadingWhole(this.interference);
       magUpdate(att, tMs, m[0], m[1], m[2], st.disturbed ? null : innovation, whole);
       // A heading set from a clean field carries nothing from the disturbance before it.
       if (whole) this.carriedDeg = 0;

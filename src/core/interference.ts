@@ -86,8 +86,6 @@ export interface InterferenceState {
    * has (it was started inside a disturbance) has nothing to defend: the first clean field sets it.
    */
   agreedOnce: boolean;
-  /** This reading is the first clean field for a heading that never agreed with one: set the heading from it. */
-  takeHeadingNow: boolean;
   /** The field has been let in to correct the heading, until they agree closely again. */
   realigning: boolean;
   /** |B| averaged over the last seconds (clean readings only), µT. */
@@ -96,7 +94,7 @@ export interface InterferenceState {
 }
 
 export function createInterference(settings: Partial<InterferenceSettings> = {}, withoutGyro: Partial<InterferenceSettings> = {}): InterferenceState {
-  return { settings: { ...defaultInterferenceSettings, ...settings }, settingsWithoutGyro: { ...defaultInterferenceSettingsWithoutGyro, ...withoutGyro }, disturbed: false, reason: null, lastBadTMs: -Infinity, sinceTMs: 0, innovationSinceTMs: Infinity, agreeSinceTMs: Infinity, verified: false, agreedOnce: false, takeHeadingNow: false, realigning: false, averageFieldUt: NaN, lastTMs: -Infinity };
+  return { settings: { ...defaultInterferenceSettings, ...settings }, settingsWithoutGyro: { ...defaultInterferenceSettingsWithoutGyro, ...withoutGyro }, disturbed: false, reason: null, lastBadTMs: -Infinity, sinceTMs: 0, innovationSinceTMs: Infinity, agreeSinceTMs: Infinity, verified: false, agreedOnce: false, realigning: false, averageFieldUt: NaN, lastTMs: -Infinity };
 }
 
 /** Judges one reading; returns whether the field is to be distrusted now. */
@@ -144,7 +142,6 @@ export function judgeInterference(
     s.innovationSinceTMs = Infinity;
   }
   if (!reason && gyro && innovationAbs <= st.innovationDeg) s.agreedOnce = true;
-  s.takeHeadingNow = s.realigning && !s.agreedOnce;
   // A heading confirmed by a clean field agreeing closely (within a third of the gate) for a while is verified.
   if (!reason && gyro && verifiable && innovationDeg !== null && Math.abs(innovationDeg) <= st.innovationDeg / 3) {
     if (s.agreeSinceTMs === Infinity) s.agreeSinceTMs = tMs;
@@ -168,10 +165,14 @@ export function judgeInterference(
 export function forgetHeadingVerification(s: InterferenceState): void {
   s.verified = false;
   s.agreedOnce = false;
-  s.takeHeadingNow = false;
   s.realigning = false;
   s.innovationSinceTMs = Infinity;
   s.agreeSinceTMs = Infinity;
+}
+
+/** The field is let in to a heading that never agreed with a clean one: set the heading from it, whole. */
+export function takesHeadingWhole(s: InterferenceState): boolean {
+  return s.realigning && !s.agreedOnce;
 }
 
 /**

@@ -9,7 +9,7 @@ import { fit4, fit7, fit10 } from '../../src/core/calibration/fit';
 import { det3 } from '../../src/core/calibration/linalg';
 import { CompassEngine } from '../../src/core/engine';
 import { nodeMagneticModel } from '../../src/cli/node-model';
-import { type Distortion, randomDistortion, tumble } from '../helpers/tumble';
+import { type Distortion, latticeOrientation, randomDistortion, tumble } from '../helpers/tumble';
 import { type M3, attitude, headingError, readings, referenceDevice, rng, trueHeadingOf, worldField } from '../helpers/scenario';
 
 function calibrate(rows: ReturnType<typeof tumble>) {
@@ -141,19 +141,9 @@ describe('background calibration: promotion', () => {
     const field = worldField(f.declinationDeg, f.inclinationDeg, f.totalIntensityNt / 1000);
     const offsetUt = [35, -20, 60];
     const n = 110;
-    // Orientation i: "up" (in device axes) from a Fibonacci lattice, north turned about it by
-    // an angle of its own.
+    // The same lattice of orientations the e2e guided-calibration test turns the phone through.
     const orientation = (i: number): M3 => {
-      const z = 1 - (2 * (i + 0.5)) / n, r = Math.sqrt(1 - z * z), phi = i * 2.399963;
-      const up = [r * Math.cos(phi), r * Math.sin(phi), z];
-      const seed = Math.abs(up[0]) < 0.9 ? [1, 0, 0] : [0, 1, 0];
-      const dot = seed[0] * up[0] + seed[1] * up[1] + seed[2] * up[2];
-      const e1 = [seed[0] - dot * up[0], seed[1] - dot * up[1], seed[2] - dot * up[2]];
-      const n1 = Math.hypot(e1[0], e1[1], e1[2]);
-      for (let k = 0; k < 3; k++) e1[k] /= n1;
-      const e2 = [up[1] * e1[2] - up[2] * e1[1], up[2] * e1[0] - up[0] * e1[2], up[0] * e1[1] - up[1] * e1[0]];
-      const a = i * 2.399963 * 1.7;
-      const north = [0, 1, 2].map((k) => Math.cos(a) * e1[k] + Math.sin(a) * e2[k]);
+      const { up, north } = latticeOrientation(i, n);
       const east = [north[1] * up[2] - north[2] * up[1], north[2] * up[0] - north[0] * up[2], north[0] * up[1] - north[1] * up[0]];
       // world = R · device, so R's rows are the world's east, north and up in device axes.
       return [...east, ...north, ...up] as M3;

@@ -7,6 +7,7 @@ import { existsSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { build, preview, type PreviewServer } from 'vite';
 import type { Browser, BrowserContext, CDPSession, Page } from 'playwright-core';
+import { latticeOrientation } from '../helpers/tumble';
 
 export const CHROME = process.env.CHROME_BIN ?? '/usr/bin/chromium';
 export const haveChrome = existsSync(CHROME);
@@ -146,17 +147,7 @@ export const near = (field: keyof HeadingData, target: number, deg = 1) => (d: H
  * added to the magnetometer: what a phone tumbled for calibration reads.
  */
 export function tumbleReadings(i: number, n: number, offsetUt: [number, number, number], f: Field = BERLIN_FIELD): Readings {
-  const z = 1 - (2 * (i + 0.5)) / n, r = Math.sqrt(1 - z * z), phi = i * 2.399963;
-  const up = [r * Math.cos(phi), r * Math.sin(phi), z];
-  // Any unit vector perpendicular to up, then turned about up.
-  const seed = Math.abs(up[0]) < 0.9 ? [1, 0, 0] : [0, 1, 0];
-  const dot = seed[0] * up[0] + seed[1] * up[1] + seed[2] * up[2];
-  let e1 = [seed[0] - dot * up[0], seed[1] - dot * up[1], seed[2] - dot * up[2]];
-  const n1 = Math.hypot(e1[0], e1[1], e1[2]);
-  e1 = e1.map((v) => v / n1);
-  const e2 = [up[1] * e1[2] - up[2] * e1[1], up[2] * e1[0] - up[0] * e1[2], up[0] * e1[1] - up[1] * e1[0]];
-  const a = i * 2.399963 * 1.7;
-  const north = [0, 1, 2].map((k) => Math.cos(a) * e1[k] + Math.sin(a) * e2[k]);
+  const { up, north } = latticeOrientation(i, n);
   return {
     acc: up.map((v) => 9.81 * v),
     mag: [0, 1, 2].map((k) => f.horizontalUt * north[k] - f.downUt * up[k] + offsetUt[k]),

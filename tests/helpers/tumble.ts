@@ -47,3 +47,23 @@ export function tumble(opts: { seed: number; seconds: number; hz: number; fieldU
 }
 
 export function attitudeAt(yaw: number, pitch: number, roll: number): M3 { return attitude(yaw, pitch, roll); }
+
+/**
+ * The i-th of n orientations spread over every attitude, as the world's up and north in device
+ * axes: up from a Fibonacci sphere, north turned about it by a golden-angle step of its own.
+ * `i` may be fractional, for a lattice a little apart from the integer one.
+ */
+export function latticeOrientation(i: number, n: number): { up: V3; north: V3 } {
+  const z = 1 - (2 * (i + 0.5)) / n, r = Math.sqrt(1 - z * z), phi = i * 2.399963;
+  const up: V3 = [r * Math.cos(phi), r * Math.sin(phi), z];
+  // Any unit vector perpendicular to up, then turned about up.
+  const seed = Math.abs(up[0]) < 0.9 ? [1, 0, 0] : [0, 1, 0];
+  const dot = seed[0] * up[0] + seed[1] * up[1] + seed[2] * up[2];
+  const e1 = [seed[0] - dot * up[0], seed[1] - dot * up[1], seed[2] - dot * up[2]];
+  const n1 = Math.hypot(e1[0], e1[1], e1[2]);
+  for (let k = 0; k < 3; k++) e1[k] /= n1;
+  const e2 = [up[1] * e1[2] - up[2] * e1[1], up[2] * e1[0] - up[0] * e1[2], up[0] * e1[1] - up[1] * e1[0]];
+  const a = i * 2.399963 * 1.7;
+  const north = [0, 1, 2].map((k) => Math.cos(a) * e1[k] + Math.sin(a) * e2[k]) as V3;
+  return { up, north };
+}

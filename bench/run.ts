@@ -15,8 +15,8 @@ import { READING_STRIDE, ReadingKind } from '../src/protocol/messages';
 import { browserFigures } from './browser';
 import { fit } from '../src/core/calibration/fit';
 import { Calibrator } from '../src/core/calibration/calibrator';
-import { randomDistortion, tumble } from '../tests/helpers/tumble';
-import { attitude, headingError, readings, rng, worldField } from '../tests/helpers/scenario';
+import { randomDistortion, tumble } from '../src/sim/tumble';
+import { attitude, headingError, readings, rng, worldField } from '../src/sim/scenario';
 
 const model = nodeMagneticModel();
 const rows: Array<[string, string]> = [];

@@ -1,7 +1,7 @@
 /** Writes the synthetic traces to tests/traces/synthetic/ (see synthetic-traces.ts). */
 import { mkdirSync, writeFileSync } from 'node:fs';
 import { nodeMagneticModel } from '../src/cli/node-model';
-import { makeSyntheticTrace, syntheticSpecs } from './synthetic-traces';
+import { makeSyntheticTrace, syntheticSpecs } from '../src/sim/synthetic-traces';
 
 const dir = new URL('../tests/traces/synthetic/', import.meta.url);
 mkdirSync(dir, { recursive: true });

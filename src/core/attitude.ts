@@ -1,276 +1,334 @@
 /**
- * Gyroscope fusion: a complementary quaternion attitude filter (the shape of Mahony's and
- * x-io Fusion's, with the corrections applied as explicit small rotations in the world frame).
+ * Gyroscope fusion: an error-state ("multiplicative") Kalman filter on the attitude and the
+ * gyroscope's bias, the shape of spacecraft attitude filters (Markley's MEKF) with the
+ * measurements of a phone compass.
  *
- * - The gyroscope turns the attitude between readings (body rates, bias removed).
- * - The accelerometer pulls "up" towards the measured specific force, about a horizontal axis
- *   only, so it never moves the heading; readings far from 1 g (a step, a bump) are not used.
- * - The magnetometer pulls the heading towards magnetic north, about the vertical only, so it
- *   never tilts the attitude: a disturbed field can cost heading, never tilt.
- * - While the phone is still, the gyroscope's bias is learned.
+ * - The gyroscope turns the attitude between readings (rates minus the estimated bias) and grows
+ *   its uncertainty: angle random walk, plus a share of the rate for scale-factor and timing
+ *   errors, so a fast swing leaves the heading less certain than a still hand.
+ * - "Up" (the accelerometer's direction, or a platform's fused up) corrects the tilt. Its noise is
+ *   the host's to set from how hard the phone is being shaken, the same for every reading of a
+ *   stretch: weighting readings one by one by |a| ≈ g would prefer the moments of an arm swing
+ *   whose direction is wrong (the running walks), while all of them together average to up.
+ * - A heading (the magnetometer's horizontal field, or a platform's north) corrects the heading
+ *   and the bias, never the tilt: a bent field can cost heading, not tilt.
+ * - The bias is learned from whatever the corrections say, moving or not: a phone that is
+ *   walked never rests. It starts believed small (operating systems remove most of it) and is
+ *   bounded, so a start-up correction is taken as an error of the attitude, not of the gyroscope;
+ *   and when the phone lies still its gyroscope reads the bias itself (a zero-rate update).
  *
- * q rotates the device frame into ENU (x east, y magnetic north, z up), [x, y, z, w].
- * Nothing here allocates; non-finite input is ignored.
+ * The error is a small rotation in the world frame (x east, y magnetic north, z up), so its z part
+ * is the heading error and `P[2][2]` its variance: the stated accuracy and the gates read it, and
+ * it grows while the field is not trusted, which is what bounds a ride-through.
+ * q rotates the device frame into ENU (magnetic north), [x, y, z, w]. Nothing here allocates;
+ * non-finite input is ignored.
  */
+import { quaternionFromAxes, rotationMatrix, turnByBodyRate, turnInWorld, upNorthOfQuaternion } from './quaternion';
 
 export interface AttitudeSettings {
-  /** Time constant of the pull towards the accelerometer's up, s. */
-  tiltTimeConstantS: number;
-  /** Time constant of the pull towards magnetic north, s. */
-  headingTimeConstantS: number;
-  /** Accelerometer readings further than this share from 1 g do not correct the tilt. */
-  accelRejectShare: number;
-  /**
-   * Still: the gyroscope below this (rad/s, above any plausible bias), the accelerometer within
-   * `stillAccelShare` of 1 g, and the magnetometer's direction within `stillMagDeg` (a slow turn
-   * about the vertical moves the field, not the accelerometer) ...
-   */
-  stillRateRadS: number;
-  stillAccelShare: number;
-  stillMagDeg: number;
-  /** ... for this long, s, before the bias is learned. */
-  stillForS: number;
-  /** Time constant of the bias estimate while still, s. */
-  biasTimeConstantS: number;
-  /** Gyro readings further apart than this are a gap: no integration across it, s. */
+  /** The gyroscope's angle random walk, rad/√s. */
+  gyroNoiseRadPerSqrtS: number;
+  /** Share of the turn rate taken as uncertain (scale factor, axis misalignment, timing between streams). */
+  gyroRateShare: number;
+  /** How fast the bias may wander, rad/s/√s. */
+  biasWalkRadSPerSqrtS: number;
+  /** The bias believed at the start, 1σ, rad/s: OS-compensated gyroscopes keep a few tenths of °/s. */
+  initialBiasSdRadS: number;
+  /** The bias estimate's bound, rad/s. */
+  maxBiasRadS: number;
+  /** Uncertainty of a fresh attitude (from one accelerometer and one field reading), rad. */
+  initialTiltSdRad: number;
+  initialHeadingSdRad: number;
+  /** Gyroscope readings further apart than this are a gap: no integration across it, s. */
   maxGyroGapS: number;
+  /**
+   * After a start or a heading reset the corrections are the attitude settling, not the
+   * gyroscope drifting: the bias learns nothing from them for this long, s.
+   */
+  biasSettleS: number;
+  /**
+   * A correction larger than this many σ of what the filter expected is the attitude being put
+   * right (a realignment, a start from a bent field), not the gyroscope drifting: the bias learns
+   * nothing from it. A real drift shows as a steady, small innovation.
+   */
+  biasInnovationSigmas: number;
 }
 
 export const defaultAttitudeSettings: Readonly<AttitudeSettings> = {
-  tiltTimeConstantS: 1,
-  headingTimeConstantS: 5,
-  accelRejectShare: 0.15,
-  stillRateRadS: 0.02,
-  stillAccelShare: 0.03,
-  stillMagDeg: 0.75,
-  stillForS: 3,
-  biasTimeConstantS: 2,
+  gyroNoiseRadPerSqrtS: 0.003,
+  gyroRateShare: 0.01,
+  biasWalkRadSPerSqrtS: 1e-4,
+  initialBiasSdRadS: 0.005,
+  maxBiasRadS: 0.06,
+  initialTiltSdRad: 0.05,
+  initialHeadingSdRad: 0.5,
   maxGyroGapS: 0.2,
+  biasSettleS: 5,
+  biasInnovationSigmas: 2,
 };
 
-const G = 9.80665;
-const DEG = Math.PI / 180;
+/** Error-state size: attitude (3, world frame) and gyroscope bias (3, device frame). */
+const N = 6;
 
 export interface AttitudeState {
   readonly settings: AttitudeSettings;
-  /** device → ENU, [x, y, z, w] */
+  /** device → ENU (magnetic north), [x, y, z, w] */
   q: Float64Array;
   /** Whether q holds an attitude yet, and since when. */
   ready: boolean;
   readySinceTMs: number;
   biasRadS: Float64Array;
+  /** Error covariance, row-major 6×6: [θ east, θ north, θ up (heading), bias x, y, z]. */
+  P: Float64Array;
   lastGyroTMs: number;
-  lastAccelTMs: number;
-  lastMagTMs: number;
-  stillSinceTMs: number;
-  /** |a| of the last accelerometer reading, m/s². */
-  accelNorm: number;
-  /** The field direction (unit, device frame) the phone has held since `magStillSinceTMs`. */
-  magRef: Float64Array;
-  /** The field direction, low-passed (τ 0.5 s) so that noise does not look like motion. */
-  magLp: Float64Array;
-  magStillSinceTMs: number;
-  magNoteTMs: number;
+  /** The bias learns from corrections only from this time on, ms. */
+  biasLearnFromTMs: number;
+  /** Scratch, so that no update allocates. */
+  readonly r: Float64Array;
+  readonly ph: Float64Array;
+  readonly k: Float64Array;
+  readonly h: Float64Array;
+  readonly v: Float64Array;
 }
 
 export function createAttitude(settings: Partial<AttitudeSettings> = {}): AttitudeState {
   return {
     settings: { ...defaultAttitudeSettings, ...settings },
     q: new Float64Array([0, 0, 0, 1]), ready: false, readySinceTMs: Infinity, biasRadS: new Float64Array(3),
-    lastGyroTMs: -Infinity, lastAccelTMs: -Infinity, lastMagTMs: -Infinity, stillSinceTMs: Infinity, accelNorm: G,
-    magRef: new Float64Array(3), magLp: new Float64Array(3), magStillSinceTMs: Infinity, magNoteTMs: -Infinity,
+    P: new Float64Array(N * N), lastGyroTMs: -Infinity, biasLearnFromTMs: Infinity,
+    r: new Float64Array(9), ph: new Float64Array(N), k: new Float64Array(N), h: new Float64Array(N), v: new Float64Array(3),
   };
 }
 
+/** Forgets the attitude (not the bias: the gyroscope is the same one). */
 export function resetAttitude(s: AttitudeState): void {
   s.ready = false;
-  s.lastGyroTMs = s.lastAccelTMs = s.lastMagTMs = -Infinity;
-  s.stillSinceTMs = Infinity;
+  s.readySinceTMs = Infinity;
+  s.lastGyroTMs = -Infinity;
 }
 
-function normalise(q: Float64Array): void {
-  const n = Math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-  if (!(n > 0)) { q[0] = q[1] = q[2] = 0; q[3] = 1; return; }
-  q[0] /= n; q[1] /= n; q[2] /= n; q[3] /= n;
+/** Copies one filter's whole state into another (snapshots for re-processing). */
+export function copyAttitude(dst: AttitudeState, src: AttitudeState): void {
+  dst.q.set(src.q); dst.biasRadS.set(src.biasRadS); dst.P.set(src.P);
+  dst.ready = src.ready; dst.readySinceTMs = src.readySinceTMs; dst.lastGyroTMs = src.lastGyroTMs; dst.biasLearnFromTMs = src.biasLearnFromTMs;
 }
-
-/** q ← r ⊗ q for r = [rx, ry, rz, rw] (a rotation in the world frame). */
-function preMultiply(q: Float64Array, rx: number, ry: number, rz: number, rw: number): void {
-  const x = q[0], y = q[1], z = q[2], w = q[3];
-  q[0] = rw * x + rx * w + ry * z - rz * y;
-  q[1] = rw * y - rx * z + ry * w + rz * x;
-  q[2] = rw * z + rx * y - ry * x + rz * w;
-  q[3] = rw * w - rx * x - ry * y - rz * z;
-  normalise(q);
-}
-
-/** v_world = R(q) · v_device, written into out. */
-export function rotateToWorld(out: Float64Array, q: ArrayLike<number>, vx: number, vy: number, vz: number): void {
-  const x = q[0], y = q[1], z = q[2], w = q[3];
-  // t = 2 q_v × v; v' = v + w t + q_v × t
-  const tx = 2 * (y * vz - z * vy), ty = 2 * (z * vx - x * vz), tz = 2 * (x * vy - y * vx);
-  out[0] = vx + w * tx + (y * tz - z * ty);
-  out[1] = vy + w * ty + (z * tx - x * tz);
-  out[2] = vz + w * tz + (x * ty - y * tx);
-}
-
-const tmp = new Float64Array(3);
-const rows = new Float64Array(9);
 
 /**
- * Starts from the accelerometer and magnetometer alone (the tilt compass's attitude):
- * up from a, east = m × up, north = up × east. Returns false when they are parallel or zero.
+ * Starts from up (a still accelerometer) and a vector whose horizontal part points to magnetic
+ * north (the field, or a platform's north): east = v × up, north = up × east, both device frame.
+ * Returns false when they are parallel or zero.
  */
-export function initAttitude(s: AttitudeState, ax: number, ay: number, az: number, mx: number, my: number, mz: number): boolean {
+export function initAttitude(s: AttitudeState, tMs: number, ax: number, ay: number, az: number, mx: number, my: number, mz: number): boolean {
   const an = Math.sqrt(ax * ax + ay * ay + az * az);
-  if (!(an > 0)) return false;
+  if (!(an > 0) || !Number.isFinite(an + mx + my + mz)) return false;
   const ux = ax / an, uy = ay / an, uz = az / an;
   let ex = my * uz - mz * uy, ey = mz * ux - mx * uz, ez = mx * uy - my * ux;
   const en = Math.sqrt(ex * ex + ey * ey + ez * ez);
   if (!(en > 1e-9)) return false;
   ex /= en; ey /= en; ez /= en;
-  const nx = uy * ez - uz * ey, ny = uz * ex - ux * ez, nz = ux * ey - uy * ex;
-  // R's rows are the world axes in device coordinates: east, north, up.
-  rows[0] = ex; rows[1] = ey; rows[2] = ez;
-  rows[3] = nx; rows[4] = ny; rows[5] = nz;
-  rows[6] = ux; rows[7] = uy; rows[8] = uz;
-  matrixToQuaternion(s.q, rows);
+  const r = s.r;
+  r[0] = ex; r[1] = ey; r[2] = ez;
+  r[3] = uy * ez - uz * ey; r[4] = uz * ex - ux * ez; r[5] = ux * ey - uy * ex;
+  r[6] = ux; r[7] = uy; r[8] = uz;
+  quaternionFromAxes(s.q, r.subarray(0, 3), r.subarray(3, 6), r.subarray(6, 9));
+  const st = s.settings, P = s.P;
+  // A restart (a gap, a clock reset) keeps what was learned of the bias: it is the same gyroscope.
+  const b0 = P[3 * N + 3], b1 = P[4 * N + 4], b2 = P[5 * N + 5];
+  P.fill(0);
+  P[0] = P[N + 1] = st.initialTiltSdRad ** 2;
+  P[2 * N + 2] = st.initialHeadingSdRad ** 2;
+  const init = st.initialBiasSdRadS ** 2;
+  P[3 * N + 3] = b0 > 0 ? Math.min(b0, init) : init;
+  P[4 * N + 4] = b1 > 0 ? Math.min(b1, init) : init;
+  P[5 * N + 5] = b2 > 0 ? Math.min(b2, init) : init;
   s.ready = true;
-  s.readySinceTMs = s.lastAccelTMs;
+  s.readySinceTMs = tMs;
+  s.biasLearnFromTMs = tMs + st.biasSettleS * 1000;
   return true;
 }
 
-/** Shepperd's method, row-major rotation matrix → [x, y, z, w]. */
-export function matrixToQuaternion(out: Float64Array, m: ArrayLike<number>): void {
-  const tr = m[0] + m[4] + m[8];
-  if (tr > 0) {
-    const k = Math.sqrt(tr + 1) * 2;
-    out[0] = (m[7] - m[5]) / k; out[1] = (m[2] - m[6]) / k; out[2] = (m[3] - m[1]) / k; out[3] = k / 4;
-  } else if (m[0] > m[4] && m[0] > m[8]) {
-    const k = Math.sqrt(1 + m[0] - m[4] - m[8]) * 2;
-    out[0] = k / 4; out[1] = (m[1] + m[3]) / k; out[2] = (m[2] + m[6]) / k; out[3] = (m[7] - m[5]) / k;
-  } else if (m[4] > m[8]) {
-    const k = Math.sqrt(1 + m[4] - m[0] - m[8]) * 2;
-    out[0] = (m[1] + m[3]) / k; out[1] = k / 4; out[2] = (m[5] + m[7]) / k; out[3] = (m[2] - m[6]) / k;
-  } else {
-    const k = Math.sqrt(1 + m[8] - m[0] - m[4]) * 2;
-    out[0] = (m[2] + m[6]) / k; out[1] = (m[5] + m[7]) / k; out[2] = k / 4; out[3] = (m[3] - m[1]) / k;
-  }
-  normalise(out);
-}
-
-/** A gyroscope reading, rad/s, device frame: turns the attitude by what happened since the last one. */
+/** A gyroscope reading, rad/s, device frame: turns the attitude and grows its uncertainty. */
 export function gyroUpdate(s: AttitudeState, tMs: number, gx: number, gy: number, gz: number): void {
   if (!Number.isFinite(gx + gy + gz + tMs)) return;
   const dtS = (tMs - s.lastGyroTMs) / 1000;
   s.lastGyroTMs = tMs;
+  if (!s.ready || !(dtS > 0) || dtS > s.settings.maxGyroGapS) return;
   const b = s.biasRadS;
   const wx = gx - b[0], wy = gy - b[1], wz = gz - b[2];
-  const rate = Math.sqrt(wx * wx + wy * wy + wz * wz);
-  // Bias: learned only after the phone has been still for a while.
-  const magStill = tMs - s.magNoteTMs < 500 && tMs - s.magStillSinceTMs > s.settings.stillForS * 1000;
-  const still = magStill && rate < s.settings.stillRateRadS && Math.abs(s.accelNorm - G) < s.settings.stillAccelShare * G;
-  if (!still) s.stillSinceTMs = Infinity;
-  else if (s.stillSinceTMs === Infinity) s.stillSinceTMs = tMs;
-  if (!(dtS > 0) || dtS > s.settings.maxGyroGapS) return;
-  if (still && tMs - s.stillSinceTMs > s.settings.stillForS * 1000) {
-    const k = 1 - Math.exp(-dtS / s.settings.biasTimeConstantS);
-    b[0] += k * wx; b[1] += k * wy; b[2] += k * wz;
+  turnByBodyRate(s.q, wx, wy, wz, dtS);
+  // P ← F P Fᵀ + Q with F = [[I, −R·dt], [0, I]]: a bias error turns the attitude error.
+  const R = rotationMatrix(s.r, s.q), P = s.P;
+  for (let j = 0; j < N; j++) {
+    const a = P[3 * N + j], c = P[4 * N + j], d = P[5 * N + j];
+    for (let i = 0; i < 3; i++) P[i * N + j] -= dtS * (R[i * 3] * a + R[i * 3 + 1] * c + R[i * 3 + 2] * d);
   }
-  if (!s.ready) return;
-  const angle = rate * dtS;
-  if (angle === 0) return;
-  const h = Math.sin(angle / 2) / rate;
-  // Body rates: q ← q ⊗ Δq.
-  const dx = wx * h, dy = wy * h, dz = wz * h, dw = Math.cos(angle / 2);
-  const q = s.q, x = q[0], y = q[1], z = q[2], w = q[3];
-  q[0] = w * dx + x * dw + y * dz - z * dy;
-  q[1] = w * dy - x * dz + y * dw + z * dx;
-  q[2] = w * dz + x * dy - y * dx + z * dw;
-  q[3] = w * dw - x * dx - y * dy - z * dz;
-  normalise(q);
+  for (let i = 0; i < N; i++) {
+    const a = P[i * N + 3], c = P[i * N + 4], d = P[i * N + 5];
+    for (let j = 0; j < 3; j++) P[i * N + j] -= dtS * (R[j * 3] * a + R[j * 3 + 1] * c + R[j * 3 + 2] * d);
+  }
+  const st = s.settings;
+  const rateShare = st.gyroRateShare * Math.sqrt(wx * wx + wy * wy + wz * wz);
+  const qTheta = (st.gyroNoiseRadPerSqrtS ** 2 + rateShare * rateShare) * dtS;
+  const qBias = st.biasWalkRadSPerSqrtS ** 2 * dtS;
+  for (let i = 0; i < 3; i++) { P[i * N + i] += qTheta; P[(i + 3) * N + i + 3] += qBias; }
 }
 
-/** An accelerometer reading, m/s² (specific force): pulls up towards it about a horizontal axis. */
-export function accelUpdate(s: AttitudeState, tMs: number, ax: number, ay: number, az: number): void {
-  const n = Math.sqrt(ax * ax + ay * ay + az * az);
-  if (!(n > 0) || !Number.isFinite(tMs)) return;
-  s.accelNorm = n;
-  const dtS = Math.min(0.2, Math.max(0, (tMs - s.lastAccelTMs) / 1000));
-  s.lastAccelTMs = tMs;
-  if (!s.ready || Math.abs(n - G) > s.settings.accelRejectShare * G) return;
-  rotateToWorld(tmp, s.q, ax / n, ay / n, az / n);
-  // Rotate the measured up (in the world, by the estimate) towards +z: axis = up × z.
-  const axX = tmp[1], axY = -tmp[0];
-  const sinA = Math.sqrt(axX * axX + axY * axY);
-  if (!(sinA > 1e-12)) return;
-  const angle = Math.atan2(sinA, tmp[2]) * (1 - Math.exp(-dtS / s.settings.tiltTimeConstantS));
-  const h = Math.sin(angle / 2) / sinA;
-  preMultiply(s.q, axX * h, axY * h, 0, Math.cos(angle / 2));
+const MASK_TILT = new Float64Array([1, 1, 1, 1, 1, 1]);
+const MASK_TILT_SETTLING = new Float64Array([1, 1, 1, 0, 0, 0]);
+const MASK_HEADING = new Float64Array([0, 0, 1, 1, 1, 1]);
+const MASK_HEADING_SETTLING = new Float64Array([0, 0, 1, 0, 0, 0]);
+
+/**
+ * One scalar measurement y = h·δx + noise (variance `r`), with the gain limited to the states in
+ * `mask` (1 corrects, 0 does not). The covariance update is Joseph's, valid for any gain, in its
+ * O(n²) form for one scalar: P ← P − k·phᵀ − ph·kᵀ + S·k·kᵀ.
+ */
+function scalarUpdate(s: AttitudeState, y: number, r: number, mask: Float64Array): void {
+  const P = s.P, h = s.h, ph = s.ph, k = s.k;
+  let S = r;
+  for (let i = 0; i < N; i++) {
+    let acc = 0;
+    for (let j = 0; j < N; j++) acc += P[i * N + j] * h[j];
+    ph[i] = acc;
+    S += h[i] * acc;
+  }
+  if (!(S > 0)) return;
+  for (let i = 0; i < N; i++) k[i] = (ph[i] / S) * mask[i];
+  for (let i = 0; i < N; i++) {
+    for (let j = 0; j < N; j++) P[i * N + j] += S * k[i] * k[j] - k[i] * ph[j] - ph[i] * k[j];
+  }
+  turnInWorld(s.q, k[0] * y, k[1] * y, k[2] * y);
+  const b = s.biasRadS, max = s.settings.maxBiasRadS;
+  for (let i = 0; i < 3; i++) b[i] = Math.max(-max, Math.min(max, b[i] + k[3 + i] * y));
 }
 
 /**
- * A calibrated magnetometer reading, µT: pulls the heading towards magnetic north about the
- * vertical by its innovation (`magInnovationDeg`, computed once by the caller, who also judges
- * it); null makes no correction (a distrusted field), while the reading still counts for the
- * stillness that the bias needs. `whole` turns it all the way (a heading that was never right).
+ * "Up" measured (unit or not; device frame): the accelerometer's specific force, or a platform's
+ * up. `sigmaRad` is its direction noise, 1σ. In the world frame it should be +z; what is left
+ * over, (u_x, u_y), is (−θ_north, θ_east) to first order.
  */
-export function magUpdate(s: AttitudeState, tMs: number, mx: number, my: number, mz: number, innovationDeg: number | null, whole = false): void {
-  if (!Number.isFinite(mx + my + mz + tMs)) return;
-  noteMagDirection(s, tMs, mx, my, mz);
-  const dtS = Math.min(0.5, Math.max(0, (tMs - s.lastMagTMs) / 1000));
-  s.lastMagTMs = tMs;
-  if (!s.ready || innovationDeg === null) return;
-  // The field lies clockwise of the estimate's north by the innovation: turn the world that way.
-  const angle = innovationDeg * DEG * (whole ? 1 : 1 - Math.exp(-dtS / s.settings.headingTimeConstantS));
-  preMultiply(s.q, 0, 0, Math.sin(angle / 2), Math.cos(angle / 2));
+export function tiltUpdate(s: AttitudeState, tMs: number, ux: number, uy: number, uz: number, sigmaRad: number): void {
+  const n = Math.sqrt(ux * ux + uy * uy + uz * uz);
+  if (!s.ready || !(n > 0) || !Number.isFinite(n) || !(sigmaRad > 0)) return;
+  const mask = tMs >= s.biasLearnFromTMs ? MASK_TILT : MASK_TILT_SETTLING;
+  const R = rotationMatrix(s.r, s.q);
+  const wx = (R[0] * ux + R[1] * uy + R[2] * uz) / n;
+  const r = sigmaRad * sigmaRad, h = s.h;
+  h.fill(0); h[1] = -1;
+  scalarUpdate(s, wx, r, mask);
+  h.fill(0); h[0] = 1;
+  // The first update turned the attitude; the second residual is read afresh.
+  const R2 = rotationMatrix(s.r, s.q);
+  scalarUpdate(s, (R2[3] * ux + R2[4] * uy + R2[5] * uz) / n, r, mask);
 }
 
 /**
- * Tracks whether the field's horizontal direction in the device frame has held still (for the
- * bias). The horizontal part, because where the dip is steep the whole field barely moves when
- * the phone turns about the vertical (at 74° of dip, a turn of 1°/s moves it 0.27°/s), while its
- * horizontal part turns with the phone one for one.
+ * What an "up" measurement leaves over in the world frame, (u_east, u_north) of the measured up
+ * turned by the estimate: zero when the tilt is right and the phone is not accelerating. Written
+ * into out[0..1]; false before there is an attitude.
  */
-export function noteMagDirection(s: AttitudeState, tMs: number, mx: number, my: number, mz: number): void {
-  let hx = mx, hy = my, hz = mz;
-  if (s.ready) {
-    const q = s.q, x = q[0], y = q[1], z = q[2], w = q[3];
-    const ux = 2 * (x * z - w * y), uy = 2 * (y * z + w * x), uz = 1 - 2 * (x * x + y * y);
-    const d = mx * ux + my * uy + mz * uz;
-    hx -= d * ux; hy -= d * uy; hz -= d * uz;
-  }
-  const n = Math.sqrt(hx * hx + hy * hy + hz * hz);
-  if (!(n > 0)) return;
-  const dtS = (tMs - s.magNoteTMs) / 1000;
-  s.magNoteTMs = tMs;
-  const lp = s.magLp;
-  const k = dtS > 0 && dtS < 1 ? 1 - Math.exp(-dtS / 0.5) : 1;
-  lp[0] += k * (hx / n - lp[0]); lp[1] += k * (hy / n - lp[1]); lp[2] += k * (hz / n - lp[2]);
-  const ln = Math.sqrt(lp[0] * lp[0] + lp[1] * lp[1] + lp[2] * lp[2]);
-  if (!(ln > 0)) return;
-  const r = s.magRef;
-  const c = (lp[0] * r[0] + lp[1] * r[1] + lp[2] * r[2]) / ln;
-  if (!(c > Math.cos(s.settings.stillMagDeg * DEG))) {
-    r[0] = lp[0] / ln; r[1] = lp[1] / ln; r[2] = lp[2] / ln;
-    s.magStillSinceTMs = tMs;
-  }
+export function tiltResidual(s: AttitudeState, ux: number, uy: number, uz: number, out: Float64Array): boolean {
+  const n = Math.sqrt(ux * ux + uy * uy + uz * uz);
+  if (!s.ready || !(n > 0) || !Number.isFinite(n)) return false;
+  const R = rotationMatrix(s.r, s.q);
+  out[0] = (R[0] * ux + R[1] * uy + R[2] * uz) / n;
+  out[1] = (R[3] * ux + R[4] * uy + R[5] * uz) / n;
+  return true;
+}
+
+/** What a heading measurement says before it is used: the gates judge it, then `headingUpdate` applies it. */
+export interface HeadingInnovation {
+  /** How far (rad, clockwise seen from above) the measurement's north lies from the estimate's. */
+  innovationRad: number;
+  /** tan of the measured vector's dip below the horizontal: a tilt error about north bends its heading by this much. */
+  tanDip: number;
+  /** The variance the estimate's own uncertainty gives the innovation, rad². */
+  predictedVarRad2: number;
+  /** The measured vector's horizontal part in the world frame, in its own units (µT for the field). */
+  horizontal: number;
+  /** Its vertical part, positive up. */
+  vertical: number;
+}
+
+export function createHeadingInnovation(): HeadingInnovation {
+  return { innovationRad: 0, tanDip: 0, predictedVarRad2: 0, horizontal: 0, vertical: 0 };
 }
 
 /**
- * The heading innovation of a calibrated magnetometer reading: how far (degrees, clockwise) the
- * field says the heading is from where the gyroscope has carried it. Null before an attitude.
+ * The heading innovation of a device-frame vector whose horizontal part points to magnetic north
+ * (a calibrated field reading, or a platform's north). Returns false before there is an attitude
+ * or when the vector has no horizontal part.
  */
-export function magInnovationDeg(s: AttitudeState, mx: number, my: number, mz: number): number | null {
-  if (!s.ready || !Number.isFinite(mx + my + mz)) return null;
-  rotateToWorld(tmp, s.q, mx, my, mz);
-  if (!(Math.sqrt(tmp[0] * tmp[0] + tmp[1] * tmp[1]) > 1e-9)) return null;
-  return (Math.atan2(tmp[0], tmp[1]) * 180) / Math.PI;
+export function headingInnovation(s: AttitudeState, vx: number, vy: number, vz: number, out: HeadingInnovation): boolean {
+  if (!s.ready || !Number.isFinite(vx + vy + vz)) return false;
+  const R = rotationMatrix(s.r, s.q);
+  const wx = R[0] * vx + R[1] * vy + R[2] * vz, wy = R[3] * vx + R[4] * vy + R[5] * vz, wz = R[6] * vx + R[7] * vy + R[8] * vz;
+  const hz = Math.sqrt(wx * wx + wy * wy);
+  if (!(hz > 1e-9)) return false;
+  out.innovationRad = Math.atan2(wx, wy);
+  out.tanDip = -wz / hz;
+  out.horizontal = hz;
+  out.vertical = wz;
+  const P = s.P, t = out.tanDip;
+  out.predictedVarRad2 = P[2 * N + 2] + 2 * t * P[N + 2] + t * t * P[N + 1];
+  return true;
 }
 
-/** Up and magnetic north (unit, device frame) of the attitude: Rᵀẑ and Rᵀŷ. */
+/**
+ * Applies a heading measurement judged fit (its own noise `sigmaRad`, 1σ): heading and bias only.
+ * `learnBias` false keeps the bias out of it: the host knows when the heading is still being put
+ * right (a start, a realignment) rather than tracked, and a correction then says nothing about
+ * the gyroscope.
+ */
+export function headingUpdate(s: AttitudeState, tMs: number, m: HeadingInnovation, sigmaRad: number, learnBias = true): void {
+  if (!s.ready || !(sigmaRad > 0)) return;
+  const h = s.h;
+  h.fill(0); h[1] = m.tanDip; h[2] = 1;
+  const expected = Math.sqrt(m.predictedVarRad2 + sigmaRad * sigmaRad);
+  const learn = learnBias && tMs >= s.biasLearnFromTMs && Math.abs(m.innovationRad) <= s.settings.biasInnovationSigmas * expected;
+  scalarUpdate(s, m.innovationRad, sigmaRad * sigmaRad, learn ? MASK_HEADING : MASK_HEADING_SETTLING);
+}
+
+/**
+ * Widens the heading's uncertainty to at least `sdRad` (a heading found to be wrong: let the field
+ * reset it); the settling that follows teaches the bias nothing.
+ */
+export function loosenHeading(s: AttitudeState, tMs: number, sdRad: number): void {
+  const P = s.P, v = sdRad * sdRad;
+  s.biasLearnFromTMs = Math.max(s.biasLearnFromTMs, tMs + s.settings.biasSettleS * 1000);
+  if (P[2 * N + 2] >= v) return;
+  // Forget the heading's correlations with the rest: what is known of it is now nothing.
+  for (let i = 0; i < N; i++) { P[2 * N + i] = 0; P[i * N + 2] = 0; }
+  P[2 * N + 2] = v;
+}
+
+/** 1σ of the heading (rotation about the vertical), rad. */
+export function headingSdRad(s: AttitudeState): number {
+  return Math.sqrt(Math.max(0, s.P[2 * N + 2]));
+}
+
+/** 1σ of the tilt (the larger of the two horizontal axes), rad. */
+export function tiltSdRad(s: AttitudeState): number {
+  return Math.sqrt(Math.max(0, s.P[0], s.P[N + 1]));
+}
+
+/**
+ * The phone is still (stillness.ts): the gyroscope's reading is its bias, measured directly with
+ * noise `sigmaRadS` (a zero-rate update). Corrects the bias, and through what it is known to have
+ * done to the attitude, the attitude a little.
+ */
+export function zeroRateUpdate(s: AttitudeState, gx: number, gy: number, gz: number, sigmaRadS: number): void {
+  if (!s.ready || !Number.isFinite(gx + gy + gz) || !(sigmaRadS > 0)) return;
+  const h = s.h, b = s.biasRadS, r = sigmaRadS * sigmaRadS;
+  h.fill(0); h[3] = 1;
+  scalarUpdate(s, gx - b[0], r, MASK_TILT);
+  h.fill(0); h[4] = 1;
+  scalarUpdate(s, gy - b[1], r, MASK_TILT);
+  h.fill(0); h[5] = 1;
+  scalarUpdate(s, gz - b[2], r, MASK_TILT);
+}
+
+/** Up and magnetic north (unit, device frame) of the attitude. */
 export function attitudeUpNorth(s: AttitudeState, outUp: Float64Array, outNorth: Float64Array): void {
-  const q = s.q, x = q[0], y = q[1], z = q[2], w = q[3];
-  outUp[0] = 2 * (x * z - w * y); outUp[1] = 2 * (y * z + w * x); outUp[2] = 1 - 2 * (x * x + y * y);
-  outNorth[0] = 2 * (x * y + w * z); outNorth[1] = 1 - 2 * (x * x + z * z); outNorth[2] = 2 * (y * z - w * x);
+  upNorthOfQuaternion(outUp, outNorth, s.q);
 }

@@ -3,208 +3,60 @@
  * the state to draw. The Web Worker hosts one; `compass replay` hosts one; both feed it the same
  * way (src/core/replay.ts shows the order).
  *
+ * A magnetometer reading goes: edge checks (reading-check.ts) → calibration (background fit,
+ * calibration/) → the field judged against the place the phone is in (interference.ts) → with
+ * a gyroscope, a heading measurement of the attitude filter (attitude.ts), re-processed without
+ * the field when a disturbance begins (rewind.ts); without one, the tilt compass (tilt.ts on
+ * gravity.ts) and the heading filter → the reference direction's heading (axis-select.ts,
+ * frames.ts) → the stated accuracy (accuracy.ts) → true north (declination.ts).
+ *
  * Per reading it allocates nothing, never throws and never yields NaN: a reading it cannot use
  * is skipped and counted in `state.skipped`, with the last reason in `state.lastSkip`.
  */
-import { RAD_PER_DEG, wrap180, wrap360 } from './angles';
-import { type AxisSelectSettings, createAxisSelect, updateAxisSelect, type AxisSelectState } from './axis-select';
-import { type MagCalibration, applyCalibration, createIdentityCalibration, type CalibrationQuality } from './calibration/model';
-import { Calibrator, type CalibratorSettings, type Refusal, toCalibration } from './calibration/calibrator';
-import type { FieldAtPoint, MagneticModel } from './declination';
-import { type Axis, type AxisMode, type ScreenAngleDeg, isScreenAngle } from './frames';
+import { type AccuracyInputs, type AccuracyState, asinDeg, createAccuracy, createAccuracyInputs, dropCarriedDoubt, updateAccuracy } from './accuracy';
+import { DEG_PER_RAD, RAD_PER_DEG, wrap180, wrap360 } from './angles';
 import {
-  type HeadingFilterSettings, type HeadingFilterState, createHeadingFilter, resetHeadingFilter, updateHeadingFilter,
-} from './heading-filter';
-import { deviceOrientationQuaternion, quaternionUpNorth } from './orientation';
-import { type CourseSettings, type CourseState, courseAccuracyDeg, createCourse, reliableCourseDeg, updateCourse } from './course';
-import { type InterferenceReason, type InterferenceSettings, type InterferenceState, createInterference, forgetHeadingVerification, judgeInterference, restartFieldHistory, takesHeadingWhole } from './interference';
-import {
-  type AttitudeSettings, type AttitudeState, accelUpdate, attitudeUpNorth, createAttitude, gyroUpdate, initAttitude, magInnovationDeg, magUpdate, resetAttitude,
+  type AttitudeState, type HeadingInnovation, attitudeUpNorth, createAttitude, createHeadingInnovation, gyroUpdate, headingInnovation,
+  headingSdRad, headingUpdate, initAttitude, loosenHeading, resetAttitude, tiltResidual, tiltSdRad, tiltUpdate, zeroRateUpdate,
 } from './attitude';
-import { type ReadingCheckSettings, type SkipReason, checkVector, defaultReadingCheckSettings } from './reading-check';
-import { type TiltResult, type TiltSettings, createTiltResult, defaultTiltSettings, tiltHeadingEuler, tiltHeadingVector } from './tilt';
+import { type AxisSelectState, createAxisSelect, updateAxisSelect } from './axis-select';
+import { Calibrator, toCalibration } from './calibration/calibrator';
+import { type MagCalibration, applyCalibration, createIdentityCalibration } from './calibration/model';
+import { type CourseState, courseAccuracyDeg, createCourse, reliableCourseDeg, updateCourse } from './course';
+import type { MagneticModel } from './declination';
+import {
+  type EngineSettings, type EngineState, type FusedSource, type HeadingSource, type NoHeadingReason, type SkipCounts,
+  createEngineState, defaultEngineSettings,
+} from './engine-state';
+import { isScreenAngle } from './frames';
+import { type DirectionSpread, type GravityState, G, createDirectionSpread, createGravity, directionScatterRad, resetGravity, shakeTiltRad, updateDirectionSpread, updateGravity } from './gravity';
+import { type HeadingFilterState, createHeadingFilter, resetHeadingFilter, updateHeadingFilter } from './heading-filter';
+import {
+  type FieldReading, type InterferenceState, createFieldReading, createInterference, forgetHeadingVerification, judgeInterference, restartFieldHistory,
+} from './interference';
+import { deviceOrientationQuaternion, quaternionUpNorth } from './orientation';
+import { type FrozenCheck, type SkipReason, checkVector, createFrozenCheck, isFrozen, resetFrozenCheck } from './reading-check';
+import { type RewindState, clearRewind, createRewind, noteGyro, noteTilt, rewindAttitude, snapshotAttitude } from './rewind';
+import { type StillnessState, createStillness, isStill, noteAccelForStillness, noteFieldForStillness, noteGyroForStillness, resetStillness } from './stillness';
+import { type TiltResult, createTiltResult, tiltHeadingEuler, tiltHeadingVector } from './tilt';
 
-export type Formulation = 'vector' | 'euler';
-export type HeadingSource = 'magnetometer' | 'absolute-orientation' | 'deviceorientationabsolute' | 'webkit' | 'gnss' | 'none';
-/** Sources whose attitude the operating system has already fused. */
-export type FusedSource = 'absolute-orientation' | 'deviceorientationabsolute';
+export * from './engine-state';
 
-export interface EngineSettings {
-  axisMode: AxisMode;
-  formulation: Formulation;
-  /** Low-pass time constant of the gravity estimate from the accelerometer, s (0 turns it off). */
-  gravityTimeConstantS: number;
-  /** An accelerometer reading older than this is too stale to tilt-compensate with, ms. */
-  maxGravityAgeMs: number;
-  /**
-   * Hard-iron error assumed to remain when no calibration has been fitted, µT: the browser's
-   * `Magnetometer` is already calibrated by the OS, to about this (Android's hub: ~5 µT bound).
-   */
-  uncalibratedResidualUt: number;
-  filter: Partial<HeadingFilterSettings>;
-  tilt: TiltSettings;
-  axis: Partial<AxisSelectSettings>;
-  readings: ReadingCheckSettings;
-  /** Interference gates with the gyroscope fused, and without it (see interference.ts). */
-  interference: Partial<InterferenceSettings>;
-  interferenceWithoutGyro: Partial<InterferenceSettings>;
-  /** Fuse the gyroscope when there is one (`compass replay --no-gyro` leaves it out). */
-  gyroFusion: boolean;
-  attitude: Partial<AttitudeSettings>;
-  /** A gyroscope reading older than this at a magnetometer reading means there is no gyroscope now, ms. */
-  maxGyroAgeMs: number;
-  /**
-   * `offer`: the GNSS course is reported (and the difference from the compass) but the compass is
-   * shown; `vehicle`: once the course is reliable it is shown instead, with source `gnss`.
-   */
-  courseMode: 'offer' | 'vehicle';
-  course: Partial<CourseSettings>;
-  /** The accuracy model's terms (estimateAccuracyDeg); chosen on the flat clean walk, checked on the others. */
-  accuracy: {
-    mismatchShare: number; shakeShare: number; floorDeg: number;
-    disturbedDeg: number; heldGrowthDegS: number; heldGrowthFusedDegS: number; innovationShare: number;
-    /** Without a gyroscope, the doubt a disturbance left fades with this time constant, s. */
-    afterDisturbanceS: number;
-  };
-  /** Calibrate in the background from the raw readings (`compass replay --no-calibration` turns it off). */
-  backgroundCalibration: boolean;
-  calibrator: Partial<CalibratorSettings>;
+/**
+ * How many readings, `dtS` apart, an error persisting for `correlationS` spans: a measurement's
+ * variance is multiplied by this, so that a correlated error counts once per correlation time,
+ * whatever the sensor's rate.
+ */
+function correlatedReadings(correlationS: number, dtS: number): number {
+  return dtS > 0 && dtS < correlationS ? correlationS / dtS : 1;
 }
 
-export const defaultEngineSettings: Readonly<EngineSettings> = {
-  axisMode: 'auto',
-  formulation: 'vector',
-  gravityTimeConstantS: 0.12,
-  maxGravityAgeMs: 1000,
-  uncalibratedResidualUt: 2,
-  filter: {},
-  tilt: defaultTiltSettings,
-  axis: {},
-  readings: defaultReadingCheckSettings,
-  interference: {},
-  interferenceWithoutGyro: {},
-  gyroFusion: true,
-  attitude: {},
-  maxGyroAgeMs: 250,
-  courseMode: 'offer',
-  course: {},
-  accuracy: { mismatchShare: 0.2, shakeShare: 0.6, floorDeg: 1, disturbedDeg: 3, heldGrowthDegS: 10, heldGrowthFusedDegS: 0.25, innovationShare: 0.5, afterDisturbanceS: 5 },
-  backgroundCalibration: true,
-  calibrator: {},
-};
-
-export interface SkipCounts {
-  magnetometer: number;
-  accelerometer: number;
-  gyroscope: number;
-  screen: number;
-  position: number;
-  /** Fused attitudes and compass headings from the operating system. */
-  orientation: number;
-}
-
-/** What a host draws. One object, reused: copy what you keep. */
-export interface EngineState {
-  /** Time of the latest reading used, ms on the sensors' clock. */
-  tMs: number;
-  /** True heading, [0, 360), null until there is one or while no declination is known. */
-  headingDeg: number | null;
-  /** Magnetic heading, [0, 360), null until there is one. */
-  magneticHeadingDeg: number | null;
-  /** Declination in use, degrees east positive, or null (unknown). */
-  declinationDeg: number | null;
-  /** Where the declination came from. */
-  declinationSource: 'wmm' | 'manual' | 'none';
-  /** The WMM answer at the position, when there is one. */
-  field: FieldAtPoint | null;
-  axis: Axis;
-  calibration: CalibrationQuality;
-  /** Bumped each time the calibration in use changes (a new fit, or one set from outside). */
-  calibrationVersion: number;
-  /** The background calibration's samples and their orientation coverage, [0, 1]. */
-  calibrationSamples: number;
-  calibrationCoverage: number;
-  /** Why the last background fit was refused, or null. */
-  calibrationRefusal: Refusal['reason'] | null;
-  /** Whether the heading comes from the gyroscope-fused attitude (else from the tilt compass alone). */
-  fused: boolean;
-  /** Estimated error of `headingDeg` (1σ-ish), degrees; null when there is no heading. */
-  accuracyDeg: number | null;
-  /** The field is not trusted now (see interference.ts); the heading is held or carried by the gyroscope. */
-  disturbed: boolean;
-  disturbedReason: InterferenceReason;
-  source: HeadingSource;
-  /** Measured |B| after calibration, µT. */
-  fieldUt: number;
-  /** Measured dip of the field below the horizontal, degrees. */
-  dipDeg: number;
-  /** Screen normal from up, degrees (0 flat screen up, 90 upright). */
-  tiltDeg: number;
-  screenAngleDeg: ScreenAngleDeg;
-  /** Readings skipped, per stream. */
-  skipped: SkipCounts;
-  /** Readings used but not trusted: accelerometer readings in free fall or under strong acceleration. */
-  discounted: { accelerometer: number };
-  /** Times a stream's clock jumped back by more than `clockResetMs` and was started again. */
-  clockResets: number;
-  lastSkip: { stream: keyof SkipCounts; reason: SkipReason | 'bad-position' | 'bad-angle' } | null;
-  /** The reliable GNSS course (true north), when moving fast enough, else null. */
-  gnssCourseDeg: number | null;
-  gnssSpeedMps: number | null;
-  /** The compass's true heading minus the GNSS course, degrees (−180, 180], when both exist. */
-  courseDifferenceDeg: number | null;
-  /** Why there is no heading right now, or null when there is one. */
-  noHeadingReason:
-    | 'no-magnetometer' | 'no-accelerometer' | 'stale-accelerometer' | 'vertical-axis' | 'field-parallel-to-gravity'
-    /** iOS says its own compass is not calibrated (webkitCompassAccuracy < 0). */
-    | 'os-uncalibrated'
-    /** The magnetometer repeats one value exactly: it has stopped measuring. */
-    | 'frozen-magnetometer'
-    | null;
-}
-
-function createState(): EngineState {
-  return {
-    tMs: 0,
-    headingDeg: null,
-    magneticHeadingDeg: null,
-    declinationDeg: null,
-    declinationSource: 'none',
-    field: null,
-    axis: 'screen-up',
-    calibration: 'none',
-    calibrationVersion: 0,
-    calibrationSamples: 0,
-    calibrationCoverage: 0,
-    calibrationRefusal: null,
-    fused: false,
-    accuracyDeg: null,
-    disturbed: false,
-    disturbedReason: null,
-    source: 'none',
-    fieldUt: 0,
-    dipDeg: 0,
-    tiltDeg: 0,
-    screenAngleDeg: 0,
-    skipped: { magnetometer: 0, accelerometer: 0, gyroscope: 0, screen: 0, position: 0, orientation: 0 },
-    discounted: { accelerometer: 0 },
-    clockResets: 0,
-    lastSkip: null,
-    gnssCourseDeg: null,
-    gnssSpeedMps: null,
-    courseDifferenceDeg: null,
-    noHeadingReason: 'no-magnetometer',
-  };
-}
-
-/** The heading error (degrees) that a field error of e µT can make in a horizontal field of h µT. */
-function asinDeg(eUt: number, hUt: number): number {
-  return Math.asin(Math.min(1, eUt / hUt)) / RAD_PER_DEG;
-}
+/** The tilt error below which the dip may teach the local field, rad (2°). */
+const TRUSTED_TILT_RAD = 2 * RAD_PER_DEG;
 
 export class CompassEngine {
   readonly settings: EngineSettings;
-  readonly state: EngineState = createState();
+  readonly state: EngineState = createEngineState();
   calibration: MagCalibration = createIdentityCalibration();
   /** The background calibrator (null when turned off). */
   readonly calibrator: Calibrator | null;
@@ -215,34 +67,44 @@ export class CompassEngine {
   private readonly tilt: TiltResult = createTiltResult();
   private readonly tiltFn: typeof tiltHeadingVector;
   private readonly fusedTilt: TiltResult = createTiltResult();
+  private readonly gravity: GravityState;
   private readonly attitude: AttitudeState;
+  private readonly rewind: RewindState;
+  private readonly innovation: HeadingInnovation = createHeadingInnovation();
   private readonly interference: InterferenceState;
+  private readonly reading: FieldReading = createFieldReading();
+  private readonly accuracy: AccuracyState;
+  private readonly accuracyIn: AccuracyInputs = createAccuracyInputs();
   private readonly courseState: CourseState;
+  private readonly frozen: FrozenCheck = createFrozenCheck();
+  private readonly stillness: StillnessState;
   /** The source the heading filter was last fed from (the shown source may be `gnss`). */
   private compassSource: HeadingSource = 'none';
-  /** When the heading was last corrected by a clean field, ms (for the accuracy while it is held). */
-  private lastCleanTMs = -Infinity;
   private readonly magCal = new Float64Array(3);
-  private readonly gravity = new Float64Array(3);
-  private gravityTMs = -Infinity;
-  /** Mean square of (|a| − g) over the last second, (m/s²)²: how much the phone is being shaken. */
-  private shakeVar = 0;
-  private readonly lastRawMag = new Float64Array([NaN, NaN, NaN]);
-  private sameMagSinceTMs = -Infinity;
-  /** Doubt left over from a disturbance, degrees, fading once the field is clean. */
-  private carriedDeg = 0;
-  /** The last heading innovation (field against the gyroscope's heading), degrees. */
-  private lastInnovationDeg = 0;
-  private carriedTMs = 0;
-  private haveGravity = false;
+  private readonly residual = new Float64Array(2);
+  private readonly spread: DirectionSpread = createDirectionSpread();
   private lastMagTMs = -Infinity;
+  private lastAccelTMs = -Infinity;
   private lastGyroTMs = -Infinity;
   private lastOrientationTMs = -Infinity;
+  /**
+   * Whether the heading has been set by a field judged clean: with a gyroscope, since the attitude
+   * started; without one, the heading shown (only such a heading is held).
+   */
+  private headingConfirmed = false;
+  /** Without a gyroscope: a clean field has been seen since the stream started. */
+  private cleanFieldSeen = false;
+  private prevMagTMs = -Infinity;
+  /** Share of recent readings whose strength was off the local field (for `magnetNear`), and when last noted. */
+  private offShare = 0;
+  private offShareTMs = -Infinity;
+  /** When the field last set a heading found wrong, ms: a re-processing never goes back beyond it. */
+  private realignedTMs = -Infinity;
   private readonly upDevice = new Float64Array(3);
   private readonly northDevice = new Float64Array(3);
   private readonly quat = new Float64Array(4);
   private manualDeclinationDeg: number | null = null;
-  /** Running mean of the squared innovation (raw − filtered heading), deg². */
+  /** Running mean of the squared innovation (raw − filtered heading), deg²: the tilt compass's scatter. */
   private innovationVarDeg2 = 0;
 
   constructor(settings: Partial<EngineSettings> = {}, model: MagneticModel | null = null) {
@@ -252,35 +114,38 @@ export class CompassEngine {
     this.axisSelect = createAxisSelect(this.settings.axisMode, this.settings.axis);
     this.tiltFn = this.settings.formulation === 'euler' ? tiltHeadingEuler : tiltHeadingVector;
     this.calibrator = this.settings.backgroundCalibration ? new Calibrator(this.settings.calibrator) : null;
+    this.gravity = createGravity(this.settings.gravity);
     this.attitude = createAttitude(this.settings.attitude);
+    this.rewind = createRewind(this.settings.rewind, this.attitude);
     this.courseState = createCourse(this.settings.course);
     this.interference = createInterference(this.settings.interference, this.settings.interferenceWithoutGyro);
+    this.accuracy = createAccuracy(this.settings.accuracy);
+    this.stillness = createStillness(this.settings.stillness);
     this.state.axis = this.axisSelect.axis;
   }
 
   /** Accelerometer reading: specific force in m/s², device frame (flat and still: z ≈ +9.81). */
   accelerometer(tMs: number, x: number, y: number, z: number): boolean {
-    const why = checkVector(tMs, this.gravityTMs, x, y, z, this.settings.readings.maxAccelMs2, this.settings.readings.clockResetMs);
+    const gr = this.gravity;
+    const why = checkVector(tMs, gr.lastTMs, x, y, z, this.settings.readings.maxAccelMs2, this.settings.readings.clockResetMs);
     if (why) return this.skip('accelerometer', why);
-    if (tMs < this.gravityTMs) { this.clockReset(); }
-    const g = this.gravity;
-    const tau = this.settings.gravityTimeConstantS;
-    const dtS = (tMs - this.gravityTMs) / 1000;
-    const norm = Math.sqrt(x * x + y * y + z * z);
-    const dev = norm - 9.80665;
-    this.shakeVar += (dtS > 0 && dtS < 1 ? 1 - Math.exp(-dtS / 1) : 1) * (dev * dev - this.shakeVar);
-    if (!this.haveGravity || tau <= 0 || dtS > 1) {
-      g[0] = x; g[1] = y; g[2] = z;
-      this.haveGravity = true;
-    } else {
-      // Free fall (under 0.5 g) and strong acceleration (over 2 g) are not gravity: discounted.
-      const notGravity = norm < 0.5 * 9.80665 || norm > 2 * 9.80665;
-      if (notGravity) this.state.discounted.accelerometer++;
-      const a = notGravity ? 0 : 1 - Math.exp(-dtS / tau);
-      g[0] += a * (x - g[0]); g[1] += a * (y - g[1]); g[2] += a * (z - g[2]);
+    if (tMs < gr.lastTMs) this.clockReset();
+    updateGravity(gr, tMs, x, y, z);
+    noteAccelForStillness(this.stillness, tMs, x, y, z);
+    this.state.discounted.accelerometer = gr.discounted;
+    if (this.settings.gyroFusion && this.attitude.ready && tiltResidual(this.attitude, x, y, z, this.residual)) {
+      // The accelerometer's direction noise: its scatter about its own mean, and the share of g
+      // the shaking leaves (whichever is more), stretched for errors that persist over many
+      // readings (a step lasts half a second: at 200 Hz that is 100 readings, not 100 independent ones).
+      const a = this.settings.accelDirection;
+      const spread = updateDirectionSpread(this.spread, tMs, this.residual[0], this.residual[1]);
+      const dtS = (tMs - this.lastAccelTMs) / 1000;
+      const perReading = Math.max(a.floorRad, a.spreadShare * spread, a.shakeShare * shakeTiltRad(gr));
+      const sigmaRad = perReading * Math.sqrt(correlatedReadings(a.correlationS, dtS));
+      tiltUpdate(this.attitude, tMs, x, y, z, sigmaRad);
+      noteTilt(this.rewind, tMs, x, y, z, sigmaRad);
     }
-    this.gravityTMs = tMs;
-    if (this.settings.gyroFusion) accelUpdate(this.attitude, tMs, x, y, z);
+    this.lastAccelTMs = tMs;
     return true;
   }
 
@@ -292,6 +157,10 @@ export class CompassEngine {
     this.lastGyroTMs = tMs;
     if (!this.settings.gyroFusion) return true;
     gyroUpdate(this.attitude, tMs, x, y, z);
+    noteGyro(this.rewind, tMs, x, y, z);
+    noteGyroForStillness(this.stillness, tMs, x, y, z);
+    // Lying still, the gyroscope reads its own bias.
+    if (isStill(this.stillness, tMs)) zeroRateUpdate(this.attitude, x, y, z, this.settings.zeroRateSdRadS);
     // Between magnetometer readings (Chrome's come at 10 Hz) the heading turns with the gyroscope.
     const st = this.state;
     if (st.fused && this.attitude.ready && st.magneticHeadingDeg !== null && tMs - this.lastMagTMs < this.settings.maxGyroAgeMs * 4) {
@@ -347,6 +216,7 @@ export class CompassEngine {
   }
 
   private useCalibration(cal: MagCalibration): void {
+    const wasNone = this.calibration.quality === 'none';
     this.calibration = {
       offsetUt: Float64Array.from(cal.offsetUt),
       softIron: Float64Array.from(cal.softIron),
@@ -361,8 +231,8 @@ export class CompassEngine {
     this.state.calibrationVersion++;
     // What looked disturbed was measured through the old calibration: neither the verdict nor
     // the doubt it left carries over (a field still disturbed is judged afresh at once).
-    restartFieldHistory(this.interference);
-    this.carriedDeg = 0;
+    restartFieldHistory(this.interference, wasNone);
+    dropCarriedDoubt(this.accuracy);
   }
 
   /**
@@ -374,82 +244,227 @@ export class CompassEngine {
     const why = checkVector(tMs, this.lastMagTMs, x, y, z, this.settings.readings.maxFieldUt, this.settings.readings.clockResetMs);
     if (why) return this.skip('magnetometer', why);
     if (tMs < this.lastMagTMs) this.clockReset();
-    // A real magnetometer has noise: bit-identical readings for seconds mean it is frozen.
-    if (x === this.lastRawMag[0] && y === this.lastRawMag[1] && z === this.lastRawMag[2]) {
-      if (tMs - this.sameMagSinceTMs > this.settings.readings.frozenAfterMs) {
-        this.lastMagTMs = tMs;
-        this.skip('magnetometer', 'frozen');
-        return this.noHeading('frozen-magnetometer');
-      }
-    } else {
-      this.lastRawMag[0] = x; this.lastRawMag[1] = y; this.lastRawMag[2] = z;
-      this.sameMagSinceTMs = tMs;
-    }
     this.lastMagTMs = tMs;
-    st.tMs = tMs;
-    const cal = this.calibrator;
-    if (cal && this.haveGravity) {
-      const g = this.gravity;
-      if (cal.add(tMs, x, y, z, g[0], g[1], g[2])) {
-        st.calibrationSamples = cal.buffer.size;
-        st.calibrationCoverage = cal.buffer.coverage();
-      }
-      if (cal.due(tMs)) {
-        const changed = cal.step(tMs, st.field ? st.field.totalIntensityNt / 1000 : null);
-        st.calibrationRefusal = cal.lastRefusal?.reason ?? null;
-        if (changed && cal.current) this.useCalibration(toCalibration(cal.current));
-      }
+    if (isFrozen(this.frozen, tMs, x, y, z, this.settings.readings.frozenAfterMs)) {
+      this.skip('magnetometer', 'frozen');
+      return this.noHeading('frozen-magnetometer');
     }
+    st.tMs = tMs;
+    const gr = this.gravity;
     const m = this.magCal;
     m[0] = x; m[1] = y; m[2] = z;
     applyCalibration(m, m, this.calibration);
-    if (!this.haveGravity) return this.noHeading('no-accelerometer');
-    if (tMs - this.gravityTMs > this.settings.maxGravityAgeMs) return this.noHeading('stale-accelerometer');
+    if (!gr.have) { this.calibrate(tMs, x, y, z); return this.noHeading('no-accelerometer'); }
+    if (tMs - gr.lastTMs > this.settings.maxGravityAgeMs) return this.noHeading('stale-accelerometer');
 
     const fuse = this.settings.gyroFusion && tMs - this.lastGyroTMs <= this.settings.maxGyroAgeMs;
-    if (!fuse && st.fused) { st.fused = false; resetAttitude(this.attitude); resetHeadingFilter(this.filter); }
-    const att = this.attitude;
-    if (fuse && !att.ready) {
-      const g = this.gravity;
-      if (initAttitude(att, g[0], g[1], g[2], m[0], m[1], m[2])) forgetHeadingVerification(this.interference);
-    }
-    // The field as measured: strength, dip, horizontal part. With the fused attitude "up" comes
-    // from it, which walking does not shake the way it shakes the accelerometer.
-    let up: Float64Array = this.gravity;
-    if (fuse && att.ready) { attitudeUpNorth(att, this.upDevice, this.northDevice); up = this.upDevice; }
-    this.tiltFn(this.tilt, m, up, st.axis, st.screenAngleDeg, this.settings.tilt);
-    st.fieldUt = this.tilt.fieldUt;
-    st.dipDeg = this.tilt.dipDeg;
-    const f = st.field;
-    const expectedUt = this.expectedFieldUt();
-    const innovation = fuse ? magInnovationDeg(att, m[0], m[1], m[2]) : null;
-    this.lastInnovationDeg = innovation ?? 0;
-    // A fresh attitude's tilt is still settling (the accelerometer's pull takes a few seconds):
-    // agreement then proves nothing, so the heading is verified only after 10 s.
-    const settled = att.ready && tMs - att.readySinceTMs > 10_000;
-    st.disturbed = judgeInterference(this.interference, tMs, st.fieldUt, st.dipDeg, expectedUt, f ? f.inclinationDeg : null, fuse && att.ready, innovation, settled);
-    st.disturbedReason = this.interference.reason;
-    let ok: boolean;
-    if (fuse) {
-      // Distrusted field: the gyroscope alone carries the heading until the field is clean again,
-      // and then the usual slow pull brings it back without a jump.
-      const whole = !st.disturbed && takesHeadingWhole(this.interference);
-      magUpdate(att, tMs, m[0], m[1], m[2], st.disturbed ? null : innovation, whole);
-      // A heading set from a clean field carries nothing from the disturbance before it.
-      if (whole) this.carriedDeg = 0;
-      ok = att.ready && this.fusedHeading(tMs);
-      st.fused = ok;
-    } else if (st.disturbed && st.magneticHeadingDeg !== null) {
-      // No gyroscope: hold the last good heading rather than follow a field that lies.
-      ok = true;
-    } else {
-      ok = this.tiltToHeading(this.tilt, tMs, m, this.gravity, 'magnetometer', true);
-    }
+    if (!fuse && st.fused) { st.fused = false; resetAttitude(this.attitude); clearRewind(this.rewind); resetHeadingFilter(this.filter); }
+    const ok = fuse ? this.fusedMagnetometer(tMs, m) : this.tiltCompassMagnetometer(tMs, m);
+    // A field whose strength is not the local one's is a magnet's, not the phone's: it teaches the
+    // calibration nothing. Without a calibration, or a local field (none seeded yet, or one so wrong
+    // that no field looks like the Earth's), every reading is the calibration's to learn from; and a
+    // dip that looks wrong may be the tilt's fault (a tumbled phone without a gyroscope), not the field's.
+    if (!this.magnetNear(tMs)) this.calibrate(tMs, x, y, z);
     if (!ok) return false;
-    if (!st.disturbed) this.lastCleanTMs = tMs;
-    st.accuracyDeg = this.estimateAccuracyDeg(this.tilt, tMs);
     this.refreshTrueHeading();
     return true;
+  }
+
+  /**
+   * Whether this reading's field is likely a magnet's: with a calibration in use and a local
+   * field known, a strength further from it than `calibrationSampleShare` (stricter than the
+   * interference gate: one reading in a magnet's field can pass that by chance and would bend the
+   * next fit), or a flagged jump. Unless the strength has been off for most of the last half
+   * minute: then the calibration itself is what is wrong (a new case), and the samples are needed.
+   */
+  private magnetNear(tMs: number): boolean {
+    const it = this.interference, st = this.state;
+    if (this.calibration.quality === 'none' || !Number.isFinite(it.localFieldUt)) return false;
+    const off = Math.abs(st.fieldUt - it.localFieldUt) > this.settings.calibrationSampleShare * it.localFieldUt;
+    const dtS = Math.max(0, Math.min(1, (tMs - this.offShareTMs) / 1000));
+    this.offShareTMs = tMs;
+    this.offShare += (1 - Math.exp(-dtS / 30)) * ((off ? 1 : 0) - this.offShare);
+    if (this.offShare > 0.6) return false;
+    return off || (it.fieldDisturbed && it.fieldReason === 'sudden-change');
+  }
+
+  /** Offers a raw reading to the background calibration, and solves when that is due. */
+  private calibrate(tMs: number, x: number, y: number, z: number): void {
+    const cal = this.calibrator, st = this.state, gr = this.gravity;
+    if (!cal || !gr.have) return;
+    const g = gr.g;
+    if (cal.add(tMs, x, y, z, g[0], g[1], g[2])) {
+      st.calibrationSamples = cal.buffer.size;
+      st.calibrationCoverage = cal.buffer.coverage();
+    }
+    if (cal.due(tMs)) {
+      const changed = cal.step(tMs, st.field ? st.field.totalIntensityNt / 1000 : null);
+      st.calibrationRefusal = cal.lastRefusal?.reason ?? null;
+      if (changed && cal.current) this.useCalibration(toCalibration(cal.current));
+    }
+  }
+
+  /** The field as a heading measurement of the gyroscope-fused attitude. */
+  private fusedMagnetometer(tMs: number, m: Float64Array): boolean {
+    const st = this.state, att = this.attitude, s = this.settings;
+    if (!att.ready) {
+      const g = this.gravity.g;
+      if (!initAttitude(att, tMs, g[0], g[1], g[2], m[0], m[1], m[2])) return this.noHeading('field-parallel-to-gravity');
+      forgetHeadingVerification(this.interference);
+      clearRewind(this.rewind);
+      this.headingConfirmed = false;
+    }
+    // Strength, dip and the horizontal field, measured against the fused attitude's "up", which
+    // walking does not shake the way it shakes the accelerometer.
+    attitudeUpNorth(att, this.upDevice, this.northDevice);
+    noteFieldForStillness(this.stillness, tMs, m[0], m[1], m[2], this.upDevice[0], this.upDevice[1], this.upDevice[2]);
+    this.tiltFn(this.tilt, m, this.upDevice, st.axis, st.screenAngleDeg, s.tilt);
+    st.fieldUt = this.tilt.fieldUt;
+    st.dipDeg = this.tilt.dipDeg;
+    const inn = this.innovation;
+    const have = headingInnovation(att, m[0], m[1], m[2], inn);
+    // The field's heading noise: its own (white) noise across the horizontal field, and the floor
+    // for what the model leaves out (a calibration residual, the building's own field), which
+    // persists over many readings and so counts as fewer of them.
+    const dtS = Math.min(1, (tMs - this.prevMagTMs) / 1000);
+    this.prevMagTMs = tMs;
+    const whiteRad = Math.asin(Math.min(1, s.magnetometerNoiseUt / Math.max(this.tilt.horizontalFieldUt, 1e-3)));
+    const floorRad = s.headingNoiseFloorDeg * RAD_PER_DEG;
+    const sigmaRad = Math.sqrt(whiteRad * whiteRad + floorRad * floorRad * correlatedReadings(s.headingNoiseCorrelationS, dtS));
+    const tiltSdDeg = tiltSdRad(att) * DEG_PER_RAD;
+    const r = this.fieldReading(tMs, 3 * tiltSdDeg, tiltSdRad(att) < TRUSTED_TILT_RAD);
+    r.gyro = true;
+    r.innovationSigmas = have ? Math.abs(inn.innovationRad) / Math.sqrt(inn.predictedVarRad2 + sigmaRad * sigmaRad) : NaN;
+    r.innovationDeg = have ? inn.innovationRad * DEG_PER_RAD : NaN;
+    r.headingSdDeg = headingSdRad(att) * DEG_PER_RAD;
+    // A fresh attitude's tilt is still settling: agreement then proves nothing.
+    r.verifiable = tMs - att.readySinceTMs > 10_000;
+    const it = this.interference;
+    st.disturbed = judgeInterference(it, r);
+    st.disturbedReason = it.reason;
+    this.noteLocalField();
+    // A disturbance noticed now was already bending the field for a while: take it out.
+    // Not back beyond a realignment, though: that was the field putting a wrong heading right.
+    if (it.onset && rewindAttitude(this.rewind, att, Math.max(tMs - s.rewindS * 1000, this.realignedTMs))) st.rewinds++;
+    if (it.use && have) {
+      // A heading found to be the wrong one (never confirmed, or out-argued by a clean field for
+      // long enough) is set by the field: widen its uncertainty so the update takes it whole.
+      if (it.realign || !this.headingConfirmed) { loosenHeading(att, tMs, Math.abs(inn.innovationRad) + sigmaRad); this.realignedTMs = tMs; }
+      // The bias learns only from a heading a clean field has confirmed (before that, corrections
+      // are the heading being put right, not the gyroscope drifting), and from a field that sits
+      // close to the local one (one creeping away turns the heading as a drift would).
+      headingUpdate(att, tMs, inn, sigmaRad, it.verified && it.steady);
+      this.headingConfirmed = true;
+    }
+    snapshotAttitude(this.rewind, att, tMs);
+    const ok = this.fusedHeading(tMs);
+    st.fused = ok;
+    if (!ok) return false;
+    // A heading no clean field has ever set is no heading: the attitude runs on, the needle waits.
+    if (!this.headingConfirmed) return this.noHeading('disturbed-field');
+    const a = this.accuracyInputs(tMs, this.fusedTilt.horizontalShare);
+    a.fused = true;
+    a.headingSdDeg = headingSdRad(att) * DEG_PER_RAD;
+    // Field and gyroscope disagreeing by x means one of them is off by about that much (unless the
+    // field is known to be bent, when the gyroscope is the one believed); read after the update.
+    a.innovationDeg = !st.disturbed && headingInnovation(att, m[0], m[1], m[2], inn) ? inn.innovationRad * DEG_PER_RAD : NaN;
+    st.accuracyDeg = updateAccuracy(this.accuracy, a);
+    if (st.accuracyDeg > s.maxAccuracyDeg) return this.noHeading('disturbed-field');
+    return true;
+  }
+
+  /** No gyroscope: the tilt compass through the heading filter; a distrusted field holds the heading for a few seconds at most. */
+  private tiltCompassMagnetometer(tMs: number, m: Float64Array): boolean {
+    const st = this.state, s = this.settings, gr = this.gravity;
+    this.tiltFn(this.tilt, m, gr.g, st.axis, st.screenAngleDeg, s.tilt);
+    st.fieldUt = this.tilt.fieldUt;
+    st.dipDeg = this.tilt.dipDeg;
+    const shakeDeg = shakeTiltRad(gr) * DEG_PER_RAD;
+    const r = this.fieldReading(tMs, 3 * shakeDeg, shakeDeg < TRUSTED_TILT_RAD * DEG_PER_RAD);
+    r.gyro = false;
+    r.innovationSigmas = NaN; r.innovationDeg = NaN; r.headingSdDeg = NaN; r.verifiable = false;
+    const it = this.interference;
+    st.disturbed = judgeInterference(it, r);
+    st.disturbedReason = it.reason;
+    this.noteLocalField();
+    // Hold only a heading a clean field gave, and only for a few seconds: a needle that never
+    // moves again, however the phone is turned, is worse than one that follows a bent field,
+    // flagged. A field bent too far to follow, or one that has never been clean, gives no heading.
+    const heldS = (tMs - it.sinceTMs) / 1000;
+    const hold = st.disturbed && this.headingConfirmed && st.magneticHeadingDeg !== null && heldS <= s.maxHoldS;
+    if (st.disturbed && !hold) {
+      if (!this.cleanFieldSeen) return this.noHeading('disturbed-field');
+      if (this.bendDeg() > s.maxFollowBendDeg) return this.noHeading('disturbed-field');
+    }
+    if (!hold) {
+      if (!this.tiltToHeading(this.tilt, tMs, m, gr.g, 'magnetometer', true)) return false;
+      this.headingConfirmed = !st.disturbed;
+      if (!st.disturbed) this.cleanFieldSeen = true;
+    }
+    const a = this.accuracyInputs(tMs, this.tilt.horizontalShare);
+    a.fused = false;
+    a.shakeTiltRad = shakeTiltRad(gr);
+    a.directionScatterRad = directionScatterRad(gr);
+    a.filterNoiseDeg = Math.sqrt(this.innovationVarDeg2);
+    a.heldS = hold ? heldS : 0;
+    a.bendDeg = st.disturbed && !hold ? this.bendDeg() : 0;
+    st.accuracyDeg = updateAccuracy(this.accuracy, a);
+    return true;
+  }
+
+  /**
+   * How far the field now may be bent from the local one, as a heading error, degrees. The least
+   * disturbance that explains the reading is the distance from it to the local field's cone (its
+   * strength and dip, any heading): d² = (|m_h| − |e_h|)² + (m_v − e_v)². A disturbance that large
+   * across the horizontal field turns the heading by asin(d / H); nothing says it was not across.
+   */
+  private bendDeg(): number {
+    const st = this.state, it = this.interference;
+    if (!Number.isFinite(it.localFieldUt)) return 0;
+    const dip = st.dipDeg * RAD_PER_DEG;
+    const localDip = (it.localDipKnown ? it.localDipDeg : st.dipDeg) * RAD_PER_DEG;
+    const mh = st.fieldUt * Math.cos(dip), mv = st.fieldUt * Math.sin(dip);
+    const eh = it.localFieldUt * Math.cos(localDip), ev = it.localFieldUt * Math.sin(localDip);
+    return asinDeg(Math.sqrt((mh - eh) ** 2 + (mv - ev) ** 2), Math.max(eh, 1e-3));
+  }
+
+  private fieldReading(tMs: number, dipSlackDeg: number, dipTrusted: boolean): FieldReading {
+    const st = this.state, r = this.reading;
+    r.tMs = tMs;
+    r.fieldUt = st.fieldUt;
+    r.dipDeg = st.dipDeg;
+    r.dipSlackDeg = dipSlackDeg;
+    r.dipTrusted = dipTrusted;
+    r.modelFieldUt = st.field ? st.field.totalIntensityNt / 1000 : NaN;
+    r.modelDipDeg = st.field ? st.field.inclinationDeg : NaN;
+    return r;
+  }
+
+  private noteLocalField(): void {
+    const it = this.interference;
+    this.state.localFieldUt = it.localFieldUt;
+    this.state.localDipDeg = it.localDipKnown ? it.localDipDeg : NaN;
+  }
+
+  private accuracyInputs(tMs: number, horizontalShare: number): AccuracyInputs {
+    const st = this.state, a = this.accuracyIn, cal = this.calibration;
+    a.tMs = tMs;
+    // The calibration's residual, as a hard-iron error in the horizontal field.
+    a.residualUt = cal.quality === 'none' ? this.settings.uncalibratedResidualUt : Math.max(0.3, (cal.fitErrorPercent / 100) * cal.fieldStrengthUt);
+    a.fieldUt = st.fieldUt;
+    a.horizontalFieldUt = this.tilt.horizontalFieldUt;
+    a.dipDeg = st.dipDeg;
+    a.localFieldUt = st.localFieldUt;
+    a.localDipDeg = st.localDipDeg;
+    a.modelFieldUt = st.field ? st.field.totalIntensityNt / 1000 : NaN;
+    a.modelDipDeg = st.field ? st.field.inclinationDeg : NaN;
+    a.horizontalShare = horizontalShare;
+    a.disturbed = st.disturbed;
+    a.headingSdDeg = 0; a.innovationDeg = NaN; a.shakeTiltRad = 0; a.directionScatterRad = 0; a.filterNoiseDeg = 0; a.heldS = 0; a.bendDeg = 0;
+    const it = this.interference;
+    a.localFieldSdUt = Math.sqrt(it.localFieldVarUt2);
+    a.localDipSdDeg = Math.sqrt(it.localDipVarDeg2);
+    return a;
   }
 
   /** The heading of the reference direction from the fused attitude (no heading filter: the fusion is the filter). */
@@ -538,79 +553,19 @@ export class CompassEngine {
       st.axis = axis;
       this.tiltFn(out, m, a, axis, st.screenAngleDeg, this.settings.tilt);
     }
-    const r = out;
-    st.tiltDeg = r.tiltDeg;
-    if (!r.valid) {
-      return this.noHeading(r.horizontalShare < this.settings.tilt.minHorizontalShare ? 'vertical-axis' : 'field-parallel-to-gravity');
+    st.tiltDeg = out.tiltDeg;
+    if (!out.valid) {
+      return this.noHeading(out.horizontalShare < this.settings.tilt.minHorizontalShare ? 'vertical-axis' : 'field-parallel-to-gravity');
     }
     const prev = st.magneticHeadingDeg;
-    const filtered = filter ? updateHeadingFilter(this.filter, tMs, r.headingDeg) : r.headingDeg;
+    const filtered = filter ? updateHeadingFilter(this.filter, tMs, out.headingDeg) : out.headingDeg;
     if (prev !== null && filter) {
-      let d = r.headingDeg - filtered;
-      d = d > 180 ? d - 360 : d < -180 ? d + 360 : d;
+      const d = wrap180(out.headingDeg - filtered);
       this.innovationVarDeg2 += 0.05 * (d * d - this.innovationVarDeg2);
     }
     st.magneticHeadingDeg = filtered;
     st.noHeadingReason = null;
     return true;
-  }
-
-  /** The field strength expected here: the WMM's at the position, else the calibration's fit, else unknown, µT. */
-  private expectedFieldUt(): number | null {
-    const f = this.state.field;
-    return f ? f.totalIntensityNt / 1000 : this.calibration.quality !== 'none' ? this.calibration.fieldStrengthUt : null;
-  }
-
-  /**
-   * A first estimate of the heading error, degrees: the residual hard iron against the
-   * horizontal field (asin(e/H)), the measured noise after filtering, and the loss of
-   * resolution as the reference direction nears vertical.
-   */
-  private estimateAccuracyDeg(r: TiltResult, tMs: number): number {
-    const st = this.state;
-    const a = this.settings.accuracy;
-    const cal = this.calibration;
-    const h = Math.max(r.horizontalFieldUt, 1e-3);
-    // The calibration's residual, as a hard-iron error in the horizontal field.
-    const residualUt = cal.quality === 'none' ? this.settings.uncalibratedResidualUt : Math.max(0.3, (cal.fitErrorPercent / 100) * cal.fieldStrengthUt);
-    const calDeg = asinDeg(residualUt, h);
-    // A field whose strength is not the expected one is bent by something nearby; part of that
-    // bends its direction too.
-    const expectedUt = this.expectedFieldUt();
-    const mismatchDeg = expectedUt === null ? 0 : a.mismatchShare * asinDeg(Math.abs(st.fieldUt - expectedUt), h);
-    // So is a field whose dip is not the WMM's: bent by Δdip in the vertical plane, and a bend of
-    // that size across the horizontal turns the heading by Δdip·B/H = Δdip / cos(dip).
-    const dipMismatchDeg = st.field === null ? 0
-      : (a.mismatchShare * Math.abs(st.dipDeg - st.field.inclinationDeg)) / Math.max(0.2, Math.cos(st.dipDeg * RAD_PER_DEG));
-    let motionDeg = 0, noiseDeg = 0;
-    if (!st.fused) {
-      // Without a gyroscope, shaking tilts the accelerometer's "up", and a tilt error becomes a
-      // heading error through the dip (×tan(dip)); plus the scatter the filter measured.
-      const tiltErr = Math.atan(Math.sqrt(this.shakeVar) / 9.80665);
-      motionDeg = (a.shakeShare * tiltErr * Math.tan(Math.min(80, Math.abs(st.dipDeg)) * RAD_PER_DEG)) / RAD_PER_DEG;
-      noiseDeg = Math.sqrt(this.innovationVarDeg2) * 0.3;
-    }
-    let acc = Math.sqrt(calDeg ** 2 + mismatchDeg ** 2 + dipMismatchDeg ** 2 + motionDeg ** 2 + noiseDeg ** 2 + a.floorDeg ** 2) / Math.max(r.horizontalShare, 0.1);
-    if (st.disturbed) {
-      // Held (or carried by the gyroscope) since the field was last clean: the longer, the less sure.
-      const heldS = Math.max(0, (tMs - this.lastCleanTMs) / 1000);
-      acc += (st.fused ? a.heldGrowthFusedDegS : a.heldGrowthDegS) * heldS + a.disturbedDeg;
-      this.carriedDeg = Math.min(180, acc);
-    } else {
-      // With a gyroscope the fused heading returns to the field slowly (the heading time
-      // constant), and so does the doubt: what built up while the field was distrusted fades at
-      // the same pace. Without one the heading follows the field at once, but the field just
-      // after a disturbance is often still bent below the gates, which are wide without a
-      // gyroscope (the disturbed Nexus 5 walk: 7-18° errors in the seconds after one), so the
-      // doubt fades too, not at once.
-      const dtS = Math.max(0, (tMs - this.carriedTMs) / 1000);
-      this.carriedDeg *= Math.exp(-dtS / (st.fused ? this.attitude.settings.headingTimeConstantS : a.afterDisturbanceS));
-      acc = Math.max(acc, this.carriedDeg);
-    }
-    this.carriedTMs = tMs;
-    // Field and gyroscope disagreeing by x means one of them is off by about that much.
-    if (st.fused) acc = Math.max(acc, a.innovationShare * Math.abs(this.lastInnovationDeg));
-    return Math.min(180, acc);
   }
 
   private refreshDeclination(): void {
@@ -660,18 +615,21 @@ export class CompassEngine {
   /** A stream's clock went back far: start every stream's clock and the filters afresh. */
   private clockReset(): void {
     this.state.clockResets++;
-    this.gravityTMs = -Infinity;
-    this.haveGravity = false;
+    resetGravity(this.gravity);
     this.lastMagTMs = -Infinity;
     this.lastGyroTMs = -Infinity;
     this.lastOrientationTMs = -Infinity;
-    this.sameMagSinceTMs = -Infinity;
+    resetFrozenCheck(this.frozen);
     resetHeadingFilter(this.filter);
     resetAttitude(this.attitude);
+    clearRewind(this.rewind);
+    resetStillness(this.stillness);
     this.state.fused = false;
+    this.headingConfirmed = false;
+    this.cleanFieldSeen = false;
   }
 
-  private noHeading(reason: NonNullable<EngineState['noHeadingReason']>): boolean {
+  private noHeading(reason: NoHeadingReason): boolean {
     // No heading is better than a stale or ill-conditioned one: a reference direction that
     // points at the sky has no heading at all, and an old tilt gives a wrong one.
     const st = this.state;
@@ -679,6 +637,7 @@ export class CompassEngine {
     st.magneticHeadingDeg = null;
     st.headingDeg = null;
     st.accuracyDeg = null;
+    if (!st.fused) this.headingConfirmed = false;
     resetHeadingFilter(this.filter);
     return false;
   }
@@ -689,3 +648,6 @@ export class CompassEngine {
     return false;
   }
 }
+
+/** Standard gravity, m/s² (re-exported for hosts and tests). */
+export { G };

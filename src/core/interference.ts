@@ -1,162 +1,321 @@
 /**
- * Magnetic interference: is the field the magnetometer measures the Earth's? Each reading's
- * strength is compared with the strength expected (the WMM's at the position, else the
- * calibration's fitted strength, else Earth's 22-67 µT), its dip (the angle below the
- * horizontal, from gravity) with the WMM's inclination, and its change since the last reading
- * with what turning the phone can do (a turning phone's |B| barely changes; a magnet going by
- * changes it fast). A disturbance starts at once and ends only after the field has been clean
- * for a while, so a heading is not trusted again on one lucky reading.
+ * Magnetic interference: is the field the magnetometer measures the Earth's, here? A disturbance
+ * is a change, so the judge learns the steady field of the place the phone is in (its strength
+ * and dip, through the calibration in use) and gates on departures from that, on sudden changes,
+ * and (with a gyroscope) on a heading the gyroscope did not turn to. The World Magnetic Model is
+ * only a wide bound on what a local field can be: indoors 10-20 % off the model is normal (the
+ * tyrex room reads 36-43 µT and 53-59° against the model's 47 µT and 61°), and gating on the
+ * model there flagged clean walks most of the time and admitted readings only at the headings
+ * whose residual error had one sign.
+ *
+ * A disturbance starts at once (and says so: `onset`, for the engine to take the field's last
+ * seconds out of the heading) and ends after the field has been clean for a while. Ways out, so
+ * that nothing holds for ever:
+ * - a field that sits steady away from the learned one, inside the model's bound, and (with a
+ *   gyroscope) turning the way the gyroscope says, is the new normal: the phone moved somewhere else;
+ * - a clean-looking field that keeps disagreeing with the heading wins after a wait: the heading,
+ *   not the field, was wrong (it started inside a disturbance); a heading that a clean field has
+ *   confirmed waits much longer, so a lasting disturbance cannot take over a good heading.
  */
 
 export interface InterferenceSettings {
-  /** |B| may differ from the expected strength by this share. */
+  /** |B| may differ from the local field's strength by this share. */
   fieldShare: number;
-  /** The dip may differ from the WMM's inclination by this many degrees. */
+  /** The dip may differ from the local field's by this much (plus what the tilt's uncertainty adds), degrees. */
   dipDeg: number;
-  /** |B| this far from its own average over the last seconds is a magnet or a car, not a turn, µT. */
+  /** |B| this far from its own average over the last second is a magnet going by, not a turn, µT. */
   jumpUt: number;
-  /** Time constant of that average, s. */
+  /** Time constant of that short average, s. */
   averageTimeConstantS: number;
+  /** The local field is learned with this time constant, s ... */
+  referenceTimeConstantS: number;
+  /** ... and is known after about this long (after it was seeded, or relearned); until then the gates are up to twice as wide, s. */
+  referenceSettleS: number;
+  /** A local field at all: within this share of the model's strength (or 22-67 µT without a position) ... */
+  sanityFieldShare: number;
+  /** ... and this many degrees of its inclination. */
+  sanityDipDeg: number;
+  /** A field steady away from the local one for this long (inside the sanity bound) is the new normal, s. */
+  newNormalAfterS: number;
+  /** With a gyroscope: an innovation beyond this many σ of what the filter expects is a field that moved. */
+  innovationSigmas: number;
   /**
-   * With a gyroscope: the field may disagree with the heading the gyroscope carried by this much
-   * (a turn the gyroscope did not see is a field that moved), degrees.
-   */
-  innovationDeg: number;
-  /**
-   * ... unless it has disagreed, with a field that otherwise looks clean, for this long: then
-   * the heading, not the field, is what was wrong (it started inside a disturbance), s. A
-   * heading that has been confirmed by a clean field (`verifyAfterS` of agreement) waits
-   * `realignVerifiedAfterS` instead: a lasting disturbance must not take over a good heading.
+   * ... unless it has disagreed, with a field that otherwise looks clean, for this long: then the
+   * heading was what was wrong, s. A heading a clean field has confirmed (`verifyAfterS` of close
+   * agreement) waits `realignVerifiedAfterS` instead.
    */
   realignAfterS: number;
   realignVerifiedAfterS: number;
   verifyAfterS: number;
+  /** A verified heading whose uncertainty has grown past this (a long ride-through) is verified no more, degrees. */
+  unverifyHeadingSdDeg: number;
   /** Clean for this long before the field is trusted again, s. */
   clearAfterS: number;
 }
 
 /**
- * Two sets, because a false alarm costs differently. With a gyroscope, distrusting the field
- * costs little (the gyroscope carries the heading), so the gates are tight, and the dip is
- * measured against the fused attitude's up, which walking does not shake. Without one, a false
- * alarm freezes the heading, so only a gross disturbance counts. Chosen on the Nexus 5 walks
- * (README: clean walks flagged 0-4% of the time with the gyroscope, the disturbed walk 42%).
+ * One set with a gyroscope, one without. Without a gyroscope a false alarm freezes the needle
+ * while a missed one only lets the field through, so the gates are wider, the dip (measured
+ * against a shaken accelerometer) counts for less, and there is no innovation.
  */
 export const defaultInterferenceSettings: Readonly<InterferenceSettings> = {
   fieldShare: 0.2,
-  dipDeg: 10,
-  jumpUt: 5,
-  averageTimeConstantS: 2,
-  innovationDeg: 15,
-  realignAfterS: 5,
+  dipDeg: 9,
+  jumpUt: 6,
+  averageTimeConstantS: 1,
+  referenceTimeConstantS: 60,
+  referenceSettleS: 5,
+  sanityFieldShare: 0.35,
+  sanityDipDeg: 20,
+  newNormalAfterS: 5,
+  innovationSigmas: 3,
+  realignAfterS: 3,
   realignVerifiedAfterS: 30,
   verifyAfterS: 5,
+  unverifyHeadingSdDeg: 5,
   clearAfterS: 1,
 };
 export const defaultInterferenceSettingsWithoutGyro: Readonly<InterferenceSettings> = {
-  fieldShare: 0.25,
-  dipDeg: 15,
+  ...defaultInterferenceSettings,
+  fieldShare: 0.2,
+  dipDeg: 10,
   jumpUt: 8,
-  averageTimeConstantS: 2,
-  innovationDeg: Infinity,
-  realignAfterS: 5,
-  realignVerifiedAfterS: 30,
-  verifyAfterS: 5,
-  clearAfterS: 1,
+  innovationSigmas: Infinity,
+  // Nothing tells a magnet carried with the phone from a new place: wait longer before believing it.
+  newNormalAfterS: 30,
 };
 
 export type InterferenceReason = 'field-strength' | 'dip' | 'sudden-change' | 'heading-innovation' | null;
 
+/** One magnetometer reading as the judge sees it (one object, reused by the caller). */
+export interface FieldReading {
+  tMs: number;
+  /** |B| through the calibration, µT, and its dip below the horizontal, degrees. */
+  fieldUt: number;
+  dipDeg: number;
+  /** What the attitude's own uncertainty adds to the dip gate, degrees. */
+  dipSlackDeg: number;
+  /** Whether the tilt is good enough now for the dip to teach the local field. */
+  dipTrusted: boolean;
+  /** The model's strength (µT) and inclination (degrees) at the position, or NaN without one. */
+  modelFieldUt: number;
+  modelDipDeg: number;
+  /** Whether a gyroscope carries the heading now. */
+  gyro: boolean;
+  /** With a gyroscope: |innovation| in σ of what the filter expects, and in degrees; NaN without. */
+  innovationSigmas: number;
+  innovationDeg: number;
+  /** The heading's own 1σ, degrees (NaN without a gyroscope). */
+  headingSdDeg: number;
+  /** Whether the heading may be verified now (the attitude has settled since it started). */
+  verifiable: boolean;
+}
+
+export function createFieldReading(): FieldReading {
+  return {
+    tMs: 0, fieldUt: 0, dipDeg: 0, dipSlackDeg: 0, dipTrusted: false, modelFieldUt: NaN, modelDipDeg: NaN,
+    gyro: false, innovationSigmas: NaN, innovationDeg: NaN, headingSdDeg: NaN, verifiable: false,
+  };
+}
+
 export interface InterferenceState {
   readonly settings: InterferenceSettings;
   readonly settingsWithoutGyro: InterferenceSettings;
+  /** The local field: strength (µT, NaN until a reading seeds it), dip (degrees), clean readings learned from. */
+  localFieldUt: number;
+  localDipDeg: number;
+  localReadings: number;
+  /** Since when it has been learned (seeded, or relearned after a calibration change), ms. */
+  localSinceTMs: number;
+  /** Whether the dip has been learned from a trusted tilt at least once. */
+  localDipKnown: boolean;
+  /**
+   * How much clean readings scatter about the local field (strength µT², dip deg²): a building's
+   * field varies from place to place, and a calibration's residual varies with the orientation;
+   * either bends the heading too, by about as much.
+   */
+  localFieldVarUt2: number;
+  localDipVarDeg2: number;
+  /** |B| over the last second, µT. */
+  averageFieldUt: number;
+  /** The last reading was not the local field (or not the Earth's at all). */
+  lastReadingOffLocal: boolean;
+  lastTMs: number;
+  /** The field is distrusted now: `fieldDisturbed`, or a heading innovation that has lasted a moment. */
   disturbed: boolean;
   reason: InterferenceReason;
-  /** When the field last looked disturbed, ms. */
+  /** The field itself (strength, dip, a sudden change) is not the local one, or was not a moment ago. */
+  fieldDisturbed: boolean;
+  fieldReason: InterferenceReason;
+  /** This reading began a disturbance after a clean stretch, which had begun at `cleanSinceTMs`. */
+  onset: boolean;
+  cleanSinceTMs: number;
+  /** Whether the field may correct the heading now. */
+  use: boolean;
+  /**
+   * Whether the field is close enough to the local one (within a third of the gates) to say
+   * anything about the gyroscope's bias: a field creeping away (a hard iron warming, a car
+   * door slowly closing) turns the heading steadily, exactly as a biased gyroscope would.
+   */
+  steady: boolean;
+  /** The heading was found to be the wrong one: the field is to set it (widen its uncertainty first). */
+  realign: boolean;
   lastBadTMs: number;
   /** When this disturbance began, ms. */
   sinceTMs: number;
-  /** Since when the only complaint has been the heading innovation, ms. */
-  innovationSinceTMs: number;
-  /** Since when field and heading have agreed, ms; a heading is verified after `verifyAfterS`. */
+  /** Since when the field has sat away from the local one (steadily), ms, and at what strength. */
+  offSinceTMs: number;
+  offFieldUt: number;
+  /** Since when a clean field has disagreed with the heading, ms. */
+  disagreeSinceTMs: number;
+  /** Since when field and heading have agreed closely, ms; a heading is verified after `verifyAfterS`. */
   agreeSinceTMs: number;
   verified: boolean;
-  /**
-   * The heading has agreed with a clean field at least once since it was started. One that never
-   * has (it was started inside a disturbance) has nothing to defend: the first clean field sets it.
-   */
+  /** The heading has agreed with a clean field at least once since it was started. */
   agreedOnce: boolean;
-  /** The field has been let in to correct the heading, until they agree closely again. */
-  realigning: boolean;
-  /** |B| averaged over the last seconds (clean readings only), µT. */
-  averageFieldUt: number;
-  lastTMs: number;
 }
 
 export function createInterference(settings: Partial<InterferenceSettings> = {}, withoutGyro: Partial<InterferenceSettings> = {}): InterferenceState {
-  return { settings: { ...defaultInterferenceSettings, ...settings }, settingsWithoutGyro: { ...defaultInterferenceSettingsWithoutGyro, ...withoutGyro }, disturbed: false, reason: null, lastBadTMs: -Infinity, sinceTMs: 0, innovationSinceTMs: Infinity, agreeSinceTMs: Infinity, verified: false, agreedOnce: false, realigning: false, averageFieldUt: NaN, lastTMs: -Infinity };
+  return {
+    settings: { ...defaultInterferenceSettings, ...settings },
+    settingsWithoutGyro: { ...defaultInterferenceSettingsWithoutGyro, ...withoutGyro },
+    localFieldUt: NaN, localDipDeg: NaN, localReadings: 0, localSinceTMs: -Infinity, localDipKnown: false, localFieldVarUt2: 0, localDipVarDeg2: 0, averageFieldUt: NaN, lastReadingOffLocal: false, lastTMs: -Infinity,
+    disturbed: false, reason: null, steady: false, fieldDisturbed: false, fieldReason: null, onset: false, cleanSinceTMs: -Infinity, use: false, realign: false, lastBadTMs: -Infinity, sinceTMs: 0,
+    offSinceTMs: Infinity, offFieldUt: NaN, disagreeSinceTMs: Infinity, agreeSinceTMs: Infinity, verified: false, agreedOnce: false,
+  };
 }
 
-/** Judges one reading; returns whether the field is to be distrusted now. */
-export function judgeInterference(
-  s: InterferenceState, tMs: number, fieldUt: number, dipDeg: number, expectedFieldUt: number | null, expectedDipDeg: number | null, gyro: boolean,
-  innovationDeg: number | null = null,
-  /** Whether the heading may be verified now (the attitude has settled since it was started). */
-  verifiable = true,
-): boolean {
-  const st = gyro ? s.settings : s.settingsWithoutGyro;
-  let reason: InterferenceReason = null;
-  if (expectedFieldUt !== null && expectedFieldUt > 0) {
-    if (Math.abs(fieldUt - expectedFieldUt) > st.fieldShare * expectedFieldUt) reason = 'field-strength';
-  } else if (fieldUt < 22 || fieldUt > 67) {
-    reason = 'field-strength';
+/** Whether a field could be the Earth's here at all (the wide bound: the model, else Earth's range). */
+function sane(st: InterferenceSettings, r: FieldReading): InterferenceReason {
+  if (Number.isFinite(r.modelFieldUt) && r.modelFieldUt > 0) {
+    if (Math.abs(r.fieldUt - r.modelFieldUt) > st.sanityFieldShare * r.modelFieldUt) return 'field-strength';
+    if (Number.isFinite(r.modelDipDeg) && Math.abs(r.dipDeg - r.modelDipDeg) > st.sanityDipDeg + r.dipSlackDeg) return 'dip';
+    return null;
   }
-  if (!reason && expectedDipDeg !== null && Math.abs(dipDeg - expectedDipDeg) > st.dipDeg) reason = 'dip';
+  return r.fieldUt < 22 || r.fieldUt > 67 ? 'field-strength' : null;
+}
+
+function seed(s: InterferenceState, r: FieldReading): void {
+  s.localSinceTMs = r.tMs;
+  s.localFieldVarUt2 = 0;
+  s.localDipVarDeg2 = 0;
+  s.localFieldUt = r.fieldUt;
+  s.localDipDeg = r.dipDeg;
+  s.localDipKnown = r.dipTrusted;
+  s.localReadings = 1;
+}
+
+/** Judges one reading: sets `disturbed`, `reason`, `onset`, `use` and `realign`; returns `disturbed`. */
+export function judgeInterference(s: InterferenceState, r: FieldReading): boolean {
+  const st = r.gyro ? s.settings : s.settingsWithoutGyro;
+  const tMs = r.tMs;
   const dtS = (tMs - s.lastTMs) / 1000;
   s.lastTMs = tMs;
-  if (!Number.isFinite(s.averageFieldUt) || !(dtS > 0) || dtS > 5) {
-    // Seeded only by a reading that looks like the Earth's: a disturbed first reading (the app
-    // opened beside a magnet) would make the clean field after it look like a sudden change.
-    s.averageFieldUt = reason ? NaN : fieldUt;
-  } else {
-    const innovationBad = gyro && innovationDeg !== null && Math.abs(innovationDeg) > st.innovationDeg;
-    if (!reason && Math.abs(fieldUt - s.averageFieldUt) > st.jumpUt) {
-      reason = 'sudden-change';
-      // A step that lasts (and passes the other checks) is the new normal, not a magnet going
-      // by, unless the gyroscope says the field's direction moved too.
-      if (tMs - s.sinceTMs > 3000 && s.reason === 'sudden-change' && !innovationBad) s.averageFieldUt = fieldUt;
+  s.onset = false;
+  s.realign = false;
+  let reason = sane(st, r);
+  // The short average, for sudden changes: it follows every reading, bad or not.
+  if (!Number.isFinite(s.averageFieldUt) || !(dtS > 0) || dtS > 5) s.averageFieldUt = r.fieldUt;
+  const jumped = Math.abs(r.fieldUt - s.averageFieldUt) > st.jumpUt;
+  if (dtS > 0 && dtS <= 5) s.averageFieldUt += (1 - Math.exp(-dtS / st.averageTimeConstantS)) * (r.fieldUt - s.averageFieldUt);
+  // The local field is seeded by the first field that could be the Earth's here; learned quickly
+  // at first (a running mean), a seed caught on a magnet's way past is soon outvoted.
+  if (!Number.isFinite(s.localFieldUt) && !reason) seed(s, r);
+
+  let offLocal = false;
+  if (!reason && Number.isFinite(s.localFieldUt)) {
+    const unsettled = 1 + Math.exp(-(tMs - s.localSinceTMs) / (st.referenceSettleS * 1000));
+    if (Math.abs(r.fieldUt - s.localFieldUt) > st.fieldShare * s.localFieldUt * unsettled) reason = 'field-strength';
+    else if (s.localDipKnown && Math.abs(r.dipDeg - s.localDipDeg) > st.dipDeg * unsettled + r.dipSlackDeg) reason = 'dip';
+    offLocal = reason !== null;
+  }
+  // A jump back to a field that looks like the local one (or the Earth's, before there is one)
+  // from one that did not is a disturbance ending, not one beginning.
+  if (jumped && !reason && s.lastReadingOffLocal) { s.averageFieldUt = r.fieldUt; }
+  else if (jumped && !reason) reason = 'sudden-change';
+  s.lastReadingOffLocal = offLocal || (reason !== null && reason !== 'sudden-change');
+
+  // A field that sits steady away from the local one is the new normal: the phone is somewhere
+  // else now. With a gyroscope only if it turns as the phone does (a magnet carried with the phone
+  // does not), unless it is clearly nearer the model than the local field was: then the local
+  // field was the disturbance (the app opened beside a magnet), it takes a moment, and the heading
+  // it gave has nothing to defend.
+  const innovationBad = r.gyro && r.innovationSigmas > st.innovationSigmas;
+  const nearerModel = Number.isFinite(r.modelFieldUt)
+    && Math.abs(r.fieldUt - r.modelFieldUt) < 0.5 * Math.abs(s.localFieldUt - r.modelFieldUt)
+    && (!s.localDipKnown || !Number.isFinite(r.modelDipDeg) || Math.abs(r.dipDeg - r.modelDipDeg) <= Math.abs(s.localDipDeg - r.modelDipDeg) + st.dipDeg);
+  if (offLocal && !jumped && (nearerModel || !innovationBad)) {
+    if (s.offSinceTMs === Infinity || Math.abs(r.fieldUt - s.offFieldUt) > st.jumpUt) { s.offSinceTMs = tMs; s.offFieldUt = r.fieldUt; }
+    if (tMs - s.offSinceTMs >= (nearerModel ? st.clearAfterS : st.newNormalAfterS) * 1000) {
+      seed(s, r);
+      s.offSinceTMs = Infinity;
+      reason = null;
+      if (nearerModel) { s.agreedOnce = false; s.verified = false; }
     }
-    // The average follows clean readings only, so a lasting disturbance does not become "normal".
-    if (!reason) s.averageFieldUt += (1 - Math.exp(-dtS / st.averageTimeConstantS)) * (fieldUt - s.averageFieldUt);
+  } else if (!offLocal) {
+    s.offSinceTMs = Infinity;
   }
-  const innovationAbs = innovationDeg === null ? 0 : Math.abs(innovationDeg);
-  if (s.realigning && (!gyro || reason || innovationAbs < st.innovationDeg / 3)) s.realigning = false;
-  if (!reason && gyro && !s.realigning && innovationAbs > st.innovationDeg) {
-    if (s.innovationSinceTMs === Infinity) s.innovationSinceTMs = tMs;
-    const wait = (s.verified ? st.realignVerifiedAfterS : s.agreedOnce ? st.realignAfterS : 0) * 1000;
-    if (tMs - s.innovationSinceTMs < wait) reason = 'heading-innovation';
-    else { s.verified = false; s.realigning = true; } // the field corrects the heading, to be confirmed again
-  } else if (!reason && !s.realigning && innovationAbs < (2 / 3) * st.innovationDeg) {
-    // Only clear agreement restarts the wait: a heading off by about the gate, with noise
-    // carrying the innovation back and forth across it, would otherwise never be realigned.
-    s.innovationSinceTMs = Infinity;
-  }
-  if (!reason && gyro && innovationAbs <= st.innovationDeg) s.agreedOnce = true;
-  // A heading confirmed by a clean field agreeing closely (within a third of the gate) for a while is verified.
-  if (!reason && gyro && verifiable && innovationDeg !== null && Math.abs(innovationDeg) <= st.innovationDeg / 3) {
-    if (s.agreeSinceTMs === Infinity) s.agreeSinceTMs = tMs;
-    if (tMs - s.agreeSinceTMs >= st.verifyAfterS * 1000) s.verified = true;
+
+  if (r.gyro && Number.isFinite(r.headingSdDeg) && r.headingSdDeg > st.unverifyHeadingSdDeg) s.verified = false;
+  // The heading innovation, judged only on a field that otherwise looks clean.
+  if (!reason && r.gyro && Number.isFinite(r.innovationSigmas)) {
+    if (r.innovationSigmas > st.innovationSigmas) {
+      if (s.disagreeSinceTMs === Infinity) s.disagreeSinceTMs = tMs;
+      const waitS = s.verified ? st.realignVerifiedAfterS : s.agreedOnce ? st.realignAfterS : 0;
+      if (tMs - s.disagreeSinceTMs < waitS * 1000) reason = 'heading-innovation';
+      else { s.realign = true; s.verified = false; s.disagreeSinceTMs = Infinity; }
+    } else {
+      // Only clear agreement restarts the wait, so a heading off by about the gate, with noise
+      // carrying the innovation back and forth across it, is still realigned.
+      if (r.innovationSigmas < (2 / 3) * st.innovationSigmas) s.disagreeSinceTMs = Infinity;
+      s.agreedOnce = true;
+    }
+    if (!reason && r.verifiable && r.innovationSigmas <= 1) {
+      if (s.agreeSinceTMs === Infinity) s.agreeSinceTMs = tMs;
+      if (tMs - s.agreeSinceTMs >= st.verifyAfterS * 1000) s.verified = true;
+    } else {
+      s.agreeSinceTMs = Infinity;
+    }
   } else {
     s.agreeSinceTMs = Infinity;
   }
-  if (reason) {
-    if (!s.disturbed) s.sinceTMs = tMs;
-    s.disturbed = true;
-    s.reason = reason;
+
+  // A field that is not the local one starts a disturbance that lasts until it has been clean for
+  // a while. A heading innovation alone only leaves that one reading out: it is not a verdict on
+  // the field (the heading may be the one that is off), and the readings that agree must go on
+  // correcting it, or a drifting heading would lock itself out.
+  const innovationOnly = reason === 'heading-innovation';
+  if (reason && !innovationOnly) {
+    if (tMs - s.lastBadTMs > st.clearAfterS * 1000) s.onset = true;
+    if (!s.fieldDisturbed) s.sinceTMs = tMs;
+    s.fieldDisturbed = true;
+    s.fieldReason = reason;
     s.lastBadTMs = tMs;
-  } else if (s.disturbed && tMs - s.lastBadTMs > st.clearAfterS * 1000) {
-    s.disturbed = false;
-    s.reason = null;
+  } else if (s.fieldDisturbed && tMs - s.lastBadTMs > st.clearAfterS * 1000) {
+    s.fieldDisturbed = false;
+    s.cleanSinceTMs = tMs;
+  }
+  s.use = !s.fieldDisturbed && !innovationOnly;
+  s.steady = s.use && Number.isFinite(s.localFieldUt) && Math.abs(r.fieldUt - s.localFieldUt) <= (st.fieldShare / 3) * s.localFieldUt
+    && (!s.localDipKnown || Math.abs(r.dipDeg - s.localDipDeg) <= st.dipDeg / 3 + r.dipSlackDeg);
+  s.disturbed = s.fieldDisturbed || (innovationOnly && tMs - s.disagreeSinceTMs > st.clearAfterS * 500);
+  s.reason = s.fieldDisturbed ? s.fieldReason : s.disturbed ? 'heading-innovation' : null;
+  // Learning the local field: from readings trusted now, quickly at first (a running mean), then
+  // with the time constant, so that walking from room to room is followed.
+  if (s.use && !reason && Number.isFinite(s.localFieldUt)) {
+    s.localReadings++;
+    const k = Math.max(1 / s.localReadings, dtS > 0 ? 1 - Math.exp(-Math.min(dtS, 1) / st.referenceTimeConstantS) : 0);
+    const dB = r.fieldUt - s.localFieldUt;
+    s.localFieldUt += k * dB;
+    s.localFieldVarUt2 += k * (dB * dB - s.localFieldVarUt2);
+    if (r.dipTrusted) {
+      if (!s.localDipKnown) { s.localDipDeg = r.dipDeg; s.localDipKnown = true; }
+      else {
+        const dDip = r.dipDeg - s.localDipDeg;
+        s.localDipDeg += k * dDip;
+        s.localDipVarDeg2 += k * (dDip * dDip - s.localDipVarDeg2);
+      }
+    }
   }
   return s.disturbed;
 }
@@ -165,23 +324,28 @@ export function judgeInterference(
 export function forgetHeadingVerification(s: InterferenceState): void {
   s.verified = false;
   s.agreedOnce = false;
-  s.realigning = false;
-  s.innovationSinceTMs = Infinity;
+  s.disagreeSinceTMs = Infinity;
   s.agreeSinceTMs = Infinity;
-}
-
-/** The field is let in to a heading that never agreed with a clean one: set the heading from it, whole. */
-export function takesHeadingWhole(s: InterferenceState): boolean {
-  return s.realigning && !s.agreedOnce;
 }
 
 /**
  * The calibration in use changed: the strengths and dips judged so far were measured through
- * the old one, so a step between them and the next reading is the model's, not the world's.
+ * the old one, so a step to the next reading is the model's, not the world's. `forget`: the old
+ * one was none at all, so what was learned through it means nothing.
  */
-export function restartFieldHistory(s: InterferenceState): void {
+/** After a calibration change the local field counts as learned from this many readings: wide gates, quick learning, not a restart. */
+const RELEARN_READINGS = 20;
+
+export function restartFieldHistory(s: InterferenceState, forget = false): void {
   s.averageFieldUt = NaN;
+  if (forget) { s.localFieldUt = NaN; s.localDipKnown = false; }
+  // The local field is kept but relearned, with the gates wide meanwhile: a new calibration
+  // changes |B| by a few per cent, and forgetting it would let a disturbance seed it afresh.
+  s.localReadings = Math.min(s.localReadings, RELEARN_READINGS);
+  s.localSinceTMs = s.lastTMs;
+  s.offSinceTMs = Infinity;
   s.disturbed = false;
+  s.fieldDisturbed = false;
   s.reason = null;
   s.lastBadTMs = -Infinity;
 }

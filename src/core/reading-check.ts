@@ -45,3 +45,29 @@ export function checkVector(tMs: number, lastTMs: number, x: number, y: number, 
   if (n2 > maxNorm * maxNorm) return 'out-of-range';
   return null;
 }
+
+/**
+ * A real magnetometer has noise: one that repeats a value bit for bit for `frozenAfterMs` has
+ * stopped measuring (a driver that keeps sending its last value).
+ */
+export interface FrozenCheck {
+  readonly last: Float64Array;
+  sameSinceTMs: number;
+}
+
+export function createFrozenCheck(): FrozenCheck {
+  return { last: new Float64Array([NaN, NaN, NaN]), sameSinceTMs: -Infinity };
+}
+
+export function resetFrozenCheck(f: FrozenCheck): void {
+  f.sameSinceTMs = -Infinity;
+}
+
+/** Notes a reading; returns whether the sensor is frozen now. */
+export function isFrozen(f: FrozenCheck, tMs: number, x: number, y: number, z: number, frozenAfterMs: number): boolean {
+  const l = f.last;
+  if (x === l[0] && y === l[1] && z === l[2]) return tMs - f.sameSinceTMs > frozenAfterMs;
+  l[0] = x; l[1] = y; l[2] = z;
+  f.sameSinceTMs = tMs;
+  return false;
+}

@@ -3,7 +3,7 @@
  * types from here, never the worker's code.
  */
 import type { MagCalibration } from '../core/calibration/model';
-import type { EngineState } from '../core/engine';
+import type { EngineState } from '../core/engine-state';
 
 export const PROTOCOL_VERSION = 3;
 
@@ -53,7 +53,7 @@ export type ToWorker =
 export type DrawState = Pick<
   EngineState,
   | 'tMs' | 'headingDeg' | 'magneticHeadingDeg' | 'declinationDeg' | 'declinationSource' | 'axis'
-  | 'calibration' | 'accuracyDeg' | 'disturbed' | 'disturbedReason' | 'source' | 'fieldUt' | 'dipDeg' | 'tiltDeg' | 'fused' | 'noHeadingReason'
+  | 'calibration' | 'accuracyDeg' | 'disturbed' | 'disturbedReason' | 'source' | 'fieldUt' | 'dipDeg' | 'localFieldUt' | 'localDipDeg' | 'tiltDeg' | 'fused' | 'noHeadingReason'
   | 'gnssCourseDeg' | 'gnssSpeedMps' | 'courseDifferenceDeg'
 > & {
   modelName: string | null;

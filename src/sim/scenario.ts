@@ -78,10 +78,13 @@ export function magneticHeadingOf(r: M3, dirDevice: V3, declinationDeg: number):
   return t === null ? null : (((t - declinationDeg) % 360) + 360) % 360;
 }
 
-/** Smallest absolute difference of two headings, degrees. */
-export function headingError(a: number, b: number): number {
-  const d = Math.abs((((a - b) % 360) + 540) % 360 - 180);
-  return d;
+/**
+ * Smallest absolute difference of two headings, degrees. A missing heading (null, or anything
+ * not finite) is an infinite error: it never passes a bound, and never counts as covered.
+ */
+export function headingError(a: number | null, b: number): number {
+  if (a === null || !Number.isFinite(a)) return Infinity;
+  return Math.abs((((a - b) % 360) + 540) % 360 - 180);
 }
 
 /** Deterministic PRNG (mulberry32) and a normal deviate, for noise that repeats run to run. */

@@ -6,8 +6,8 @@
  * `npm run traces` writes them to tests/traces/synthetic/; the tests regenerate them in memory
  * and check that the committed files are exactly what this script makes.
  */
-import { attitude, readings, referenceDevice, rng, trueHeadingOf, worldField, type V3 } from '../tests/helpers/scenario';
-import type { FieldAtPoint } from '../src/core/declination';
+import { attitude, readings, referenceDevice, rng, trueHeadingOf, worldField, type V3 } from './scenario';
+import type { FieldAtPoint } from '../core/declination';
 
 export interface SyntheticSpec {
   name: string;

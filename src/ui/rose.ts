@@ -119,7 +119,8 @@ export class RoseView {
     const warn: string[] = [];
     if (s.noHeadingReason === 'os-uncalibrated') warn.push('The phone’s compass needs calibrating: wave it in a figure eight.');
     else if (s.noHeadingReason === 'vertical-axis') warn.push('Tilt the phone a little: straight up or down has no heading.');
-    if (shown !== null && s.disturbed) warn.push('Magnetic interference: move away from metal, magnets and electronics.');
+    if (s.noHeadingReason === 'disturbed-field') warn.push(`No heading: ${interferenceWhy(s)} Move away from metal, magnets and electronics; if it stays, calibrate (◎).`);
+    else if (shown !== null && s.disturbed) warn.push(`Magnetic interference: ${interferenceWhy(s)} Move away from metal, magnets and electronics.`);
     if (shown !== null && s.accuracyDeg !== null && s.accuracyDeg > 15 && !s.disturbed) warn.push(`Low accuracy (±${Math.round(s.accuracyDeg)}°).`);
     if (s.modelOutOfRange && s.declinationSource === 'wmm') warn.push(`The magnetic model ${s.modelName ?? ''} does not cover today: update the app.`);
     el.warnings.textContent = warn.join(' ');
@@ -176,5 +177,22 @@ export class RoseView {
     }
     // The dial turns against the heading so that its N points at north.
     this.el.dial.setAttribute('transform', `rotate(${(-this.drawnDeg).toFixed(2)})`);
+  }
+}
+
+/** Why the field is distrusted, in words a user can act on. */
+export function interferenceWhy(s: Pick<DrawState, 'disturbedReason' | 'fieldUt' | 'localFieldUt' | 'dipDeg' | 'localDipDeg' | 'expectedFieldUt'>): string {
+  const ref = Number.isFinite(s.localFieldUt) ? s.localFieldUt : s.expectedFieldUt;
+  switch (s.disturbedReason) {
+    case 'field-strength':
+      if (ref === null || !(ref > 0)) return 'the field is not as strong as the Earth\'s.';
+      return `the field is ${Math.round(Math.abs(s.fieldUt / ref - 1) * 100)}% ${s.fieldUt > ref ? 'stronger' : 'weaker'} than ${Number.isFinite(s.localFieldUt) ? 'it has been here' : 'the Earth\'s here'}.`;
+    case 'dip':
+      return Number.isFinite(s.localDipDeg)
+        ? `the field dips ${Math.round(Math.abs(s.dipDeg - s.localDipDeg))}° ${s.dipDeg > s.localDipDeg ? 'more' : 'less'} than it has been here.`
+        : 'the field dips at an angle the Earth\'s does not have here.';
+    case 'sudden-change': return 'the field just jumped, as when a magnet or a car goes by.';
+    case 'heading-innovation': return 'the field turned while the gyroscope says the phone did not.';
+    default: return 'the field is not the Earth\'s.';
   }
 }

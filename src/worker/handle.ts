@@ -48,6 +48,8 @@ export function drawState(ws: WorkerState): DrawState {
     fieldUt: s.fieldUt,
     tiltDeg: s.tiltDeg,
     dipDeg: s.dipDeg,
+    localFieldUt: s.localFieldUt,
+    localDipDeg: s.localDipDeg,
     disturbedReason: s.disturbedReason,
     gnssCourseDeg: s.gnssCourseDeg,
     gnssSpeedMps: s.gnssSpeedMps,

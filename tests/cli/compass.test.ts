@@ -82,14 +82,37 @@ describe('compass replay', () => {
     expect(r.stderr).toMatch(/calibration at the end: none/);
   });
 
-  it('--no-gyro leaves the gyroscope out: a recorded walk replays differently, with one line per magnetometer reading either way', () => {
+  it('--no-gyro leaves the gyroscope out: on a recorded walk, against its motion-capture truth, the fused lines are the closer ones, one line per magnetometer reading either way', () => {
     const walk = 'tests/traces/tyrex/nexus5_texting_nodist.trace.json.gz';
-    const a = compass('replay', walk), b = compass('replay', walk, '--no-gyro');
+    const cal = join(tmp, 'd1.json');
+    const c = compass('calibrate', 'tests/traces/tyrex/nexus5_magcal_d1.trace.json.gz');
+    expect(c.code).toBe(0);
+    writeFileSync(cal, c.stdout);
+    const a = compass('replay', walk, '--calibration', cal), b = compass('replay', walk, '--calibration', cal, '--no-gyro');
     expect(a.code).toBe(0);
     expect(b.code).toBe(0);
-    const la = a.stdout.trim().split('\n'), lb = b.stdout.trim().split('\n');
-    expect(la.length).toBe(lb.length);
-    expect(a.stdout).not.toBe(b.stdout);
+    const la = a.stdout.trim().split('\n').map((l) => JSON.parse(l)), lb = b.stdout.trim().split('\n').map((l) => JSON.parse(l));
+    const trace = JSON.parse(gunzipSync(readFileSync(join(ROOT, walk))).toString('utf8'));
+    expect(la.length).toBe(trace.magnetometer.length);
+    expect(lb.length).toBe(trace.magnetometer.length);
+    // The truth in force at a line's time (rows hold until the next); a missing heading never scores.
+    const truth: Array<[number, number | null]> = trace.truth.heading;
+    const mae = (lines: Array<{ t: number; heading: number | null }>) => {
+      let i = 0, sum = 0, n = 0;
+      for (const l of lines) {
+        while (i + 1 < truth.length && truth[i + 1][0] <= l.t) i++;
+        if (l.t < truth[0][0] + 5000 || truth[i][1] === null) continue;
+        expect(l.heading).not.toBeNull();
+        sum += Math.abs(((((l.heading! - truth[i][1]!) % 360) + 540) % 360) - 180);
+        n++;
+      }
+      return sum / n;
+    };
+    const fused = mae(la), plain = mae(lb);
+    console.log(`replay with the d1 calibration: MAE ${fused.toFixed(2)}° fused, ${plain.toFixed(2)}° with --no-gyro`);
+    expect(fused).toBeLessThan(2.5);
+    expect(plain).toBeLessThan(6);
+    expect(fused).toBeLessThan(plain);
   });
 
   it('--vehicle: with geolocation rows at driving speed the lines switch to source "gnss" and the course; without it they stay "magnetometer"', () => {

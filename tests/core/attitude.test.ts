@@ -1,13 +1,29 @@
 /**
  * Gyroscope fusion on physical scenarios with known answers: a phone turning at a known rate
- * with a 10 Hz magnetometer (Chrome's), a gyroscope with a bias, and the fallback without one.
+ * with a 10 Hz magnetometer (Chrome's), walks that never stop with a residual gyroscope bias, a
+ * start from a bent field, and the fallback without a gyroscope.
  */
 import { describe, expect, it } from 'vitest';
 import { CompassEngine } from '../../src/core/engine';
-import { createAttitude, gyroUpdate, noteMagDirection } from '../../src/core/attitude';
-import { attitude, headingError, readings, referenceDevice, rng, trueHeadingOf, worldField } from '../helpers/scenario';
+import { feedWalk, makeWalk, walkDefaults } from '../../src/sim/walk';
+import { attitude, headingError, readings, referenceDevice, rng, trueHeadingOf, worldField } from '../../src/sim/scenario';
 
 const FIELD = worldField(0, 60, 48);
+
+/** The engine's learned gyroscope bias, rad/s (its fusion state, read for the test). */
+function biasOf(e: CompassEngine): Float64Array {
+  return (e as unknown as { attitude: { biasRadS: Float64Array } }).attitude.biasRadS;
+}
+
+/** A device-frame disturbance that turns the horizontal field by about `deg` (a bent field). */
+function bendOf(r: number[], deg: number): [number, number, number] {
+  // The field's horizontal part turned by deg, minus the field: in the world, then into the device.
+  const f = worldField(walkDefaults.declinationDeg, walkDefaults.inclinationDeg, walkDefaults.fieldUt);
+  const c = Math.cos(rad(deg)), s = Math.sin(rad(deg));
+  const turned = [f[0] * c + f[1] * s, -f[0] * s + f[1] * c, f[2]];
+  const d = [turned[0] - f[0], turned[1] - f[1], 0];
+  return [r[0] * d[0] + r[3] * d[1] + r[6] * d[2], r[1] * d[0] + r[4] * d[1] + r[7] * d[2], r[2] * d[0] + r[5] * d[1] + r[8] * d[2]];
+}
 const rad = (d: number) => (d * Math.PI) / 180;
 
 /** A flat phone turning clockwise at `rateDegS` from heading 0, mag at 10 Hz, acc and gyro at 60 Hz. */
@@ -51,27 +67,44 @@ describe('gyroscope fusion', () => {
     expect(worstPlain).toBeGreaterThan(3);
   });
 
-  it('learns a gyroscope bias while the phone is still (gyroscope, accelerometer and field all steady)', () => {
-    const s = createAttitude();
-    const bias = [0.006, -0.01, 0.008]; // 0.8°/s in all
-    for (let k = 0; k < 6000; k++) {
-      if (k % 5 === 0) noteMagDirection(s, k * 10, 10, 20, -40);
-      gyroUpdate(s, k * 10, bias[0], bias[1], bias[2]);
+  it('learns a residual gyroscope bias of 0.5°/s and 2°/s while the phone is walked and never still, and the heading stays right', () => {
+    for (const degS of [0.5, 2]) {
+      const b = rad(degS);
+      const bias: [number, number, number] = [b, -b, b];
+      const walk = makeWalk({ ...walkDefaults, seed: 7, seconds: 90, gyroBiasRadS: bias });
+      const e = new CompassEngine({ backgroundCalibration: false, axisMode: 'screen-up' });
+      e.setManualDeclination(walkDefaults.declinationDeg);
+      const errs: number[] = [];
+      feedWalk(walk, e, (t) => { if (t > 60_000) errs.push(headingError(e.state.headingDeg, walk.truthAt(t))); });
+      const learned = Array.from(biasOf(e));
+      const worst = Math.max(...errs);
+      console.log(`walking with a ${degS}°/s bias: learned (${learned.map((x) => (x / rad(1)).toFixed(2)).join(', ')}) °/s; worst heading error in the last 30 s ${worst.toFixed(2)}°`);
+      // Within a tenth of the bias (plus the 0.03°/s a noisy minute leaves): the rest is taken up by the field's corrections.
+      for (let i = 0; i < 3; i++) expect(Math.abs(learned[i] - bias[i])).toBeLessThan(0.1 * Math.abs(bias[i]) + rad(0.03));
+      expect(worst).toBeLessThan(2);
     }
-    for (let i = 0; i < 3; i++) expect(s.biasRadS[i]).toBeCloseTo(bias[i], 4);
   });
 
-  it('does not mistake a slow turn for a bias: the field moves, so nothing is learned', () => {
-    const s = createAttitude();
-    for (let k = 0; k < 6000; k++) {
-      const a = (k * 10 / 1000) * 0.03; // 1.7°/s about the vertical
-      if (k % 5 === 0) noteMagDirection(s, k * 10, 20 * Math.sin(a), 20 * Math.cos(a), -40);
-      gyroUpdate(s, k * 10, 0, 0, -0.03);
-    }
-    expect(Math.hypot(s.biasRadS[0], s.biasRadS[1], s.biasRadS[2])).toBeLessThan(0.003);
+  it('does not mistake a start-up correction for a bias: a heading that starts 40° off (a bent first field) is put right, and the unbiased gyroscope stays unbiased', () => {
+    const walk = makeWalk({ ...walkDefaults, seed: 3, seconds: 40, disturbanceUt: (tS, r) => (tS < 2 ? bendOf(r, 40) : [0, 0, 0]) });
+    const e = new CompassEngine({ backgroundCalibration: false, axisMode: 'screen-up' });
+    e.setManualDeclination(walkDefaults.declinationDeg);
+    const late: number[] = [];
+    feedWalk(walk, e, (t) => { if (t > 20_000) late.push(headingError(e.state.headingDeg, walk.truthAt(t))); });
+    const learned = Array.from(biasOf(e));
+    console.log(`start 40° off: learned bias (${learned.map((x) => (x / rad(1)).toFixed(2)).join(', ')}) °/s, worst error after 20 s ${Math.max(...late).toFixed(2)}°`);
+    for (const x of learned) expect(Math.abs(x)).toBeLessThan(rad(0.1));
+    expect(Math.max(...late)).toBeLessThan(1.5);
   });
 
-  it('a biased gyroscope does not pull the heading away while still: the magnetometer holds it', () => {
+  it('does not mistake a slow turn for a bias: the gyroscope is right and nothing is learned', () => {
+    const e = new CompassEngine({ backgroundCalibration: false });
+    turning(e, { rateDegS: 1.7, seconds: 60, gyro: true, noiseUt: 0.4 });
+    const b = biasOf(e);
+    expect(Math.hypot(b[0], b[1], b[2])).toBeLessThan(rad(0.05));
+  });
+
+  it('a biased gyroscope (0.8°/s) does not pull the heading away while the phone lies still: stillness reads the bias', () => {
     const e = new CompassEngine({ backgroundCalibration: false });
     turning(e, { rateDegS: 0, seconds: 30, gyro: true, gyroBiasRadS: rad(0.8), noiseUt: 0.4 });
     expect(headingError(e.state.magneticHeadingDeg!, 0)).toBeLessThan(0.5);

@@ -9,8 +9,8 @@ import { fit4, fit7, fit10 } from '../../src/core/calibration/fit';
 import { det3 } from '../../src/core/calibration/linalg';
 import { CompassEngine } from '../../src/core/engine';
 import { nodeMagneticModel } from '../../src/cli/node-model';
-import { type Distortion, latticeOrientation, randomDistortion, tumble } from '../helpers/tumble';
-import { type M3, attitude, headingError, readings, referenceDevice, rng, trueHeadingOf, worldField } from '../helpers/scenario';
+import { type Distortion, latticeOrientation, randomDistortion, tumble } from '../../src/sim/tumble';
+import { type M3, attitude, headingError, readings, referenceDevice, rng, trueHeadingOf, worldField } from '../../src/sim/scenario';
 
 function calibrate(rows: ReturnType<typeof tumble>) {
   const c = new Calibrator();

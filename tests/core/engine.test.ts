@@ -2,7 +2,7 @@ import { describe, expect, it } from 'vitest';
 import { CompassEngine } from '../../src/core/engine';
 import { nodeMagneticModel } from '../../src/cli/node-model';
 import { createIdentityCalibration } from '../../src/core/calibration/model';
-import { attitude, headingError, readings, referenceDevice, trueHeadingOf, worldField } from '../helpers/scenario';
+import { attitude, headingError, readings, referenceDevice, trueHeadingOf, worldField } from '../../src/sim/scenario';
 
 const model = nodeMagneticModel();
 const WHEN = Date.UTC(2026, 5, 1);

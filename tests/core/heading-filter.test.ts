@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import { createHeadingFilter, updateHeadingFilter, type HeadingFilterKind } from '../../src/core/heading-filter';
-import { headingError, rng } from '../helpers/scenario';
+import { headingError, rng } from '../../src/sim/scenario';
 
 const KINDS: HeadingFilterKind[] = ['an4248', 'adaptive'];
 

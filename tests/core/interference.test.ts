@@ -5,32 +5,35 @@
  */
 import { describe, expect, it } from 'vitest';
 import { CompassEngine } from '../../src/core/engine';
-import { createInterference, defaultInterferenceSettings, judgeInterference } from '../../src/core/interference';
+import { defaultEngineSettings } from '../../src/core/engine';
+import { createFieldReading, createInterference, defaultInterferenceSettings, judgeInterference } from '../../src/core/interference';
 import { nodeMagneticModel } from '../../src/cli/node-model';
-import { attitude, headingError, readings, referenceDevice, rng, trueHeadingOf, worldField } from '../helpers/scenario';
+import { attitude, headingError, readings, referenceDevice, rng, trueHeadingOf, worldField } from '../../src/sim/scenario';
 
 const model = nodeMagneticModel();
 const WHEN = Date.UTC(2026, 5, 1);
 const HELSINKI = { lat: 60.17, lon: 24.94 };
-const f = model.fieldAt(HELSINKI.lat, HELSINKI.lon, 0, WHEN);
-const FIELD = worldField(f.declinationDeg, f.inclinationDeg, f.totalIntensityNt / 1000);
+/** The tyrex room's place: a dip of 61°, so the horizontal field is half the whole. */
+const GRENOBLE = { lat: 45.19, lon: 5.73 };
 
-interface Out { tS: number; err: number | null; disturbed: boolean; accuracy: number | null; heading: number | null }
+interface Out { tS: number; err: number; disturbed: boolean; accuracy: number | null; heading: number | null; noHeading: string | null }
 
 /**
  * A phone held still at heading 70° (slowly swaying ±10° so the gyroscope has work), for 40 s;
  * `extraUt(t)` is added to the field in the device frame (the disturbance).
  */
-function run(gyro: boolean, extraUt: (tS: number) => [number, number, number]): Out[] {
+function run(gyro: boolean, extraUt: (tS: number) => [number, number, number], place = HELSINKI): Out[] {
   const e = new CompassEngine({ backgroundCalibration: false }, model);
-  e.position(HELSINKI.lat, HELSINKI.lon, 0, WHEN);
+  e.position(place.lat, place.lon, 0, WHEN);
+  const here = model.fieldAt(place.lat, place.lon, 0, WHEN);
+  const field = worldField(here.declinationDeg, here.inclinationDeg, here.totalIntensityNt / 1000);
   const r = rng(3);
   const out: Out[] = [];
   const yawAt = (tS: number) => 70 + 10 * Math.sin((2 * Math.PI * tS) / 8);
   for (let k = 0; k <= 40 * 100; k++) {
     const tS = k / 100, tMs = 1000 + k * 10;
     const att = attitude(yawAt(tS), 4, -3);
-    const { mag, acc } = readings(att, FIELD);
+    const { mag, acc } = readings(att, field);
     e.accelerometer(tMs, acc[0] + 0.04 * r.normal(), acc[1] + 0.04 * r.normal(), acc[2] + 0.04 * r.normal());
     if (gyro) {
       const w = ((-2 * Math.PI * 10) / 8) * Math.cos((2 * Math.PI * tS) / 8) * (Math.PI / 180);
@@ -41,14 +44,15 @@ function run(gyro: boolean, extraUt: (tS: number) => [number, number, number]): 
       e.magnetometer(tMs, mag[0] + x[0] + 0.4 * r.normal(), mag[1] + x[1] + 0.4 * r.normal(), mag[2] + x[2] + 0.4 * r.normal());
       const truth = trueHeadingOf(att, referenceDevice('screen-up', 0))!;
       const s = e.state;
-      out.push({ tS, err: s.headingDeg === null ? null : headingError(s.headingDeg, truth), disturbed: s.disturbed, accuracy: s.accuracyDeg, heading: s.headingDeg });
+      // A missing heading is an infinite error (headingError), never within any accuracy.
+      out.push({ tS, err: headingError(s.headingDeg, truth), disturbed: s.disturbed, accuracy: s.accuracyDeg, heading: s.headingDeg, noHeading: s.noHeadingReason });
     }
   }
   return out;
 }
 
 const during = (o: Out[], a: number, b: number) => o.filter((x) => x.tS >= a && x.tS < b);
-const worst = (o: Out[]) => Math.max(...o.map((x) => x.err ?? 180));
+const worst = (o: Out[]) => Math.max(...o.map((x) => x.err));
 const ZERO: [number, number, number] = [0, 0, 0];
 
 describe('interference', () => {
@@ -56,51 +60,68 @@ describe('interference', () => {
     for (const gyro of [true, false]) {
       const o = during(run(gyro, () => ZERO), 3, 40);
       expect(o.filter((x) => x.disturbed).length).toBe(0);
-      expect(o.filter((x) => x.err! <= x.accuracy!).length / o.length).toBeGreaterThan(0.68);
+      expect(o.filter((x) => x.err <= x.accuracy!).length / o.length).toBeGreaterThan(0.68);
     }
   });
 
-  it('a magnet brought close and left there (a 30 µT step at 10-25 s): flagged at once, the heading held, back without a jump', () => {
+  it('a magnet brought close and left there (a 30 µT step at 10-25 s): flagged throughout; the gyroscope carries the heading; without one it is held at most 3 s, then, bent past following, there is none', () => {
     const magnet = (tS: number): [number, number, number] => (tS >= 10 && tS < 25 ? [30, -15, -25] : ZERO);
     for (const gyro of [true, false]) {
       const o = run(gyro, magnet);
       const d = during(o, 10, 25);
-      expect(d[0].disturbed).toBe(true);
       expect(d.every((x) => x.disturbed)).toBe(true);
-      // With the gyroscope the swaying phone is followed through it; without, the heading is held,
-      // so the sway (±10°) shows as error, and the stated accuracy must say so.
-      if (gyro) expect(worst(d)).toBeLessThan(2);
-      else expect(d.filter((x) => x.err! <= x.accuracy!).length / d.length).toBeGreaterThan(0.9);
-      // The stated accuracy widens while the field is distrusted.
       const cleanAcc = during(o, 3, 10).reduce((a, x) => a + x.accuracy!, 0) / during(o, 3, 10).length;
-      expect(Math.min(...d.map((x) => x.accuracy!))).toBeGreaterThan(cleanAcc + 2);
-      // Cleared within a couple of seconds of the magnet going, and no jump on the way back.
-      const after = during(o, 27, 40);
-      expect(after.every((x) => !x.disturbed)).toBe(true);
-      // No jump on the way back: no worse than the same phone with no magnet at all.
+      if (gyro) {
+        // The swaying phone is followed through it; the stated accuracy does not narrow while
+        // only the gyroscope carries the heading, and covers the error.
+        expect(worst(d)).toBeLessThan(2);
+        expect(Math.min(...d.map((x) => x.accuracy!))).toBeGreaterThanOrEqual(0.95 * cleanAcc);
+        expect(d.every((x) => x.err <= x.accuracy!)).toBe(true);
+      } else {
+        // Held for the first seconds (the sway shows as error, inside the stated accuracy) ...
+        const held = during(o, 10, 10 + defaultEngineSettings.maxHoldS);
+        expect(new Set(held.map((x) => x.heading)).size).toBe(1);
+        expect(held.every((x) => x.err <= x.accuracy!)).toBe(true);
+        // ... then this field (a disturbance of at least 25 µT beside a 14 µT horizontal field) is
+        // too bent to follow: no heading, and the reason, rather than a needle 150° off.
+        const after = during(o, 10 + defaultEngineSettings.maxHoldS + 0.5, 25);
+        expect(after.every((x) => x.heading === null && x.noHeading === 'disturbed-field')).toBe(true);
+      }
+      // Cleared within a couple of seconds of the magnet going, and no jump on the way back:
+      // no worse than the same phone with no magnet at all.
+      expect(during(o, 27, 40).every((x) => !x.disturbed)).toBe(true);
       expect(worst(during(o, 27, 40))).toBeLessThan(worst(during(run(gyro, () => ZERO), 27, 40)) + 1);
-      console.log(`magnet step, ${gyro ? 'gyroscope' : 'no gyroscope'}: worst error during ${worst(d).toFixed(2)}°, after ${worst(during(o, 25, 40)).toFixed(2)}°`);
+      console.log(`magnet step, ${gyro ? 'gyroscope' : 'no gyroscope'}: worst error during ${worst(d).toFixed(2)}°, after ${worst(during(o, 27, 40)).toFixed(2)}°`);
     }
   });
 
-  it('a magnet there from the start (the app opened beside it), then taken away: trusted again within two seconds, its doubt gone (with a gyroscope) or fading', () => {
-    // The first readings are disturbed, so they say nothing about the Earth's field; the clean
-    // field that follows is not a "sudden change" from them.
+  it('without a gyroscope a lasting disturbance small beside the horizontal field (15 µT straight down a flat phone where H is 23 µT) is held for 3 s, then followed again, still flagged, with the ± widened to cover it', () => {
+    // Along the device's z, which is nearly vertical: the strength is 28% off, the direction barely.
+    const magnet = (tS: number): [number, number, number] => (tS >= 10 && tS < 30 ? [0, 0, -15] : ZERO);
+    const o = run(false, magnet, GRENOBLE);
+    const following = during(o, 10 + defaultEngineSettings.maxHoldS + 0.5, 30);
+    // Not a frozen needle: it moves with the swaying phone again.
+    const headings = following.map((x) => x.heading!);
+    expect(Math.max(...headings) - Math.min(...headings)).toBeGreaterThan(10);
+    expect(following.every((x) => x.disturbed && x.heading !== null)).toBe(true);
+    expect(following.filter((x) => x.err <= x.accuracy!).length / following.length).toBeGreaterThan(0.68);
+  });
+
+  it('a magnet there from the start (the app opened beside it): no heading until the field is clean, then trusted within two seconds', () => {
+    // The first readings are disturbed, so they say nothing about the Earth's field; a heading
+    // started from them has nothing to show. The clean field that follows is not a "sudden
+    // change" from them.
     const magnet = (tS: number): [number, number, number] => (tS < 3 ? [30, -15, -25] : ZERO);
     for (const gyro of [true, false]) {
       const o = run(gyro, magnet);
-      expect(during(o, 0, 3).every((x) => x.disturbed)).toBe(true);
-      expect(during(o, 5, 40).every((x) => !x.disturbed)).toBe(true);
+      expect(during(o, 0, 3).every((x) => x.disturbed && x.heading === null)).toBe(true);
+      expect(during(o, 5, 40).every((x) => !x.disturbed && x.heading !== null)).toBe(true);
       const clean = during(run(gyro, () => ZERO), 8, 40);
       expect(worst(during(o, 8, 40))).toBeLessThan(worst(clean) + 1);
-      // And says so. With a gyroscope the heading is set from the first clean field and the
-      // accuracy is back at once to what the same phone states with no magnet. Without one the
-      // field just after a disturbance may still be bent, so the doubt fades over seconds (and
-      // covers the error meanwhile), not ±180° for ever.
+      // And says so: the accuracy is soon what the same phone states with no magnet, and covers.
       const cleanAcc = Math.max(...clean.map((x) => x.accuracy!)) + 1;
-      const back = during(o, gyro ? 6 : 25, 40);
-      expect(Math.max(...back.map((x) => x.accuracy!))).toBeLessThan(cleanAcc);
-      expect(during(o, 4, 40).every((x) => x.err! <= x.accuracy!)).toBe(true);
+      expect(Math.max(...during(o, 8, 40).map((x) => x.accuracy!))).toBeLessThan(cleanAcc);
+      expect(during(o, 5, 40).every((x) => x.err <= x.accuracy!)).toBe(true);
     }
   });
 
@@ -125,26 +146,42 @@ describe('interference', () => {
     expect(o.at(-1)!.disturbed).toBe(true);
     // Honest throughout: the error stays inside the stated accuracy.
     const d = during(o, 3, 40);
-    expect(d.filter((x) => x.err! <= x.accuracy!).length / d.length).toBeGreaterThan(0.9);
+    expect(d.filter((x) => x.err <= x.accuracy!).length / d.length).toBeGreaterThan(0.9);
   });
 });
 
 describe('the innovation gate on its own', () => {
-  it('a heading about one gate off (noise carrying the disagreement back and forth across 15°) is still realigned after the wait', () => {
+  it('a heading about one gate off (noise carrying the disagreement back and forth across 3σ) is still realigned after the wait', () => {
     // Clean strength and dip, a gyroscope, a heading that has agreed with the field before (so
-    // it is defended for 5 s) and now disagrees by 15° ± 2° at 10 Hz.
+    // it is defended for a few seconds) and now disagrees by 3σ ± 0.4σ at 10 Hz.
     const s = createInterference();
-    const expectedUt = 50, dip = 70;
+    const r = createFieldReading();
+    Object.assign(r, { fieldUt: 50, dipDeg: 70, dipTrusted: true, modelFieldUt: 50, modelDipDeg: 70, gyro: true, headingSdDeg: 1, verifiable: false });
     let t = 0;
-    for (; t < 2000; t += 100) judgeInterference(s, t, expectedUt, dip, expectedUt, dip, true, 0.5);
+    for (; t < 2000; t += 100) { r.tMs = t; r.innovationSigmas = 0.5; judgeInterference(s, r); }
     expect(s.agreedOnce).toBe(true);
     let realignedAtMs = Infinity;
-    const r = rng(4);
+    const noise = rng(4);
     for (const start = t; t < start + 15_000; t += 100) {
-      judgeInterference(s, t, expectedUt, dip, expectedUt, dip, true, 15 + 2 * (2 * r.uniform() - 1));
-      if (s.realigning) { realignedAtMs = t - start; break; }
+      r.tMs = t; r.innovationSigmas = 3 + 0.4 * (2 * noise.uniform() - 1);
+      judgeInterference(s, r);
+      if (s.realign) { realignedAtMs = t - start; break; }
     }
     expect(realignedAtMs).toBeGreaterThanOrEqual(defaultInterferenceSettings.realignAfterS * 1000);
     expect(realignedAtMs).toBeLessThan(defaultInterferenceSettings.realignAfterS * 1000 + 1000);
+  });
+
+  it('a field that disagrees with the heading but agrees now and then still corrects it: the disagreeing readings are left out, not the field', () => {
+    const s = createInterference();
+    const r = createFieldReading();
+    Object.assign(r, { fieldUt: 50, dipDeg: 70, dipTrusted: true, modelFieldUt: 50, modelDipDeg: 70, gyro: true, headingSdDeg: 1, verifiable: false });
+    let used = 0;
+    for (let t = 0; t < 10_000; t += 100) {
+      r.tMs = t; r.innovationSigmas = (t / 100) % 2 === 0 ? 4 : 1;
+      judgeInterference(s, r);
+      if (s.use) used++;
+    }
+    // Every agreeing reading is used; a heading innovation alone starts no disturbance.
+    expect(used).toBeGreaterThanOrEqual(49);
   });
 });

@@ -7,7 +7,7 @@
 import { describe, expect, it } from 'vitest';
 import { CompassEngine } from '../../src/core/engine';
 import { nodeMagneticModel } from '../../src/cli/node-model';
-import { type M3, attitude, headingError, referenceDevice, trueHeadingOf } from '../helpers/scenario';
+import { type M3, attitude, headingError, referenceDevice, trueHeadingOf } from '../../src/sim/scenario';
 
 const model = nodeMagneticModel();
 const WHEN = Date.UTC(2026, 5, 1);

@@ -1,7 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import { createTiltResult, tiltHeadingEuler, tiltHeadingVector } from '../../src/core/tilt';
 import type { Axis, ScreenAngleDeg } from '../../src/core/frames';
-import { attitude, headingError, magneticHeadingOf, readings, referenceDevice, rng, worldField } from '../helpers/scenario';
+import { attitude, headingError, magneticHeadingOf, readings, referenceDevice, rng, worldField } from '../../src/sim/scenario';
 
 const PLACES = [
   { name: 'Espoo 60°N', d: 9.6, i: 74.5, f: 52.3 },

@@ -22,6 +22,11 @@ const declinationAt = (lat: number, lon: number) => model.fieldAt(lat, lon, 0, D
 const wrap = (d: number) => ((((d % 360) + 540) % 360) - 180);
 const BERLIN = { latitude: 52.52, longitude: 13.405 };
 const CAPE_TOWN = { latitude: -33.9249, longitude: 18.4241 };
+/** The field Cape Town has (the WMM's): weak, and pointing up out of the ground, as south of the magnetic equator. */
+const CAPE_TOWN_FIELD = (() => {
+  const f = model.fieldAt(CAPE_TOWN.latitude, CAPE_TOWN.longitude, 0, Date.now());
+  return { horizontalUt: f.horizontalIntensityNt / 1000, downUt: f.downNt / 1000 };
+})();
 
 /** Init scripts that take APIs away, so each source path can be reached in one browser. */
 function withoutMagnetometer() {
@@ -238,7 +243,7 @@ describe.skipIf(!haveChrome)('the app in Chromium', () => {
       const { page, cdp } = await openApp(context, url, { overrides: ['magnetometer', 'accelerometer'] });
       const decl = declinationAt(CAPE_TOWN.latitude, CAPE_TOWN.longitude);
       expect(decl).toBeLessThan(-20);
-      let d = await feedUntil(page, cdp, flatReadings(0, { horizontalUt: 10, downUt: 22 }), (x) => x.declination !== '' && x.magneticHeading !== '');
+      let d = await feedUntil(page, cdp, flatReadings(0, CAPE_TOWN_FIELD), (x) => x.declination !== '' && x.magneticHeading !== '');
       expect(Number(d.declination)).toBeCloseTo(decl, 1);
       expect(headingError(Number(d.trueHeading), decl)).toBeLessThan(0.5);
       // The next start, with location now refused: the stored position gives true north at once.
@@ -384,8 +389,11 @@ describe.skipIf(!haveChrome)('the app in Chromium', () => {
     it('guided: the rings fill as the phone tumbles, a fit is found, stored, and used on the next start; reset forgets it', async () => {
       const { context, page, cdp } = await open(['magnetometer', 'accelerometer']);
       const offset: [number, number, number] = [35, -20, 60];
-      // The phone's own hard iron is there from the start: uncalibrated, flat and north reads off.
-      await feedUntil(page, cdp, { acc: [0, 0, 9.81], mag: [offset[0], 19 + offset[1], -46 + offset[2]] }, (x) => x.magneticHeading !== '');
+      // The phone's own hard iron is there from the start: uncalibrated, the field it reads is
+      // nothing like the Earth's here, so there is no heading, and the page says why and what to do.
+      const before = await feedUntil(page, cdp, { acc: [0, 0, 9.81], mag: [offset[0], 19 + offset[1], -46 + offset[2]] }, (x) => /^No heading: the field/.test(x.warnings));
+      expect(before.digits).toBe('---');
+      expect(before.warnings).toMatch(/calibrate/);
       await page.click('#open-calibration');
       expect(await page.isVisible('#calibration')).toBe(true);
       // Turn until the screen says the calibration is good, as a user would (at most four rounds;
@@ -533,7 +541,7 @@ describe.skipIf(!haveChrome)('the app in Chromium', () => {
         const parsed = JSON.parse(manifest.data ?? '{}') as { display: string; icons: { sizes: string; purpose?: string }[] };
         expect(parsed.display).toBe('standalone');
         expect(parsed.icons.map((i) => `${i.sizes} ${i.purpose ?? 'any'}`)).toEqual(expect.arrayContaining(['192x192 any', '512x512 any', '192x192 maskable', '512x512 maskable']));
-        await feedUntil(page, cdp, flatReadings(0, { horizontalUt: 10, downUt: 22 }), (x) => x.declination !== '');
+        await feedUntil(page, cdp, flatReadings(0, CAPE_TOWN_FIELD), (x) => x.declination !== '');
         // The service worker has cached everything and controls the page.
         await page.evaluate(() => navigator.serviceWorker.ready);
         await expect.poll(() => page.evaluate(() => document.body.dataset.offlineReady), { timeout: 15_000 }).toBe('true');
@@ -545,7 +553,7 @@ describe.skipIf(!haveChrome)('the app in Chromium', () => {
         await context.clearPermissions();
         await context.grantPermissions(['accelerometer', 'gyroscope', 'magnetometer']);
         await page.reload();
-        const d = await feedUntil(page, cdp, flatReadings(30, { horizontalUt: 10, downUt: 22 }), (x) => near('magneticHeading', 30, 0.5)(x) && x.trueHeading !== '');
+        const d = await feedUntil(page, cdp, flatReadings(30, CAPE_TOWN_FIELD), (x) => near('magneticHeading', 30, 0.5)(x) && x.trueHeading !== '');
         expect(Number(d.declination)).toBeCloseTo(declinationAt(CAPE_TOWN.latitude, CAPE_TOWN.longitude), 1);
         await context.setOffline(false);
       } finally {

@@ -7,7 +7,7 @@ import { existsSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { build, preview, type PreviewServer } from 'vite';
 import type { Browser, BrowserContext, CDPSession, Page } from 'playwright-core';
-import { latticeOrientation } from '../helpers/tumble';
+import { latticeOrientation } from '../../src/sim/tumble';
 
 export const CHROME = process.env.CHROME_BIN ?? '/usr/bin/chromium';
 export const haveChrome = existsSync(CHROME);

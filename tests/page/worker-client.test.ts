@@ -8,8 +8,8 @@ import { WorkerClient, type WorkerLike } from '../../src/page/worker-client';
 import { createWorkerState, events, handle } from '../../src/worker/handle';
 import { type DrawState, type FromWorker, READING_STRIDE, ReadingKind, type ToWorker } from '../../src/protocol/messages';
 import { nodeMagneticModel } from '../../src/cli/node-model';
-import { attitude, readings, worldField } from '../helpers/scenario';
-import { randomDistortion, tumble } from '../helpers/tumble';
+import { attitude, readings, worldField } from '../../src/sim/scenario';
+import { randomDistortion, tumble } from '../../src/sim/tumble';
 import type { MagCalibration } from '../../src/core/calibration/model';
 
 const model = nodeMagneticModel();

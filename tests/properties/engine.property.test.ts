@@ -13,7 +13,7 @@ import { TraceError, readTrace } from '../../src/core/trace';
 import { createWorkerState, handle } from '../../src/worker/handle';
 import { READING_STRIDE } from '../../src/protocol/messages';
 import { nodeMagneticModel } from '../../src/cli/node-model';
-import { attitude, readings, worldField } from '../helpers/scenario';
+import { attitude, readings, worldField } from '../../src/sim/scenario';
 
 const model = nodeMagneticModel();
 const RUNS = Number(process.env.FC_RUNS ?? 200);

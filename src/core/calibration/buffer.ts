@@ -1,7 +1,7 @@
 /**
  * The orientation-diverse sample buffer. A reading is kept only when the attitude has changed
- * enough since the last kept one (the thesis's accelerometer gate: a phone lying still, or
- * only turning about the vertical, adds nothing new about the z offset), and samples are
+ * enough since the last kept one (the thesis's accelerometer gate, and the field's direction
+ * about the offset estimate once there is one), and samples are
  * binned by the direction of (raw − centre) on an equal-area grid, each bin holding a few, so
  * that no orientation dominates and memory is fixed. The centre is the best offset estimate
  * so far; when it moves, the samples are binned again.
@@ -14,7 +14,7 @@ export interface SampleBufferSettings {
   sectors: number;
   /** Samples kept per bin (the newest). */
   perBin: number;
-  /** A reading is a new sample only when gravity has turned this far since the last one, degrees. */
+  /** A reading is a new sample only when gravity, or the field about the centre, has turned this far since the last one, degrees. */
   minAttitudeChangeDeg: number;
   /** Re-bin when the centre moves more than this, µT. */
   rebinUt: number;
@@ -39,6 +39,8 @@ export class SampleBuffer {
   private readonly centre = new Float64Array(3);
   private readonly lastGravity = new Float64Array(3);
   private haveLastGravity = false;
+  private readonly lastField = new Float64Array(3);
+  private haveLastField = false;
   /**
    * Whether the centre is an offset estimate yet. Until it is, binning around the origin
    * would put every sample of a phone with a 400 µT offset into one bin, so samples are kept
@@ -99,12 +101,21 @@ export class SampleBuffer {
     const gn = Math.sqrt(gx * gx + gy * gy + gz * gz);
     if (!(gn > 0) || !Number.isFinite(x + y + z)) return false;
     const ux = gx / gn, uy = gy / gn, uz = gz / gn;
-    if (this.haveLastGravity) {
+    // Once there is a centre, the field's own direction about it counts too: a phone turned only
+    // about the vertical says nothing new about the vertical offset, but it does about the
+    // horizontal ones, which an offset-only update can use (a hard iron that moved since the
+    // calibration was made).
+    const fx = x - this.centre[0], fy = y - this.centre[1], fz = z - this.centre[2];
+    const fn = Math.sqrt(fx * fx + fy * fy + fz * fz);
+    const fieldTurned = this.centred && fn > 0 && this.haveLastField
+      && (fx * this.lastField[0] + fy * this.lastField[1] + fz * this.lastField[2]) / fn <= this.cosMinChange;
+    if (this.haveLastGravity && !fieldTurned) {
       const c = ux * this.lastGravity[0] + uy * this.lastGravity[1] + uz * this.lastGravity[2];
       if (c > this.cosMinChange) return false;
     }
     this.lastGravity[0] = ux; this.lastGravity[1] = uy; this.lastGravity[2] = uz;
     this.haveLastGravity = true;
+    if (fn > 0) { this.lastField[0] = fx / fn; this.lastField[1] = fy / fn; this.lastField[2] = fz / fn; this.haveLastField = true; }
     this.place(tMs, x, y, z);
     return true;
   }
@@ -166,6 +177,7 @@ export class SampleBuffer {
     this.used.fill(0);
     this.count = 0;
     this.haveLastGravity = false;
+    this.haveLastField = false;
     this.centred = false;
   }
 }

@@ -6,7 +6,7 @@
  */
 import { type MagCalibration, type CalibrationQuality } from './model';
 import { SampleBuffer, type SampleBufferSettings } from './buffer';
-import { type FitResult, type Solver, fit, fit4, fitErrorPercent } from './fit';
+import { type FitResult, type Solver, fit, fit4, fitOffset, shapeErrorPercent } from './fit';
 import { jacobiEigen } from './linalg';
 
 export interface CalibratorSettings {
@@ -32,6 +32,14 @@ export interface CalibratorSettings {
   minNewSamples: number;
   /** A calibration's claim on its coverage fades with this time constant, so a changed phone is relearned, ms. */
   ageTimeConstantMs: number;
+  /**
+   * An offset-only update is tried only when today's samples put the kept calibration's shape
+   * error above this, percent, and must bring it down to `offsetOnlyShare` of it ...
+   */
+  offsetOnlyAboveErrorPercent: number;
+  offsetOnlyShare: number;
+  /** ... and move the offset by at most this much, µT (more is a new phone or case: a whole fit's job). */
+  maxOffsetMoveUt: number;
 }
 
 export const defaultCalibratorSettings: Readonly<CalibratorSettings> = {
@@ -49,6 +57,9 @@ export const defaultCalibratorSettings: Readonly<CalibratorSettings> = {
   solveEveryMs: 2000,
   minNewSamples: 10,
   ageTimeConstantMs: 24 * 3600 * 1000,
+  offsetOnlyAboveErrorPercent: 5,
+  offsetOnlyShare: 0.7,
+  maxOffsetMoveUt: 20,
 };
 
 export type Refusal =
@@ -229,12 +240,45 @@ export class Calibrator {
     this.lastSolveMs = tMs;
     this.keptSinceSolve = 0;
     const r = this.solve(expectedFieldUt);
-    if ('reason' in r) { this.lastRefusal = r; return false; }
+    if ('reason' in r) {
+      this.lastRefusal = r;
+      // Too little of the sphere for a whole fit may still show that the offset has moved.
+      return this.offsetOnly(tMs, expectedFieldUt);
+    }
     this.lastRefusal = null;
     // Until there is a fit, bin around the best estimate so far so coverage means something.
     this.buffer.setCentre(r.offsetUt[0], r.offsetUt[1], r.offsetUt[2]);
-    if (!this.better(r, tMs)) return false;
+    if (!this.better(r, tMs)) return this.offsetOnly(tMs, expectedFieldUt);
     this.current = r;
+    this.currentAtMs = tMs;
+    this.version++;
+    return true;
+  }
+
+  /**
+   * The calibration in use, its soft iron kept and its offset fitted afresh to today's samples
+   * (a hard iron moves between days: a case, a magnet in a cover), adopted if it fits them
+   * clearly better. From samples near a plane only the offset's part in that plane is refitted.
+   */
+  private offsetOnly(tMs: number, expectedFieldUt: number | null): boolean {
+    const cur = this.current, s = this.settings;
+    if (!cur) return false;
+    const n = this.buffer.copySamples(this.scratch);
+    if (n < s.minSamples[4]) return false;
+    const f = fitOffset(this.scratch, n, cur.softIron, cur.offsetUt, s.minSpreadRatio);
+    if (!f || this.outOfBounds(f, expectedFieldUt)) return false;
+    // (outOfBounds refits nothing: it only checks the candidate's numbers.)
+    const moved = Math.hypot(f.offsetUt[0] - cur.offsetUt[0], f.offsetUt[1] - cur.offsetUt[1], f.offsetUt[2] - cur.offsetUt[2]);
+    if (moved > s.maxOffsetMoveUt) return false;
+    // Only a calibration that today's samples say is no longer good is touched: walking about a
+    // building, the field's own variation from place to place looks like an offset of a few µT.
+    const curError = shapeErrorPercent(this.scratch, n, cur.offsetUt, cur.softIron);
+    if (curError <= s.offsetOnlyAboveErrorPercent || !(f.fitErrorPercent <= s.offsetOnlyShare * curError)) return false;
+    const coverage = this.buffer.coverage();
+    this.current = {
+      ...f, samplesUsed: n, coverage: Math.max(cur.coverage, coverage), solver: cur.solver,
+      quality: f.fitErrorPercent <= s.goodFitErrorPercent && cur.quality === 'good' ? 'good' : 'provisional',
+    };
     this.currentAtMs = tMs;
     this.version++;
     return true;
@@ -244,7 +288,9 @@ export class Calibrator {
     const cur = this.current;
     if (!cur) return true;
     const n = this.buffer.copySamples(this.scratch);
-    const curError = fitErrorPercent(this.scratch, n, cur.offsetUt, cur.softIron, cur.fieldStrengthUt);
+    // The kept calibration is judged by its shape on today's samples, its strength refitted to
+    // them: the strength belongs to the place, not the phone.
+    const curError = shapeErrorPercent(this.scratch, n, cur.offsetUt, cur.softIron);
     // Today's samples say the old calibration is wrong (a new case, a magnet): replace it.
     if (curError > this.settings.maxFitErrorPercent) return true;
     // Otherwise the new one must fit today's samples clearly better and cover about as much of

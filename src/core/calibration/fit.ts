@@ -194,3 +194,117 @@ export function fit10(samples: Float64Array, n: number): FitResult | null {
 export function fit(solver: Solver, samples: Float64Array, n: number): FitResult | null {
   return solver === 10 ? fit10(samples, n) : solver === 7 ? fit7(samples, n) : fit4(samples, n);
 }
+
+/**
+ * How well a calibration's shape fits these samples, whatever the place's field strength: the
+ * fit error with the strength refitted to them (the mean of |W⁻¹(x − V)|). The strength belongs
+ * to the place (a room reads 10-20 % off the model), the offset and soft iron to the phone, so a
+ * kept calibration is judged by its shape; scored with its own old strength it would look wrong
+ * in every room but the one it was made in.
+ */
+export function shapeErrorPercent(samples: Float64Array, n: number, offsetUt: ArrayLike<number>, softIron: ArrayLike<number>): number {
+  if (n < 1) return Infinity;
+  let sum = 0;
+  const w = softIron;
+  for (let i = 0; i < n; i++) {
+    const x = samples[3 * i] - offsetUt[0], y = samples[3 * i + 1] - offsetUt[1], z = samples[3 * i + 2] - offsetUt[2];
+    sum += Math.sqrt((w[0] * x + w[1] * y + w[2] * z) ** 2 + (w[3] * x + w[4] * y + w[5] * z) ** 2 + (w[6] * x + w[7] * y + w[8] * z) ** 2);
+  }
+  return fitErrorPercent(samples, n, offsetUt, softIron, sum / n);
+}
+
+let correctedBuf = new Float64Array(3 * 400);
+const m4 = new Float64Array(16), r4 = new Float64Array(4);
+const covM = new Float64Array(9), covVals = new Float64Array(3), covVecs = new Float64Array(9);
+const lsA = new Float64Array(9), lsB = new Float64Array(3), lsX = new Float64Array(3), lsInv = new Float64Array(9);
+const wFwd = new Float64Array(9);
+
+/**
+ * A new offset for a calibration whose soft iron is kept: the sphere through the samples after
+ * the soft-iron correction, W⁻¹x = W⁻¹V + b with |b| = B. From samples that lie near a plane (a
+ * phone turned only about the vertical, as a walker holding it does) only the offset's part in
+ * that plane is found, and its part along the plane's normal is kept from `priorOffsetUt`: a
+ * hard iron that moved since the calibration was made is caught from partial coverage, without
+ * guessing what the samples cannot show. Null when the samples cannot support it.
+ */
+export function fitOffset(samples: Float64Array, n: number, softIron: ArrayLike<number>, priorOffsetUt: ArrayLike<number>, minSpreadRatio: number): FitResult | null {
+  if (n < 10 || !inv3(wFwd, softIron)) return null;
+  if (correctedBuf.length < 3 * n) correctedBuf = new Float64Array(3 * Math.max(n, 64));
+  const u = correctedBuf, w = softIron;
+  let mx = 0, my = 0, mz = 0;
+  for (let i = 0; i < n; i++) {
+    const x = samples[3 * i], y = samples[3 * i + 1], z = samples[3 * i + 2];
+    const a = w[0] * x + w[1] * y + w[2] * z, b = w[3] * x + w[4] * y + w[5] * z, c = w[6] * x + w[7] * y + w[8] * z;
+    u[3 * i] = a; u[3 * i + 1] = b; u[3 * i + 2] = c;
+    mx += a; my += b; mz += c;
+  }
+  mx /= n; my /= n; mz /= n;
+  covM.fill(0);
+  for (let i = 0; i < n; i++) {
+    const a = u[3 * i] - mx, b = u[3 * i + 1] - my, c = u[3 * i + 2] - mz;
+    covM[0] += a * a; covM[1] += a * b; covM[2] += a * c; covM[4] += b * b; covM[5] += b * c; covM[8] += c * c;
+  }
+  covM[3] = covM[1]; covM[6] = covM[2]; covM[7] = covM[5];
+  jacobiEigen(covM, 3, covVals, covVecs);
+  const lo = argMin(covVals, 3);
+  const hi = Math.max(covVals[0], covVals[1], covVals[2]);
+  // The centre in corrected units, c = W⁻¹V; its prior from the calibration kept.
+  const p = priorOffsetUt;
+  const pc0 = w[0] * p[0] + w[1] * p[1] + w[2] * p[2], pc1 = w[3] * p[0] + w[4] * p[1] + w[5] * p[2], pc2 = w[6] * p[0] + w[7] * p[1] + w[8] * p[2];
+  let c0: number, c1: number, c2: number, radius: number;
+  if (hi > 0 && covVals[lo] / hi >= minSpreadRatio) {
+    // Diverse enough for the whole sphere: |u − c|² = B², linear in (c, B² − |c|²).
+    m4.fill(0); r4.fill(0);
+    for (let i = 0; i < n; i++) {
+      row[0] = (u[3 * i] - mx) / SCALE_UT; row[1] = (u[3 * i + 1] - my) / SCALE_UT; row[2] = (u[3 * i + 2] - mz) / SCALE_UT; row[3] = 1;
+      const yy = row[0] * row[0] + row[1] * row[1] + row[2] * row[2];
+      for (let j = 0; j < 4; j++) { r4[j] += row[j] * yy; for (let k = 0; k < 4; k++) m4[j * 4 + k] += row[j] * row[k]; }
+    }
+    if (!solve4(m4, r4)) return null;
+    c0 = mx + (r4[0] / 2) * SCALE_UT; c1 = my + (r4[1] / 2) * SCALE_UT; c2 = mz + (r4[2] / 2) * SCALE_UT;
+    radius = Math.sqrt(r4[3] + (r4[0] * r4[0] + r4[1] * r4[1] + r4[2] * r4[2]) / 4) * SCALE_UT;
+  } else {
+    // Near a plane: a circle in it, the centre's normal component kept from the prior.
+    const nx = covVecs[lo], ny = covVecs[3 + lo], nz = covVecs[6 + lo];
+    const e1 = lo === 0 ? 1 : 0, e2 = lo === 2 ? 1 : 2;
+    const ax = covVecs[e1], ay = covVecs[3 + e1], az = covVecs[6 + e1];
+    const bx = covVecs[e2], by = covVecs[3 + e2], bz = covVecs[6 + e2];
+    const gamma = pc0 * nx + pc1 * ny + pc2 * nz;
+    // (p1 − α)² + (p2 − β)² + (w − γ)² = B²  ⇒  p1² + p2² + (w − γ)² = 2αp1 + 2βp2 + k.
+    lsA.fill(0); lsB.fill(0);
+    for (let i = 0; i < n; i++) {
+      const x = u[3 * i] - mx, y = u[3 * i + 1] - my, z = u[3 * i + 2] - mz;
+      const p1 = (x * ax + y * ay + z * az) / SCALE_UT, p2 = (x * bx + y * by + z * bz) / SCALE_UT;
+      const wn = (u[3 * i] * nx + u[3 * i + 1] * ny + u[3 * i + 2] * nz - gamma) / SCALE_UT;
+      const yy = p1 * p1 + p2 * p2 + wn * wn;
+      const r0 = 2 * p1, r1 = 2 * p2, r2 = 1;
+      lsA[0] += r0 * r0; lsA[1] += r0 * r1; lsA[2] += r0 * r2; lsA[4] += r1 * r1; lsA[5] += r1 * r2; lsA[8] += r2 * r2;
+      lsB[0] += r0 * yy; lsB[1] += r1 * yy; lsB[2] += r2 * yy;
+    }
+    lsA[3] = lsA[1]; lsA[6] = lsA[2]; lsA[7] = lsA[5];
+    if (!inv3(lsInv, lsA)) return null;
+    for (let j = 0; j < 3; j++) lsX[j] = lsInv[j * 3] * lsB[0] + lsInv[j * 3 + 1] * lsB[1] + lsInv[j * 3 + 2] * lsB[2];
+    const alpha = lsX[0], beta = lsX[1];
+    const r2 = lsX[2] + alpha * alpha + beta * beta;
+    if (!(r2 > 0)) return null;
+    radius = Math.sqrt(r2) * SCALE_UT;
+    const meanN = mx * nx + my * ny + mz * nz;
+    // c = mean's in-plane part + (α, β) in the plane, and γ along the normal.
+    c0 = mx - meanN * nx + alpha * SCALE_UT * ax + beta * SCALE_UT * bx + gamma * nx;
+    c1 = my - meanN * ny + alpha * SCALE_UT * ay + beta * SCALE_UT * by + gamma * ny;
+    c2 = mz - meanN * nz + alpha * SCALE_UT * az + beta * SCALE_UT * bz + gamma * nz;
+  }
+  if (!Number.isFinite(c0 + c1 + c2 + radius) || !(radius > 0)) return null;
+  // V = W·c
+  const offsetUt = Float64Array.from([
+    wFwd[0] * c0 + wFwd[1] * c1 + wFwd[2] * c2, wFwd[3] * c0 + wFwd[4] * c1 + wFwd[5] * c2, wFwd[6] * c0 + wFwd[7] * c1 + wFwd[8] * c2,
+  ]);
+  const soft = Float64Array.from(softIron);
+  for (let i = 0; i < 9; i++) aMat[i] = soft[i];
+  jacobiEigen(aMat, 3, eig3, aInv);
+  return {
+    solver: 4, offsetUt, softIron: soft, fieldStrengthUt: radius,
+    fitErrorPercent: fitErrorPercent(samples, n, offsetUt, soft, radius),
+    softIronMin: Math.min(eig3[0], eig3[1], eig3[2]), softIronMax: Math.max(eig3[0], eig3[1], eig3[2]),
+  };
+}

@@ -14,7 +14,7 @@ import { join } from 'node:path';
 import { nodeMagneticModel } from '../src/cli/node-model';
 import type { EngineSettings } from '../src/core/engine';
 import { type WalkScores, TARGET_MAE_DEG, categoryOf, meetsTargets, scoreWalk } from '../src/eval/walks';
-import { ROOT, SHARED_WALKS, loadWalks } from './walk-data';
+import { ROOT, SHARED_WALKS, loadWalks } from '../src/cli/walk-files';
 
 type Settings = Partial<EngineSettings>;
 interface Row { walk: string; user: string; fused: number; noGyro: number; plain: number; covFused: number; covNoGyro: number; padFused: number; padNoGyro: number; limit: number; meets: boolean }

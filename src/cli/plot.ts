@@ -13,7 +13,8 @@ import { replayTrace } from '../core/replay';
 import { truthAt } from '../core/trace';
 import { parseCliArgs } from './args';
 import { nodeMagneticModel } from './node-model';
-import { fitCalibration, readIndex } from './report';
+import { fitCalibration } from './fit-calibration';
+import { readIndex } from './traces-index';
 import type { StdoutWriter } from './stdout-writer';
 import { BadInput, loadCalibrationFile, loadTraceFile } from './trace-file';
 

@@ -1,48 +1,31 @@
 /**
- * `compass report [DIR] [--json]`: every trace listed in DIR/index.json (default tests/traces)
- * replayed as the tests replay it, with its accuracy figures: heading MAE against the truth after
- * the first 5 s with the gyroscope fused and without, and the calibration it was scored with.
- * The README's table is this command's output.
+ * `compass report [DIR] [--json]` and `compass report --walks [DIR] [--json]`.
+ *
+ * - The traces listed in DIR/index.json (default tests/traces), replayed as the tests replay them:
+ *   heading MAE against the truth after the first 5 s with the gyroscope fused and without, the
+ *   stated accuracy's coverage, and the calibration each was scored with.
+ * - `--walks`: every tyrex walk of tests/traces/tyrex/walks.json found in DIR (default
+ *   ../shared/traces/tyrex when the workplace has it, else the subset in tests/traces/tyrex),
+ *   each with its day's calibration on the truth's axis: fused, without a gyroscope, the plain
+ *   compass, the phone's own compass and the best published filter (from the set's README), %
+ *   flagged, ± coverage; per walk, then per phone × motion.
+ * The README's tables are this command's output.
  */
-import { readFileSync } from 'node:fs';
+import { existsSync } from 'node:fs';
 import { join } from 'node:path';
-import { toCalibration } from '../core/calibration/calibrator';
 import type { MagCalibration } from '../core/calibration/model';
 import { CompassEngine, type EngineSettings } from '../core/engine';
 import { replayTrace } from '../core/replay';
 import { type Trace, truthAt } from '../core/trace';
+import { type WalkScores, categoryOf, median, scoreWalk } from '../eval/walks';
+import { headingErrorDeg } from '../eval/score';
 import { parseCliArgs } from './args';
+import { fitCalibration } from './fit-calibration';
 import { nodeMagneticModel } from './node-model';
 import type { StdoutWriter } from './stdout-writer';
 import { BadInput, loadTraceFile } from './trace-file';
-
-export interface IndexEntry { file: string; calibration?: string; axis?: 'screen-up' | 'camera'; peers?: string; peerSuffix?: string }
-
-export function readIndex(dir: string): IndexEntry[] {
-  const file = join(dir, 'index.json');
-  let v: unknown;
-  try {
-    v = JSON.parse(readFileSync(file, 'utf8'));
-  } catch (e) {
-    throw new BadInput(`${file}: ${(e as NodeJS.ErrnoException).code ? `cannot read (${(e as NodeJS.ErrnoException).code})` : 'not valid JSON'}`);
-  }
-  const list = (v as { traces?: unknown }).traces;
-  if (!Array.isArray(list) || !list.every((x) => typeof x === 'object' && x !== null && typeof (x as IndexEntry).file === 'string')) {
-    throw new BadInput(`${file}: must be {"traces": [{"file": …}, …]}`);
-  }
-  return list as IndexEntry[];
-}
-
-/** The calibration `calibrate` finds on a trace, or null with the reason. */
-export function fitCalibration(trace: Trace): { calibration: MagCalibration | null; message: string } {
-  const e = new CompassEngine({}, nodeMagneticModel());
-  replayTrace(trace, e, () => {});
-  const r = e.calibrator!.solve(e.state.field ? e.state.field.totalIntensityNt / 1000 : null);
-  if ('reason' in r) return { calibration: null, message: r.message };
-  return { calibration: toCalibration(r), message: `${r.solver}-parameter, fit error ${r.fitErrorPercent.toFixed(2)}%` };
-}
-
-const diff = (a: number, b: number) => ((((a - b) % 360) + 540) % 360) - 180;
+import { readIndex } from './traces-index';
+import { ROOT, SHARED_WALKS, TEST_WALKS, loadWalks } from './walk-files';
 
 export function scoreTrace(trace: Trace, calibration: MagCalibration | null, axis: EngineSettings['axisMode'], noGyro: boolean): { mae: number; n: number; missing: number; coverage: number; disturbedShare: number } {
   const e = new CompassEngine({ axisMode: axis }, nodeMagneticModel());
@@ -55,19 +38,20 @@ export function scoreTrace(trace: Trace, calibration: MagCalibration | null, axi
     if (!trace.truth || s.tMs < 5000) return;
     const truth = truthAt(trace.truth, s.tMs, cursor);
     if (truth === null) return;
-    if (s.headingDeg === null) { missing++; return; }
-    const err = Math.abs(diff(s.headingDeg, truth));
+    // A missing heading is an infinite error: counted apart, never covered.
+    const err = headingErrorDeg(s.headingDeg, truth);
+    if (!Number.isFinite(err)) { missing++; return; }
     sum += err;
     if (s.accuracyDeg !== null && err <= s.accuracyDeg) covered++;
     n++;
   }, { noGyro });
-  return { mae: n ? sum / n : NaN, n, missing, coverage: n ? covered / n : NaN, disturbedShare: all ? disturbed / all : 0 };
+  return { mae: n ? sum / n : NaN, n, missing, coverage: n + missing ? covered / (n + missing) : NaN, disturbedShare: all ? disturbed / all : 0 };
 }
 
 export interface ReportRow {
   trace: string; truth: boolean; gyroscope: boolean; calibration: string;
   maeFusedDeg: number | null; maeNoGyroDeg: number | null; scored: number; missing: number;
-  /** Share of scored readings whose true error lay within the stated accuracy. */
+  /** Share of scored readings whose true error lay within the stated accuracy (a missing heading never does). */
   accuracyCoverageFused: number | null; accuracyCoverageNoGyro: number | null;
   /** Share of readings flagged as disturbed (the app's own mode: fused when there is a gyroscope). */
   disturbedShare: number;
@@ -99,10 +83,71 @@ export function report(dir: string): ReportRow[] {
   });
 }
 
+/** One walk's line of the walk report. */
+export interface WalkRow {
+  walk: string; phone: string; user: string; motion: string; disturbed: boolean; category: string;
+  fusedMaeDeg: number; noGyroMaeDeg: number; noGyroShownShare: number; plainMaeDeg: number;
+  phoneOwnMaeDeg: number; bestPublishedMaeDeg: number; bestPublishedFilter: string;
+  flaggedShare: number;
+  coverageFused: number; coverageNoGyroShown: number;
+  /** Median stated accuracy over the error 68% stay within (not padded: ≤ 2). */
+  statedOverP68Fused: number; statedOverP68NoGyro: number;
+}
+
+function walkRow(s: WalkScores): WalkRow {
+  const e = s.entry;
+  return {
+    walk: e.walk, phone: e.phone, user: e.user, motion: e.motion, disturbed: e.disturbed, category: categoryOf(e),
+    fusedMaeDeg: s.fused.maeDeg, noGyroMaeDeg: s.noGyro.maeDeg, noGyroShownShare: s.noGyro.n ? 1 - s.noGyro.missing / s.noGyro.n : NaN,
+    plainMaeDeg: s.plain.maeDeg, phoneOwnMaeDeg: e.phoneOwnMaeDeg, bestPublishedMaeDeg: e.bestPublishedMaeDeg, bestPublishedFilter: e.bestPublishedFilter,
+    flaggedShare: s.fused.flaggedShare, coverageFused: s.fused.coverage, coverageNoGyroShown: s.noGyro.coverageShown,
+    statedOverP68Fused: s.fused.medianStatedDeg / s.fused.errorP68Deg,
+    statedOverP68NoGyro: s.noGyro.medianStatedDeg / (s.noGyro.errorP68Deg > 0 && Number.isFinite(s.noGyro.errorP68Deg) ? s.noGyro.errorP68Deg : NaN),
+  };
+}
+
+export function walkReport(dir: string): WalkRow[] {
+  const model = nodeMagneticModel();
+  const walks = loadWalks(dir);
+  if (walks.length === 0) throw new BadInput(`${dir}: none of the walks of tests/traces/tyrex/walks.json is there`);
+  return walks.map(({ entry, trace, calibration }) => walkRow(scoreWalk(entry, trace, calibration, model)));
+}
+
+const deg = (v: number) => (Number.isFinite(v) ? `${v.toFixed(1)}°` : '—');
+const pct = (v: number) => (Number.isFinite(v) ? `${Math.round(v * 100)}%` : '—');
+const ratio = (v: number) => (Number.isFinite(v) ? v.toFixed(2) : '—');
+
+function writeWalkTables(rows: WalkRow[], out: StdoutWriter): void {
+  out.write('| walk | fused | no gyroscope (headings shown) | plain compass | phone\'s own | best published | flagged | ± covers, fused / no gyroscope | stated ÷ p68 error, fused / no gyroscope |\n|---|---|---|---|---|---|---|---|---|\n');
+  for (const r of rows) {
+    out.write(`| ${r.walk} | ${deg(r.fusedMaeDeg)} | ${deg(r.noGyroMaeDeg)} (${pct(r.noGyroShownShare)}) | ${deg(r.plainMaeDeg)} | ${deg(r.phoneOwnMaeDeg)} | ${deg(r.bestPublishedMaeDeg)} | ${pct(r.flaggedShare)} | ${pct(r.coverageFused)} / ${pct(r.coverageNoGyroShown)} | ${ratio(r.statedOverP68Fused)} / ${ratio(r.statedOverP68NoGyro)} |\n`);
+  }
+  out.write('\nMedians per phone and per kind of walk (MAE):\n\n| group | walks | fused | no gyroscope | plain compass | phone\'s own | best published |\n|---|---|---|---|---|---|---|\n');
+  const groups = new Map<string, WalkRow[]>();
+  for (const r of rows) {
+    for (const key of [`${r.phone} · ${r.category}`, `all phones · ${r.category}`, `${r.phone} · every walk`]) {
+      if (!groups.has(key)) groups.set(key, []);
+      groups.get(key)!.push(r);
+    }
+  }
+  groups.set('every walk', rows);
+  for (const [key, g] of [...groups].sort(([a], [b]) => a.localeCompare(b))) {
+    out.write(`| ${key} | ${g.length} | ${deg(median(g.map((r) => r.fusedMaeDeg)))} | ${deg(median(g.map((r) => r.noGyroMaeDeg)))} | ${deg(median(g.map((r) => r.plainMaeDeg)))} | ${deg(median(g.map((r) => r.phoneOwnMaeDeg)))} | ${deg(median(g.map((r) => r.bestPublishedMaeDeg)))} |\n`);
+  }
+}
+
 export function cmdReport(args: string[], out: StdoutWriter): void {
-  const { values, positionals } = parseCliArgs(args, { json: 'boolean' });
+  const { values, positionals } = parseCliArgs(args, { json: 'boolean', walks: 'boolean' });
   if (positionals.length > 1) throw new BadInput('report takes at most one DIR');
-  const rows = report(positionals[0] ?? 'tests/traces');
+  if (values.walks === true) {
+    const dir = positionals[0] ?? (existsSync(SHARED_WALKS) ? SHARED_WALKS : TEST_WALKS);
+    if (!positionals[0] && dir === TEST_WALKS) process.stderr.write(`compass: ${SHARED_WALKS} is not here; reporting the subset in ${TEST_WALKS}\n`);
+    const rows = walkReport(dir);
+    if (values.json === true) out.write(JSON.stringify(rows) + '\n');
+    else writeWalkTables(rows, out);
+    return;
+  }
+  const rows = report(positionals[0] ?? join(ROOT, 'tests/traces'));
   if (values.json === true) { out.write(JSON.stringify(rows) + '\n'); return; }
   const f = (v: number | null) => (v === null || !Number.isFinite(v) ? '—' : `${v.toFixed(2)}°`);
   const p = (v: number | null) => (v === null || !Number.isFinite(v) ? '—' : `${Math.round(v * 100)}%`);

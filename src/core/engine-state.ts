@@ -64,6 +64,8 @@ export interface EngineSettings {
   magnetometerNoiseUt: number;
   headingNoiseFloorDeg: number;
   headingNoiseCorrelationS: number;
+  /** How far one field reading's heading may stray beyond its white noise before the innovation gate counts it, 1σ, degrees. */
+  innovationGateFloorDeg: number;
   /** When the phone lies still (stillness.ts) its gyroscope reads the bias, with this noise, rad/s. */
   stillness: Partial<StillnessSettings>;
   zeroRateSdRadS: number;
@@ -106,6 +108,7 @@ export const defaultEngineSettings: Readonly<EngineSettings> = {
   magnetometerNoiseUt: 1,
   headingNoiseFloorDeg: 2,
   headingNoiseCorrelationS: 2,
+  innovationGateFloorDeg: 8,
   stillness: {},
   zeroRateSdRadS: 0.005,
   rewindS: 2,

@@ -334,7 +334,10 @@ export class CompassEngine {
     const tiltSdDeg = tiltSdRad(att) * DEG_PER_RAD;
     const r = this.fieldReading(tMs, 3 * tiltSdDeg, tiltSdRad(att) < TRUSTED_TILT_RAD);
     r.gyro = true;
-    r.innovationSigmas = have ? Math.abs(inn.innovationRad) / Math.sqrt(inn.predictedVarRad2 + sigmaRad * sigmaRad) : NaN;
+    // The gate judges one reading against how far one reading strays (not against the stretched
+    // noise the gain uses for errors that persist): a bend that comes and goes is what it must catch.
+    const gateRad = Math.sqrt(whiteRad * whiteRad + (s.innovationGateFloorDeg * RAD_PER_DEG) ** 2);
+    r.innovationSigmas = have ? Math.abs(inn.innovationRad) / Math.sqrt(inn.predictedVarRad2 + gateRad * gateRad) : NaN;
     r.innovationDeg = have ? inn.innovationRad * DEG_PER_RAD : NaN;
     r.headingSdDeg = headingSdRad(att) * DEG_PER_RAD;
     // A fresh attitude's tilt is still settling: agreement then proves nothing.
@@ -369,7 +372,9 @@ export class CompassEngine {
     // field is known to be bent, when the gyroscope is the one believed); read after the update.
     a.innovationDeg = !st.disturbed && headingInnovation(att, m[0], m[1], m[2], inn) ? inn.innovationRad * DEG_PER_RAD : NaN;
     st.accuracyDeg = updateAccuracy(this.accuracy, a);
-    if (st.accuracyDeg > s.maxAccuracyDeg) return this.noHeading('disturbed-field');
+    // Nothing drawn rather than a needle that could be anywhere: a reference direction near the
+    // vertical (an upright phone's camera looking at the floor), or a heading too long unconfirmed.
+    if (st.accuracyDeg > s.maxAccuracyDeg) return this.noHeading(a.horizontalShare < 0.3 ? 'vertical-axis' : 'disturbed-field');
     return true;
   }
 

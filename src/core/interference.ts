@@ -35,8 +35,10 @@ export interface InterferenceSettings {
   sanityFieldShare: number;
   /** ... and this many degrees of its inclination. */
   sanityDipDeg: number;
-  /** A field steady away from the local one for this long (inside the sanity bound) is the new normal, s. */
+  /** A field steady away from the local one for this long (inside the sanity bound) is the new normal, s ... */
   newNormalAfterS: number;
+  /** ... with a gyroscope, only if no reading meanwhile disagreed with the heading by more than this many σ. */
+  newNormalInnovationSigmas: number;
   /** With a gyroscope: an innovation beyond this many σ of what the filter expects is a field that moved. */
   innovationSigmas: number;
   /**
@@ -68,6 +70,7 @@ export const defaultInterferenceSettings: Readonly<InterferenceSettings> = {
   sanityFieldShare: 0.35,
   sanityDipDeg: 20,
   newNormalAfterS: 5,
+  newNormalInnovationSigmas: 2,
   innovationSigmas: 3,
   realignAfterS: 3,
   realignVerifiedAfterS: 30,
@@ -166,6 +169,9 @@ export interface InterferenceState {
   /** Since when the field has sat away from the local one (steadily), ms, and at what strength. */
   offSinceTMs: number;
   offFieldUt: number;
+  /** The local field before the last new normal (NaN when there was none), in case that was a disturbance after all. */
+  previousFieldUt: number;
+  previousDipDeg: number;
   /** Since when a clean field has disagreed with the heading, ms. */
   disagreeSinceTMs: number;
   /** Since when field and heading have agreed closely, ms; a heading is verified after `verifyAfterS`. */
@@ -181,7 +187,7 @@ export function createInterference(settings: Partial<InterferenceSettings> = {},
     settingsWithoutGyro: { ...defaultInterferenceSettingsWithoutGyro, ...withoutGyro },
     localFieldUt: NaN, localDipDeg: NaN, localReadings: 0, localSinceTMs: -Infinity, localDipKnown: false, localFieldVarUt2: 0, localDipVarDeg2: 0, averageFieldUt: NaN, lastReadingOffLocal: false, lastTMs: -Infinity,
     disturbed: false, reason: null, steady: false, fieldDisturbed: false, fieldReason: null, onset: false, cleanSinceTMs: -Infinity, use: false, realign: false, lastBadTMs: -Infinity, sinceTMs: 0,
-    offSinceTMs: Infinity, offFieldUt: NaN, disagreeSinceTMs: Infinity, agreeSinceTMs: Infinity, verified: false, agreedOnce: false,
+    offSinceTMs: Infinity, offFieldUt: NaN, previousFieldUt: NaN, previousDipDeg: NaN, disagreeSinceTMs: Infinity, agreeSinceTMs: Infinity, verified: false, agreedOnce: false,
   };
 }
 
@@ -235,27 +241,42 @@ export function judgeInterference(s: InterferenceState, r: FieldReading): boolea
   else if (jumped && !reason) reason = 'sudden-change';
   s.lastReadingOffLocal = offLocal || (reason !== null && reason !== 'sudden-change');
 
+  // A field that comes back to the local field learned before the last new normal: that was a
+  // disturbance taken for a place, and it has ended.
+  if (offLocal && s.previousFieldUt > 0 && Math.abs(r.fieldUt - s.previousFieldUt) <= (st.fieldShare / 2) * s.previousFieldUt
+    && (!Number.isFinite(s.previousDipDeg) || Math.abs(r.dipDeg - s.previousDipDeg) <= st.dipDeg / 2 + r.dipSlackDeg)) {
+    s.localFieldUt = s.previousFieldUt; s.localDipDeg = s.previousDipDeg; s.localDipKnown = Number.isFinite(s.previousDipDeg);
+    s.previousFieldUt = NaN;
+    s.offSinceTMs = Infinity;
+    offLocal = false;
+    reason = null;
+  }
   // A field that sits steady away from the local one is the new normal: the phone is somewhere
-  // else now. With a gyroscope only if it turns as the phone does (a magnet carried with the phone
-  // does not), unless it is clearly nearer the model than the local field was: then the local
-  // field was the disturbance (the app opened beside a magnet), it takes a moment, and the heading
-  // it gave has nothing to defend.
-  const innovationBad = r.gyro && r.innovationSigmas > st.innovationSigmas;
+  // else now. With a gyroscope only if it has turned as the phone does all along (a magnet
+  // carried with the phone does not, nor does a bend: it disagrees with the heading), unless it is
+  // clearly nearer the model than the local field was: then the local field was the disturbance
+  // (the app opened beside a magnet), it takes a moment, and the heading it gave has nothing to defend.
+  const innovationBad = r.gyro && !(r.innovationSigmas <= st.newNormalInnovationSigmas);
   const nearerModel = Number.isFinite(r.modelFieldUt)
     && Math.abs(r.fieldUt - r.modelFieldUt) < 0.5 * Math.abs(s.localFieldUt - r.modelFieldUt)
     && (!s.localDipKnown || !Number.isFinite(r.modelDipDeg) || Math.abs(r.dipDeg - r.modelDipDeg) <= Math.abs(s.localDipDeg - r.modelDipDeg) + st.dipDeg);
   if (offLocal && !jumped && (nearerModel || !innovationBad)) {
     if (s.offSinceTMs === Infinity || Math.abs(r.fieldUt - s.offFieldUt) > st.jumpUt) { s.offSinceTMs = tMs; s.offFieldUt = r.fieldUt; }
     if (tMs - s.offSinceTMs >= (nearerModel ? st.clearAfterS : st.newNormalAfterS) * 1000) {
+      const prevField = s.localFieldUt, prevDip = s.localDipKnown ? s.localDipDeg : NaN;
       seed(s, r);
+      s.previousFieldUt = nearerModel ? NaN : prevField;
+      s.previousDipDeg = prevDip;
       s.offSinceTMs = Infinity;
       reason = null;
-      if (nearerModel) { s.agreedOnce = false; s.verified = false; }
+      // A heading the new field has not confirmed yet is not verified (nor is the bias learned from it).
+      s.verified = false;
+      if (nearerModel) s.agreedOnce = false;
     }
-  } else if (!offLocal) {
+  } else {
+    // Any reading back at the local field, or one that disagrees with the gyroscope, starts the wait again.
     s.offSinceTMs = Infinity;
   }
-
   if (r.gyro && Number.isFinite(r.headingSdDeg) && r.headingSdDeg > st.unverifyHeadingSdDeg) s.verified = false;
   // The heading innovation, judged only on a field that otherwise looks clean.
   if (!reason && r.gyro && Number.isFinite(r.innovationSigmas)) {

@@ -97,6 +97,33 @@ describe('gyroscope fusion', () => {
     expect(Math.max(...late)).toBeLessThan(1.5);
   });
 
+  it('rides through 40 s of a distrusted field on a gyroscope with a 0.3°/s bias: the ± grows as it goes and covers the error, then the field takes over again', () => {
+    const b = rad(0.3);
+    // A steel beam overhead for 40 s of the walk: 35% more field, and bent 30° across.
+    const beam = (tS: number, r: number[]): [number, number, number] => {
+      if (tS < 40 || tS >= 80) return [0, 0, 0];
+      const bend = bendOf(r, 30), f = walkDefaults.fieldUt * 0.35;
+      return [bend[0] + r[6] * -f, bend[1] + r[7] * -f, bend[2] + r[8] * -f];
+    };
+    const walk = makeWalk({ ...walkDefaults, seed: 11, seconds: 100, gyroBiasRadS: [b, b, -b], disturbanceUt: beam });
+    const e = new CompassEngine({ backgroundCalibration: false, axisMode: 'screen-up' });
+    e.setManualDeclination(walkDefaults.declinationDeg);
+    const during: Array<{ tS: number; err: number; acc: number; disturbed: boolean }> = [];
+    const after: number[] = [];
+    feedWalk(walk, e, (t) => {
+      const err = headingError(e.state.headingDeg, walk.truthAt(t)), tS = (t - 1000) / 1000;
+      if (tS >= 41 && tS < 80) during.push({ tS, err, acc: e.state.accuracyDeg ?? 0, disturbed: e.state.disturbed });
+      if (tS >= 86) after.push(err);
+    });
+    const early = during.filter((x) => x.tS < 45), late = during.filter((x) => x.tS > 75);
+    const mean = (xs: number[]) => xs.reduce((a, x) => a + x, 0) / xs.length;
+    console.log(`ride-through: ± ${mean(early.map((x) => x.acc)).toFixed(1)}° at its start, ${mean(late.map((x) => x.acc)).toFixed(1)}° at its end; worst error ${Math.max(...during.map((x) => x.err)).toFixed(2)}°; worst after ${Math.max(...after).toFixed(2)}°`);
+    expect(during.every((x) => x.disturbed)).toBe(true);
+    expect(mean(late.map((x) => x.acc))).toBeGreaterThan(mean(early.map((x) => x.acc)));
+    expect(during.filter((x) => x.err <= x.acc).length / during.length).toBeGreaterThan(0.9);
+    expect(Math.max(...after)).toBeLessThan(2);
+  });
+
   it('does not mistake a slow turn for a bias: the gyroscope is right and nothing is learned', () => {
     const e = new CompassEngine({ backgroundCalibration: false });
     turning(e, { rateDegS: 1.7, seconds: 60, gyro: true, noiseUt: 0.4 });

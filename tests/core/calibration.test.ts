@@ -4,7 +4,7 @@
  * refused, with the reason.
  */
 import { describe, expect, it } from 'vitest';
-import { Calibrator } from '../../src/core/calibration/calibrator';
+import { Calibrator, toCalibration } from '../../src/core/calibration/calibrator';
 import { fit4, fit7, fit10 } from '../../src/core/calibration/fit';
 import { det3 } from '../../src/core/calibration/linalg';
 import { CompassEngine } from '../../src/core/engine';
@@ -167,5 +167,62 @@ describe('background calibration: promotion', () => {
       const c = e.calibration.offsetUt;
       expect(Math.hypot(c[0] - offsetUt[0], c[1] - offsetUt[1], c[2] - offsetUt[2])).toBeLessThan(0.2);
     }
+  });
+});
+
+describe('calibration replacement by shape (a stored calibration meets today\'s room)', () => {
+  // The phone's iron, and the calibration that was fitted for it somewhere with a 48 µT field.
+  const d = randomDistortion(77, 60);
+  const stored = (() => {
+    const c = calibrate(tumble({ seed: 77, seconds: 40, hz: 10, fieldUt: 48, distortion: d }));
+    const r = c.solve(null);
+    if ('reason' in r) throw new Error(r.message);
+    return toCalibration(r);
+  })();
+
+  it('is kept in a room whose field is 15% weaker: its shape still fits, only the strength is the place\'s', () => {
+    // A quarter of the sphere, tumbled in a 41 µT room: a candidate fit from it is no better
+    // founded, and the stored one, its radius refitted to today's samples, fits them as well.
+    const c = new Calibrator();
+    c.adopt(stored, 0);
+    const rows = tumble({ seed: 78, seconds: 12, hz: 10, fieldUt: 41, distortion: d });
+    let replaced = 0;
+    for (const r of rows) { c.add(r.tMs, r.raw[0], r.raw[1], r.raw[2], r.acc[0], r.acc[1], r.acc[2]); if (c.step(r.tMs, null)) replaced++; }
+    const off = c.current!.offsetUt;
+    console.log(`stored calibration in a weaker room: replaced ${replaced} times; offset now ${Math.hypot(off[0] - d.offsetUt[0], off[1] - d.offsetUt[1], off[2] - d.offsetUt[2]).toFixed(2)} µT from the truth`);
+    // Whatever replaced it must be as right as what it replaced: the offset stays within 1 µT.
+    expect(Math.hypot(off[0] - d.offsetUt[0], off[1] - d.offsetUt[1], off[2] - d.offsetUt[2])).toBeLessThan(1);
+    expect(c.current!.quality).toBe('good');
+  });
+
+  it('a hard iron that moved 9 µT since (a magnetic cover): an offset-only update from a phone only turned about the vertical finds the horizontal part, and the heading comes right', () => {
+    const moved = { ...d, offsetUt: [d.offsetUt[0] + 6, d.offsetUt[1] - 6, d.offsetUt[2] + 3] as [number, number, number] };
+    const model = nodeMagneticModel();
+    const when = Date.UTC(2026, 5, 1);
+    const f = model.fieldAt(45.19, 5.73, 0, when);
+    const field = worldField(f.declinationDeg, f.inclinationDeg, f.totalIntensityNt / 1000);
+    const e = new CompassEngine({ axisMode: 'screen-up' }, model);
+    e.position(45.19, 5.73, 0, when);
+    e.setCalibration(stored);
+    const r = rng(9);
+    const errs: number[] = [];
+    // Two minutes of a phone held flat (tilted a few degrees) and turned round and round, no gyroscope.
+    for (let k = 0; k < 120 * 50; k++) {
+      const tMs = 1000 + k * 20, tS = k / 50;
+      const att = attitude(40 * tS, 4 * Math.sin(tS), 3 * Math.cos(tS / 1.3));
+      const { mag, acc } = readings(att, field);
+      // raw = W·b + V
+      const w = moved.softIron, v = moved.offsetUt;
+      const raw = [0, 1, 2].map((i) => w[i * 3] * mag[0] + w[i * 3 + 1] * mag[1] + w[i * 3 + 2] * mag[2] + v[i] + 0.4 * r.normal());
+      e.accelerometer(tMs, acc[0], acc[1], acc[2]);
+      e.magnetometer(tMs, raw[0], raw[1], raw[2]);
+      if (tS > 100 && e.state.headingDeg !== null) errs.push(headingError(e.state.headingDeg, trueHeadingOf(att, referenceDevice('screen-up', 0))!));
+    }
+    const c = e.calibration.offsetUt;
+    const horizontalErr = Math.hypot(c[0] - moved.offsetUt[0], c[1] - moved.offsetUt[1]);
+    const rms = Math.sqrt(errs.reduce((a, b) => a + b * b, 0) / errs.length);
+    console.log(`moved hard iron, planar turns: offset now ${horizontalErr.toFixed(2)} µT off in the plane (was ${Math.hypot(6, 6).toFixed(1)}), heading RMS in the last 20 s ${rms.toFixed(2)}°`);
+    expect(horizontalErr).toBeLessThan(2);
+    expect(rms).toBeLessThan(4);
   });
 });

@@ -69,6 +69,25 @@ describe.skipIf(!haveChrome)('the app in Chromium', () => {
       await context.close();
     }, 60_000);
 
+    it('a lasting disturbance without a gyroscope: flagged with the reason, held for a moment, then the needle follows a turn again (within 15 s), still flagged', async () => {
+      const { context, page, cdp } = await open(['magnetometer', 'accelerometer']);
+      await feedUntil(page, cdp, flatReadings(10), near('magneticHeading', 10, 0.5));
+      // Long enough for the engine to know the field of this place (its gates are wide until then).
+      await feedFor(page, cdp, flatReadings(10), 6000);
+      // A steel desk under the phone: 15 µT more field straight down, for good. The field is 30%
+      // stronger than the place's, but bent little across the horizontal, so it can be followed.
+      const desk = (h: number) => { const r = flatReadings(h); return { ...r, mag: [r.mag![0], r.mag![1], r.mag![2] - 15] }; };
+      const flagged = await feedUntil(page, cdp, desk(10), (x) => /^Magnetic interference: the field is \d+% stronger than it has been here/.test(x.warnings));
+      expect(flagged.digits).not.toBe('---');
+      // The user turns to 100° while the desk is still there: the page follows within 15 s.
+      const start = Date.now();
+      const turned = await feedUntil(page, cdp, desk(100), near('magneticHeading', 100, 5), 15_000);
+      console.log(`followed the turn ${((Date.now() - start) / 1000).toFixed(1)} s after it, flagged: ${turned.warnings}`);
+      expect(turned.warnings).toMatch(/Magnetic interference/);
+      expect(Number(turned.accuracy)).toBeGreaterThan(5);
+      await context.close();
+    }, 60_000);
+
     it('with a gyroscope: it is fused (the heading then turns between the 10 Hz magnetometer readings)', async () => {
       const { context, page, cdp } = await openApp(browser, url, { overrides: ['magnetometer', 'accelerometer', 'gyroscope'] });
       const d = await feedUntil(page, cdp, { ...flatReadings(200), gyro: [0, 0, 0.0001] }, (x) => near('magneticHeading', 200, 0.5)(x) && x.fused === 'true');

@@ -13,7 +13,7 @@
 import { describe, expect, it } from 'vitest';
 import { nodeMagneticModel } from '../../src/cli/node-model';
 import { TARGET_MAE_DEG, categoryOf, scoreWalk } from '../../src/eval/walks';
-import { TEST_WALKS, loadWalks } from '../../bench/walk-data';
+import { TEST_WALKS, loadWalks } from '../../src/cli/walk-files';
 
 const walks = loadWalks(TEST_WALKS, (w) => w.inTests);
 const model = nodeMagneticModel();
@@ -39,8 +39,10 @@ describe('tyrex walks (subset): every path against motion capture', () => {
       const s = scoreWalk(entry, trace, calibration, model);
       const line = (name: string, x: typeof s.fused) => `${name} ${x.maeDeg.toFixed(2)}° (${x.missing} of ${x.n} without a heading), covered ${(x.coverage * 100).toFixed(0)}%, stated median ${x.medianStatedDeg.toFixed(1)}° vs p68 error ${x.errorP68Deg.toFixed(1)}°, flagged ${(x.flaggedShare * 100).toFixed(0)}%`;
       console.log(`${entry.walk}: ${line('fused', s.fused)}; ${line('no gyroscope', s.noGyro)}; plain ${s.plain.maeDeg.toFixed(2)}°; the phone's own ${entry.phoneOwnMaeDeg}°, best published ${entry.bestPublishedMaeDeg}°${short ? ` — short: ${short.why}` : ''}`);
-      // With a gyroscope there is always a heading once it has started.
-      expect(s.fused.missing).toBe(0);
+      // With a gyroscope there is a heading all the time, but for the odd moment when the
+      // reference direction points almost straight down (an upright phone lowered: its camera's
+      // heading means nothing then) and the stated accuracy passes 90°.
+      expect(s.fused.missing / s.fused.n).toBeLessThan(0.002);
       expect(s.fused.maeDeg).toBeLessThan(s.plain.maeDeg);
       expect(s.fused.maeDeg).toBeLessThanOrEqual(short?.fusedMaeDeg ?? limit);
       // Without a gyroscope: no worse than the plain compass on the readings it gives a heading for,

@@ -1,17 +1,18 @@
 /**
- * Loading the tyrex walks for the bench and the command: the manifest (tests/traces/tyrex/walks.json)
- * and, from a directory that holds them (../shared/traces/tyrex/ when present, or the subset in
- * tests/traces/tyrex/), the walks and their calibration runs, each calibration fitted once.
+ * The tyrex walks from disk, for the command, the bench and the tests: the manifest
+ * (tests/traces/tyrex/walks.json) and, from a directory that holds them (../shared/traces/tyrex/
+ * when the workplace has it, or the subset in tests/traces/tyrex/), the walks and their
+ * calibration runs, each calibration fitted once.
  */
 import { existsSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
-import type { MagCalibration } from '../src/core/calibration/model';
-import type { Trace } from '../src/core/trace';
-import { fitCalibration } from '../src/cli/report';
-import { loadTraceFile } from '../src/cli/trace-file';
-import type { WalkEntry } from '../src/eval/walks';
+import type { MagCalibration } from '../core/calibration/model';
+import type { Trace } from '../core/trace';
+import type { WalkEntry } from '../eval/walks';
+import { fitCalibration } from './fit-calibration';
+import { loadTraceFile } from './trace-file';
 
-export const ROOT = new URL('../', import.meta.url).pathname;
+export const ROOT = new URL('../../', import.meta.url).pathname;
 export const MANIFEST = join(ROOT, 'tests/traces/tyrex/walks.json');
 /** The whole set, where the workplace provides it. */
 export const SHARED_WALKS = join(ROOT, '../shared/traces/tyrex');

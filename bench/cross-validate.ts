@@ -2,11 +2,11 @@
  * `npm run cross-validate` (needs ../shared/traces/tyrex/): how the engine's thresholds and time
  * constants were chosen without tuning on the walks they are judged by. For each person, every
  * candidate setting is scored on the other two people's walks, the best is chosen there, and the
- * chosen one is reported on the held-out person's walks; then all three ways round, and the
- * candidate chosen on everyone, which is the engine's default if the folds agree.
+ * chosen one is reported on the held-out person's walks; then all three ways round, the
+ * defaults on each person, and the candidate chosen on everyone.
  *
- * Candidates: bench/cross-validate-grid.json (a list of partial EngineSettings, the first being
- * the defaults). Runs on two processes.
+ * Candidates: bench/cross-validate-grid.json, or the file given (a list of partial
+ * EngineSettings, the first being {}: the defaults). Runs on two processes.
  */
 import { spawn } from 'node:child_process';
 import { existsSync, readFileSync } from 'node:fs';
@@ -84,13 +84,12 @@ async function main(): Promise<void> {
     return best;
   };
   const summary = (rows: Row[]) => `${rows.filter((r) => r.meets).length}/${rows.length} meet every MAE target, fused MAE median ${median(rows.map((r) => r.fused)).toFixed(2)}°, fused coverage ≥68% on ${rows.filter((r) => r.covFused >= 0.68).length}`;
-  const report: Array<Record<string, unknown>> = [];
   for (const u of users) {
     const i = pick((r) => r.user !== u);
     const train = results[i].filter((r) => r.user !== u), test = results[i].filter((r) => r.user === u);
     process.stdout.write(`held out ${u}: chose candidate ${i} ${JSON.stringify(grid[i])}\n  on the others: ${summary(train)}\n  on ${u}: ${summary(test)}\n`);
-    report.push({ heldOut: u, candidate: i, train: summary(train), test: summary(test) });
   }
+  for (const u of users) process.stdout.write(`the defaults (candidate 0) on ${u}: ${summary(results[0].filter((r) => r.user === u))}\n`);
   const all = pick(() => true);
   process.stdout.write(`on everyone: candidate ${all} ${JSON.stringify(grid[all])}: ${summary(results[all])}\n`);
 }

@@ -61,7 +61,7 @@ export interface InterferenceSettings {
  * against a shaken accelerometer) counts for less, and there is no innovation.
  */
 export const defaultInterferenceSettings: Readonly<InterferenceSettings> = {
-  fieldShare: 0.2,
+  fieldShare: 0.35,
   dipDeg: 9,
   jumpUt: 6,
   averageTimeConstantS: 1,
@@ -280,15 +280,17 @@ export function judgeInterference(s: InterferenceState, r: FieldReading): boolea
   if (r.gyro && Number.isFinite(r.headingSdDeg) && r.headingSdDeg > st.unverifyHeadingSdDeg) s.verified = false;
   // The heading innovation, judged only on a field that otherwise looks clean.
   if (!reason && r.gyro && Number.isFinite(r.innovationSigmas)) {
-    if (r.innovationSigmas > st.innovationSigmas) {
+    // Hysteresis: once the field disagrees, it must clearly agree again (within two thirds of the
+    // gate) before it is used; a bend just inside the gate would otherwise slip one reading
+    // through, pull the heading a little its way, and the next would pass more easily.
+    const disagreeing = s.disagreeSinceTMs !== Infinity;
+    if (r.innovationSigmas > (disagreeing ? (2 / 3) * st.innovationSigmas : st.innovationSigmas)) {
       if (s.disagreeSinceTMs === Infinity) s.disagreeSinceTMs = tMs;
       const waitS = s.verified ? st.realignVerifiedAfterS : s.agreedOnce ? st.realignAfterS : 0;
       if (tMs - s.disagreeSinceTMs < waitS * 1000) reason = 'heading-innovation';
       else { s.realign = true; s.verified = false; s.disagreeSinceTMs = Infinity; }
     } else {
-      // Only clear agreement restarts the wait, so a heading off by about the gate, with noise
-      // carrying the innovation back and forth across it, is still realigned.
-      if (r.innovationSigmas < (2 / 3) * st.innovationSigmas) s.disagreeSinceTMs = Infinity;
+      s.disagreeSinceTMs = Infinity;
       s.agreedOnce = true;
     }
     if (!reason && r.verifiable && r.innovationSigmas <= 1) {

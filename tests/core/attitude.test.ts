@@ -99,10 +99,10 @@ describe('gyroscope fusion', () => {
 
   it('rides through 40 s of a distrusted field on a gyroscope with a 0.3°/s bias: the ± grows as it goes and covers the error, then the field takes over again', () => {
     const b = rad(0.3);
-    // A steel beam overhead for 40 s of the walk: 35% more field, and bent 30° across.
+    // A steel beam overhead for 40 s of the walk: half as much field again, and bent 30° across.
     const beam = (tS: number, r: number[]): [number, number, number] => {
       if (tS < 40 || tS >= 80) return [0, 0, 0];
-      const bend = bendOf(r, 30), f = walkDefaults.fieldUt * 0.35;
+      const bend = bendOf(r, 30), f = walkDefaults.fieldUt * 0.5;
       return [bend[0] + r[6] * -f, bend[1] + r[7] * -f, bend[2] + r[8] * -f];
     };
     const walk = makeWalk({ ...walkDefaults, seed: 11, seconds: 100, gyroBiasRadS: [b, b, -b], disturbanceUt: beam });
@@ -122,6 +122,30 @@ describe('gyroscope fusion', () => {
     expect(mean(late.map((x) => x.acc))).toBeGreaterThan(mean(early.map((x) => x.acc)));
     expect(during.filter((x) => x.err <= x.acc).length / during.length).toBeGreaterThan(0.9);
     expect(Math.max(...after)).toBeLessThan(2);
+  });
+
+  it('a steel beam that stays inside the strength and dip gates (30% more field, bent 30°) is kept out by the innovation alone for at least 15 s', () => {
+    const b = rad(0.3);
+    const beam = (tS: number, r: number[]): [number, number, number] => {
+      if (tS < 40 || tS >= 80) return [0, 0, 0];
+      const bend = bendOf(r, 30), f = walkDefaults.fieldUt * 0.3;
+      return [bend[0] + r[6] * -f, bend[1] + r[7] * -f, bend[2] + r[8] * -f];
+    };
+    const walk = makeWalk({ ...walkDefaults, seed: 11, seconds: 100, gyroBiasRadS: [b, b, -b], disturbanceUt: beam });
+    const e = new CompassEngine({ backgroundCalibration: false, axisMode: 'screen-up' });
+    e.setManualDeclination(walkDefaults.declinationDeg);
+    let letInS = Infinity;
+    let worst = 0;
+    feedWalk(walk, e, (t) => {
+      const tS = (t - 1000) / 1000;
+      if (tS < 41 || tS >= 80 || letInS < Infinity) return;
+      if (!e.state.disturbed) letInS = tS - 40;
+      else worst = Math.max(worst, headingError(e.state.headingDeg, walk.truthAt(t)));
+    });
+    console.log(`in-gate beam: kept out for ${letInS === Infinity ? 'all 40' : letInS.toFixed(1)} s, worst error meanwhile ${worst.toFixed(2)}°`);
+    // Once let in it is followed: the limit of what a gyroscope with a 0.3°/s bias can defend.
+    expect(letInS).toBeGreaterThan(15);
+    expect(worst).toBeLessThan(5);
   });
 
   it('does not mistake a slow turn for a bias: the gyroscope is right and nothing is learned', () => {

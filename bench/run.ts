@@ -135,6 +135,24 @@ for (const background of [true, false]) {
   report('engine, gyroscope fused: one magnetometer + one accelerometer + one gyroscope reading, ns', ns.toFixed(0));
 }
 
+// --- the default paths: the platform's orientation with the gyroscope beside it ---
+{
+  const e = new CompassEngine({ backgroundCalibration: false }, model);
+  e.position(60.2, 24.6, 0, Date.UTC(2026, 0, 1));
+  const n = 1_000_000;
+  let t = 0;
+  const h = (40 * Math.PI) / 180;
+  const ns = nsPer(n, () => {
+    for (let i = 0; i < n; i++) {
+      t += 16;
+      e.gyroscope(t, 0.001, -0.002, 0.003);
+      e.orientationQuaternion(t, 0, 0, Math.sin(-h / 2), Math.cos(-h / 2), 'absolute-orientation');
+      sink += e.state.magneticHeadingDeg ?? 0;
+    }
+  });
+  report('engine, default path: one platform orientation + one gyroscope reading, ns', ns.toFixed(0));
+}
+
 // --- declination lookup ---
 {
   const n = 2000;

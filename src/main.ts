@@ -74,6 +74,7 @@ let lastAppliedTMs = -Infinity;
 const onWorkerMessage = metrics.timed((m: FromWorker) => {
   if (m.type === 'state') {
     rose.update(m.state);
+    if (m.state.source !== 'none' && m.state.source !== 'gnss') showSource(m.state.fused);
     if (calibrationDialog.open) calibrationView.update(m.state);
     diagnostics.add(m.state, performance.now());
     showCourse(m.state);
@@ -128,7 +129,7 @@ const push: ReadingSink = metrics.timed((kind, tMs, a, b, c, d) => {
   const o = count * READING_STRIDE;
   batch[o] = kind; batch[o + 1] = tMs; batch[o + 2] = a; batch[o + 3] = b; batch[o + 4] = c; batch[o + 5] = d;
   count++;
-  recorder?.reading(kind, tMs, a, b, c);
+  recorder?.reading(kind, tMs, a, b, c, d);
   // Only a reading that moves the heading proves the compass is alive (an accelerometer alone is not).
   if (kind !== ReadingKind.Screen && kind !== ReadingKind.Accelerometer && kind !== ReadingKind.Gyroscope && kind !== ReadingKind.Course) {
     lastReadingMs = performance.now();
@@ -357,13 +358,23 @@ const SOURCE_NAMES: Record<SourceId, string> = {
 };
 let running: RunningSource | null = null;
 let lastRestartMs = -Infinity;
+let shownFused: boolean | null = null;
+
+/** The top line: which path runs, and whether the gyroscope is fused into it. */
+function showSource(fused: boolean): void {
+  if (!running || fused === shownFused) return;
+  shownFused = fused;
+  $<HTMLElement>('source').textContent = `${SOURCE_NAMES[running.id]}${fused ? ' + gyroscope' : ''}`;
+}
 
 function sourceStarted(s: RunningSource): void {
   running = s;
-  // A trace needs the raw magnetometer and accelerometer.
-  recordButton.disabled = s.id !== 'magnetometer';
+  shownFused = null;
+  // A trace holds the raw field, or the platform's orientation as a quaternion; iOS's compass heading has no stream.
+  recordButton.disabled = s.id === 'webkit';
+  recordButton.title = s.id === 'webkit' ? 'iOS gives a page its compass heading, not an attitude a trace can hold' : '';
   lastReadingMs = performance.now();
-  $<HTMLElement>('source').textContent = SOURCE_NAMES[s.id];
+  showSource(false);
   // The flag that unlocks the raw magnetometer is worth a mention, never a requirement.
   $<HTMLElement>('flag-tip').hidden = s.id === 'magnetometer' || !('AbsoluteOrientationSensor' in window);
   silent = false;

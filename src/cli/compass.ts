@@ -20,9 +20,10 @@ import { cmdPlot } from './plot';
 export { BadInput };
 
 const USAGE = `usage: compass <subcommand> [options]
-  replay FILE [--axis auto|screen-up|camera] [--calibration CAL.json] [--no-calibration] [--no-gyro] [--vehicle]
+  replay FILE [--axis auto|screen-up|camera] [--calibration CAL.json] [--no-calibration] [--no-gyro] [--source raw|orientation] [--vehicle]
   calibrate FILE
   report [DIR] [--json]
+  report --walks [DIR] [--json]
   plot FILE [--out FILE.svg] [--calibration CAL.json]
   declination --lat DEG --lon DEG [--alt-km KM] [--date ISO-8601]
   declination --points FILE`;
@@ -33,26 +34,40 @@ function num(v: number | null, digits: number): string {
   return String(Math.round(v * f) / f);
 }
 
-/** One JSON line per magnetometer reading, in the contract's key order; built by hand for speed. */
-export function replayLine(s: EngineState): string {
-  return `{"t":${num(s.tMs, 3)},"heading":${num(s.headingDeg, 3)},"magneticHeading":${num(s.magneticHeadingDeg, 3)},"declination":${num(s.declinationDeg, 3)},"axis":"${s.axis}","calibration":"${s.calibration}","accuracyDeg":${num(s.accuracyDeg, 2)},"disturbed":${s.disturbed},"source":"${s.source === 'gnss' ? 'gnss' : 'magnetometer'}"}\n`;
+/** The contract's name for where a heading came from: the raw field, the platform's orientation, or the GNSS course. */
+function sourceName(s: EngineState): string {
+  return s.source === 'gnss' ? 'gnss' : s.source === 'magnetometer' || s.source === 'none' ? 'magnetometer' : 'orientation';
+}
+
+/**
+ * One JSON line per heading reading (magnetometer, or orientation with `--source orientation`),
+ * in the contract's key order; built by hand for speed. The orientation path uses no
+ * magnetometer calibration: `calibration` is "none" there.
+ */
+export function replayLine(s: EngineState, orientation = false): string {
+  return `{"t":${num(s.tMs, 3)},"heading":${num(s.headingDeg, 3)},"magneticHeading":${num(s.magneticHeadingDeg, 3)},"declination":${num(s.declinationDeg, 3)},"axis":"${s.axis}","calibration":"${orientation ? 'none' : s.calibration}","accuracyDeg":${num(s.accuracyDeg, 2)},"disturbed":${s.disturbed},"source":"${orientation && s.source !== 'gnss' ? 'orientation' : sourceName(s)}"}\n`;
 }
 
 function cmdReplay(args: string[], out: StdoutWriter): void {
-  const { values, positionals } = parseCliArgs(args, { axis: 'string', calibration: 'string', 'no-calibration': 'boolean', 'no-gyro': 'boolean', vehicle: 'boolean' });
+  const { values, positionals } = parseCliArgs(args, { axis: 'string', calibration: 'string', 'no-calibration': 'boolean', 'no-gyro': 'boolean', vehicle: 'boolean', source: 'string' });
   if (positionals.length !== 1) throw new BadInput('replay needs exactly one trace FILE');
   const axis = (values.axis ?? 'auto') as AxisMode;
   if (axis !== 'auto' && axis !== 'screen-up' && axis !== 'camera') throw new BadInput(`--axis must be auto, screen-up or camera, got "${values.axis}"`);
+  const source = values.source ?? 'raw';
+  if (source !== 'raw' && source !== 'orientation') throw new BadInput(`--source must be raw or orientation, got "${values.source}"`);
+  const orientation = source === 'orientation';
   const background = values['no-calibration'] !== true;
   const start = typeof values.calibration === 'string' ? loadCalibrationFile(values.calibration) : null;
   const trace = loadTraceFile(positionals[0]);
+  if (orientation && !trace.orientation) throw new BadInput(`${positionals[0]}: --source orientation needs an orientation stream, and this trace has none`);
   if (!trace.location && !trace.geolocation) process.stderr.write('compass: the trace has no location, so only magnetic headings are given\n');
   const engine = new CompassEngine({ axisMode: axis, backgroundCalibration: background, courseMode: values.vehicle === true ? 'vehicle' : 'offer' }, nodeMagneticModel());
   if (start) engine.setCalibration(start);
-  replayTrace(trace, engine, (state) => out.write(replayLine(state)), { noGyro: values['no-gyro'] === true });
+  replayTrace(trace, engine, (state) => out.write(replayLine(state, orientation)), { noGyro: values['no-gyro'] === true, source });
   if (engine.state.field?.outOfRange) process.stderr.write(`compass: the date is outside ${engine.state.field.model}'s validity; declination is extrapolated\n`);
   const c = engine.calibration;
-  process.stderr.write(`compass: calibration at the end: ${c.quality === 'none' ? 'none' : `${c.solver}-parameter, fit error ${c.fitErrorPercent.toFixed(2)}%, ${c.quality}`}${background ? '' : ' (background calibration off)'}\n`);
+  if (orientation) process.stderr.write(`compass: the platform's orientation${values['no-gyro'] === true || !trace.gyroscope ? ' alone' : ' with the gyroscope fused'}; no magnetometer calibration on this path\n`);
+  else process.stderr.write(`compass: calibration at the end: ${c.quality === 'none' ? 'none' : `${c.solver}-parameter, fit error ${c.fitErrorPercent.toFixed(2)}%, ${c.quality}`}${background ? '' : ' (background calibration off)'}\n`);
   const sk = engine.state.skipped;
   const skippedTotal = sk.magnetometer + sk.accelerometer + sk.gyroscope + sk.screen + sk.position + sk.orientation;
   if (skippedTotal > 0) process.stderr.write(`compass: skipped readings ${JSON.stringify(sk)}\n`);

@@ -92,6 +92,9 @@ export interface WalkRow {
   coverageFused: number; coverageNoGyroShown: number;
   /** Median stated accuracy over the error 68% stay within (not padded: ≤ 2). */
   statedOverP68Fused: number; statedOverP68NoGyro: number;
+  /** The default paths (NaN without an orientation stream): the platform alone, with the gyroscope, and how honest its ± is. */
+  platformAloneMaeDeg: number; platformFusedMaeDeg: number; platformFlaggedShare: number;
+  coveragePlatformFused: number; statedOverP68PlatformFused: number;
 }
 
 function walkRow(s: WalkScores): WalkRow {
@@ -103,6 +106,9 @@ function walkRow(s: WalkScores): WalkRow {
     flaggedShare: s.fused.flaggedShare, coverageFused: s.fused.coverage, coverageNoGyroShown: s.noGyro.coverageShown,
     statedOverP68Fused: s.fused.medianStatedDeg / s.fused.errorP68Deg,
     statedOverP68NoGyro: s.noGyro.medianStatedDeg / (s.noGyro.errorP68Deg > 0 && Number.isFinite(s.noGyro.errorP68Deg) ? s.noGyro.errorP68Deg : NaN),
+    platformAloneMaeDeg: s.platformAlone?.maeDeg ?? NaN, platformFusedMaeDeg: s.platformFused?.maeDeg ?? NaN,
+    platformFlaggedShare: s.platformFused?.flaggedShare ?? NaN, coveragePlatformFused: s.platformFused?.coverage ?? NaN,
+    statedOverP68PlatformFused: s.platformFused ? s.platformFused.medianStatedDeg / s.platformFused.errorP68Deg : NaN,
   };
 }
 
@@ -122,7 +128,11 @@ function writeWalkTables(rows: WalkRow[], out: StdoutWriter): void {
   for (const r of rows) {
     out.write(`| ${r.walk} | ${deg(r.fusedMaeDeg)} | ${deg(r.noGyroMaeDeg)} (${pct(r.noGyroShownShare)}) | ${deg(r.plainMaeDeg)} | ${deg(r.phoneOwnMaeDeg)} | ${deg(r.bestPublishedMaeDeg)} | ${pct(r.flaggedShare)} | ${pct(r.coverageFused)} / ${pct(r.coverageNoGyroShown)} | ${ratio(r.statedOverP68Fused)} / ${ratio(r.statedOverP68NoGyro)} |\n`);
   }
-  out.write('\nMedians per phone and per kind of walk (MAE):\n\n| group | walks | fused | no gyroscope | plain compass | phone\'s own | best published |\n|---|---|---|---|---|---|---|\n');
+  out.write('\nThe default paths (the platform\'s own orientation, `--source orientation`):\n\n| walk | platform alone | platform + gyroscope | ratio | flagged | ± covers | stated ÷ p68 error |\n|---|---|---|---|---|---|---|\n');
+  for (const r of rows) {
+    out.write(`| ${r.walk} | ${deg(r.platformAloneMaeDeg)} | ${deg(r.platformFusedMaeDeg)} | ${ratio(r.platformFusedMaeDeg / r.platformAloneMaeDeg)} | ${pct(r.platformFlaggedShare)} | ${pct(r.coveragePlatformFused)} | ${ratio(r.statedOverP68PlatformFused)} |\n`);
+  }
+  out.write('\nMedians per phone and per kind of walk (MAE):\n\n| group | walks | fused | no gyroscope | plain compass | phone\'s own | best published | platform alone | platform + gyroscope |\n|---|---|---|---|---|---|---|---|---|\n');
   const groups = new Map<string, WalkRow[]>();
   for (const r of rows) {
     for (const key of [`${r.phone} · ${r.category}`, `all phones · ${r.category}`, `${r.phone} · every walk`]) {
@@ -132,7 +142,7 @@ function writeWalkTables(rows: WalkRow[], out: StdoutWriter): void {
   }
   groups.set('every walk', rows);
   for (const [key, g] of [...groups].sort(([a], [b]) => a.localeCompare(b))) {
-    out.write(`| ${key} | ${g.length} | ${deg(median(g.map((r) => r.fusedMaeDeg)))} | ${deg(median(g.map((r) => r.noGyroMaeDeg)))} | ${deg(median(g.map((r) => r.plainMaeDeg)))} | ${deg(median(g.map((r) => r.phoneOwnMaeDeg)))} | ${deg(median(g.map((r) => r.bestPublishedMaeDeg)))} |\n`);
+    out.write(`| ${key} | ${g.length} | ${deg(median(g.map((r) => r.fusedMaeDeg)))} | ${deg(median(g.map((r) => r.noGyroMaeDeg)))} | ${deg(median(g.map((r) => r.plainMaeDeg)))} | ${deg(median(g.map((r) => r.phoneOwnMaeDeg)))} | ${deg(median(g.map((r) => r.bestPublishedMaeDeg)))} | ${deg(median(g.map((r) => r.platformAloneMaeDeg)))} | ${deg(median(g.map((r) => r.platformFusedMaeDeg)))} |\n`);
   }
 }
 

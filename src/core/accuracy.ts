@@ -40,6 +40,13 @@ export interface AccuracySettings {
   bendShare: number;
   /** With a gyroscope: never below this share of the field-gyroscope disagreement. */
   innovationShare: number;
+  /**
+   * On the default paths (the platform's heading is the measurement): shares of how the platform's
+   * heading scatters about the gyroscope-carried one (its recent RMS), and the floor: the
+   * platform's own error, which nothing here sees, is at least this.
+   */
+  platformScatterShare: number;
+  platformFloorDeg: number;
   /** The doubt a disturbance leaves fades with this time constant, s. */
   afterDisturbanceS: number;
 }
@@ -63,6 +70,8 @@ export const defaultAccuracySettings: Readonly<AccuracySettings> = {
   heldGrowthDegS: 10,
   bendShare: 1,
   innovationShare: 0.5,
+  platformScatterShare: 1.5,
+  platformFloorDeg: 2,
   afterDisturbanceS: 5,
 };
 
@@ -98,13 +107,15 @@ export interface AccuracyInputs {
   disturbed: boolean;
   /** Without a gyroscope: how long the heading has been held against a distrusted field, s (0 when not). */
   heldS: number;
+  /** On the default paths: the platform heading's recent RMS scatter about the gyroscope-carried heading, degrees; NaN on the raw path. */
+  platformScatterDeg: number;
 }
 
 export function createAccuracyInputs(): AccuracyInputs {
   return {
     tMs: 0, residualUt: 0, fieldUt: 0, horizontalFieldUt: 0, dipDeg: 0, localFieldUt: NaN, localDipDeg: NaN, modelFieldUt: NaN, modelDipDeg: NaN,
     horizontalShare: 1, fused: false, headingSdDeg: 0, innovationDeg: 0, shakeTiltRad: 0, directionScatterRad: 0, filterNoiseDeg: 0,
-    localFieldSdUt: 0, localDipSdDeg: 0, bendDeg: 0, disturbed: false, heldS: 0,
+    localFieldSdUt: 0, localDipSdDeg: 0, bendDeg: 0, disturbed: false, heldS: 0, platformScatterDeg: NaN,
   };
 }
 
@@ -156,6 +167,7 @@ export function updateAccuracy(s: AccuracyState, x: AccuracyInputs): number {
   let own2: number;
   if (x.fused) {
     own2 = (a.headingSdShare * x.headingSdDeg) ** 2;
+    if (Number.isFinite(x.platformScatterDeg)) own2 += (a.platformScatterShare * x.platformScatterDeg) ** 2;
   } else {
     // A tilt error becomes a heading error through the dip (×tan(dip)).
     const tanDip = Math.tan(Math.min(80, Math.abs(x.dipDeg)) * RAD_PER_DEG);
@@ -163,7 +175,7 @@ export function updateAccuracy(s: AccuracyState, x: AccuracyInputs): number {
     const scatterDeg = a.tiltScatterShare * x.directionScatterRad * tanDip * DEG_PER_RAD;
     own2 = shakeDeg ** 2 + scatterDeg ** 2 + (a.noiseShare * x.filterNoiseDeg) ** 2;
   }
-  const floorDeg = x.fused ? a.floorDeg : a.floorWithoutGyroDeg;
+  const floorDeg = Number.isFinite(x.platformScatterDeg) ? a.platformFloorDeg : x.fused ? a.floorDeg : a.floorWithoutGyroDeg;
   let acc = Math.sqrt(calDeg ** 2 + field2 + own2 + floorDeg ** 2) / Math.max(x.horizontalShare, 0.1);
   const dtS = Math.max(0, (x.tMs - s.carriedTMs) / 1000);
   s.carriedTMs = x.tMs;

@@ -13,6 +13,7 @@ import type { Axis, AxisMode, ScreenAngleDeg } from './frames';
 import type { GravitySettings } from './gravity';
 import type { HeadingFilterSettings } from './heading-filter';
 import type { InterferenceReason, InterferenceSettings } from './interference';
+import type { PlatformJudgeSettings } from './platform-judge';
 import { type ReadingCheckSettings, type SkipReason, defaultReadingCheckSettings } from './reading-check';
 import type { RewindSettings } from './rewind';
 import type { StillnessSettings } from './stillness';
@@ -25,6 +26,8 @@ export type HeadingSource = 'magnetometer' | 'absolute-orientation' | 'deviceori
 export type SensorSourceId = Exclude<HeadingSource, 'gnss' | 'none'>;
 /** Sources whose attitude the operating system has already fused. */
 export type FusedSource = 'absolute-orientation' | 'deviceorientationabsolute';
+/** The platform's own headings: what the default browser paths give instead of the raw field. */
+export type PlatformSource = FusedSource | 'webkit';
 /** `offer`: a reliable GNSS course is reported beside the compass; `vehicle`: it is shown instead. */
 export type CourseMode = 'offer' | 'vehicle';
 
@@ -80,6 +83,16 @@ export interface EngineSettings {
   maxAccuracyDeg: number;
   /** A gyroscope reading older than this at a magnetometer reading means there is no gyroscope now, ms. */
   maxGyroAgeMs: number;
+  /**
+   * The platform's own fused attitude (AbsoluteOrientationSensor, DeviceOrientation, iOS's
+   * compass) as the measurement the gyroscope fusion corrects itself by, on the default paths:
+   * its "up" (1σ, rad, persisting for `tiltCorrelationS`), its heading (1σ at least, degrees,
+   * persisting for `headingCorrelationS`; iOS's own accuracy, times `accuracyShare`, where it is
+   * more), judged against the gyroscope with `judge` (interference.ts's innovation settings).
+   */
+  platform: Partial<PlatformFusionSettings>;
+  /** Which platform headings are believed, judged against the gyroscope (platform-judge.ts). */
+  platformJudge: Partial<PlatformJudgeSettings>;
   courseMode: CourseMode;
   course: Partial<CourseSettings>;
   accuracy: Partial<AccuracySettings>;
@@ -89,6 +102,31 @@ export interface EngineSettings {
   /** A reading teaches the calibration only within this share of the local field's strength (when both are known). */
   calibrationSampleShare: number;
 }
+
+export interface PlatformFusionSettings {
+  tiltSdRad: number;
+  tiltCorrelationS: number;
+  headingNoiseDeg: number;
+  headingCorrelationS: number;
+  accuracyShare: number;
+  /** Whether the gyroscope's bias learns from the platform's heading (else only from stillness and tilt). */
+  learnBias: boolean;
+  /** How far one platform heading may stray before the gyroscope's judge counts it, 1σ, degrees. */
+  gateFloorDeg: number;
+  /** Agreement verifies the heading only from this long after the attitude started, s. */
+  verifiableAfterS: number;
+}
+
+export const defaultPlatformFusionSettings: Readonly<PlatformFusionSettings> = {
+  tiltSdRad: 0.02,
+  tiltCorrelationS: 0.5,
+  headingNoiseDeg: 2,
+  headingCorrelationS: 2,
+  accuracyShare: 0.5,
+  learnBias: false,
+  gateFloorDeg: 8,
+  verifiableAfterS: 2,
+};
 
 export const defaultEngineSettings: Readonly<EngineSettings> = {
   axisMode: 'auto',
@@ -117,6 +155,8 @@ export const defaultEngineSettings: Readonly<EngineSettings> = {
   maxFollowBendDeg: 60,
   maxAccuracyDeg: 90,
   maxGyroAgeMs: 250,
+  platform: {},
+  platformJudge: {},
   courseMode: 'offer',
   course: {},
   accuracy: {},

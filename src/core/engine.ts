@@ -25,16 +25,18 @@ import { type MagCalibration, applyCalibration, createIdentityCalibration } from
 import { type CourseState, courseAccuracyDeg, createCourse, reliableCourseDeg, updateCourse } from './course';
 import type { MagneticModel } from './declination';
 import {
-  type EngineSettings, type EngineState, type FusedSource, type HeadingSource, type NoHeadingReason, type SkipCounts,
-  createEngineState, defaultEngineSettings,
+  type EngineSettings, type EngineState, type FusedSource, type HeadingSource, type NoHeadingReason, type PlatformFusionSettings,
+  type PlatformSource, type SkipCounts, createEngineState, defaultEngineSettings, defaultPlatformFusionSettings,
 } from './engine-state';
 import { isScreenAngle } from './frames';
 import { type DirectionSpread, type GravityState, G, createDirectionSpread, createGravity, directionScatterRad, resetGravity, shakeTiltRad, updateDirectionSpread, updateGravity } from './gravity';
 import { type HeadingFilterState, createHeadingFilter, resetHeadingFilter, updateHeadingFilter } from './heading-filter';
 import {
-  type FieldReading, type InterferenceState, createFieldReading, createInterference, forgetHeadingVerification, judgeInterference, restartFieldHistory,
+  type FieldReading, type InterferenceState, createFieldReading, createInterference, forgetHeadingVerification, judgeInterference,
+  restartFieldHistory,
 } from './interference';
-import { deviceOrientationQuaternion, quaternionUpNorth } from './orientation';
+import { type PlatformJudgeState, createPlatformJudge, judgePlatform, resetPlatformJudge } from './platform-judge';
+import { deviceOrientationQuaternion, northOfTopHeading, quaternionUpNorth } from './orientation';
 import { type FrozenCheck, type SkipReason, checkVector, createFrozenCheck, isFrozen, resetFrozenCheck } from './reading-check';
 import { type RewindState, clearRewind, createRewind, noteGyro, noteTilt, rewindAttitude, snapshotAttitude } from './rewind';
 import { type StillnessState, createStillness, isStill, noteAccelForStillness, noteFieldForStillness, noteGyroForStillness, resetStillness } from './stillness';
@@ -50,6 +52,9 @@ export * from './engine-state';
 function correlatedReadings(correlationS: number, dtS: number): number {
   return dtS > 0 && dtS < correlationS ? correlationS / dtS : 1;
 }
+
+/** The time constant of the platform heading's scatter, s. */
+const PLATFORM_SCATTER_S = 10;
 
 /** The tilt error below which the dip may teach the local field, rad (2°). */
 const TRUSTED_TILT_RAD = 2 * RAD_PER_DEG;
@@ -72,6 +77,9 @@ export class CompassEngine {
   private readonly rewind: RewindState;
   private readonly innovation: HeadingInnovation = createHeadingInnovation();
   private readonly interference: InterferenceState;
+  /** The platform's heading judged against the gyroscope (the default paths). */
+  private readonly platformJudge: PlatformJudgeState;
+  private readonly platform: PlatformFusionSettings;
   private readonly reading: FieldReading = createFieldReading();
   private readonly accuracy: AccuracyState;
   private readonly accuracyIn: AccuracyInputs = createAccuracyInputs();
@@ -87,6 +95,12 @@ export class CompassEngine {
   private lastAccelTMs = -Infinity;
   private lastGyroTMs = -Infinity;
   private lastOrientationTMs = -Infinity;
+  /** The last heading measurement the fusion took (a field or a platform heading), ms. */
+  private lastMeasurementTMs = -Infinity;
+  /** The platform heading's recent mean square scatter about the gyroscope-carried heading, deg² (NaN until known). */
+  private platformScatterVarDeg2 = NaN;
+  /** The source the fused attitude's heading is drawn as. */
+  private fusedSource: HeadingSource = 'magnetometer';
   /**
    * Whether the heading has been set by a field judged clean: with a gyroscope, since the attitude
    * started; without one, the heading shown (only such a heading is held).
@@ -119,6 +133,8 @@ export class CompassEngine {
     this.rewind = createRewind(this.settings.rewind, this.attitude);
     this.courseState = createCourse(this.settings.course);
     this.interference = createInterference(this.settings.interference, this.settings.interferenceWithoutGyro);
+    this.platformJudge = createPlatformJudge(this.settings.platformJudge);
+    this.platform = { ...defaultPlatformFusionSettings, ...this.settings.platform };
     this.accuracy = createAccuracy(this.settings.accuracy);
     this.stillness = createStillness(this.settings.stillness);
     this.state.axis = this.axisSelect.axis;
@@ -163,7 +179,7 @@ export class CompassEngine {
     if (isStill(this.stillness, tMs)) zeroRateUpdate(this.attitude, x, y, z, this.settings.zeroRateSdRadS);
     // Between magnetometer readings (Chrome's come at 10 Hz) the heading turns with the gyroscope.
     const st = this.state;
-    if (st.fused && this.attitude.ready && st.magneticHeadingDeg !== null && tMs - this.lastMagTMs < this.settings.maxGyroAgeMs * 4) {
+    if (st.fused && this.attitude.ready && st.magneticHeadingDeg !== null && tMs - this.lastMeasurementTMs < this.settings.maxGyroAgeMs * 4) {
       if (this.fusedHeading(tMs)) this.refreshTrueHeading();
     }
     return true;
@@ -257,8 +273,7 @@ export class CompassEngine {
     if (!gr.have) { this.calibrate(tMs, x, y, z); return this.noHeading('no-accelerometer'); }
     if (tMs - gr.lastTMs > this.settings.maxGravityAgeMs) return this.noHeading('stale-accelerometer');
 
-    const fuse = this.settings.gyroFusion && tMs - this.lastGyroTMs <= this.settings.maxGyroAgeMs;
-    if (!fuse && st.fused) { st.fused = false; resetAttitude(this.attitude); clearRewind(this.rewind); resetHeadingFilter(this.filter); }
+    const fuse = this.gyroNow(tMs, 'magnetometer');
     const ok = fuse ? this.fusedMagnetometer(tMs, m) : this.tiltCompassMagnetometer(tMs, m);
     // A field whose strength is not the local one's is a magnet's, not the phone's: it teaches the
     // calibration nothing. Without a calibration, or a local field (none seeded yet, or one so wrong
@@ -268,6 +283,25 @@ export class CompassEngine {
     if (!ok) return false;
     this.refreshTrueHeading();
     return true;
+  }
+
+  /**
+   * Whether the gyroscope is fused for this heading measurement: it has read lately, and the
+   * attitude is this source's (another source's attitude, or one left from before the gyroscope
+   * stopped, starts afresh).
+   */
+  private gyroNow(tMs: number, source: HeadingSource): boolean {
+    const st = this.state;
+    const fuse = this.settings.gyroFusion && tMs - this.lastGyroTMs <= this.settings.maxGyroAgeMs;
+    if ((!fuse || this.fusedSource !== source) && (st.fused || this.attitude.ready)) {
+      st.fused = false;
+      resetAttitude(this.attitude);
+      clearRewind(this.rewind);
+      resetHeadingFilter(this.filter);
+    }
+    this.fusedSource = source;
+    if (fuse) this.lastMeasurementTMs = tMs;
+    return fuse;
   }
 
   /**
@@ -465,7 +499,7 @@ export class CompassEngine {
     a.modelDipDeg = st.field ? st.field.inclinationDeg : NaN;
     a.horizontalShare = horizontalShare;
     a.disturbed = st.disturbed;
-    a.headingSdDeg = 0; a.innovationDeg = NaN; a.shakeTiltRad = 0; a.directionScatterRad = 0; a.filterNoiseDeg = 0; a.heldS = 0; a.bendDeg = 0;
+    a.headingSdDeg = 0; a.innovationDeg = NaN; a.shakeTiltRad = 0; a.directionScatterRad = 0; a.filterNoiseDeg = 0; a.heldS = 0; a.bendDeg = 0; a.platformScatterDeg = NaN;
     const it = this.interference;
     a.localFieldSdUt = Math.sqrt(it.localFieldVarUt2);
     a.localDipSdDeg = Math.sqrt(it.localDipVarDeg2);
@@ -475,7 +509,7 @@ export class CompassEngine {
   /** The heading of the reference direction from the fused attitude (no heading filter: the fusion is the filter). */
   private fusedHeading(tMs: number): boolean {
     attitudeUpNorth(this.attitude, this.upDevice, this.northDevice);
-    return this.tiltToHeading(this.fusedTilt, tMs, this.northDevice, this.upDevice, 'magnetometer', false);
+    return this.tiltToHeading(this.fusedTilt, tMs, this.northDevice, this.upDevice, this.fusedSource, false);
   }
 
   /**
@@ -504,7 +538,7 @@ export class CompassEngine {
    * `webkitCompassAccuracy` (± degrees; negative means iOS's compass is not calibrated).
    * The screen's top is the top edge turned by the screen angle (frames.ts), so the angle is added.
    */
-  compassHeading(tMs: number, headingOfTopDeg: number, accuracyDeg: number): boolean {
+  compassHeading(tMs: number, headingOfTopDeg: number, accuracyDeg: number, betaDeg = NaN, gammaDeg = NaN): boolean {
     const st = this.state;
     if (!Number.isFinite(tMs) || !Number.isFinite(headingOfTopDeg)) return this.skip('orientation', 'non-finite');
     if (tMs < this.lastOrientationTMs) return this.skip('orientation', 'time-backwards');
@@ -514,6 +548,27 @@ export class CompassEngine {
     this.compassSource = 'webkit';
     st.source = 'webkit';
     if (!(accuracyDeg >= 0)) return this.noHeading('os-uncalibrated');
+    // With the gyroscope (devicemotion's rotationRate) and gravity (its accelerationIncludingGravity),
+    // iOS's heading is a measurement of the fused attitude like any platform's.
+    if (this.gyroNow(tMs, 'webkit')) {
+      // "Up": from the event's own tilt (beta, gamma: iOS's fused attitude), else from gravity.
+      const fromAngles = deviceOrientationQuaternion(this.quat, 0, betaDeg, gammaDeg);
+      if (fromAngles) {
+        quaternionUpNorth(this.upDevice, this.northDevice, this.quat[0], this.quat[1], this.quat[2], this.quat[3]);
+      } else {
+        const gr = this.gravity;
+        if (!gr.have || tMs - gr.lastTMs > this.settings.maxGravityAgeMs) return this.noHeading(gr.have ? 'stale-accelerometer' : 'no-accelerometer');
+        // The attitude's when it has one (the accelerometer corrects it), else gravity's.
+        if (this.attitude.ready) attitudeUpNorth(this.attitude, this.upDevice, this.northDevice);
+        else { const g = gr.g, n = Math.hypot(g[0], g[1], g[2]); this.upDevice[0] = g[0] / n; this.upDevice[1] = g[1] / n; this.upDevice[2] = g[2] / n; }
+      }
+      // The top edge pointing (nearly) straight up or down has no heading: the gyroscope carries on.
+      if (!northOfTopHeading(this.northDevice, this.upDevice, headingOfTopDeg)) {
+        if (this.attitude.ready && st.fused && this.fusedHeading(tMs)) { this.refreshTrueHeading(); return true; }
+        return this.noHeading('vertical-axis');
+      }
+      return this.platformFused(tMs, accuracyDeg, fromAngles);
+    }
     st.axis = 'screen-up';
     st.magneticHeadingDeg = updateHeadingFilter(this.filter, tMs, wrap360(headingOfTopDeg + st.screenAngleDeg));
     st.noHeadingReason = null;
@@ -523,10 +578,84 @@ export class CompassEngine {
     return true;
   }
 
+  /**
+   * The default paths with a gyroscope: the platform's attitude (its up and magnetic north, in
+   * upDevice / northDevice) is the measurement the gyroscope-fused attitude corrects itself by,
+   * as the field is on the raw path. Its heading is judged against the gyroscope (a platform's
+   * heading that turns while the phone did not is bent), ridden through, realigned; its up
+   * corrects the tilt unless the accelerometer does (iOS). `platformAccuracyDeg`: the platform's
+   * own ± (iOS), or NaN.
+   */
+  private platformFused(tMs: number, platformAccuracyDeg: number, platformTilt: boolean): boolean {
+    const st = this.state, att = this.attitude, p = this.platform, up = this.upDevice, north = this.northDevice, c = this.platformJudge;
+    if (!att.ready) {
+      if (!initAttitude(att, tMs, up[0], up[1], up[2], north[0], north[1], north[2])) return this.noHeading('field-parallel-to-gravity');
+      resetPlatformJudge(c);
+      clearRewind(this.rewind);
+      this.headingConfirmed = false;
+    }
+    const dtS = Math.min(1, (tMs - this.prevMagTMs) / 1000);
+    this.prevMagTMs = tMs;
+    if (platformTilt) {
+      const tiltSigma = p.tiltSdRad * Math.sqrt(correlatedReadings(p.tiltCorrelationS, dtS));
+      tiltUpdate(att, tMs, up[0], up[1], up[2], tiltSigma);
+      noteTilt(this.rewind, tMs, up[0], up[1], up[2], tiltSigma);
+    }
+    const inn = this.innovation;
+    const noiseDeg = Number.isFinite(platformAccuracyDeg) ? Math.max(p.headingNoiseDeg, p.accuracyShare * platformAccuracyDeg) : p.headingNoiseDeg;
+    const sigmaRad = noiseDeg * RAD_PER_DEG * Math.sqrt(correlatedReadings(p.headingCorrelationS, dtS));
+    if (headingInnovation(att, north[0], north[1], north[2], inn)) {
+      const gateRad = Math.max(noiseDeg, p.gateFloorDeg) * RAD_PER_DEG;
+      const sigmas = Math.abs(inn.innovationRad) / Math.sqrt(inn.predictedVarRad2 + gateRad * gateRad);
+      judgePlatform(c, tMs, sigmas, tMs - att.readySinceTMs > p.verifiableAfterS * 1000);
+      st.disturbed = c.disturbed;
+      st.disturbedReason = c.disturbed ? 'heading-innovation' : null;
+      // A bend noticed now was already pulling the heading for a while: take it out.
+      if (c.onset && rewindAttitude(this.rewind, att, Math.max(tMs - this.settings.rewindS * 1000, this.realignedTMs))) {
+        st.rewinds++;
+        headingInnovation(att, north[0], north[1], north[2], inn);
+      }
+      if (c.use) {
+        // How far the platform's headings stray about the gyroscope-carried one, lately (τ 10 s).
+        const d = inn.innovationRad * DEG_PER_RAD;
+        if (c.realign || !this.headingConfirmed) this.platformScatterVarDeg2 = NaN;
+        else if (!Number.isFinite(this.platformScatterVarDeg2)) this.platformScatterVarDeg2 = d * d;
+        else if (dtS > 0) this.platformScatterVarDeg2 += (1 - Math.exp(-dtS / PLATFORM_SCATTER_S)) * (d * d - this.platformScatterVarDeg2);
+        if (c.realign || !this.headingConfirmed) { loosenHeading(att, tMs, Math.abs(inn.innovationRad) + sigmaRad); this.realignedTMs = tMs; }
+        headingUpdate(att, tMs, inn, sigmaRad, p.learnBias && !c.realign);
+        this.headingConfirmed = true;
+      }
+    }
+    snapshotAttitude(this.rewind, att, tMs);
+    // The platform shows no field: strength and dip are unknown.
+    st.fieldUt = 0;
+    st.dipDeg = 0;
+    // Read before the heading is drawn (which overwrites up and north with the attitude's).
+    // A platform heading that disagrees means one of the two is off by about that much (measured
+    // on the walks: counting the disagreements the judge leaves out too is what keeps the ± honest
+    // on disturbed ones); once a disturbance is declared, the doubt it left is carried instead.
+    const innovationDeg = !st.disturbed && headingInnovation(att, north[0], north[1], north[2], inn) ? inn.innovationRad * DEG_PER_RAD : NaN;
+    const ok = this.fusedHeading(tMs);
+    st.fused = ok;
+    if (!ok) return false;
+    const a = this.accuracyInputs(tMs, this.fusedTilt.horizontalShare);
+    a.residualUt = 0; a.fieldUt = NaN; a.horizontalFieldUt = 1; a.dipDeg = 0;
+    a.localFieldUt = NaN; a.localDipDeg = NaN; a.modelFieldUt = NaN; a.modelDipDeg = NaN; a.localFieldSdUt = 0; a.localDipSdDeg = 0;
+    a.fused = true;
+    a.headingSdDeg = headingSdRad(att) * DEG_PER_RAD;
+    a.innovationDeg = innovationDeg;
+    a.platformScatterDeg = Number.isFinite(this.platformScatterVarDeg2) ? Math.sqrt(this.platformScatterVarDeg2) : 0;
+    st.accuracyDeg = updateAccuracy(this.accuracy, a);
+    if (st.accuracyDeg > this.settings.maxAccuracyDeg) return this.noHeading(a.horizontalShare < 0.3 ? 'vertical-axis' : 'disturbed-field');
+    this.refreshTrueHeading();
+    return true;
+  }
+
   private useFused(tMs: number, source: FusedSource): boolean {
     const st = this.state;
     this.lastOrientationTMs = tMs;
     st.tMs = tMs;
+    if (this.gyroNow(tMs, source)) return this.platformFused(tMs, NaN, true);
     if (!this.tiltToHeading(this.tilt, tMs, this.northDevice, this.upDevice, source, true)) return false;
     // The OS neither tells its fused heading's error nor shows the field, so say nothing
     // rather than guess: no accuracy, and no interference verdict.

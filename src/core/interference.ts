@@ -49,6 +49,8 @@ export interface InterferenceSettings {
   realignAfterS: number;
   realignVerifiedAfterS: number;
   verifyAfterS: number;
+  /** ... agreement meaning an innovation within this many σ. */
+  verifySigmas: number;
   /** A verified heading whose uncertainty has grown past this (a long ride-through) is verified no more, degrees. */
   unverifyHeadingSdDeg: number;
   /** Clean for this long before the field is trusted again, s. */
@@ -75,6 +77,7 @@ export const defaultInterferenceSettings: Readonly<InterferenceSettings> = {
   realignAfterS: 3,
   realignVerifiedAfterS: 30,
   verifyAfterS: 5,
+  verifySigmas: 1,
   unverifyHeadingSdDeg: 5,
   clearAfterS: 1,
 };
@@ -277,31 +280,7 @@ export function judgeInterference(s: InterferenceState, r: FieldReading): boolea
     // Any reading back at the local field, or one that disagrees with the gyroscope, starts the wait again.
     s.offSinceTMs = Infinity;
   }
-  if (r.gyro && Number.isFinite(r.headingSdDeg) && r.headingSdDeg > st.unverifyHeadingSdDeg) s.verified = false;
-  // The heading innovation, judged only on a field that otherwise looks clean.
-  if (!reason && r.gyro && Number.isFinite(r.innovationSigmas)) {
-    // Hysteresis: once the field disagrees, it must clearly agree again (within two thirds of the
-    // gate) before it is used; a bend just inside the gate would otherwise slip one reading
-    // through, pull the heading a little its way, and the next would pass more easily.
-    const disagreeing = s.disagreeSinceTMs !== Infinity;
-    if (r.innovationSigmas > (disagreeing ? (2 / 3) * st.innovationSigmas : st.innovationSigmas)) {
-      if (s.disagreeSinceTMs === Infinity) s.disagreeSinceTMs = tMs;
-      const waitS = s.verified ? st.realignVerifiedAfterS : s.agreedOnce ? st.realignAfterS : 0;
-      if (tMs - s.disagreeSinceTMs < waitS * 1000) reason = 'heading-innovation';
-      else { s.realign = true; s.verified = false; s.disagreeSinceTMs = Infinity; }
-    } else {
-      s.disagreeSinceTMs = Infinity;
-      s.agreedOnce = true;
-    }
-    if (!reason && r.verifiable && r.innovationSigmas <= 1) {
-      if (s.agreeSinceTMs === Infinity) s.agreeSinceTMs = tMs;
-      if (tMs - s.agreeSinceTMs >= st.verifyAfterS * 1000) s.verified = true;
-    } else {
-      s.agreeSinceTMs = Infinity;
-    }
-  } else {
-    s.agreeSinceTMs = Infinity;
-  }
+  reason = judgeInnovation(s, st, r, reason);
 
   // A field that is not the local one starts a disturbance that lasts until it has been clean for
   // a while. A heading innovation alone only leaves that one reading out: it is not a verdict on
@@ -341,6 +320,43 @@ export function judgeInterference(s: InterferenceState, r: FieldReading): boolea
     }
   }
   return s.disturbed;
+}
+
+/**
+ * The heading innovation, judged only on a heading measurement that otherwise looks clean
+ * (`reason` null): a disagreement leaves the reading out; one that lasts past the wait realigns
+ * the heading; lasting agreement verifies it. Returns the reason the reading is left out, if any.
+ */
+function judgeInnovation(s: InterferenceState, st: InterferenceSettings, r: FieldReading, reasonIn: InterferenceReason): InterferenceReason {
+  const tMs = r.tMs;
+  let reason = reasonIn;
+  if (r.gyro && Number.isFinite(r.headingSdDeg) && r.headingSdDeg > st.unverifyHeadingSdDeg) s.verified = false;
+  // The heading innovation, judged only on a field that otherwise looks clean.
+  if (!reason && r.gyro && Number.isFinite(r.innovationSigmas)) {
+    // Hysteresis: once the field disagrees, it must clearly agree again (within two thirds of the
+    // gate) before it is used; a bend just inside the gate would otherwise slip one reading
+    // through, pull the heading a little its way, and the next would pass more easily.
+    const disagreeing = s.disagreeSinceTMs !== Infinity;
+    if (r.innovationSigmas > (disagreeing ? (2 / 3) * st.innovationSigmas : st.innovationSigmas)) {
+      if (s.disagreeSinceTMs === Infinity) s.disagreeSinceTMs = tMs;
+      const waitS = s.verified ? st.realignVerifiedAfterS : s.agreedOnce ? st.realignAfterS : 0;
+      if (tMs - s.disagreeSinceTMs < waitS * 1000) reason = 'heading-innovation';
+      else { s.realign = true; s.verified = false; s.disagreeSinceTMs = Infinity; }
+    } else {
+      s.disagreeSinceTMs = Infinity;
+      s.agreedOnce = true;
+    }
+    if (!reason && r.verifiable && r.innovationSigmas <= st.verifySigmas) {
+      if (s.agreeSinceTMs === Infinity) s.agreeSinceTMs = tMs;
+      if (tMs - s.agreeSinceTMs >= st.verifyAfterS * 1000) s.verified = true;
+    } else {
+      s.agreeSinceTMs = Infinity;
+    }
+  } else {
+    s.agreeSinceTMs = Infinity;
+  }
+
+  return reason;
 }
 
 /** A new attitude (the gyroscope came back, the worker restarted): nothing about it is verified yet. */

@@ -50,3 +50,31 @@ export function deviceOrientationQuaternion(out: Float64Array, alphaDeg: number,
   out[3] = w1 * cg - y1 * sg;
   return true;
 }
+
+/** sin of the smallest angle between the top edge and the vertical for which iOS's heading means something (10°). */
+const MIN_TOP_HORIZONTAL = Math.sin((10 * Math.PI) / 180);
+
+/**
+ * Magnetic north (unit, horizontal, device frame) from the heading of the device's top edge
+ * (iOS's `webkitCompassHeading`: degrees clockwise from magnetic north) and "up" (unit, device
+ * frame): the top edge's horizontal part, turned back by the heading about up. Returns false
+ * (outputs untouched) when the top edge points within 10° of straight up or down, where it has no
+ * heading, or for non-finite input.
+ */
+export function northOfTopHeading(outNorth: Float64Array, up: ArrayLike<number>, headingOfTopDeg: number): boolean {
+  if (!Number.isFinite(headingOfTopDeg)) return false;
+  // The top edge is device y; its horizontal part is y − (y·up)·up.
+  const k = up[1];
+  const hx = -k * up[0], hy = 1 - k * up[1], hz = -k * up[2];
+  const n = Math.hypot(hx, hy, hz);
+  if (!(n >= MIN_TOP_HORIZONTAL)) return false;
+  const tx = hx / n, ty = hy / n, tz = hz / n;
+  // Heading h is clockwise seen from above, so north is the top edge turned counter-clockwise by h:
+  // north = t·cos h + (up × t)·sin h.
+  const h = (headingOfTopDeg * Math.PI) / 180, c = Math.cos(h), sn = Math.sin(h);
+  const cx = up[1] * tz - up[2] * ty, cy = up[2] * tx - up[0] * tz, cz = up[0] * ty - up[1] * tx;
+  outNorth[0] = tx * c + cx * sn;
+  outNorth[1] = ty * c + cy * sn;
+  outNorth[2] = tz * c + cz * sn;
+  return true;
+}

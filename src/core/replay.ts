@@ -2,6 +2,10 @@
  * Replays a trace through an engine exactly as the app feeds it: every stream merged in `t`
  * order, one reading at a time. At equal times the slower context goes first (screen, position,
  * gyroscope, accelerometer), so a magnetometer reading sees the accelerometer reading taken with it.
+ *
+ * `source: 'orientation'` replays the default browser paths instead: the platform's own fused
+ * attitude (the trace's `orientation` stream, as AbsoluteOrientationSensor gives it) with the
+ * gyroscope beside it, and neither the magnetometer nor the accelerometer.
  */
 import type { CompassEngine, EngineState } from './engine';
 import type { Trace, TraceStream } from './trace';
@@ -9,30 +13,37 @@ import type { Trace, TraceStream } from './trace';
 export interface ReplayOptions {
   /** Leave the gyroscope stream out, as on a phone without one. */
   noGyro?: boolean;
+  /** What the heading is made from: the raw field (the default) or the platform's orientation. */
+  source?: 'raw' | 'orientation';
 }
 
-/** Calls `onMagnetometer` after every magnetometer reading with the engine's state. */
+/**
+ * Calls `onHeading` after every heading reading (a magnetometer reading, or with
+ * `source: 'orientation'` an orientation row) with the engine's state.
+ */
 export function replayTrace(
   trace: Trace,
   engine: CompassEngine,
-  onMagnetometer: (state: EngineState, used: boolean) => void,
+  onHeading: (state: EngineState, used: boolean) => void,
   options: ReplayOptions = {},
 ): void {
+  const platform = options.source === 'orientation';
   // Order of precedence at equal t: lower index first.
   const streams: Array<TraceStream | null> = [
     trace.screen,
     trace.geolocation,
     options.noGyro ? null : trace.gyroscope,
-    trace.accelerometer,
-    trace.magnetometer,
+    platform ? null : trace.accelerometer,
+    platform ? null : trace.magnetometer,
+    platform ? trace.orientation : null,
   ];
-  const idx = [0, 0, 0, 0, 0];
+  const idx = [0, 0, 0, 0, 0, 0];
   const altKm = trace.location?.altKm ?? 0;
   if (trace.location) engine.position(trace.location.lat, trace.location.lon, altKm, trace.recordedAtMs);
   for (;;) {
     let best = -1;
     let bestT = Infinity;
-    for (let k = 0; k < 5; k++) {
+    for (let k = 0; k < streams.length; k++) {
       const s = streams[k];
       if (!s || idx[k] >= s.rows) continue;
       const t = s.values[idx[k] * s.width];
@@ -50,7 +61,8 @@ export function replayTrace(
         break;
       case 2: engine.gyroscope(v[o], v[o + 1], v[o + 2], v[o + 3]); break;
       case 3: engine.accelerometer(v[o], v[o + 1], v[o + 2], v[o + 3]); break;
-      case 4: onMagnetometer(engine.state, engine.magnetometer(v[o], v[o + 1], v[o + 2], v[o + 3])); break;
+      case 4: onHeading(engine.state, engine.magnetometer(v[o], v[o + 1], v[o + 2], v[o + 3])); break;
+      case 5: onHeading(engine.state, engine.orientationQuaternion(v[o], v[o + 1], v[o + 2], v[o + 3], v[o + 4], 'absolute-orientation')); break;
     }
   }
 }

@@ -30,6 +30,8 @@ export interface Trace {
   magnetometer: TraceStream;
   accelerometer: TraceStream;
   gyroscope: TraceStream | null;
+  /** The platform's own fused attitude, [t, x, y, z, w], device → ENU (magnetic north). */
+  orientation: TraceStream | null;
   screen: TraceStream | null;
   /** [t, lat, lon, accuracyM, speedMps, courseDeg], null speed/course as NaN. */
   geolocation: TraceStream | null;
@@ -107,6 +109,13 @@ export function readTrace(json: unknown, file: string): Trace {
   const magnetometer = readStream(file, 'magnetometer', json.magnetometer, 4);
   const accelerometer = readStream(file, 'accelerometer', json.accelerometer, 4);
   const gyroscope = json.gyroscope === undefined ? null : readStream(file, 'gyroscope', json.gyroscope, 4);
+  const orientation = json.orientation === undefined ? null : readStream(file, 'orientation', json.orientation, 5, {
+    // A rotation is a unit quaternion; one far from unit length is not a rounding error but a wrong stream.
+    rowCheck: (row) => {
+      const n = Math.hypot(row[1], row[2], row[3], row[4]);
+      return Math.abs(n - 1) > 0.01 ? `the quaternion must have unit length, got ${n.toFixed(4)}` : null;
+    },
+  });
   const screen = json.screen === undefined ? null : readStream(file, 'screen', json.screen, 2, {
     rowCheck: (row) => ([0, 90, 180, 270].includes(row[1]) ? null : `screen angle must be 0, 90, 180 or 270, got ${row[1]}`),
   });
@@ -141,7 +150,7 @@ export function readTrace(json: unknown, file: string): Trace {
     truth = { axis: t.axis, heading };
   }
 
-  return { meta: json.meta as TraceMeta, recordedAtMs, location, magnetometer, accelerometer, gyroscope, screen, geolocation, truth };
+  return { meta: json.meta as TraceMeta, recordedAtMs, location, magnetometer, accelerometer, gyroscope, orientation, screen, geolocation, truth };
 }
 
 /** The truth heading in force at time tMs (rows hold until the next row), or null. */
@@ -175,6 +184,7 @@ export function traceToJson(trace: Trace): Record<string, unknown> {
   json.magnetometer = rows(trace.magnetometer);
   json.accelerometer = rows(trace.accelerometer);
   if (trace.gyroscope) json.gyroscope = rows(trace.gyroscope);
+  if (trace.orientation) json.orientation = rows(trace.orientation);
   if (trace.screen) json.screen = rows(trace.screen);
   if (trace.geolocation) json.geolocation = rows(trace.geolocation, 4);
   if (trace.truth) json.truth = trace.truth;

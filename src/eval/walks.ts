@@ -49,17 +49,20 @@ export interface WalkScores {
   fused: Score;
   noGyro: Score;
   plain: Score;
+  /** The default paths, from the trace's `orientation` stream (null without one): the platform alone, and with the gyroscope fused. */
+  platformAlone: Score | null;
+  platformFused: Score | null;
 }
 
 /** The rows a replay gives, for scoring: one per magnetometer reading. */
-export function engineRows(trace: Trace, calibration: MagCalibration | null, settings: Partial<EngineSettings>, model: MagneticModel, noGyro: boolean): ScoredRow[] {
+export function engineRows(trace: Trace, calibration: MagCalibration | null, settings: Partial<EngineSettings>, model: MagneticModel, noGyro: boolean, source: 'raw' | 'orientation' = 'raw'): ScoredRow[] {
   const e = new CompassEngine(settings, model);
   if (calibration) e.setCalibration(calibration);
   const rows: ScoredRow[] = [];
   const cursor = { i: 0 };
   replayTrace(trace, e, (s) => {
     rows.push({ tMs: s.tMs, headingDeg: s.headingDeg, truthDeg: trace.truth ? truthAt(trace.truth, s.tMs, cursor) : null, accuracyDeg: s.accuracyDeg, disturbed: s.disturbed });
-  }, { noGyro });
+  }, { noGyro, source });
   return rows;
 }
 
@@ -70,13 +73,15 @@ export function scoreWalk(entry: WalkEntry, trace: Trace, calibration: MagCalibr
   const s = { axisMode: entry.axis, ...settings };
   const fused = scoreRows(engineRows(trace, calibration, s, model, false), fromMs);
   const noGyro = scoreRows(engineRows(trace, calibration, s, model, true), fromMs);
+  const platformAlone = trace.orientation ? scoreRows(engineRows(trace, null, s, model, true, 'orientation'), fromMs) : null;
+  const platformFused = trace.orientation && trace.gyroscope ? scoreRows(engineRows(trace, null, s, model, false, 'orientation'), fromMs) : null;
   const decl = model.fieldAt(trace.location.lat, trace.location.lon, trace.location.altKm, trace.recordedAtMs).declinationDeg;
   const cursor = { i: 0 };
   const truth = trace.truth;
   const plain = scoreRows(plainCompassRows(trace, calibration, entry.axis, decl).map((r) => ({
     tMs: r.tMs, headingDeg: r.headingDeg, truthDeg: truthAt(truth, r.tMs, cursor), accuracyDeg: null, disturbed: false,
   })), fromMs);
-  return { entry, fused, noGyro, plain };
+  return { entry, fused, noGyro, plain, platformAlone, platformFused };
 }
 
 /** Whether a walk meets issue #11's targets: fused ≤ plain and ≤ its category's limit; without a gyroscope ≤ plain + 1°. */

@@ -4,10 +4,12 @@
  * page is hidden) to a chunk store, so a recording is never one growing string and survives the
  * page being closed; the file is assembled from the chunks as a Blob.
  */
+import { deviceOrientationQuaternion } from '../core/orientation';
 import { ReadingKind } from '../protocol/messages';
 
-export type StreamName = 'magnetometer' | 'accelerometer' | 'gyroscope' | 'screen' | 'geolocation';
-const STREAMS: StreamName[] = ['magnetometer', 'accelerometer', 'gyroscope', 'screen', 'geolocation'];
+export type StreamName = 'magnetometer' | 'accelerometer' | 'gyroscope' | 'orientation' | 'screen' | 'geolocation';
+const STREAMS: StreamName[] = ['magnetometer', 'accelerometer', 'gyroscope', 'orientation', 'screen', 'geolocation'];
+const none = <T>(v: T): Record<StreamName, T> => ({ magnetometer: v, accelerometer: v, gyroscope: v, orientation: v, screen: v, geolocation: v });
 
 export interface RecordingHeader {
   id: string;
@@ -33,13 +35,14 @@ const r3 = (v: number) => Math.round(v * 1000) / 1000;
 const r5 = (v: number) => Math.round(v * 1e5) / 1e5;
 
 export class TraceRecorder {
-  private readonly pending: Record<StreamName, string[]> = { magnetometer: [], accelerometer: [], gyroscope: [], screen: [], geolocation: [] };
-  private readonly chunkCount: Record<StreamName, number> = { magnetometer: 0, accelerometer: 0, gyroscope: 0, screen: 0, geolocation: 0 };
+  private readonly pending: Record<StreamName, string[]> = { magnetometer: [], accelerometer: [], gyroscope: [], orientation: [], screen: [], geolocation: [] };
+  private readonly chunkCount: Record<StreamName, number> = none(0);
+  private readonly quat = new Float64Array(4);
   private bytes = 0;
   private rows = 0;
   private lastTMs = 0;
   private flushing: Promise<void> = Promise.resolve();
-  private readonly lastT: Record<StreamName, number> = { magnetometer: -Infinity, accelerometer: -Infinity, gyroscope: -Infinity, screen: -Infinity, geolocation: -Infinity };
+  private readonly lastT: Record<StreamName, number> = none(-Infinity);
 
   constructor(readonly header: RecordingHeader, private readonly store: ChunkStore) {}
 
@@ -61,15 +64,33 @@ export class TraceRecorder {
     this.lastTMs = Math.max(this.lastTMs, t);
   }
 
-  /** A reading, as the page sends it to the worker. */
-  reading(kind: ReadingKind, tMs: number, a: number, b: number, c: number): void {
+  /**
+   * A reading, as the page sends it to the worker. The platform's attitudes go to the format's
+   * `orientation` stream as quaternions (DeviceOrientation's angles turned into one); iOS's
+   * compass heading has no stream of its own (its attitude is not a quaternion the page is given).
+   */
+  reading(kind: ReadingKind, tMs: number, a: number, b: number, c: number, d = 0): void {
     switch (kind) {
       case ReadingKind.Magnetometer: this.row('magnetometer', tMs, `${r3(a)},${r3(b)},${r3(c)}`); break;
       case ReadingKind.Accelerometer: this.row('accelerometer', tMs, `${r3(a)},${r3(b)},${r3(c)}`); break;
       case ReadingKind.Gyroscope: this.row('gyroscope', tMs, `${r5(a)},${r5(b)},${r5(c)}`); break;
+      case ReadingKind.AbsoluteOrientation: this.quaternionRow(tMs, a, b, c, d); break;
+      case ReadingKind.DeviceOrientationAbsolute:
+        if (deviceOrientationQuaternion(this.quat, a, b, c)) this.quaternionRow(tMs, this.quat[0], this.quat[1], this.quat[2], this.quat[3]);
+        break;
       case ReadingKind.Screen: this.row('screen', tMs, `${a}`); break;
-      default: break; // the fused sources have no stream in the format
+      default: break;
     }
+  }
+
+  private quaternionRow(tMs: number, x: number, y: number, z: number, w: number): void {
+    // The format wants a unit quaternion: one that is not is not a rotation, and is left out.
+    const n = Math.hypot(x, y, z, w);
+    if (!(Math.abs(n - 1) < 0.01)) return;
+    // q and −q are the same rotation: written with w ≥ 0, so that the same attitude reads the same.
+    const sign = w < 0 ? -1 : 1;
+    const q = (v: number) => Math.round((sign * v / n) * 1e6) / 1e6;
+    this.row('orientation', tMs, `${q(x)},${q(y)},${q(z)},${q(w)}`);
   }
 
   /** A position fix; kept only when the user chose to keep the position. */

@@ -5,7 +5,7 @@
 import type { MagCalibration } from '../core/calibration/model';
 import type { EngineState } from '../core/engine-state';
 
-export const PROTOCOL_VERSION = 3;
+export const PROTOCOL_VERSION = 4;
 
 /**
  * Reading kinds in a batch. Each reading is 6 numbers: kind, tMs, then up to four values
@@ -25,7 +25,7 @@ export const enum ReadingKind {
   AbsoluteOrientation = 5,
   /** deviceorientationabsolute, degrees: alpha, beta, gamma */
   DeviceOrientationAbsolute = 6,
-  /** iOS, degrees: webkitCompassHeading, webkitCompassAccuracy */
+  /** iOS, degrees: webkitCompassHeading, webkitCompassAccuracy, and the event's beta and gamma (its tilt) */
   WebkitCompass = 7,
   /** GNSS velocity: coords.speed (m/s), coords.heading (degrees from true north); NaN when unknown */
   Course = 8,

@@ -1,10 +1,11 @@
 /**
  * AbsoluteOrientationSensor: the phone's own fusion of magnetometer, accelerometer and
  * gyroscope (Chrome on Android, no flag). Its quaternion rotates the device frame into ENU
- * referenced to magnetic north; the engine takes the heading of the reference direction from it.
+ * referenced to magnetic north; the engine takes the heading of the reference direction from it,
+ * judged against the Gyroscope beside it (also there by default), which no magnet bends.
  */
 import { ReadingKind } from '../protocol/messages';
-import { type GenericSensor, sensorClass, startGenericSensor } from './generic-sensor';
+import { type GenericSensor, sensorClass, startGenericSensor, startOptionalGyroscope } from './generic-sensor';
 import { type RunningSource, type SourceHooks, SourceFailure } from './source';
 
 interface OrientationSensor extends GenericSensor { readonly quaternion?: ArrayLike<number> | null }
@@ -19,5 +20,6 @@ export async function startAbsoluteOrientationSource({ sink, onFault }: SourceHo
     sink(ReadingKind.AbsoluteOrientation, s.timestamp, q[0], q[1], q[2], q[3]);
     return true;
   }, onFault);
-  return { id: 'absolute-orientation', stop: () => sensor.stop() };
+  const stopGyro = startOptionalGyroscope(sink);
+  return { id: 'absolute-orientation', stop: () => { sensor.stop(); stopGyro(); } };
 }

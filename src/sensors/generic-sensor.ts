@@ -4,6 +4,7 @@
  * started before it was ready, so that one is retried once), and a sensor that never reads
  * is a failure too.
  */
+import { ReadingKind } from '../protocol/messages';
 import { FIRST_READING_TIMEOUT_MS, SourceFailure, sensorFailure } from './source';
 
 export interface GenericSensor extends EventTarget {
@@ -67,4 +68,25 @@ export function startGenericSensor<S extends GenericSensor>(
     });
     sensor.start();
   });
+}
+
+interface XyzSensor extends GenericSensor { readonly x?: number | null; readonly y?: number | null; readonly z?: number | null }
+
+/**
+ * A Generic Sensor `Gyroscope` beside another source, when the browser has one (Chrome does by
+ * default): its rates go to the sink as they come; if it is missing, refused or never reads, the
+ * source goes on without it. Returns a function that stops it.
+ */
+export function startOptionalGyroscope(sink: (kind: ReadingKind, tMs: number, a: number, b: number, c: number, d: number) => void): () => void {
+  let gyro: XyzSensor | null = null;
+  let stopped = false;
+  if (sensorClass('Gyroscope')) {
+    startGenericSensor<XyzSensor>('Gyroscope', 'gyroscope', 60, (g) => {
+      const { x, y, z, timestamp } = g;
+      if (x == null || y == null || z == null || timestamp == null) return false;
+      sink(ReadingKind.Gyroscope, timestamp, x, y, z, 0);
+      return true;
+    }, () => { /* optional: the engine does without */ }).then((g) => { if (stopped) g.stop(); else gyro = g; }, () => { /* no gyroscope */ });
+  }
+  return () => { stopped = true; gyro?.stop(); };
 }

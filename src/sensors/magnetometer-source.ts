@@ -4,7 +4,7 @@
  * Chrome has Magnetometer only behind chrome://flags/#enable-generic-sensor-extra-classes.
  */
 import { ReadingKind } from '../protocol/messages';
-import { type GenericSensor, sensorClass, startGenericSensor } from './generic-sensor';
+import { type GenericSensor, sensorClass, startGenericSensor, startOptionalGyroscope } from './generic-sensor';
 import { type RunningSource, type SourceHooks, SourceFailure } from './source';
 
 interface XyzSensor extends GenericSensor { readonly x?: number | null; readonly y?: number | null; readonly z?: number | null }
@@ -35,9 +35,6 @@ export async function startMagnetometerSource({ sink, onFault }: SourceHooks): P
     stop();
     throw err;
   }
-  if (sensorClass('Gyroscope')) {
-    startGenericSensor<XyzSensor>('Gyroscope', 'gyroscope', 60, forward(ReadingKind.Gyroscope), () => { /* optional */ })
-      .then((g) => sensors.push(g), () => { /* no gyroscope: the engine does without */ });
-  }
-  return { id: 'magnetometer', stop };
+  const stopGyro = startOptionalGyroscope(sink);
+  return { id: 'magnetometer', stop: () => { stop(); stopGyro(); } };
 }

@@ -30,7 +30,32 @@ function mul(a: M3, b: M3): M3 {
 }
 const rotX = (d: number): M3 => { const c = Math.cos(rad(d)), s = Math.sin(rad(d)); return [1, 0, 0, 0, c, -s, 0, s, c]; };
 const rotY = (d: number): M3 => { const c = Math.cos(rad(d)), s = Math.sin(rad(d)); return [c, 0, s, 0, 1, 0, -s, 0, c]; };
-const rotZ = (d: number): M3 => { const c = Math.cos(rad(d)), s = Math.sin(rad(d)); return [c, -s, 0, s, c, 0, 0, 0, 1]; };
+/** A turn counter-clockwise seen from above by d degrees (the heading of anything it turns goes down by d). */
+export const rotZ = (d: number): M3 => { const c = Math.cos(rad(d)), s = Math.sin(rad(d)); return [c, -s, 0, s, c, 0, 0, 0, 1]; };
+
+export function multiply(a: M3, b: M3): M3 {
+  return mul(a, b);
+}
+
+/** Shepperd's method: the unit quaternion [x, y, z, w] of a rotation matrix (row-major), independent of the engine's code. */
+export function quaternionOf(m: M3): [number, number, number, number] {
+  const [m00, m01, m02, m10, m11, m12, m20, m21, m22] = m;
+  const tr = m00 + m11 + m22;
+  if (tr > 0) {
+    const s = Math.sqrt(tr + 1) * 2;
+    return [(m21 - m12) / s, (m02 - m20) / s, (m10 - m01) / s, s / 4];
+  }
+  if (m00 > m11 && m00 > m22) {
+    const s = Math.sqrt(1 + m00 - m11 - m22) * 2;
+    return [s / 4, (m01 + m10) / s, (m02 + m20) / s, (m21 - m12) / s];
+  }
+  if (m11 > m22) {
+    const s = Math.sqrt(1 + m11 - m00 - m22) * 2;
+    return [(m01 + m10) / s, s / 4, (m12 + m21) / s, (m02 - m20) / s];
+  }
+  const s = Math.sqrt(1 + m22 - m00 - m11) * 2;
+  return [(m02 + m20) / s, (m12 + m21) / s, s / 4, (m10 - m01) / s];
+}
 
 /** Device → world rotation. */
 export function attitude(yawDeg: number, pitchDeg: number, rollDeg: number): M3 {

@@ -9,7 +9,7 @@
  * The gyroscope's rates come from the attitude itself: ω = vee(Rᵀ·Ṙ) between consecutive
  * samples, so a turn in the truth is exactly what the gyroscope reports, plus bias and noise.
  */
-import { type M3, type V3, G, attitude, rng, toDevice, worldField } from './scenario';
+import { type M3, type V3, G, attitude, multiply, quaternionOf, rng, rotZ, toDevice, worldField } from './scenario';
 
 export interface WalkSpec {
   seed: number;
@@ -32,9 +32,16 @@ export interface WalkSpec {
   disturbanceUt?: (tS: number, deviceFromWorld: M3) => V3;
   /** Mean turn rate of the wandering heading, deg/s (the sign changes as corners come). */
   turnDegS?: number;
+  /**
+   * The platform's own fused attitude (AbsoluteOrientationSensor, iOS's CoreMotion), device →
+   * ENU with magnetic north, at the IMU's rate when given: the true attitude with this heading
+   * error added at time t (s), degrees: a bend, a drift, a wrong start.
+   */
+  platformErrorDeg?: (tS: number) => number;
 }
 
-export interface WalkReading { kind: 'acc' | 'gyro' | 'mag'; tMs: number; v: V3 }
+/** A reading; `q` is the platform's quaternion [x, y, z, w] for kind 'orient'. */
+export interface WalkReading { kind: 'acc' | 'gyro' | 'mag' | 'orient'; tMs: number; v: V3; q?: [number, number, number, number] }
 export interface Walk {
   readings: WalkReading[];
   /** True heading of the reference direction (screen-up flat, camera upright) at a time, degrees. */
@@ -73,6 +80,12 @@ export function makeWalk(spec: WalkSpec): Walk {
     const linear: V3 = [0.6 * Math.sin(step + 1), 0.6 * Math.cos(step + 1), 2 * Math.sin(2 * step)];
     const f = toDevice(R, [linear[0], linear[1], G + linear[2]]);
     out.push({ kind: 'acc', tMs, v: [0, 1, 2].map((i) => f[i] + spec.accNoise * r.normal()) as V3 });
+    if (spec.platformErrorDeg) {
+      // Magnetic north is the declination east of true north: turning the world back by it (and
+      // by the error, the other way) gives the attitude the platform reports.
+      const q = quaternionOf(multiply(rotZ(spec.declinationDeg - spec.platformErrorDeg(tS)), R));
+      out.push({ kind: 'orient', tMs, v: [0, 0, 0], q });
+    }
     if (k % magEvery === 0) {
       const m = toDevice(R, field);
       const extra = spec.disturbanceUt ? spec.disturbanceUt(tS, R) : [0, 0, 0];
@@ -100,13 +113,20 @@ function mulT(a: M3, b: M3): M3 {
 /** Feeds a walk to anything with the engine's reading methods, calling `onMag` after each magnetometer reading. */
 export function feedWalk(
   walk: Walk,
-  sink: { accelerometer(t: number, x: number, y: number, z: number): unknown; gyroscope(t: number, x: number, y: number, z: number): unknown; magnetometer(t: number, x: number, y: number, z: number): unknown },
+  sink: {
+    accelerometer(t: number, x: number, y: number, z: number): unknown; gyroscope(t: number, x: number, y: number, z: number): unknown; magnetometer(t: number, x: number, y: number, z: number): unknown;
+    orientationQuaternion?(t: number, x: number, y: number, z: number, w: number, source: 'absolute-orientation'): unknown;
+  },
   onMag: (tMs: number) => void = () => {},
-  opts: { gyro?: boolean } = {},
+  opts: { gyro?: boolean; source?: 'raw' | 'platform' } = {},
 ): void {
+  // The default paths: the platform's attitude and the gyroscope, as the app feeds them (no raw field).
+  const platform = opts.source === 'platform';
   for (const rd of walk.readings) {
-    if (rd.kind === 'acc') sink.accelerometer(rd.tMs, rd.v[0], rd.v[1], rd.v[2]);
-    else if (rd.kind === 'gyro') { if (opts.gyro !== false) sink.gyroscope(rd.tMs, rd.v[0], rd.v[1], rd.v[2]); }
+    if (rd.kind === 'gyro') { if (opts.gyro !== false) sink.gyroscope(rd.tMs, rd.v[0], rd.v[1], rd.v[2]); }
+    else if (rd.kind === 'orient') { if (platform && rd.q) { sink.orientationQuaternion?.(rd.tMs, rd.q[0], rd.q[1], rd.q[2], rd.q[3], 'absolute-orientation'); onMag(rd.tMs); } }
+    else if (platform) continue;
+    else if (rd.kind === 'acc') sink.accelerometer(rd.tMs, rd.v[0], rd.v[1], rd.v[2]);
     else { sink.magnetometer(rd.tMs, rd.v[0], rd.v[1], rd.v[2]); onMag(rd.tMs); }
   }
 }

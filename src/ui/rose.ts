@@ -103,6 +103,7 @@ export class RoseView {
     const parts = [north, decl];
     if (shown !== null) parts.push(s.accuracyDeg === null ? 'accuracy not given by the phone' : `±${Math.max(1, Math.round(s.accuracyDeg))}°`);
     if (s.source === 'magnetometer') parts.push(`calibration ${s.calibration}`);
+    else if (shown !== null && s.source !== 'gnss') parts.push(s.fused ? 'the phone\'s compass, checked against the gyroscope' : 'the phone\'s compass as it comes (no gyroscope)');
     if (s.declinationSource === 'wmm' && s.modelValidUntil) parts.push(`${s.modelName} until ${s.modelValidUntil.slice(0, 10)}`);
     const details = parts.join(' · ');
     if (details !== this.detailsText) {
@@ -181,7 +182,7 @@ export class RoseView {
 }
 
 /** Why the field is distrusted, in words a user can act on. */
-export function interferenceWhy(s: Pick<DrawState, 'disturbedReason' | 'fieldUt' | 'localFieldUt' | 'dipDeg' | 'localDipDeg' | 'expectedFieldUt'>): string {
+export function interferenceWhy(s: Pick<DrawState, 'disturbedReason' | 'fieldUt' | 'localFieldUt' | 'dipDeg' | 'localDipDeg' | 'expectedFieldUt' | 'source'>): string {
   const ref = Number.isFinite(s.localFieldUt) ? s.localFieldUt : s.expectedFieldUt;
   switch (s.disturbedReason) {
     case 'field-strength':
@@ -192,7 +193,9 @@ export function interferenceWhy(s: Pick<DrawState, 'disturbedReason' | 'fieldUt'
         ? `the field dips ${Math.round(Math.abs(s.dipDeg - s.localDipDeg))}° ${s.dipDeg > s.localDipDeg ? 'more' : 'less'} than it has been here.`
         : 'the field dips at an angle the Earth\'s does not have here.';
     case 'sudden-change': return 'the field just jumped, as when a magnet or a car goes by.';
-    case 'heading-innovation': return 'the field turned while the gyroscope says the phone did not.';
+    case 'heading-innovation':
+      // On the default paths the field is not seen, only the phone's own compass.
+      return s.source === 'magnetometer' ? 'the field turned while the gyroscope says the phone did not.' : 'the phone\'s compass turned while the gyroscope says the phone did not; the gyroscope carries the heading.';
     default: return 'the field is not the Earth\'s.';
   }
 }

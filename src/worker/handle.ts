@@ -89,7 +89,7 @@ export function handle(ws: WorkerState, msg: ToWorker): FromWorker | null {
           case ReadingKind.Screen: e.screen(r[o + 1], r[o + 2]); break;
           case ReadingKind.AbsoluteOrientation: e.orientationQuaternion(r[o + 1], r[o + 2], r[o + 3], r[o + 4], r[o + 5], 'absolute-orientation'); break;
           case ReadingKind.DeviceOrientationAbsolute: e.orientationAngles(r[o + 1], r[o + 2], r[o + 3], r[o + 4]); break;
-          case ReadingKind.WebkitCompass: e.compassHeading(r[o + 1], r[o + 2], r[o + 3]); break;
+          case ReadingKind.WebkitCompass: e.compassHeading(r[o + 1], r[o + 2], r[o + 3], r[o + 4], r[o + 5]); break;
           case ReadingKind.Course: e.course(r[o + 1], r[o + 2], r[o + 3]); break;
           default: break;
         }

@@ -115,6 +115,42 @@ describe('compass replay', () => {
     expect(fused).toBeLessThan(plain);
   });
 
+  it('--source orientation: one line per orientation row, calibration "none", source "orientation"; with the gyroscope fused a disturbed walk is closer to the truth than the platform alone; a trace without the stream exits 2', () => {
+    const walk = 'tests/traces/tyrex/Jakob_iPhone4S_Dist_AR.trace.json.gz';
+    const a = compass('replay', walk, '--source', 'orientation', '--axis', 'camera'), b = compass('replay', walk, '--source', 'orientation', '--axis', 'camera', '--no-gyro');
+    expect(a.code).toBe(0);
+    expect(b.code).toBe(0);
+    const la = a.stdout.trim().split('\n').map((l) => JSON.parse(l)), lb = b.stdout.trim().split('\n').map((l) => JSON.parse(l));
+    const trace = JSON.parse(gunzipSync(readFileSync(join(ROOT, walk))).toString('utf8'));
+    expect(la.length).toBe(trace.orientation.length);
+    expect(lb.length).toBe(trace.orientation.length);
+    for (const l of [la[la.length - 1], lb[lb.length - 1]]) {
+      expect(Object.keys(l)).toEqual(['t', 'heading', 'magneticHeading', 'declination', 'axis', 'calibration', 'accuracyDeg', 'disturbed', 'source']);
+      expect(l.calibration).toBe('none');
+      expect(l.source).toBe('orientation');
+    }
+    const truth: Array<[number, number | null]> = trace.truth.heading;
+    const mae = (lines: Array<{ t: number; heading: number | null }>) => {
+      let i = 0, sum = 0, n = 0;
+      for (const l of lines) {
+        while (i + 1 < truth.length && truth[i + 1][0] <= l.t) i++;
+        if (l.t < truth[0][0] + 5000 || truth[i][1] === null) continue;
+        sum += l.heading === null ? Infinity : Math.abs(((((l.heading - truth[i][1]!) % 360) + 540) % 360) - 180);
+        n++;
+      }
+      return sum / n;
+    };
+    const fused = mae(la), alone = mae(lb);
+    console.log(`--source orientation on ${walk}: MAE ${fused.toFixed(2)}° with the gyroscope, ${alone.toFixed(2)}° the platform alone (the phone's own compass on the set's scoring: 25.7°)`);
+    expect(alone).toBeGreaterThan(20);
+    expect(fused).toBeLessThan(alone / 2);
+    expect(a.stderr).toMatch(/with the gyroscope fused/);
+    const none = compass('replay', SYN, '--source', 'orientation');
+    expect(none.code).toBe(2);
+    expect(none.stderr).toMatch(/orientation stream/);
+    expect(compass('replay', SYN, '--source', 'compass').code).toBe(2);
+  });
+
   it('--vehicle: with geolocation rows at driving speed the lines switch to source "gnss" and the course; without it they stay "magnetometer"', () => {
     const j = JSON.parse(readFileSync(join(ROOT, SYN), 'utf8'));
     const t0 = j.magnetometer[0][0], t1 = j.magnetometer[j.magnetometer.length - 1][0];

@@ -6,6 +6,7 @@ const good = () => ({
   location: { lat: 60.2, lon: 24.6, altKm: 0.02 },
   magnetometer: [[0, 10, 20, -30], [100, 10, 20, -30]],
   accelerometer: [[0, 0, 0, 9.81], [16, 0, 0, 9.81]],
+  orientation: [[0, 0, 0, 0.3826834, 0.9238795], [16, 0, 0, 0.3826834, 0.9238795]],
   screen: [[0, 0], [50, 90]],
   geolocation: [[0, 60.2, 24.6, 10, null, null]],
   truth: { axis: 'screen-up', heading: [[0, 12.5], [50, null]] },
@@ -30,6 +31,16 @@ describe('trace reader', () => {
     expect(Array.from(again.accelerometer.values)).toEqual(Array.from(t.accelerometer.values));
     expect(again.geolocation!.rows).toBe(1);
     expect(again.truth).toEqual(t.truth);
+    expect(Array.from(again.orientation!.values)).toEqual(Array.from(t.orientation!.values));
+  });
+
+  it('reads the optional orientation stream ([t, x, y, z, w]); a trace without one has none', () => {
+    const t = readTrace(good(), 'a');
+    expect(t.orientation!.rows).toBe(2);
+    expect(t.orientation!.width).toBe(5);
+    const j = good() as Record<string, unknown>;
+    delete j.orientation;
+    expect(readTrace(j, 'b').orientation).toBeNull();
   });
 
   const cases: Array<[string, (j: any) => void, RegExp]> = [
@@ -42,6 +53,8 @@ describe('trace reader', () => {
     ['non-finite', (j) => (j.accelerometer[0][2] = 'x'), /accelerometer row 0: value 2 must be a finite number/],
     ['null in a vector', (j) => (j.magnetometer[0][1] = null), /magnetometer row 0: value 1/],
     ['t backwards', (j) => (j.magnetometer[1][0] = -5), /magnetometer row 1: t goes backwards/],
+    ['a quaternion that is not a rotation', (j) => (j.orientation[1] = [16, 0, 0, 0.5, 0.5]), /orientation row 1: the quaternion must have unit length, got 0\.7071/],
+    ['a short orientation row', (j) => (j.orientation[0] = [0, 0, 0, 1]), /orientation row 0: expected 5 values, got 4/],
     ['bad screen angle', (j) => (j.screen[1][1] = 45), /screen row 1: screen angle must be 0, 90, 180 or 270/],
     ['bad latitude', (j) => (j.geolocation[0][1] = 95), /geolocation row 0: latitude/],
     ['bad truth heading', (j) => (j.truth.heading[0][1] = 360), /truth\.heading row 0/],

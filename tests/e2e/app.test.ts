@@ -12,7 +12,7 @@ import { nodeMagneticModel } from '../../src/cli/node-model';
 import { readTrace } from '../../src/core/trace';
 import {
   CHROME, CHROME_ARGS, ALL_PERMISSIONS, feedFor, feedUntil, flatQuaternion, flatReadings, haveChrome, headingData, type HeadingData, headingError,
-  near, openApp, push, ROOT, serveBuiltApp, tumbleReadings, uprightReadings,
+  near, openApp, push, ROOT, type SensorType, serveBuiltApp, tumbleReadings, uprightReadings,
 } from './harness';
 
 if (process.env.CI && !haveChrome) throw new Error(`CI needs Chromium at ${CHROME} for the end-to-end tests (.ci/run installs it)`);
@@ -126,11 +126,43 @@ describe.skipIf(!haveChrome)('the app in Chromium', () => {
       await context.close();
     }, 60_000);
 
-    it('deviceorientationabsolute when there is no Generic Sensor API', async () => {
+    it('AbsoluteOrientationSensor with the Gyroscope beside it: fused, and a magnet that turns the orientation while the gyroscope is still does not turn the needle', async () => {
+      const { context, page, cdp } = await open(['absolute-orientation', 'gyroscope'], { init: withoutMagnetometer });
+      const still = { ...flatQuaternion(200), gyro: [0, 0, 0.0001] };
+      let d = await feedUntil(page, cdp, still, (x) => near('magneticHeading', 200, 0.5)(x) && x.fused === 'true');
+      expect(d.source).toBe('absolute-orientation');
+      expect(d.badge).toMatch(/orientation sensor \+ gyroscope/i);
+      expect(d.details).toMatch(/checked against the gyroscope/);
+      expect(Number(d.accuracy)).toBeGreaterThan(0);
+      // Long enough for the heading to be verified: a heading agreed for a moment only is not defended.
+      await feedFor(page, cdp, still, 9000);
+      // A magnet: the phone's own fusion turns 60° while the gyroscope says the phone did not move.
+      const bent = { ...flatQuaternion(260), gyro: [0, 0, 0.0001] };
+      d = await feedUntil(page, cdp, bent, (x) => /Magnetic interference: the phone's compass turned while the gyroscope says the phone did not/.test(x.warnings));
+      expect(headingError(Number(d.magneticHeading), 200)).toBeLessThan(3);
+      await feedFor(page, cdp, bent, 3000);
+      d = await headingData(page);
+      console.log(`bent orientation: the needle at ${d.magneticHeading}° (the orientation says 260°), ±${d.accuracy}`);
+      expect(headingError(Number(d.magneticHeading), 200)).toBeLessThan(3);
+      expect(d.warnings).toMatch(/Magnetic interference/);
+      // The magnet goes: the orientation agrees again, and the warning goes with it.
+      d = await feedUntil(page, cdp, still, (x) => x.warnings === '' && near('magneticHeading', 200, 1)(x));
+      expect(d.fused).toBe('true');
+      await context.close();
+    }, 60_000);
+
+    it('deviceorientationabsolute when there is no Generic Sensor API; with devicemotion\'s rotationRate beside it, fused', async () => {
       const { context, page, cdp } = await open(['absolute-orientation'], { init: withoutGenericSensors });
       const d = await feedUntil(page, cdp, flatQuaternion(75), near('magneticHeading', 75, 0.5));
       expect(d.source).toBe('deviceorientationabsolute');
+      expect(d.fused).toBe('false');
       await context.close();
+      // Chromium drives devicemotion from its gyroscope: rotationRate arrives, and the path is fused.
+      const withGyro = await open(['absolute-orientation', 'gyroscope', 'accelerometer'], { init: withoutGenericSensors });
+      const g = await feedUntil(withGyro.page, withGyro.cdp, { ...flatQuaternion(75), gyro: [0, 0, 0.0001], acc: [0, 0, 9.81] }, (x) => near('magneticHeading', 75, 0.5)(x) && x.fused === 'true', 15_000);
+      expect(g.source).toBe('deviceorientationabsolute');
+      expect(g.badge).toMatch(/Device orientation \+ gyroscope/);
+      await withGyro.context.close();
     }, 60_000);
 
     it('iOS: a tap asks for permission, then webkitCompassHeading (plus the screen angle); a negative accuracy means "calibrate"', async () => {
@@ -168,6 +200,47 @@ describe.skipIf(!haveChrome)('the app in Chromium', () => {
       expect(d.magneticHeading).toBe('');
       expect(d.digits).toBe('---');
       expect(d.warnings).toMatch(/figure eight/);
+      await context.close();
+    }, 60_000);
+
+    it('iOS with devicemotion\'s rotationRate: the compass heading is checked against the gyroscope, and a bend it does not show is ridden through', async () => {
+      const { context, page } = await open([], {
+        init: () => {
+          for (const k of ['Magnetometer', 'Accelerometer', 'Gyroscope', 'AbsoluteOrientationSensor', 'RelativeOrientationSensor']) delete (window as unknown as Record<string, unknown>)[k];
+          delete (window as unknown as Record<string, unknown>).ondeviceorientationabsolute;
+          delete (Window.prototype as unknown as Record<string, unknown>).ondeviceorientationabsolute;
+          Object.defineProperty(DeviceOrientationEvent.prototype, 'webkitCompassHeading', { get: () => undefined, configurable: true });
+          Object.defineProperty(DeviceOrientationEvent.prototype, 'webkitCompassAccuracy', { get: () => undefined, configurable: true });
+          (DeviceOrientationEvent as unknown as { requestPermission: () => Promise<string> }).requestPermission = () => Promise.resolve('granted');
+          (DeviceMotionEvent as unknown as { requestPermission: () => Promise<string> }).requestPermission = () => {
+            (window as unknown as { motionAsked: boolean }).motionAsked = true;
+            return Promise.resolve('granted');
+          };
+          // iOS fires both events at 60 Hz: the compass heading (set by the test) and a still gyroscope.
+          (window as unknown as { compass: number }).compass = 120;
+          setInterval(() => {
+            const ev = new DeviceOrientationEvent('deviceorientation', { alpha: 0, beta: 5, gamma: -3, absolute: false });
+            Object.defineProperties(ev, { webkitCompassHeading: { value: (window as unknown as { compass: number }).compass }, webkitCompassAccuracy: { value: 10 } });
+            window.dispatchEvent(ev);
+            window.dispatchEvent(new DeviceMotionEvent('devicemotion', { rotationRate: { alpha: 0.001, beta: 0, gamma: 0 }, interval: 16 }));
+          }, 16);
+        },
+      });
+      await expect.poll(() => page.isVisible('#start')).toBe(true);
+      await page.click('#start');
+      await expect.poll(() => page.evaluate(() => (window as unknown as { motionAsked?: boolean }).motionAsked)).toBe(true);
+      await expect.poll(async () => { const x = await headingData(page); return x.fused === 'true' && near('magneticHeading', 120, 1)(x); }, { timeout: 10_000 }).toBe(true);
+      let d = await headingData(page);
+      expect(d.source).toBe('webkit');
+      expect(d.badge).toMatch(/iOS compass \+ gyroscope/);
+      await page.waitForTimeout(9000);
+      // A magnet turns iOS's compass 50°; rotationRate says the phone did not turn.
+      await page.evaluate(() => { (window as unknown as { compass: number }).compass = 170; });
+      await page.waitForTimeout(3000);
+      d = await headingData(page);
+      console.log(`bent iOS compass: the needle at ${d.magneticHeading}° (iOS says 170°), ${d.warnings}`);
+      expect(headingError(Number(d.magneticHeading), 120)).toBeLessThan(3);
+      expect(d.warnings).toMatch(/the phone's compass turned while the gyroscope says the phone did not/);
       await context.close();
     }, 60_000);
 
@@ -650,7 +723,7 @@ describe.skipIf(!haveChrome)('the app in Chromium', () => {
     }
   }, 60_000);
 
-  async function open(overrides: ('magnetometer' | 'accelerometer' | 'absolute-orientation')[], o: Parameters<typeof openApp>[2] = {}) {
+  async function open(overrides: SensorType[], o: Parameters<typeof openApp>[2] = {}) {
     return openApp(browser, url, { overrides, ...o });
   }
 });

@@ -47,6 +47,20 @@ describe('trace recorder', () => {
     expect(t.location).toBeNull();
   });
 
+  it('records the platform\'s orientation: AbsoluteOrientationSensor\'s quaternion as it is, DeviceOrientation\'s angles turned into the same rotation', async () => {
+    const rec = await TraceRecorder.start(header(false), new MemoryStore());
+    const h = (30 * Math.PI) / 180;
+    // A flat phone whose top points 30° east of magnetic north, both ways.
+    rec.reading(ReadingKind.AbsoluteOrientation, 5000, 0, 0, Math.sin(-h / 2), Math.cos(-h / 2));
+    rec.reading(ReadingKind.DeviceOrientationAbsolute, 5020, 330, 0, 0);
+    rec.reading(ReadingKind.AbsoluteOrientation, 5040, 0, 0, 0, 3); // not a rotation: left out
+    const t = readTrace(JSON.parse(await (await rec.finish()).text()), 'recorded');
+    expect(t.orientation!.rows).toBe(2);
+    const q = t.orientation!.values;
+    for (let k = 1; k < 5; k++) expect(q[5 + k]).toBeCloseTo(q[k], 5);
+    expect(q[3]).toBeCloseTo(Math.sin(-h / 2), 5);
+  });
+
   it('keeps the position only when asked', async () => {
     const { rec } = await record(true);
     const t = readTrace(JSON.parse(await (await rec.finish()).text()), 'recorded');

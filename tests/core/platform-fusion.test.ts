@@ -1,0 +1,127 @@
+/**
+ * The default paths (issue #12): the platform's own fused attitude (AbsoluteOrientationSensor,
+ * iOS's compass) as the measurement the gyroscope fusion corrects itself by. Walks with known
+ * truth (src/sim/walk.ts) whose platform heading is the true one plus an error we choose (a
+ * magnet's bend, iOS's arbitrary first half second), against the same platform shown alone.
+ */
+import { describe, expect, it } from 'vitest';
+import { CompassEngine } from '../../src/core/engine';
+import { northOfTopHeading } from '../../src/core/orientation';
+import { attitude, headingError, rng, toDevice, trueHeadingOf } from '../../src/sim/scenario';
+import { type WalkSpec, feedWalk, makeWalk, walkDefaults } from '../../src/sim/walk';
+
+const rad = (d: number) => (d * Math.PI) / 180;
+
+interface Out { tS: number; err: number; acc: number | null; disturbed: boolean }
+
+function run(spec: Partial<WalkSpec> & { seed: number; seconds: number }, gyro: boolean): Out[] {
+  const walk = makeWalk({ ...walkDefaults, ...spec });
+  const e = new CompassEngine({ axisMode: spec.hold === 'upright' ? 'camera' : 'screen-up' });
+  e.setManualDeclination(walkDefaults.declinationDeg);
+  const out: Out[] = [];
+  feedWalk(walk, e, (t) => {
+    out.push({ tS: (t - 1000) / 1000, err: headingError(e.state.headingDeg, walk.truthAt(t)), acc: e.state.accuracyDeg, disturbed: e.state.disturbed });
+  }, { source: 'platform', gyro });
+  return out;
+}
+
+const mean = (xs: number[]) => xs.reduce((a, x) => a + x, 0) / xs.length;
+const during = (o: Out[], a: number, b: number) => o.filter((x) => x.tS >= a && x.tS < b);
+/** The platform's own jitter while walking: a degree or so, as Android's rotation vector shows. */
+function jitter(seed: number): (tS: number) => number {
+  const r = rng(seed);
+  const phases = [r.uniform(), r.uniform()].map((p) => p * 2 * Math.PI);
+  return (tS) => 1.2 * Math.sin(2 * Math.PI * 0.7 * tS + phases[0]) + 0.6 * Math.sin(2 * Math.PI * 2.3 * tS + phases[1]);
+}
+
+describe('the platform\'s heading with the gyroscope beside it', () => {
+  it('clean: no worse than the platform alone (within 0.3°), not flagged, with an honest ±', () => {
+    const spec = { seed: 21, seconds: 60, gyroBiasRadS: [rad(0.2), rad(-0.1), rad(0.3)] as [number, number, number], platformErrorDeg: jitter(1) };
+    const fused = during(run(spec, true), 5, 60), alone = during(run(spec, false), 5, 60);
+    const f = mean(fused.map((x) => x.err)), a = mean(alone.map((x) => x.err));
+    console.log(`clean platform: fused ${f.toFixed(2)}°, alone ${a.toFixed(2)}°`);
+    expect(f).toBeLessThanOrEqual(a + 0.3);
+    expect(fused.filter((x) => x.disturbed).length / fused.length).toBeLessThan(0.02);
+    expect(fused.filter((x) => x.acc !== null && x.err <= x.acc).length / fused.length).toBeGreaterThan(0.68);
+  });
+
+  it('a magnet bends the platform\'s heading 40° for 15 s while the gyroscope says the phone did not turn: the needle does not follow', () => {
+    const bend = (tS: number) => (tS < 20 || tS > 35 ? 0 : 40 * Math.min(1, (tS - 20) / 0.5, (35 - tS) / 0.5));
+    const j = jitter(2);
+    const spec = { seed: 22, seconds: 60, gyroBiasRadS: [rad(0.2), rad(0.2), rad(-0.2)] as [number, number, number], platformErrorDeg: (tS: number) => j(tS) + bend(tS) };
+    const fused = run(spec, true), alone = run(spec, false);
+    // (The platform's way back, 34.5–35 s, passes through smaller bends, which are believed once near enough.)
+    const inside = during(fused, 21, 34.5), after = during(fused, 40, 60);
+    console.log(`bent platform: fused ${mean(inside.map((x) => x.err)).toFixed(2)}° during, worst ${Math.max(...inside.map((x) => x.err)).toFixed(2)}° (alone ${mean(during(alone, 21, 34.5).map((x) => x.err)).toFixed(2)}°), ${mean(after.map((x) => x.err)).toFixed(2)}° after`);
+    expect(Math.max(...inside.map((x) => x.err))).toBeLessThan(6);
+    expect(mean(during(alone, 21, 34.5).map((x) => x.err))).toBeGreaterThan(30);
+    expect(inside.filter((x) => x.disturbed).length / inside.length).toBeGreaterThan(0.9);
+    expect(mean(after.map((x) => x.err))).toBeLessThan(2.5);
+    // The ± covers the error while it rides through.
+    expect(inside.filter((x) => x.acc !== null && x.err <= x.acc).length / inside.length).toBeGreaterThan(0.9);
+  });
+
+  it('iOS\'s first half second is an arbitrary heading: the fused heading takes the real one within a second of it', () => {
+    const j = jitter(3);
+    const spec = { seed: 23, seconds: 20, platformErrorDeg: (tS: number) => j(tS) + (tS < 0.5 ? 120 : 0) };
+    const fused = run(spec, true);
+    const settled = during(fused, 1.5, 20);
+    console.log(`wrong start: worst error after 1.5 s ${Math.max(...settled.map((x) => x.err)).toFixed(2)}°`);
+    expect(Math.max(...settled.map((x) => x.err))).toBeLessThan(6);
+    expect(mean(settled.map((x) => x.err))).toBeLessThan(2.5);
+  });
+
+  it('without a gyroscope reading the platform is shown alone, with no accuracy claimed', () => {
+    const spec = { seed: 24, seconds: 10, platformErrorDeg: jitter(4) };
+    const alone = during(run(spec, false), 2, 10);
+    expect(alone.every((x) => Number.isFinite(x.err))).toBe(true);
+    expect(alone.every((x) => x.acc === null)).toBe(true);
+  });
+});
+
+describe('iOS: webkitCompassHeading with devicemotion beside it', () => {
+  it('the heading of the top edge and "up" give back magnetic north in the device frame, for any attitude but a top edge pointing up or down', () => {
+    const r = rng(9);
+    const out = new Float64Array(3);
+    for (let i = 0; i < 500; i++) {
+      const R = attitude(360 * r.uniform(), 170 * r.uniform() - 85, 180 * r.uniform() - 90);
+      const up = toDevice(R, [0, 0, 1]), north = toDevice(R, [0, 1, 0]);
+      const top = trueHeadingOf(R, [0, 1, 0]);
+      // Within 10° of straight up or down the top edge has no heading to speak of.
+      if (top === null || Math.abs(up[1]) > Math.cos(rad(10))) continue;
+      expect(northOfTopHeading(out, up, top)).toBe(true);
+      expect(Math.hypot(out[0] - north[0], out[1] - north[1], out[2] - north[2])).toBeLessThan(1e-9);
+    }
+    expect(northOfTopHeading(out, toDevice(attitude(10, 89.5, 0), [0, 0, 1]), 10)).toBe(false);
+    expect(northOfTopHeading(out, [0, 0, 1], NaN)).toBe(false);
+  });
+
+  it('a magnet that turns iOS\'s compass 50° while rotationRate shows no turn does not turn the needle', () => {
+    // A phone held flat, turning slowly; iOS's heading is bent from 10 s to 20 s.
+    const e = new CompassEngine({ axisMode: 'screen-up' });
+    let worst = 0, flagged = 0, n = 0;
+    for (let t = 0; t <= 30_000; t += 10) {
+      const tS = t / 1000, yaw = 30 + 3 * tS;
+      const R = attitude(yaw, 5, -4);
+      const acc = toDevice(R, [0, 0, 9.80665]);
+      e.accelerometer(t, acc[0], acc[1], acc[2]);
+      const w = rad(-3); // clockwise seen from above: about the device's up
+      const upDev = toDevice(R, [0, 0, 1]);
+      e.gyroscope(t, upDev[0] * w, upDev[1] * w, upDev[2] * w);
+      if (t % 20 === 0) {
+        const bend = tS >= 10 && tS < 20 ? 50 : 0;
+        e.compassHeading(t, trueHeadingOf(R, [0, 1, 0])! + bend, 10);
+        if (tS >= 11 && tS < 20) {
+          worst = Math.max(worst, headingError(e.state.magneticHeadingDeg, trueHeadingOf(R, [0, 1, 0])!));
+          if (e.state.disturbed) flagged++;
+          n++;
+        }
+      }
+    }
+    console.log(`iOS bent compass: worst error ${worst.toFixed(2)}°, flagged ${((100 * flagged) / n).toFixed(0)}%`);
+    expect(e.state.fused).toBe(true);
+    expect(e.state.source).toBe('webkit');
+    expect(worst).toBeLessThan(5);
+    expect(flagged / n).toBeGreaterThan(0.9);
+  });
+});

@@ -29,7 +29,7 @@ import {
   type PlatformSource, type SkipCounts, createEngineState, defaultEngineSettings, defaultPlatformFusionSettings,
 } from './engine-state';
 import { isScreenAngle } from './frames';
-import { type DirectionSpread, type GravityState, G, createDirectionSpread, createGravity, directionScatterRad, resetGravity, shakeTiltRad, updateDirectionSpread, updateGravity } from './gravity';
+import { type DirectionSpread, type GravityState, G, createDirectionSpread, createGravity, directionScatterRad, gravitySettling, resetGravity, shakeTiltRad, updateDirectionSpread, updateGravity } from './gravity';
 import { type HeadingFilterState, createHeadingFilter, resetHeadingFilter, updateHeadingFilter } from './heading-filter';
 import {
   type FieldReading, type InterferenceState, createFieldReading, createInterference, forgetHeadingVerification, judgeInterference,
@@ -55,6 +55,9 @@ function correlatedReadings(correlationS: number, dtS: number): number {
 
 /** The time constant of the platform heading's scatter, s. */
 const PLATFORM_SCATTER_S = 10;
+
+/** The fused attitude starts only when the accelerometer is within this of the pose estimate, rad (20°). */
+const START_LAG_RAD = 20 * RAD_PER_DEG;
 
 /** The tilt error below which the dip may teach the local field, rad (2°). */
 const TRUSTED_TILT_RAD = 2 * RAD_PER_DEG;
@@ -273,7 +276,10 @@ export class CompassEngine {
     if (!gr.have) { this.calibrate(tMs, x, y, z); return this.noHeading('no-accelerometer'); }
     if (tMs - gr.lastTMs > this.settings.maxGravityAgeMs) return this.noHeading('stale-accelerometer');
 
-    const fuse = this.gyroNow(tMs, 'magnetometer');
+    // A fused attitude starts only from a pose gravity has nearly caught up with (right after a
+    // tumble it is tens of degrees behind, and a wrong tilt takes the filter many seconds to
+    // unlearn); until then the tilt compass answers.
+    const fuse = this.gyroNow(tMs, 'magnetometer') && (this.attitude.ready || gr.lagRad < START_LAG_RAD);
     const ok = fuse ? this.fusedMagnetometer(tMs, m) : this.tiltCompassMagnetometer(tMs, m);
     // A field whose strength is not the local one's is a magnet's, not the phone's: it teaches the
     // calibration nothing. Without a calibration, or a local field (none seeded yet, or one so wrong
@@ -308,8 +314,11 @@ export class CompassEngine {
    * Whether this reading's field is likely a magnet's: with a calibration in use and a local
    * field known, a strength further from it than `calibrationSampleShare` (stricter than the
    * interference gate: one reading in a magnet's field can pass that by chance and would bend the
-   * next fit), or a flagged jump. Unless the strength has been off for most of the last half
-   * minute: then the calibration itself is what is wrong (a new case), and the samples are needed.
+   * next fit), a flagged jump, or without a gyroscope a field the judge distrusts for any reason
+   * (a magnet carried with a tumbling phone keeps |B| where it was at some orientations; its dip
+   * gives it away; with a gyroscope the fused walks lose more samples than magnets). Unless the strength
+   * has been off for most of the last half minute: then the calibration itself is what is wrong
+   * (a new case), and the samples are needed.
    */
   private magnetNear(tMs: number): boolean {
     const it = this.interference, st = this.state;
@@ -319,7 +328,7 @@ export class CompassEngine {
     this.offShareTMs = tMs;
     this.offShare += (1 - Math.exp(-dtS / 30)) * ((off ? 1 : 0) - this.offShare);
     if (this.offShare > 0.6) return false;
-    return off || (it.fieldDisturbed && it.fieldReason === 'sudden-change');
+    return off || (it.fieldDisturbed && (it.fieldReason === 'sudden-change' || (!st.fused && gravitySettling(this.gravity, tMs))));
   }
 
   /** Offers a raw reading to the background calibration, and solves when that is due. */
@@ -342,7 +351,8 @@ export class CompassEngine {
   private fusedMagnetometer(tMs: number, m: Float64Array): boolean {
     const st = this.state, att = this.attitude, s = this.settings;
     if (!att.ready) {
-      const g = this.gravity.g;
+      // Up from the estimate that follows a new pose (the plain one lags seconds behind a tumble).
+      const g = this.gravity.pose;
       if (!initAttitude(att, tMs, g[0], g[1], g[2], m[0], m[1], m[2])) return this.noHeading('field-parallel-to-gravity');
       forgetHeadingVerification(this.interference);
       clearRewind(this.rewind);
@@ -415,11 +425,15 @@ export class CompassEngine {
   /** No gyroscope: the tilt compass through the heading filter; a distrusted field holds the heading for a few seconds at most. */
   private tiltCompassMagnetometer(tMs: number, m: Float64Array): boolean {
     const st = this.state, s = this.settings, gr = this.gravity;
-    this.tiltFn(this.tilt, m, gr.g, st.axis, st.screenAngleDeg, s.tilt);
+    this.tiltFn(this.tilt, m, gr.pose, st.axis, st.screenAngleDeg, s.tilt);
     st.fieldUt = this.tilt.fieldUt;
     st.dipDeg = this.tilt.dipDeg;
     const shakeDeg = shakeTiltRad(gr) * DEG_PER_RAD;
-    const r = this.fieldReading(tMs, 3 * shakeDeg, shakeDeg < TRUSTED_TILT_RAD * DEG_PER_RAD);
+    // The dip is measured against gravity; while gravity is still catching up with a new pose, the
+    // dip is the lag's as much as the field's (a pose the phone has left must not judge the field).
+    const settling = gravitySettling(gr, tMs);
+    const lagDeg = settling ? Math.max(gr.lagRad * DEG_PER_RAD, 5) : 0;
+    const r = this.fieldReading(tMs, 3 * shakeDeg + 2 * lagDeg, !settling && shakeDeg < TRUSTED_TILT_RAD * DEG_PER_RAD);
     r.gyro = false;
     r.innovationSigmas = NaN; r.innovationDeg = NaN; r.headingSdDeg = NaN; r.verifiable = false;
     const it = this.interference;
@@ -436,7 +450,7 @@ export class CompassEngine {
       if (this.bendDeg() > s.maxFollowBendDeg) return this.noHeading('disturbed-field');
     }
     if (!hold) {
-      if (!this.tiltToHeading(this.tilt, tMs, m, gr.g, 'magnetometer', true)) return false;
+      if (!this.tiltToHeading(this.tilt, tMs, m, gr.pose, 'magnetometer', true, settling)) return false;
       this.headingConfirmed = !st.disturbed;
       if (!st.disturbed) this.cleanFieldSeen = true;
     }
@@ -671,7 +685,7 @@ export class CompassEngine {
    * The shared tail of every attitude source: the axis choice, the tilt-compensated heading of
    * the reference direction, and the filter. `m` and `a` are device-frame field and up vectors.
    */
-  private tiltToHeading(out: TiltResult, tMs: number, m: Float64Array, a: Float64Array, source: HeadingSource, filter: boolean): boolean {
+  private tiltToHeading(out: TiltResult, tMs: number, m: Float64Array, a: Float64Array, source: HeadingSource, filter: boolean, settling = false): boolean {
     const st = this.state;
     if (this.compassSource !== source) {
       // A new source may disagree with the old one by a few degrees: start the filter afresh.
@@ -692,7 +706,7 @@ export class CompassEngine {
       return this.noHeading(out.horizontalShare < this.settings.tilt.minHorizontalShare ? 'vertical-axis' : 'field-parallel-to-gravity');
     }
     const prev = st.magneticHeadingDeg;
-    const filtered = filter ? updateHeadingFilter(this.filter, tMs, out.headingDeg) : out.headingDeg;
+    const filtered = filter ? updateHeadingFilter(this.filter, tMs, out.headingDeg, settling) : out.headingDeg;
     if (prev !== null && filter) {
       const d = wrap180(out.headingDeg - filtered);
       this.innovationVarDeg2 += 0.05 * (d * d - this.innovationVarDeg2);

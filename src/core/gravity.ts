@@ -18,6 +18,15 @@ export interface GravitySettings {
   shakeTimeConstantS: number;
   /** A gap longer than this restarts the estimate at the next reading, s. */
   maxGapS: number;
+  /**
+   * A reading this far from the estimate in direction (rad), with |a| within `followShare` of g,
+   * is the phone turning to a new pose, not shaking: the estimate then follows it with
+   * `followTimeConstantS`, and counts as settling for `settleS` after, s.
+   */
+  followLagRad: number;
+  followShare: number;
+  followTimeConstantS: number;
+  settleS: number;
 }
 
 export const defaultGravitySettings: Readonly<GravitySettings> = {
@@ -26,6 +35,10 @@ export const defaultGravitySettings: Readonly<GravitySettings> = {
   shockG: 2,
   shakeTimeConstantS: 1,
   maxGapS: 1,
+  followLagRad: 0.035,
+  followShare: 0.05,
+  followTimeConstantS: 0.03,
+  settleS: 0.3,
 };
 
 export interface GravityState {
@@ -45,10 +58,19 @@ export interface GravityState {
    */
   readonly slowDirection: Float64Array;
   scatterVar: number;
+  /**
+   * The same estimate for the tilt compass, which follows a new pose instead of averaging it in
+   * (with `followTimeConstantS` while the direction moves and |a| does not); the last reading's
+   * angle from it, rad; and until when it is still settling on a new pose, ms. (The plain
+   * estimate above stays for the calibration's sample gate and the fusion's start.)
+   */
+  readonly pose: Float64Array;
+  lagRad: number;
+  settleUntilTMs: number;
 }
 
 export function createGravity(settings: Partial<GravitySettings> = {}): GravityState {
-  return { settings: { ...defaultGravitySettings, ...settings }, g: new Float64Array(3), have: false, lastTMs: -Infinity, shakeVar: 0, discounted: 0, slowDirection: new Float64Array(3), scatterVar: 0 };
+  return { settings: { ...defaultGravitySettings, ...settings }, g: new Float64Array(3), have: false, lastTMs: -Infinity, shakeVar: 0, discounted: 0, slowDirection: new Float64Array(3), scatterVar: 0, pose: new Float64Array(3), lagRad: 0, settleUntilTMs: -Infinity };
 }
 
 export function resetGravity(s: GravityState): void {
@@ -74,17 +96,33 @@ export function updateGravity(s: GravityState, tMs: number, x: number, y: number
       s.scatterVar += k * (dx * dx + dy * dy + dz * dz - s.scatterVar);
     }
   }
+  const p = s.pose;
   if (!s.have || st.timeConstantS <= 0 || dtS > st.maxGapS) {
     g[0] = x; g[1] = y; g[2] = z;
+    p[0] = x; p[1] = y; p[2] = z;
+    s.lagRad = 0;
     s.have = true;
   } else {
     const notGravity = norm < st.freeFallG * G || norm > st.shockG * G;
     if (notGravity) s.discounted++;
     const a = notGravity || !(dtS > 0) ? 0 : 1 - Math.exp(-dtS / st.timeConstantS);
     g[0] += a * (x - g[0]); g[1] += a * (y - g[1]); g[2] += a * (z - g[2]);
+    // A new pose (the direction moved, |a| did not): follow it rather than average it in.
+    const pn = Math.hypot(p[0], p[1], p[2]);
+    const cos = norm > 0 && pn > 0 ? (x * p[0] + y * p[1] + z * p[2]) / (norm * pn) : 1;
+    s.lagRad = Math.acos(Math.max(-1, Math.min(1, cos)));
+    const turning = s.lagRad > st.followLagRad && Math.abs(dev) < st.followShare * G;
+    if (turning) s.settleUntilTMs = tMs + st.settleS * 1000;
+    const ap = notGravity || !(dtS > 0) ? 0 : 1 - Math.exp(-dtS / (turning ? st.followTimeConstantS : st.timeConstantS));
+    p[0] += ap * (x - p[0]); p[1] += ap * (y - p[1]); p[2] += ap * (z - p[2]);
   }
   s.lastTMs = tMs;
   return norm;
+}
+
+/** Whether gravity is still settling on a new pose at time tMs: a heading now is of a pose still being measured. */
+export function gravitySettling(s: GravityState, tMs: number): boolean {
+  return tMs < s.settleUntilTMs;
 }
 
 /** How widely the accelerometer's direction scatters now, radians (1σ): the tilt error a shaken phone's compass has. */

@@ -13,6 +13,13 @@
  *   `motionSigma` of its own noise, the shown heading follows it. The noise is measured, not
  *   assumed, so the filter smooths more where the horizontal field is weak (high latitudes).
  *   The numbers that chose it are in the README.
+ *
+ * What it learns about the noise, it learns per reading: one reading weighs as one reading of
+ * the usual interval however late it comes (after a held stretch the first one comes a second
+ * late, and weighing it by its Δt made it count like fifty). A reading after such a pause, or
+ * after a jump, restarts the heading and the rate there, keeping the noise. While the host says
+ * the tilt is still settling (gravity catching up with a new pose) the filter follows rather
+ * than averages: readings of a pose still being measured are not the rest it will settle to.
  */
 import { angleDiffDeg, wrap360 } from './angles';
 
@@ -43,6 +50,14 @@ export interface HeadingFilterSettings {
   maxRateDegS: number;
   /** A gap longer than this (s) restarts the filter at the new reading instead of gliding. */
   maxGapS: number;
+  /** ... and so does one longer than this many usual intervals (a held stretch), keeping the noise. */
+  pauseIntervals: number;
+  /** adaptive: the noise is learned over about this long, in usual intervals, s. */
+  noiseTimeConstantS: number;
+  /** adaptive: a turn a little beyond the gate must last two readings (far beyond it, one). */
+  confirmTurn: boolean;
+  /** adaptive: a turn goes on while the tracked rate is beyond its noise at rest (and the readings lead the prediction its way). */
+  rateContinuesTurn: boolean;
 }
 
 export const defaultHeadingFilterSettings: Readonly<HeadingFilterSettings> = {
@@ -57,6 +72,10 @@ export const defaultHeadingFilterSettings: Readonly<HeadingFilterSettings> = {
   restRateTimeConstantS: 0.3,
   maxRateDegS: 400,
   maxGapS: 2,
+  pauseIntervals: 4,
+  noiseTimeConstantS: 3,
+  confirmTurn: true,
+  rateContinuesTurn: true,
 };
 
 export interface HeadingFilterState {
@@ -73,11 +92,18 @@ export interface HeadingFilterState {
   noiseVarDeg2: number;
   /** adaptive: the fast companion's turn rate, deg/s. */
   rateDegS: number;
+  /** The usual interval between readings, s (a running mean that pauses do not enter; NaN until known). */
+  intervalS: number;
+  /** adaptive: the previous reading was beyond the motion gate (a turn must last two readings unless it is plain). */
+  beyond: boolean;
+  /** adaptive: turning now; and the tracked rate's variance at rest, (deg/s)²: a turn goes on while the rate is beyond its noise. */
+  turning: boolean;
+  rateVarDeg2S2: number;
 }
 
 export function createHeadingFilter(settings: Partial<HeadingFilterSettings> = {}): HeadingFilterState {
   const s = { ...defaultHeadingFilterSettings, ...settings };
-  return { settings: s, started: false, lastTMs: 0, headingDeg: 0, fastDeg: 0, restS: 0, noiseVarDeg2: s.initialNoiseDeg ** 2, rateDegS: 0 };
+  return { settings: s, started: false, lastTMs: 0, headingDeg: 0, fastDeg: 0, restS: 0, noiseVarDeg2: s.initialNoiseDeg ** 2, rateDegS: 0, intervalS: NaN, beyond: false, turning: false, rateVarDeg2S2: 0 };
 }
 
 /** Forgets the heading (not the measured noise): the next reading starts afresh. */
@@ -90,17 +116,22 @@ export function resetHeadingFilter(f: HeadingFilterState): void {
  * Feeds one heading (degrees, any range) at time `tMs`; returns the filtered heading in [0, 360).
  * Non-finite input leaves the state alone.
  */
-export function updateHeadingFilter(f: HeadingFilterState, tMs: number, headingDeg: number): number {
+export function updateHeadingFilter(f: HeadingFilterState, tMs: number, headingDeg: number, settling = false): number {
   if (!Number.isFinite(headingDeg) || !Number.isFinite(tMs)) return filteredHeadingDeg(f);
   const s = f.settings;
   const dtS = (tMs - f.lastTMs) / 1000;
-  if (!f.started || dtS > s.maxGapS || dtS < 0) {
+  const paused = f.started && Number.isFinite(f.intervalS) && dtS > s.pauseIntervals * f.intervalS && dtS > 0.2;
+  // The usual interval, from readings that came as usual (a pause does not enter it).
+  if (f.started && dtS > 0 && !paused && dtS <= s.maxGapS) f.intervalS = Number.isFinite(f.intervalS) ? f.intervalS + 0.05 * (dtS - f.intervalS) : dtS;
+  if (!f.started || dtS > s.maxGapS || dtS < 0 || paused) {
     f.started = true;
     f.lastTMs = tMs;
     f.headingDeg = wrap360(headingDeg);
     f.fastDeg = f.headingDeg;
     f.restS = 0;
     f.rateDegS = 0;
+    f.turning = false;
+    f.beyond = false;
     return f.headingDeg;
   }
   f.lastTMs = tMs;
@@ -123,12 +154,29 @@ export function updateHeadingFilter(f: HeadingFilterState, tMs: number, headingD
     // Standard deviation of the fast filter's output at rest, from the per-reading noise.
     const sigmaFast = Math.sqrt(Math.max(f.noiseVarDeg2, s.noiseFloorDeg ** 2) * (aFast / (2 - aFast)));
     const gap = angleDiffDeg(f.fastDeg, f.headingDeg);
-    if (Math.abs(gap) > s.motionSigma * sigmaFast) {
+    // A turn: beyond the gate for two readings running, or at once if far beyond it (a single
+    // reading a little beyond is the noise's tail, and following it would jump the heading).
+    const far = Math.abs(gap) > 2 * s.motionSigma * sigmaFast;
+    const over = Math.abs(gap) > s.motionSigma * sigmaFast;
+    // Once turning, the heading is the fast filter and the gap only its last step: the turn goes on
+    // while the tracked rate is beyond what the noise makes of it at rest.
+    // (The rate's noise at rest: as measured, and at least what one reading's noise moves it by.)
+    const beta = (aFast * aFast) / (2 - aFast);
+    const rateGate = s.motionSigma * Math.max(Math.sqrt(f.rateVarDeg2S2), (Math.sqrt(Math.max(f.noiseVarDeg2, s.noiseFloorDeg ** 2)) * beta) / dtS);
+    // (And only while the readings still lead the prediction the rate's way: a turn that has
+    // ended leaves the tracker overshooting, and that is not to be followed.)
+    const stillTurning = Math.abs(f.rateDegS) > rateGate && dFast * f.rateDegS > 0;
+    const turning = settling || far || (over && (f.beyond || !s.confirmTurn)) || (f.turning && (over || (s.rateContinuesTurn && stillTurning)));
+    f.beyond = over;
+    f.turning = turning;
+    if (turning) {
       // Turning: follow the fast filter and start the rest clock again.
       f.restS = 0;
       f.headingDeg = f.fastDeg;
     } else {
       f.restS += dtS;
+      const perReadingRate = 1 - Math.exp(-(Number.isFinite(f.intervalS) ? f.intervalS : dtS) / s.noiseTimeConstantS);
+      if (!over) f.rateVarDeg2S2 += perReadingRate * (f.rateDegS * f.rateDegS - f.rateVarDeg2S2);
       f.rateDegS *= Math.exp(-dtS / s.restRateTimeConstantS);
       // Running mean since the phone stopped (α = Δt / time at rest), never longer than the cap.
       const tau = Math.min(s.maxRestTimeConstantS, f.restS);
@@ -136,7 +184,8 @@ export function updateHeadingFilter(f: HeadingFilterState, tMs: number, headingD
       // Learn the noise only at rest, over a few seconds, and robustly (one innovation counts
       // for at most 3σ): a jump the detector missed must not inflate the noise.
       const capDeg2 = 9 * Math.max(f.noiseVarDeg2, s.noiseFloorDeg ** 2);
-      f.noiseVarDeg2 += (1 - Math.exp(-dtS / 3)) * (Math.min(dFast * dFast, capDeg2) - f.noiseVarDeg2);
+      const perReading = 1 - Math.exp(-(Number.isFinite(f.intervalS) ? f.intervalS : dtS) / s.noiseTimeConstantS);
+      f.noiseVarDeg2 += perReading * (Math.min(dFast * dFast, capDeg2) - f.noiseVarDeg2);
     }
   }
   // Keep the unwrapped values bounded so precision never erodes over hours of turning.

@@ -134,3 +134,15 @@ export function rng(seed: number): { uniform: () => number; normal: () => number
   };
   return { uniform, normal };
 }
+
+/**
+ * The body rate (rad/s, device frame) of an attitude path at time t (s): ω = vee(Rᵀ·Ṙ), from
+ * R(t − dt/2)ᵀ·R(t + dt/2) ≈ I + [ω]×·dt (centred, so it is the rate at t). What a perfect
+ * gyroscope reads.
+ */
+export function bodyRate(rAt: (tS: number) => M3, tS: number, dtS: number): V3 {
+  const a = rAt(tS - dtS / 2), b = rAt(tS + dtS / 2);
+  const d = new Array(9).fill(0) as M3;
+  for (let i = 0; i < 3; i++) for (let j = 0; j < 3; j++) for (let k = 0; k < 3; k++) d[i * 3 + j] += a[k * 3 + i] * b[k * 3 + j];
+  return [(d[7] - d[5]) / (2 * dtS), (d[2] - d[6]) / (2 * dtS), (d[3] - d[1]) / (2 * dtS)];
+}

@@ -9,7 +9,7 @@
  * The gyroscope's rates come from the attitude itself: ω = vee(Rᵀ·Ṙ) between consecutive
  * samples, so a turn in the truth is exactly what the gyroscope reports, plus bias and noise.
  */
-import { type M3, type V3, G, attitude, multiply, quaternionOf, rng, rotZ, toDevice, worldField } from './scenario';
+import { type M3, type V3, G, attitude, bodyRate, multiply, quaternionOf, rng, rotZ, toDevice, worldField } from './scenario';
 
 export interface WalkSpec {
   seed: number;
@@ -71,9 +71,7 @@ export function makeWalk(spec: WalkSpec): Walk {
   for (let k = 0; k * dtImu <= spec.seconds; k++) {
     const tS = k * dtImu, tMs = 1000 + tS * 1000;
     const R = rAt(tS);
-    // Body rate from R(t − dt/2)ᵀ·R(t + dt/2) ≈ I + [ω]×·dt (centred, so it is the rate at t).
-    const d = mulT(rAt(tS - dtImu / 2), rAt(tS + dtImu / 2));
-    const w: V3 = [(d[7] - d[5]) / (2 * dtImu), (d[2] - d[6]) / (2 * dtImu), (d[3] - d[1]) / (2 * dtImu)];
+    const w = bodyRate(rAt, tS, dtImu);
     out.push({ kind: 'gyro', tMs, v: [0, 1, 2].map((i) => w[i] + spec.gyroBiasRadS[i] + spec.gyroNoiseRadS * r.normal()) as V3 });
     // Steps: a vertical bounce and a fore-aft surge, in the world frame.
     const step = 2 * Math.PI * 1.8 * tS + phase[2];
@@ -101,13 +99,6 @@ export function makeWalk(spec: WalkSpec): Walk {
       return (((Math.atan2(wv[0], wv[1]) * 180) / Math.PI) % 360 + 360) % 360;
     },
   };
-}
-
-/** aᵀ·b for row-major 3×3 matrices. */
-function mulT(a: M3, b: M3): M3 {
-  const o = new Array(9).fill(0) as M3;
-  for (let i = 0; i < 3; i++) for (let j = 0; j < 3; j++) for (let k = 0; k < 3; k++) o[i * 3 + j] += a[k * 3 + i] * b[k * 3 + j];
-  return o;
 }
 
 /** Feeds a walk to anything with the engine's reading methods, calling `onMag` after each magnetometer reading. */

@@ -27,6 +27,8 @@ export interface CalibratorSettings {
   /** `good` below this fit error (NXP's "5 bars": 3.5%) with at least `goodCoverage`. */
   goodFitErrorPercent: number;
   goodCoverage: number;
+  /** A first calibration's offset must be this many standard errors from none. */
+  firstOffsetSigmas: number;
   /** Background solving: at most this often, and only after this many new samples. */
   solveEveryMs: number;
   minNewSamples: number;
@@ -54,6 +56,7 @@ export const defaultCalibratorSettings: Readonly<CalibratorSettings> = {
   softIronRange: [0.6, 1.6],
   goodFitErrorPercent: 3.5,
   goodCoverage: 0.5,
+  firstOffsetSigmas: 4,
   solveEveryMs: 2000,
   minNewSamples: 10,
   ageTimeConstantMs: 24 * 3600 * 1000,
@@ -284,9 +287,23 @@ export class Calibrator {
     return true;
   }
 
+  /**
+   * A first calibration must find an offset the samples can tell from none: a magnetometer the
+   * operating system already calibrates (Chrome's) has almost none, and a fit from a few dozen
+   * noisy samples would otherwise put one there (half a µT from the truth: 1.5° of heading where
+   * the horizontal field is 17 µT). The offset's standard error is about the fit's residual over
+   * √(n/3), widened by the share of the sphere the samples leave out.
+   */
+  private significant(candidate: Fitted): boolean {
+    const v = candidate.offsetUt;
+    const residualUt = (candidate.fitErrorPercent / 100) * candidate.fieldStrengthUt;
+    const seUt = residualUt / Math.sqrt(Math.max(1, candidate.samplesUsed) / 3) / Math.sqrt(Math.max(0.05, candidate.coverage));
+    return Math.hypot(v[0], v[1], v[2]) > this.settings.firstOffsetSigmas * seUt;
+  }
+
   private better(candidate: Fitted, tMs: number): boolean {
     const cur = this.current;
-    if (!cur) return true;
+    if (!cur) return this.significant(candidate);
     const n = this.buffer.copySamples(this.scratch);
     // The kept calibration is judged by its shape on today's samples, its strength refitted to
     // them: the strength belongs to the place, not the phone.

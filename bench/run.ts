@@ -17,6 +17,8 @@ import { fit } from '../src/core/calibration/fit';
 import { Calibrator } from '../src/core/calibration/calibrator';
 import { randomDistortion, tumble } from '../src/sim/tumble';
 import { attitude, headingError, readings, rng, worldField } from '../src/sim/scenario';
+import { holdScenarios, makeHoldTrace } from '../src/sim/holds';
+import { scoreHolds } from '../src/eval/holds';
 
 const model = nodeMagneticModel();
 const rows: Array<[string, string]> = [];
@@ -231,7 +233,28 @@ for (const background of [true, false]) {
   report(`calibration background solve on the full buffer (${cal.buffer.size} samples, best solver with outlier refit), ms`, (solveNs / 1e6).toFixed(2));
 }
 
+// --- holds against the physical floor (issue #13): per scenario, the settled RMS and its ratio to the oracle's ---
+const holdTable: string[] = [];
+{
+  const kinds = ['flat', 'tilted', 'steep', 'tumble', 'magnet', 'gyro'] as const;
+  const byPlace = new Map<string, Record<string, string>>();
+  const ratios: number[] = [];
+  for (const sc of holdScenarios()) {
+    const r = scoreHolds(sc, makeHoldTrace(sc, model.fieldAt), model);
+    const ratio = r.rmsDeg / r.oracleRmsDeg;
+    if (sc.kind !== 'gyro') ratios.push(ratio);
+    const place = sc.name.slice(0, sc.name.lastIndexOf('-'));
+    if (!byPlace.has(place)) byPlace.set(place, {});
+    byPlace.get(place)![sc.kind] = `${r.rmsDeg.toFixed(2)}° (${ratio.toFixed(2)}×)`;
+  }
+  ratios.sort((a, b) => a - b);
+  report('holds: settled RMS over the physical floor, median / worst of the 40 without a gyroscope', `${ratios[ratios.length >> 1].toFixed(2)} / ${ratios[ratios.length - 1].toFixed(2)}`);
+  holdTable.push(`| place | ${kinds.join(' | ')} |`, `|---|${kinds.map(() => '---').join('|')}|`);
+  for (const [place, cells] of byPlace) holdTable.push(`| ${place} | ${kinds.map((k) => cells[k] ?? '—').join(' | ')} |`);
+}
+
 await browserFigures(report);
 
 process.stdout.write('\n| figure | value |\n|---|---|\n' + rows.map(([a, b]) => `| ${a} | ${b} |`).join('\n') + '\n');
+process.stdout.write('\nHolds: settled RMS (from 1.5 s after each turn) and its ratio to the physical floor (an oracle that knows the iron and averages everything since the hold began):\n\n' + holdTable.join('\n') + '\n');
 if (sink === 42) process.stdout.write('\n');

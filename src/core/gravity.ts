@@ -111,7 +111,8 @@ export function updateGravity(s: GravityState, tMs: number, x: number, y: number
     const pn = Math.hypot(p[0], p[1], p[2]);
     const cos = norm > 0 && pn > 0 ? (x * p[0] + y * p[1] + z * p[2]) / (norm * pn) : 1;
     s.lagRad = Math.acos(Math.max(-1, Math.min(1, cos)));
-    const turning = s.lagRad > st.followLagRad && Math.abs(dev) < st.followShare * G;
+    // (Not while the phone is being shaken: a walker's sway passes through |a| = g twice a step.)
+    const turning = s.lagRad > st.followLagRad && Math.abs(dev) < st.followShare * G && Math.sqrt(s.shakeVar) < st.followShare * G;
     if (turning) s.settleUntilTMs = tMs + st.settleS * 1000;
     const ap = notGravity || !(dtS > 0) ? 0 : 1 - Math.exp(-dtS / (turning ? st.followTimeConstantS : st.timeConstantS));
     p[0] += ap * (x - p[0]); p[1] += ap * (y - p[1]); p[2] += ap * (z - p[2]);

@@ -226,3 +226,31 @@ describe('calibration replacement by shape (a stored calibration meets today\'s 
     expect(rms).toBeLessThan(4);
   });
 });
+
+describe('a first calibration (issue #13)', () => {
+  // 12 s of slow tumbling at 10 Hz: a few dozen samples from a part of the sphere, 0.4 µT of noise.
+  const run = (offsetUt: number) => {
+    const d: Distortion = { offsetUt: [offsetUt * 0.6, -offsetUt * 0.48, offsetUt * 0.64], softIron: [1, 0, 0, 0, 1, 0, 0, 0, 1] };
+    const c = new Calibrator();
+    let adopted = 0;
+    for (const r of tumble({ seed: 91, seconds: 12, hz: 10, fieldUt: 24, inclinationDeg: -60, distortion: d })) {
+      c.add(r.tMs, r.raw[0], r.raw[1], r.raw[2], r.acc[0], r.acc[1], r.acc[2]);
+      if (c.step(r.tMs, null)) adopted++;
+    }
+    return { c, adopted, samples: c.buffer.size };
+  };
+
+  it('a magnetometer the system already calibrates (no offset) gets none: a fit from a few dozen noisy samples would put a noise-sized offset there', () => {
+    const { c, samples } = run(0);
+    console.log(`no offset, ${samples} samples: ${c.current ? `adopted an offset of ${Math.hypot(...c.current.offsetUt).toFixed(2)} µT` : 'no calibration'}`);
+    expect(samples).toBeGreaterThanOrEqual(30);
+    expect(c.current).toBeNull();
+  });
+
+  it('one with a 30 µT hard iron gets one from the same samples', () => {
+    const { c } = run(30);
+    expect(c.current).not.toBeNull();
+    const v = c.current!.offsetUt;
+    expect(Math.hypot(v[0] - 18, v[1] + 14.4, v[2] - 19.2)).toBeLessThan(1.5);
+  });
+});

@@ -84,3 +84,80 @@ describe('adaptive filter versus AN4248 on noise', () => {
     expect(ad.settleMs).toBeLessThanOrEqual(an.settleMs + 200);
   });
 });
+
+describe('adaptive filter: restarting cleanly (issue #13)', () => {
+  const still = (f: ReturnType<typeof createHeadingFilter>, from: number, to: number, heading: number, sigma: number, r: ReturnType<typeof rng>) => {
+    let out = 0;
+    for (let t = from; t < to; t += 100) out = updateHeadingFilter(f, t, heading + sigma * r.normal());
+    return out;
+  };
+
+  it('one reading weighs as one reading: the first after a second-long pause (a held stretch) does not inflate the noise it has learned', () => {
+    const f = createHeadingFilter();
+    const r = rng(21);
+    still(f, 0, 10_000, 100, 1, r);
+    const before = Math.sqrt(f.noiseVarDeg2);
+    // The engine held the heading for 1.1 s; the next reading is 4° off (a 4σ one).
+    updateHeadingFilter(f, 11_100, 104);
+    still(f, 11_200, 12_000, 100, 1, r);
+    const after = Math.sqrt(f.noiseVarDeg2);
+    console.log(`noise learned ${before.toFixed(2)}° before the pause, ${after.toFixed(2)}° after it`);
+    expect(after).toBeLessThan(1.3 * before);
+  });
+
+  it('a rate built while readings jumped does not carry over a pause: no overshoot when they resume', () => {
+    const f = createHeadingFilter();
+    // Readings racing round at 120°/s (gravity catching up with a tumble), then a pause, then still at 200°.
+    for (let t = 0; t < 3000; t += 100) updateHeadingFilter(f, t, (t / 1000) * 120);
+    let worst = 0;
+    for (let t = 4000; t < 7000; t += 100) worst = Math.max(worst, headingError(updateHeadingFilter(f, t, 200), 200));
+    expect(worst).toBeLessThan(0.5);
+  });
+
+  it('while the host says gravity is still settling on a new pose, it follows rather than averages', () => {
+    const f = createHeadingFilter();
+    const r = rng(22);
+    still(f, 0, 10_000, 50, 2, r);
+    // A small step (inside the motion gate) while the tilt is settling: followed at once.
+    let out = 0;
+    for (let t = 10_000; t < 10_300; t += 100) out = updateHeadingFilter(f, t, 54, true);
+    expect(headingError(out, 54)).toBeLessThan(0.5);
+  });
+
+  it('a turn at 10 Hz in noise is followed to its end, and overshoot is not followed', () => {
+    const f = createHeadingFilter();
+    const r = rng(23);
+    still(f, 0, 10_000, 0, 2, r);
+    // 60°/s for 1 s, then still at 60°.
+    let worstAfter = 0;
+    for (let t = 10_000; t <= 11_000; t += 100) updateHeadingFilter(f, t, ((t - 10_000) / 1000) * 60 + 2 * r.normal());
+    for (let t = 11_100; t < 14_000; t += 100) {
+      const out = updateHeadingFilter(f, t, 60 + 2 * r.normal());
+      if (t >= 12_500) worstAfter = Math.max(worstAfter, headingError(out, 60));
+    }
+    console.log(`after a 60°/s turn at 10 Hz with 2° of noise: worst ${worstAfter.toFixed(2)}° from 1.5 s on`);
+    expect(worstAfter).toBeLessThan(2);
+  });
+});
+
+describe('adaptive filter: a turn in heavy noise (78°N at 10 Hz)', () => {
+  it('is followed to its end while its rate stands out of the noise, so the hold after it starts from where the turn ended', () => {
+    // 5° per reading (7 µT of horizontal field, 0.4 µT of noise), a 100° turn in 1 s, 20 runs.
+    let sum2 = 0, n = 0;
+    const ease = (u: number) => 0.5 - 0.5 * Math.cos(Math.PI * u);
+    for (let seed = 1; seed <= 20; seed++) {
+      const f = createHeadingFilter();
+      const r = rng(seed);
+      for (let t = 0; t < 10_000; t += 100) updateHeadingFilter(f, t, 5 * r.normal());
+      for (let t = 10_000; t <= 11_000; t += 100) updateHeadingFilter(f, t, 100 * ease((t - 10_000) / 1000) + 5 * r.normal());
+      for (let t = 11_100; t < 15_000; t += 100) {
+        const e = headingError(updateHeadingFilter(f, t, 100 + 5 * r.normal()), 100);
+        if (t >= 12_500) { sum2 += e * e; n++; }
+      }
+    }
+    const rms = Math.sqrt(sum2 / n);
+    // Averaging 15–40 readings of 5° gives 0.8–1.3°: the floor is about 1°.
+    console.log(`settled RMS after a turn in 5° of noise at 10 Hz: ${rms.toFixed(2)}°`);
+    expect(rms).toBeLessThan(1.1);
+  });
+});

@@ -8,7 +8,7 @@ import { gzipSync } from 'node:zlib';
 import { chromium, type CDPSession, type Page } from 'playwright-core';
 import {
   ALL_PERMISSIONS, CHROME, CHROME_ARGS, ROOT, feedUntil, flatQuaternion, flatReadings, haveChrome, near, openApp, push, type Readings, serveBuiltApp,
-} from '../tests/e2e/harness';
+} from '../src/testing/browser-harness';
 
 type Report = (name: string, value: string) => void;
 interface Metrics { latencyMs: number[]; toFrameMs: number[]; deliveryMs: number[]; pipelineMs: number[]; workPerFrameMs: number[]; firstHeadingMs: number | null }

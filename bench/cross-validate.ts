@@ -12,7 +12,7 @@ import { spawn } from 'node:child_process';
 import { existsSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { nodeMagneticModel } from '../src/cli/node-model';
-import type { EngineSettings } from '../src/core/engine';
+import { type EngineSettings } from '../src/core';
 import { type WalkScores, TARGET_MAE_DEG, categoryOf, meetsTargets, scoreWalk } from '../src/eval/walks';
 import { ROOT, SHARED_WALKS, loadWalks } from '../src/cli/walk-files';
 

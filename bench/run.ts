@@ -3,18 +3,14 @@
  * Run on an idle machine; each figure is the best of a few repeats.
  */
 import { spawnSync } from 'node:child_process';
-import { mkdtempSync, writeFileSync } from 'node:fs';
+import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { CompassEngine } from '../src/core/engine';
-import { createHeadingFilter, updateHeadingFilter, type HeadingFilterKind } from '../src/core/heading-filter';
-import { createTiltResult, tiltHeadingEuler, tiltHeadingVector } from '../src/core/tilt';
+import { CompassEngine, createHeadingFilter, updateHeadingFilter, type HeadingFilterKind, createTiltResult, tiltHeadingEuler, tiltHeadingVector, fit, Calibrator } from '../src/core';
 import { nodeMagneticModel } from '../src/cli/node-model';
 import { createWorkerState, handle } from '../src/worker/handle';
 import { READING_STRIDE, ReadingKind } from '../src/protocol/messages';
 import { browserFigures } from './browser';
-import { fit } from '../src/core/calibration/fit';
-import { Calibrator } from '../src/core/calibration/calibrator';
 import { randomDistortion, tumble } from '../src/sim/tumble';
 import { attitude, headingError, readings, rng, worldField } from '../src/sim/scenario';
 import { holdScenarios, makeHoldTrace } from '../src/sim/holds';
@@ -187,11 +183,28 @@ for (const background of [true, false]) {
   let best = Infinity;
   for (let k = 0; k < 3; k++) {
     const t0 = process.hrtime.bigint();
-    const res = spawnSync(process.execPath, ['--import', 'tsx', 'src/cli/compass.ts', 'replay', file], { stdio: ['ignore', 'ignore', 'ignore'] });
+    const res = spawnSync(process.execPath, ['bin/compass.mjs', 'replay', file], { stdio: ['ignore', 'ignore', 'ignore'] });
     if (res.status !== 0) throw new Error('replay failed');
     best = Math.min(best, Number(process.hrtime.bigint() - t0) / 1e9);
   }
   report(`compass replay, ${nMag} magnetometer + ${nMag} accelerometer readings, whole process, readings/s`, (nMag / best).toFixed(0));
+}
+
+// --- the compass command's start-up: bin/compass.mjs, a bundle built once and run by plain Node ---
+{
+  const run = () => {
+    const t0 = process.hrtime.bigint();
+    const res = spawnSync(process.execPath, ['bin/compass.mjs', 'nonsense'], { stdio: ['ignore', 'ignore', 'ignore'] });
+    if (res.status !== 2) throw new Error('compass start-up: expected exit 2 for an unknown subcommand');
+    return Number(process.hrtime.bigint() - t0) / 1e6;
+  };
+  rmSync(join('node_modules', '.compass-cli'), { recursive: true, force: true });
+  const coldMs = run();
+  const warm: number[] = [];
+  for (let k = 0; k < 7; k++) warm.push(run());
+  warm.sort((a, b) => a - b);
+  report('compass command start-up, first call after a change (builds the bundle), ms', coldMs.toFixed(0));
+  report('compass command start-up, every later call (median of 7), ms', warm[3].toFixed(0));
 }
 
 // --- worker: one batch (what one animation frame brings: 1 magnetometer + 4 accelerometer + 4 gyroscope readings) ---

@@ -2,9 +2,11 @@
  * A small argument parser for the contract's options. node:util's parseArgs refuses option
  * values that start with a dash, and `--lon -71.35` is how a western longitude is written.
  */
+import { InputError } from '../core';
+
 export interface ArgSpec { [name: string]: 'string' | 'boolean' }
 
-export class ArgError extends Error {}
+export class ArgError extends InputError {}
 
 export function parseCliArgs(args: string[], spec: ArgSpec): { values: Record<string, string | boolean | undefined>; positionals: string[] } {
   const values: Record<string, string | boolean | undefined> = {};

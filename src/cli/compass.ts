@@ -3,14 +3,9 @@
  * JSON to stdout only; messages to stderr; exit 0 ok, 2 bad input, 1 anything else.
  */
 import { readFileSync } from 'node:fs';
-import { CalibrationFileError, calibrationToJson } from '../core/calibration/json';
-import { DeclinationInputError, type FieldAtPoint } from '../core/declination';
-import { CompassEngine, type EngineState } from '../core/engine';
-import type { AxisMode } from '../core/frames';
-import { replayTrace } from '../core/replay';
-import { TraceError } from '../core/trace';
+import { InputError, calibrationToJson, DeclinationInputError, type FieldAtPoint, CompassEngine, type EngineState, type AxisMode, replayTrace } from '../core';
 import { nodeMagneticModel } from './node-model';
-import { ArgError, parseCliArgs } from './args';
+import { parseCliArgs } from './args';
 import { StdoutWriter } from './stdout-writer';
 
 import { BadInput, loadCalibrationFile, loadTraceFile } from './trace-file';
@@ -84,7 +79,7 @@ function cmdCalibrate(args: string[], out: StdoutWriter): void {
   const trace = loadTraceFile(file);
   const engine = new CompassEngine({}, nodeMagneticModel());
   replayTrace(trace, engine, () => {});
-  const expected = engine.state.field ? engine.state.field.totalIntensityNt / 1000 : null;
+  const expected = engine.state.field ? engine.state.field.totalIntensityUt : null;
   const result = engine.calibrator!.solve(expected);
   if ('reason' in result) throw new BadInput(`${file}: cannot calibrate: ${result.message}`);
   const { quality: _quality, ...json } = calibrationToJson(result);
@@ -192,7 +187,7 @@ export function main(argv: string[]): number {
     return 0;
   } catch (e) {
     out.flush();
-    if (e instanceof BadInput || e instanceof TraceError || e instanceof ArgError || e instanceof CalibrationFileError) {
+    if (e instanceof InputError) {
       process.stderr.write(`compass: ${e.message}\n`);
       return 2;
     }

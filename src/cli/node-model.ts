@@ -6,8 +6,7 @@
 import { readFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
 import { fileURLToPath } from 'node:url';
-import { createMagneticModel, type MagneticModel } from '../core/declination';
-import { fromGeomagnetismJson, parseCof, type GeomagnetismJson, type WmmCoefficients } from '../core/wmm-coefficients';
+import { createMagneticModel, type MagneticModel, fromGeomagnetismJson, parseCof, type GeomagnetismJson, type WmmCoefficients } from '../core';
 
 const require = createRequire(import.meta.url);
 

@@ -7,10 +7,7 @@
 import { existsSync, readFileSync, writeFileSync } from 'node:fs';
 import { basename, dirname, join, relative } from 'node:path';
 import { gunzipSync } from 'node:zlib';
-import { applyCalibration, type MagCalibration } from '../core/calibration/model';
-import { CompassEngine } from '../core/engine';
-import { replayTrace } from '../core/replay';
-import { truthAt } from '../core/trace';
+import { applyCalibration, type MagCalibration, CompassEngine, replayTrace, truthAt } from '../core';
 import { parseCliArgs } from './args';
 import { nodeMagneticModel } from './node-model';
 import { fitCalibration } from './fit-calibration';

@@ -13,10 +13,7 @@
  */
 import { existsSync } from 'node:fs';
 import { join } from 'node:path';
-import type { MagCalibration } from '../core/calibration/model';
-import { CompassEngine, type EngineSettings } from '../core/engine';
-import { replayTrace } from '../core/replay';
-import { type Trace, truthAt } from '../core/trace';
+import { type MagCalibration, CompassEngine, type EngineSettings, replayTrace, type Trace, truthAt } from '../core';
 import { type WalkScores, categoryOf, median, scoreWalk } from '../eval/walks';
 import { headingErrorDeg } from '../eval/score';
 import { parseCliArgs } from './args';

@@ -1,10 +1,9 @@
 /** Reading trace files from disk for the command (.trace.json or .trace.json.gz), validated. */
 import { readFileSync } from 'node:fs';
 import { gunzipSync } from 'node:zlib';
-import { calibrationFromJson } from '../core/calibration/json';
-import { type Trace, readTrace } from '../core/trace';
+import { MAX_CALIBRATION_FILE_BYTES, calibrationFromJson, type Trace, readTrace, InputError } from '../core';
 
-export class BadInput extends Error {}
+export class BadInput extends InputError {}
 
 function readBytes(file: string): Buffer {
   try {
@@ -37,6 +36,6 @@ export function loadTraceFile(file: string): Trace {
 /** Reads a calibration file (what `calibrate` writes), validated. */
 export function loadCalibrationFile(file: string) {
   const text = readBytes(file).toString('utf8');
-  if (text.length > 65_536) throw new BadInput(`${file}: too large for a calibration (${text.length} bytes)`);
+  if (text.length > MAX_CALIBRATION_FILE_BYTES) throw new BadInput(`${file}: too large for a calibration (${text.length} bytes, at most ${MAX_CALIBRATION_FILE_BYTES})`);
   return calibrationFromJson(parseJson(file, text), file);
 }

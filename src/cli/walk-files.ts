@@ -6,8 +6,7 @@
  */
 import { existsSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
-import type { MagCalibration } from '../core/calibration/model';
-import type { Trace } from '../core/trace';
+import { type MagCalibration, type Trace } from '../core';
 import type { WalkEntry } from '../eval/walks';
 import { fitCalibration } from './fit-calibration';
 import { loadTraceFile } from './trace-file';

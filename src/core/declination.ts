@@ -11,6 +11,7 @@
  */
 import Model from 'geomagnetism/lib/model.js';
 import type { WmmCoefficients } from './wmm-coefficients';
+import { InputError } from './input-error';
 
 export interface FieldAtPoint {
   model: string;
@@ -23,6 +24,10 @@ export interface FieldAtPoint {
   inclinationDeg: number;
   totalIntensityNt: number;
   horizontalIntensityNt: number;
+  /** The same in µT, the unit the sensors speak: one place converts. */
+  totalIntensityUt: number;
+  horizontalIntensityUt: number;
+  downUt: number;
   northNt: number;
   eastNt: number;
   downNt: number;
@@ -30,9 +35,11 @@ export interface FieldAtPoint {
   outOfRange: boolean;
 }
 
-export class DeclinationInputError extends Error {}
+export class DeclinationInputError extends InputError {}
 
 const MS_PER_DAY = 86_400_000;
+/** The model speaks nanotesla, the sensors microtesla. */
+const NT_PER_UT = 1000;
 
 function isLeap(year: number): boolean {
   return (year % 4 === 0 && year % 100 !== 0) || year % 400 === 0;
@@ -144,6 +151,9 @@ export function createMagneticModel(sets: readonly WmmCoefficients[]): MagneticM
       inclinationDeg: p.incl,
       totalIntensityNt: p.f,
       horizontalIntensityNt: p.h,
+      totalIntensityUt: p.f / NT_PER_UT,
+      horizontalIntensityUt: p.h / NT_PER_UT,
+      downUt: p.z / NT_PER_UT,
       northNt: p.x,
       eastNt: p.y,
       downNt: p.z,

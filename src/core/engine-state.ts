@@ -236,7 +236,7 @@ export interface EngineState {
   clockResets: number;
   /** Times the heading was re-processed without the field at the start of a disturbance. */
   rewinds: number;
-  lastSkip: { stream: keyof SkipCounts; reason: SkipReason | 'bad-position' | 'bad-angle' } | null;
+  lastSkip: { stream: keyof SkipCounts; reason: SkipReason } | null;
   /** The reliable GNSS course (true north), when moving fast enough, else null. */
   gnssCourseDeg: number | null;
   gnssSpeedMps: number | null;

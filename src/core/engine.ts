@@ -21,7 +21,7 @@ import {
 } from './attitude';
 import { type AxisSelectState, createAxisSelect, updateAxisSelect } from './axis-select';
 import { Calibrator, toCalibration } from './calibration/calibrator';
-import { type MagCalibration, applyCalibration, createIdentityCalibration } from './calibration/model';
+import { type MagCalibration, applyCalibration, copyCalibration, createIdentityCalibration } from './calibration/model';
 import { type CourseState, courseAccuracyDeg, createCourse, reliableCourseDeg, updateCourse } from './course';
 import type { MagneticModel } from './declination';
 import {
@@ -52,6 +52,23 @@ export * from './engine-state';
 function correlatedReadings(correlationS: number, dtS: number): number {
   return dtS > 0 && dtS < correlationS ? correlationS / dtS : 1;
 }
+
+/** How a heading of the reference direction is made: through the heading filter (the tilt compass, the OS's compasses alone) or not (the fusion is the filter); `settling`: gravity is still catching up with a new pose. */
+interface HeadingOptions { filter: boolean; settling: boolean }
+const FILTERED: HeadingOptions = { filter: true, settling: false };
+const NO_FILTER: HeadingOptions = { filter: false, settling: false };
+
+/** A heading too uncertain to draw is the vertical axis's fault when the reference direction's horizontal share is below this (the camera near straight down). */
+const VERTICAL_SHARE = 0.3;
+
+/** The tilt compass's scatter (raw against filtered) is a running mean over about 1/this readings. */
+const SCATTER_PER_READING = 0.05;
+
+/** A fresh attitude's tilt is still settling for this long: agreement then verifies nothing, ms. */
+const VERIFIABLE_AFTER_MS = 10_000;
+
+/** Between heading measurements the gyroscope turns the drawn heading, for up to this many of its age limits. */
+const MEASUREMENT_GAP_GYRO_AGES = 4;
 
 /** The time constant of the platform heading's scatter, s. */
 const PLATFORM_SCATTER_S = 10;
@@ -182,7 +199,7 @@ export class CompassEngine {
     if (isStill(this.stillness, tMs)) zeroRateUpdate(this.attitude, x, y, z, this.settings.zeroRateSdRadS);
     // Between magnetometer readings (Chrome's come at 10 Hz) the heading turns with the gyroscope.
     const st = this.state;
-    if (st.fused && this.attitude.ready && st.magneticHeadingDeg !== null && tMs - this.lastMeasurementTMs < this.settings.maxGyroAgeMs * 4) {
+    if (st.fused && this.attitude.ready && st.magneticHeadingDeg !== null && tMs - this.lastMeasurementTMs < this.settings.maxGyroAgeMs * MEASUREMENT_GAP_GYRO_AGES) {
       if (this.fusedHeading(tMs)) this.refreshTrueHeading();
     }
     return true;
@@ -236,16 +253,7 @@ export class CompassEngine {
 
   private useCalibration(cal: MagCalibration): void {
     const wasNone = this.calibration.quality === 'none';
-    this.calibration = {
-      offsetUt: Float64Array.from(cal.offsetUt),
-      softIron: Float64Array.from(cal.softIron),
-      fieldStrengthUt: cal.fieldStrengthUt,
-      fitErrorPercent: cal.fitErrorPercent,
-      quality: cal.quality,
-      solver: cal.solver,
-      samplesUsed: cal.samplesUsed,
-      coverage: cal.coverage,
-    };
+    this.calibration = copyCalibration(cal);
     this.state.calibration = cal.quality;
     this.state.calibrationVersion++;
     // What looked disturbed was measured through the old calibration: neither the verdict nor
@@ -341,7 +349,7 @@ export class CompassEngine {
       st.calibrationCoverage = cal.buffer.coverage();
     }
     if (cal.due(tMs)) {
-      const changed = cal.step(tMs, st.field ? st.field.totalIntensityNt / 1000 : null);
+      const changed = cal.step(tMs, st.field ? st.field.totalIntensityUt : null);
       st.calibrationRefusal = cal.lastRefusal?.reason ?? null;
       if (changed && cal.current) this.useCalibration(toCalibration(cal.current));
     }
@@ -385,7 +393,7 @@ export class CompassEngine {
     r.innovationDeg = have ? inn.innovationRad * DEG_PER_RAD : NaN;
     r.headingSdDeg = headingSdRad(att) * DEG_PER_RAD;
     // A fresh attitude's tilt is still settling: agreement then proves nothing.
-    r.verifiable = tMs - att.readySinceTMs > 10_000;
+    r.verifiable = tMs - att.readySinceTMs > VERIFIABLE_AFTER_MS;
     const it = this.interference;
     st.disturbed = judgeInterference(it, r);
     st.disturbedReason = it.reason;
@@ -418,7 +426,7 @@ export class CompassEngine {
     st.accuracyDeg = updateAccuracy(this.accuracy, a);
     // Nothing drawn rather than a needle that could be anywhere: a reference direction near the
     // vertical (an upright phone's camera looking at the floor), or a heading too long unconfirmed.
-    if (st.accuracyDeg > s.maxAccuracyDeg) return this.noHeading(a.horizontalShare < 0.3 ? 'vertical-axis' : 'disturbed-field');
+    if (st.accuracyDeg > s.maxAccuracyDeg) return this.noHeading(a.horizontalShare < VERTICAL_SHARE ? 'vertical-axis' : 'disturbed-field');
     return true;
   }
 
@@ -450,7 +458,7 @@ export class CompassEngine {
       if (this.bendDeg() > s.maxFollowBendDeg) return this.noHeading('disturbed-field');
     }
     if (!hold) {
-      if (!this.tiltToHeading(this.tilt, tMs, m, gr.pose, 'magnetometer', true, settling)) return false;
+      if (!this.tiltToHeading(this.tilt, tMs, m, gr.pose, 'magnetometer', { filter: true, settling })) return false;
       this.headingConfirmed = !st.disturbed;
       if (!st.disturbed) this.cleanFieldSeen = true;
     }
@@ -488,7 +496,7 @@ export class CompassEngine {
     r.dipDeg = st.dipDeg;
     r.dipSlackDeg = dipSlackDeg;
     r.dipTrusted = dipTrusted;
-    r.modelFieldUt = st.field ? st.field.totalIntensityNt / 1000 : NaN;
+    r.modelFieldUt = st.field ? st.field.totalIntensityUt : NaN;
     r.modelDipDeg = st.field ? st.field.inclinationDeg : NaN;
     return r;
   }
@@ -509,7 +517,7 @@ export class CompassEngine {
     a.dipDeg = st.dipDeg;
     a.localFieldUt = st.localFieldUt;
     a.localDipDeg = st.localDipDeg;
-    a.modelFieldUt = st.field ? st.field.totalIntensityNt / 1000 : NaN;
+    a.modelFieldUt = st.field ? st.field.totalIntensityUt : NaN;
     a.modelDipDeg = st.field ? st.field.inclinationDeg : NaN;
     a.horizontalShare = horizontalShare;
     a.disturbed = st.disturbed;
@@ -523,7 +531,7 @@ export class CompassEngine {
   /** The heading of the reference direction from the fused attitude (no heading filter: the fusion is the filter). */
   private fusedHeading(tMs: number): boolean {
     attitudeUpNorth(this.attitude, this.upDevice, this.northDevice);
-    return this.tiltToHeading(this.fusedTilt, tMs, this.northDevice, this.upDevice, this.fusedSource, false);
+    return this.tiltToHeading(this.fusedTilt, tMs, this.northDevice, this.upDevice, this.fusedSource, NO_FILTER);
   }
 
   /**
@@ -660,7 +668,7 @@ export class CompassEngine {
     a.innovationDeg = innovationDeg;
     a.platformScatterDeg = Number.isFinite(this.platformScatterVarDeg2) ? Math.sqrt(this.platformScatterVarDeg2) : 0;
     st.accuracyDeg = updateAccuracy(this.accuracy, a);
-    if (st.accuracyDeg > this.settings.maxAccuracyDeg) return this.noHeading(a.horizontalShare < 0.3 ? 'vertical-axis' : 'disturbed-field');
+    if (st.accuracyDeg > this.settings.maxAccuracyDeg) return this.noHeading(a.horizontalShare < VERTICAL_SHARE ? 'vertical-axis' : 'disturbed-field');
     this.refreshTrueHeading();
     return true;
   }
@@ -670,7 +678,7 @@ export class CompassEngine {
     this.lastOrientationTMs = tMs;
     st.tMs = tMs;
     if (this.gyroNow(tMs, source)) return this.platformFused(tMs, NaN, true);
-    if (!this.tiltToHeading(this.tilt, tMs, this.northDevice, this.upDevice, source, true)) return false;
+    if (!this.tiltToHeading(this.tilt, tMs, this.northDevice, this.upDevice, source, FILTERED)) return false;
     // The OS neither tells its fused heading's error nor shows the field, so say nothing
     // rather than guess: no accuracy, and no interference verdict.
     st.fieldUt = 0;
@@ -685,7 +693,7 @@ export class CompassEngine {
    * The shared tail of every attitude source: the axis choice, the tilt-compensated heading of
    * the reference direction, and the filter. `m` and `a` are device-frame field and up vectors.
    */
-  private tiltToHeading(out: TiltResult, tMs: number, m: Float64Array, a: Float64Array, source: HeadingSource, filter: boolean, settling = false): boolean {
+  private tiltToHeading(out: TiltResult, tMs: number, m: Float64Array, a: Float64Array, source: HeadingSource, how: HeadingOptions): boolean {
     const st = this.state;
     if (this.compassSource !== source) {
       // A new source may disagree with the old one by a few degrees: start the filter afresh.
@@ -706,10 +714,10 @@ export class CompassEngine {
       return this.noHeading(out.horizontalShare < this.settings.tilt.minHorizontalShare ? 'vertical-axis' : 'field-parallel-to-gravity');
     }
     const prev = st.magneticHeadingDeg;
-    const filtered = filter ? updateHeadingFilter(this.filter, tMs, out.headingDeg, settling) : out.headingDeg;
-    if (prev !== null && filter) {
+    const filtered = how.filter ? updateHeadingFilter(this.filter, tMs, out.headingDeg, how.settling) : out.headingDeg;
+    if (prev !== null && how.filter) {
       const d = wrap180(out.headingDeg - filtered);
-      this.innovationVarDeg2 += 0.05 * (d * d - this.innovationVarDeg2);
+      this.innovationVarDeg2 += SCATTER_PER_READING * (d * d - this.innovationVarDeg2);
     }
     st.magneticHeadingDeg = filtered;
     st.noHeadingReason = null;
@@ -790,7 +798,7 @@ export class CompassEngine {
     return false;
   }
 
-  private skip(stream: keyof SkipCounts, reason: SkipReason | 'bad-position' | 'bad-angle'): false {
+  private skip(stream: keyof SkipCounts, reason: SkipReason): false {
     this.state.skipped[stream]++;
     this.state.lastSkip = { stream, reason };
     return false;

@@ -194,6 +194,10 @@ export function createInterference(settings: Partial<InterferenceSettings> = {},
   };
 }
 
+/** Earth's surface field ranges over about 22–67 µT (the WMM's extremes, South Atlantic to the magnetic poles). */
+const EARTH_MIN_UT = 22;
+const EARTH_MAX_UT = 67;
+
 /** Whether a field could be the Earth's here at all (the wide bound: the model, else Earth's range). */
 function sane(st: InterferenceSettings, r: FieldReading): InterferenceReason {
   if (Number.isFinite(r.modelFieldUt) && r.modelFieldUt > 0) {
@@ -201,7 +205,7 @@ function sane(st: InterferenceSettings, r: FieldReading): InterferenceReason {
     if (Number.isFinite(r.modelDipDeg) && Math.abs(r.dipDeg - r.modelDipDeg) > st.sanityDipDeg + r.dipSlackDeg) return 'dip';
     return null;
   }
-  return r.fieldUt < 22 || r.fieldUt > 67 ? 'field-strength' : null;
+  return r.fieldUt < EARTH_MIN_UT || r.fieldUt > EARTH_MAX_UT ? 'field-strength' : null;
 }
 
 function seed(s: InterferenceState, r: FieldReading): void {

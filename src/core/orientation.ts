@@ -9,6 +9,9 @@
  * y magnetic north, z up): the W3C orientation sensor's quaternion directly, and the
  * DeviceOrientation angles as R = Rz(alpha) · Rx(beta) · Ry(gamma) (intrinsic Z-X'-Y'').
  */
+import { upNorthOfQuaternion } from './quaternion';
+
+const unit = new Float64Array(4);
 
 /**
  * Writes up and north (unit vectors, device frame) for a device→ENU quaternion [x, y, z, w].
@@ -20,13 +23,8 @@ export function quaternionUpNorth(outUp: Float64Array, outNorth: Float64Array, q
   const n2 = qx * qx + qy * qy + qz * qz + qw * qw;
   if (!(n2 > 0.81 && n2 < 1.21)) return false; // also rejects NaN
   const s = 1 / Math.sqrt(n2);
-  const x = qx * s, y = qy * s, z = qz * s, w = qw * s;
-  outUp[0] = 2 * (x * z - w * y);
-  outUp[1] = 2 * (y * z + w * x);
-  outUp[2] = 1 - 2 * (x * x + y * y);
-  outNorth[0] = 2 * (x * y + w * z);
-  outNorth[1] = 1 - 2 * (x * x + z * z);
-  outNorth[2] = 2 * (y * z - w * x);
+  unit[0] = qx * s; unit[1] = qy * s; unit[2] = qz * s; unit[3] = qw * s;
+  upNorthOfQuaternion(outUp, outNorth, unit);
   return true;
 }
 

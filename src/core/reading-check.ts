@@ -9,7 +9,10 @@ export type SkipReason =
   | 'out-of-range'
   | 'time-backwards'
   /** The magnetometer has sent bit-identical readings for seconds: a real one has noise. */
-  | 'frozen';
+  | 'frozen'
+  /** A position the model cannot answer for, a screen angle that is not 0/90/180/270. */
+  | 'bad-position'
+  | 'bad-angle';
 
 export interface ReadingCheckSettings {
   /** A magnetometer reading longer than this is saturated or broken, µT. */

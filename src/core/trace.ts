@@ -4,6 +4,7 @@
  *
  * The reader rejects, never repairs: every message names the file, the stream and the row.
  */
+import { InputError } from './input-error';
 
 export const TRACE_FORMAT = 'compass-trace';
 export const TRACE_VERSION = 1;
@@ -38,7 +39,7 @@ export interface Trace {
   truth: { axis: 'screen-up' | 'camera' | 'auto'; heading: Array<[number, number | null]> } | null;
 }
 
-export class TraceError extends Error {}
+export class TraceError extends InputError {}
 
 /** Upper bound on rows in one stream: 10 h at 100 Hz. Bigger is an error, not a freeze. */
 export const MAX_TRACE_ROWS = 3_600_000;

@@ -2,6 +2,7 @@
  * World Magnetic Model coefficients: parsing NOAA's `.COF` text, and the package's JSON form.
  * The text is passed in, so this file stays pure (the worker bundles it, Node reads it).
  */
+import { InputError } from './input-error';
 
 /** One model: Schmidt semi-normalised Gauss coefficients in nT (and nT/year), index n(n+1)/2 + m. */
 export interface WmmCoefficients {
@@ -19,7 +20,7 @@ export interface WmmCoefficients {
   dh: number[];
 }
 
-export class WmmParseError extends Error {}
+export class WmmParseError extends InputError {}
 
 /**
  * Parses a NOAA `WMM.COF` file: a header `epoch name date`, then rows `n m g h dg dh`, ended by

@@ -3,10 +3,7 @@
  * hold, from 1.5 s after its turn to its end, the engine's RMS and worst error and the oracle's.
  * Pure: shared by the tests and the bench.
  */
-import type { MagneticModel } from '../core/declination';
-import { CompassEngine, type EngineSettings } from '../core/engine';
-import { replayTrace } from '../core/replay';
-import { readTrace } from '../core/trace';
+import { type MagneticModel, CompassEngine, type EngineSettings, replayTrace, readTrace } from '../core';
 import type { HoldScenario, HoldTrace } from '../sim/holds';
 import { oracleHeadings } from './oracle';
 import { headingErrorDeg } from './score';

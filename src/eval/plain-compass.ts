@@ -8,10 +8,7 @@
  * tests/core/tilt.test.ts) and the calibration model, so the comparison measures what the engine
  * adds on top of them, nothing else.
  */
-import { applyCalibration, type MagCalibration } from '../core/calibration/model';
-import type { Axis } from '../core/frames';
-import { createTiltResult, tiltHeadingVector } from '../core/tilt';
-import type { Trace } from '../core/trace';
+import { applyCalibration, type MagCalibration, type Axis, createTiltResult, tiltHeadingVector, type Trace } from '../core';
 
 export interface PlainRow { tMs: number; headingDeg: number | null }
 

@@ -6,11 +6,7 @@
  *
  * Pure: the host loads the traces (Node in the command, the bench and the tests).
  */
-import type { MagCalibration } from '../core/calibration/model';
-import { CompassEngine, type EngineSettings } from '../core/engine';
-import type { MagneticModel } from '../core/declination';
-import { replayTrace } from '../core/replay';
-import { type Trace, truthAt } from '../core/trace';
+import { type MagCalibration, CompassEngine, type EngineSettings, type MagneticModel, replayTrace, type Trace, truthAt } from '../core';
 import { plainCompassRows } from './plain-compass';
 import { type Score, type ScoredRow, firstTruthMs, scoreRows } from './score';
 

@@ -6,12 +6,12 @@
  * Export and import use the same JSON, checked by the same reader as `compass replay --calibration`.
  */
 import { del, get, set } from 'idb-keyval';
-import { CalibrationFileError, calibrationFromJson, calibrationToJson, type CalibrationJson } from '../core/calibration/json';
+import { CalibrationFileError, MAX_CALIBRATION_FILE_BYTES, calibrationFromJson, calibrationToJson, type CalibrationJson } from '../core/calibration/json';
 import type { MagCalibration } from '../core/calibration/model';
 
 const KEY = 'calibration.v1';
 /** A calibration file is a few hundred bytes; anything far larger is not one. */
-export const MAX_CALIBRATION_FILE_BYTES = 16_384;
+export { MAX_CALIBRATION_FILE_BYTES };
 
 export interface StoredCalibration extends CalibrationJson {
   format: 'compass-calibration';

@@ -3,7 +3,10 @@
  * types from here, never the worker's code.
  */
 import type { MagCalibration } from '../core/calibration/model';
-import type { EngineState } from '../core/engine-state';
+import type { CourseMode, EngineState, SensorSourceId } from '../core/engine-state';
+
+/** The facts both sides share, from their one home. */
+export type { CourseMode, SensorSourceId };
 
 export const PROTOCOL_VERSION = 4;
 
@@ -47,7 +50,7 @@ export type ToWorker =
   /** While the guided calibration screen is open, states carry the orientation bins. */
   | { type: 'guided'; on: boolean }
   /** Whether a reliable GNSS course replaces the compass (a vehicle) or is only offered. */
-  | { type: 'course-mode'; mode: 'offer' | 'vehicle' };
+  | { type: 'course-mode'; mode: CourseMode };
 
 /** What the page draws: small and plain, once per batch; the engine's own fields, plus the model in use. */
 export type DrawState = Pick<

@@ -3,9 +3,10 @@
  * frames, a start either delivers a first reading or fails with a reason a person can act on,
  * and a source that stops later says so.
  */
-import type { ReadingKind } from '../protocol/messages';
+import type { ReadingKind, SensorSourceId } from '../protocol/messages';
 
-export type SourceId = 'magnetometer' | 'absolute-orientation' | 'deviceorientationabsolute' | 'webkit';
+/** A sensor source, as the engine names it (core/engine-state.ts is its one home). */
+export type SourceId = SensorSourceId;
 
 /** (kind, tMs on the performance.now() clock, up to four values) */
 export type ReadingSink = (kind: ReadingKind, tMs: number, a: number, b: number, c: number, d: number) => void;

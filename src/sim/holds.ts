@@ -9,7 +9,7 @@
  * and its hold windows. Readings are made from the attitude and the WMM's field at the place,
  * independently of the engine (scenario.ts).
  */
-import type { FieldAtPoint } from '../core/declination';
+import { type FieldAtPoint } from '../core';
 import { type Distortion, randomDistortion } from './tumble';
 import { type M3, type V3, G, attitude, bodyRate, rng, toDevice, trueHeadingOf, worldField } from './scenario';
 
@@ -113,7 +113,7 @@ export interface HoldTrace {
 export function makeHoldTrace(s: HoldScenario, fieldAt: (lat: number, lon: number, altKm: number, ms: number) => FieldAtPoint): HoldTrace {
   const noise = rng(s.seed + 7);
   const f = fieldAt(s.place.lat, s.place.lon, s.place.altKm, Date.parse(s.recordedAt));
-  const field = worldField(f.declinationDeg, f.inclinationDeg, f.totalIntensityNt / 1000);
+  const field = worldField(f.declinationDeg, f.inclinationDeg, f.totalIntensityUt);
   const windows = holdWindowsOf(s);
   const endMs = windows[windows.length - 1].endMs + 300;
   const phases = Array.from({ length: 9 }, () => noise.uniform() * 2 * Math.PI);

@@ -7,7 +7,7 @@
  * and check that the committed files are exactly what this script makes.
  */
 import { attitude, readings, referenceDevice, rng, trueHeadingOf, worldField, type V3 } from './scenario';
-import type { FieldAtPoint } from '../core/declination';
+import { type FieldAtPoint } from '../core';
 
 export interface SyntheticSpec {
   name: string;
@@ -82,7 +82,7 @@ export function holdWindows(spec: SyntheticSpec): Array<{ startMs: number; endMs
 export function makeSyntheticTrace(spec: SyntheticSpec, fieldAt: (lat: number, lon: number, altKm: number, ms: number) => FieldAtPoint): Record<string, unknown> {
   const noise = rng(spec.seed);
   const f = fieldAt(spec.place.lat, spec.place.lon, spec.place.altKm, Date.parse(spec.recordedAt));
-  const field = worldField(f.declinationDeg, f.inclinationDeg, f.totalIntensityNt / 1000);
+  const field = worldField(f.declinationDeg, f.inclinationDeg, f.totalIntensityUt);
   const holds = holdWindows(spec);
   const endMs = holds[holds.length - 1].endMs + 500;
   const axis = spec.hold === 'flat' ? 'screen-up' : 'camera';
@@ -148,7 +148,7 @@ export function makeSyntheticTrace(spec: SyntheticSpec, fieldAt: (lat: number, l
       recordedAt: spec.recordedAt,
       device: 'synthetic',
       source: 'synthetic',
-      notes: `scripts/synthetic-traces.ts "${spec.name}": ${spec.place.label}; ${spec.hold} hold${spec.screenAngleDeg ? `, screen at ${spec.screenAngleDeg}°` : ''}; magnetometer ${spec.magHz} Hz, accelerometer ${spec.accHz} Hz, ±${spec.jitterMs} ms jitter; noise ${MAG_NOISE_UT} µT and ${ACC_NOISE_MS2} m/s² (1σ per axis); hand tremor; ${spec.holdS} s holds at ${spec.headingsDeg.join(', ')}° true, ${spec.turnS} s turns; WMM field D ${f.declinationDeg.toFixed(2)}°, I ${f.inclinationDeg.toFixed(2)}°, F ${(f.totalIntensityNt / 1000).toFixed(2)} µT; seed ${spec.seed}`,
+      notes: `scripts/synthetic-traces.ts "${spec.name}": ${spec.place.label}; ${spec.hold} hold${spec.screenAngleDeg ? `, screen at ${spec.screenAngleDeg}°` : ''}; magnetometer ${spec.magHz} Hz, accelerometer ${spec.accHz} Hz, ±${spec.jitterMs} ms jitter; noise ${MAG_NOISE_UT} µT and ${ACC_NOISE_MS2} m/s² (1σ per axis); hand tremor; ${spec.holdS} s holds at ${spec.headingsDeg.join(', ')}° true, ${spec.turnS} s turns; WMM field D ${f.declinationDeg.toFixed(2)}°, I ${f.inclinationDeg.toFixed(2)}°, F ${(f.totalIntensityUt).toFixed(2)} µT; seed ${spec.seed}`,
     },
     location: { lat: spec.place.lat, lon: spec.place.lon, altKm: spec.place.altKm },
     magnetometer,

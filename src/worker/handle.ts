@@ -1,6 +1,5 @@
 /** The worker's logic as a pure reducer, so vitest can drive it without a Worker. */
-import { CompassEngine } from '../core/engine';
-import type { MagneticModel } from '../core/declination';
+import { CompassEngine, type MagneticModel, copyCalibration } from '../core';
 import { type DrawState, type FromWorker, PROTOCOL_VERSION, READING_STRIDE, ReadingKind, type ToWorker } from '../protocol/messages';
 
 export interface WorkerState {
@@ -25,7 +24,7 @@ export function events(ws: WorkerState): FromWorker[] {
   ws.announcedVersion = e.state.calibrationVersion;
   if (e.calibration.quality === 'none') return [];
   const c = e.calibration;
-  return [{ type: 'calibration', calibration: { ...c, offsetUt: Float64Array.from(c.offsetUt), softIron: Float64Array.from(c.softIron) }, epoch: ws.calibrationEpoch }];
+  return [{ type: 'calibration', calibration: copyCalibration(c), epoch: ws.calibrationEpoch }];
 }
 
 export function drawState(ws: WorkerState): DrawState {
@@ -55,7 +54,7 @@ export function drawState(ws: WorkerState): DrawState {
     gnssSpeedMps: s.gnssSpeedMps,
     courseDifferenceDeg: s.courseDifferenceDeg,
     fused: s.fused,
-    expectedFieldUt: s.field ? s.field.totalIntensityNt / 1000 : null,
+    expectedFieldUt: s.field ? s.field.totalIntensityUt : null,
     noHeadingReason: s.noHeadingReason,
     skippedReadings: sk.magnetometer + sk.accelerometer + sk.gyroscope + sk.screen + sk.position + sk.orientation,
     calibrationSamples: s.calibrationSamples,

@@ -8,8 +8,14 @@ import { describe, expect, it } from 'vitest';
 
 const ROOT = new URL('../../', import.meta.url).pathname;
 
+/** The command's output: one JSON object a line. */
+const jsonLines = (stdout: string) => stdout.trim().split('\n').map((l) => JSON.parse(l));
+/** A gzipped trace of the project, parsed. */
+const readGzTrace = (path: string) => JSON.parse(gunzipSync(readFileSync(join(ROOT, path))).toString('utf8'));
+
+/** The command as other tools call it: the package's `bin` (bin/compass.mjs), in a fresh process. */
 function compass(...args: string[]) {
-  const r = spawnSync(process.execPath, ['--import', 'tsx', 'src/cli/compass.ts', ...args], { cwd: ROOT, encoding: 'utf8', maxBuffer: 256 * 1024 * 1024 });
+  const r = spawnSync(process.execPath, ['bin/compass.mjs', ...args], { cwd: ROOT, encoding: 'utf8', maxBuffer: 256 * 1024 * 1024 });
   return { code: r.status, stdout: r.stdout, stderr: r.stderr };
 }
 
@@ -91,8 +97,8 @@ describe('compass replay', () => {
     const a = compass('replay', walk, '--calibration', cal), b = compass('replay', walk, '--calibration', cal, '--no-gyro');
     expect(a.code).toBe(0);
     expect(b.code).toBe(0);
-    const la = a.stdout.trim().split('\n').map((l) => JSON.parse(l)), lb = b.stdout.trim().split('\n').map((l) => JSON.parse(l));
-    const trace = JSON.parse(gunzipSync(readFileSync(join(ROOT, walk))).toString('utf8'));
+    const la = jsonLines(a.stdout), lb = jsonLines(b.stdout);
+    const trace = readGzTrace(walk);
     expect(la.length).toBe(trace.magnetometer.length);
     expect(lb.length).toBe(trace.magnetometer.length);
     // The truth in force at a line's time (rows hold until the next); a missing heading never scores.
@@ -120,8 +126,8 @@ describe('compass replay', () => {
     const a = compass('replay', walk, '--source', 'orientation', '--axis', 'camera'), b = compass('replay', walk, '--source', 'orientation', '--axis', 'camera', '--no-gyro');
     expect(a.code).toBe(0);
     expect(b.code).toBe(0);
-    const la = a.stdout.trim().split('\n').map((l) => JSON.parse(l)), lb = b.stdout.trim().split('\n').map((l) => JSON.parse(l));
-    const trace = JSON.parse(gunzipSync(readFileSync(join(ROOT, walk))).toString('utf8'));
+    const la = jsonLines(a.stdout), lb = jsonLines(b.stdout);
+    const trace = readGzTrace(walk);
     expect(la.length).toBe(trace.orientation.length);
     expect(lb.length).toBe(trace.orientation.length);
     for (const l of [la[la.length - 1], lb[lb.length - 1]]) {

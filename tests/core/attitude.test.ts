@@ -158,7 +158,7 @@ describe('gyroscope fusion', () => {
   it('a biased gyroscope (0.8°/s) does not pull the heading away while the phone lies still: stillness reads the bias', () => {
     const e = new CompassEngine({ backgroundCalibration: false });
     turning(e, { rateDegS: 0, seconds: 30, gyro: true, gyroBiasRadS: rad(0.8), noiseUt: 0.4 });
-    expect(headingError(e.state.magneticHeadingDeg!, 0)).toBeLessThan(0.5);
+    expect(headingError(e.state.magneticHeadingDeg, 0)).toBeLessThan(0.5);
   });
 
   it('when the gyroscope stops, the compass falls back to the accelerometer and magnetometer', () => {
@@ -169,6 +169,6 @@ describe('gyroscope fusion', () => {
     const { mag, acc } = readings(att, FIELD);
     for (let t = 10_000; t < 14_000; t += 20) { e.accelerometer(t, acc[0], acc[1], acc[2]); e.magnetometer(t, mag[0] + ((t / 20) % 2) * 0.01, mag[1], mag[2]); }
     expect(e.state.fused).toBe(false);
-    expect(headingError(e.state.magneticHeadingDeg!, 123)).toBeLessThan(0.1);
+    expect(headingError(e.state.magneticHeadingDeg, 123)).toBeLessThan(0.1);
   });
 });

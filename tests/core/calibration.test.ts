@@ -110,7 +110,7 @@ describe('background calibration in the engine', () => {
     const f = model.fieldAt(60.17, 24.94, 0, when);
     const d = randomDistortion(21, 80);
     const hold: [number, number, number] = [137, 4, -3];
-    const rows = tumble({ seed: 21, seconds: 30, hz: 10, fieldUt: f.totalIntensityNt / 1000, inclinationDeg: f.inclinationDeg, declinationDeg: f.declinationDeg, distortion: d, holdS: 20, holdAt: hold });
+    const rows = tumble({ seed: 21, seconds: 30, hz: 10, fieldUt: f.totalIntensityUt, inclinationDeg: f.inclinationDeg, declinationDeg: f.declinationDeg, distortion: d, holdS: 20, holdAt: hold });
     const e = new CompassEngine({}, model);
     e.position(60.17, 24.94, 0, when);
     const truth = trueHeadingOf(attitude(...hold), referenceDevice('screen-up', 0))!;
@@ -138,7 +138,7 @@ describe('background calibration: promotion', () => {
     const model = nodeMagneticModel();
     const when = Date.UTC(2026, 5, 1);
     const f = model.fieldAt(52.52, 13.405, 0, when);
-    const field = worldField(f.declinationDeg, f.inclinationDeg, f.totalIntensityNt / 1000);
+    const field = worldField(f.declinationDeg, f.inclinationDeg, f.totalIntensityUt);
     const offsetUt = [35, -20, 60];
     const n = 110;
     // The same lattice of orientations the e2e guided-calibration test turns the phone through.
@@ -200,7 +200,7 @@ describe('calibration replacement by shape (a stored calibration meets today\'s 
     const model = nodeMagneticModel();
     const when = Date.UTC(2026, 5, 1);
     const f = model.fieldAt(45.19, 5.73, 0, when);
-    const field = worldField(f.declinationDeg, f.inclinationDeg, f.totalIntensityNt / 1000);
+    const field = worldField(f.declinationDeg, f.inclinationDeg, f.totalIntensityUt);
     const e = new CompassEngine({ axisMode: 'screen-up' }, model);
     e.position(45.19, 5.73, 0, when);
     e.setCalibration(stored);

@@ -11,7 +11,7 @@ import { attitude, headingError, readings, worldField } from '../../src/sim/scen
 const model = nodeMagneticModel();
 const WHEN = Date.UTC(2026, 5, 1);
 const f = model.fieldAt(48.14, 11.58, 0, WHEN);
-const FIELD = worldField(f.declinationDeg, f.inclinationDeg, f.totalIntensityNt / 1000);
+const FIELD = worldField(f.declinationDeg, f.inclinationDeg, f.totalIntensityUt);
 
 /** Driving due east (true 90°) at `speedMps`; the phone in a holder, its field bent by the car. */
 function drive(mode: 'offer' | 'vehicle', speedMps: number, seconds = 10) {
@@ -35,7 +35,7 @@ describe('GNSS course', () => {
     expect(s.source).toBe('magnetometer');
     expect(s.gnssCourseDeg).toBe(90);
     expect(s.gnssSpeedMps).toBe(15);
-    expect(headingError(s.headingDeg!, 90 + s.courseDifferenceDeg!)).toBeLessThan(1e-6);
+    expect(headingError(s.headingDeg, 90 + s.courseDifferenceDeg!)).toBeLessThan(1e-6);
     expect(Math.abs(s.courseDifferenceDeg!)).toBeGreaterThan(3); // the car bends the compass
   });
 
@@ -43,7 +43,7 @@ describe('GNSS course', () => {
     const s = drive('vehicle', 15);
     expect(s.source).toBe('gnss');
     expect(s.headingDeg).toBe(90);
-    expect(headingError(s.magneticHeadingDeg!, 90 - f.declinationDeg)).toBeLessThan(1e-9);
+    expect(headingError(s.magneticHeadingDeg, 90 - f.declinationDeg)).toBeLessThan(1e-9);
     expect(s.accuracyDeg!).toBeLessThan(5);
   });
 

@@ -2,7 +2,7 @@ import { describe, expect, it } from 'vitest';
 import { CompassEngine } from '../../src/core/engine';
 import { nodeMagneticModel } from '../../src/cli/node-model';
 import { createIdentityCalibration } from '../../src/core/calibration/model';
-import { attitude, headingError, readings, referenceDevice, trueHeadingOf, worldField } from '../../src/sim/scenario';
+import { attitude, headingError, readings, referenceDevice, rng, trueHeadingOf, worldField } from '../../src/sim/scenario';
 
 const model = nodeMagneticModel();
 const WHEN = Date.UTC(2026, 5, 1);
@@ -10,7 +10,7 @@ const ESPOO = { lat: 60.2055, lon: 24.6559, altKm: 0.02 };
 
 function fieldHere() {
   const f = model.fieldAt(ESPOO.lat, ESPOO.lon, ESPOO.altKm, WHEN);
-  return { f, enu: worldField(f.declinationDeg, f.inclinationDeg, f.totalIntensityNt / 1000) };
+  return { f, enu: worldField(f.declinationDeg, f.inclinationDeg, f.totalIntensityUt) };
 }
 
 function feedStill(e: CompassEngine, r: ReturnType<typeof attitude>, enu: [number, number, number], fromMs: number, toMs: number) {
@@ -31,12 +31,16 @@ describe('engine: a phone held still at a known place', () => {
     const truth = trueHeadingOf(r, referenceDevice('screen-up', 0))!;
     expect(e.state.declinationDeg).toBeCloseTo(f.declinationDeg, 9);
     expect(e.state.declinationSource).toBe('wmm');
-    expect(headingError(e.state.headingDeg!, truth)).toBeLessThan(1e-6);
+    expect(headingError(e.state.headingDeg, truth)).toBeLessThan(1e-6);
     expect(headingError(e.state.magneticHeadingDeg! + f.declinationDeg, truth)).toBeLessThan(1e-6);
     expect(e.state.axis).toBe('screen-up');
     expect(e.state.source).toBe('magnetometer');
     expect(e.state.disturbed).toBe(false);
-    expect(e.state.accuracyDeg).toBeGreaterThan(0);
+    // Nothing calibrated yet: the stated ± is what an uncalibrated (OS-calibrated) field's residual
+    // of 2 µT can do across Espoo's 15 µT horizontal field, asin(2/15) ≈ 7.7°, not a token figure.
+    const h = f.horizontalIntensityUt;
+    expect(e.state.accuracyDeg).toBeGreaterThanOrEqual(Math.asin(2 / h) * 180 / Math.PI);
+    expect(e.state.accuracyDeg).toBeLessThan(2 * Math.asin(2 / h) * 180 / Math.PI);
   });
 
   it('without a position gives only the magnetic heading; a manual declination makes it true', () => {
@@ -49,7 +53,7 @@ describe('engine: a phone held still at a known place', () => {
     expect(e.state.magneticHeadingDeg).not.toBeNull();
     e.setManualDeclination(f.declinationDeg);
     expect(e.state.declinationSource).toBe('manual');
-    expect(headingError(e.state.headingDeg!, trueHeadingOf(r, [0, 1, 0])!)).toBeLessThan(1e-6);
+    expect(headingError(e.state.headingDeg, trueHeadingOf(r, [0, 1, 0])!)).toBeLessThan(1e-6);
   });
 
   it('held upright it shows the camera direction, and tipping past vertical does not flip it', () => {
@@ -65,7 +69,7 @@ describe('engine: a phone held still at a known place', () => {
       if (t > 200 && t % 20 === 0) {
         expect(e.state.axis).toBe('camera');
         // The gravity estimate lags a 10°/s tip by ~1.2°, which costs up to 2° here (dip 74°); a flip would cost 180°.
-        expect(headingError(e.state.headingDeg!, trueHeadingOf(r, [0, 0, -1])!)).toBeLessThan(3);
+        expect(headingError(e.state.headingDeg, trueHeadingOf(r, [0, 0, -1])!)).toBeLessThan(3);
       }
     }
   });
@@ -77,7 +81,7 @@ describe('engine: a phone held still at a known place', () => {
     e.screen(0, 90);
     const r = attitude(100, 3, 2);
     feedStill(e, r, enu, 0, 2000);
-    expect(headingError(e.state.headingDeg!, trueHeadingOf(r, referenceDevice('screen-up', 90))!)).toBeLessThan(1e-6);
+    expect(headingError(e.state.headingDeg, trueHeadingOf(r, referenceDevice('screen-up', 90))!)).toBeLessThan(1e-6);
   });
 });
 
@@ -187,17 +191,18 @@ describe('engine: a calibration that arrives while readings flow', () => {
     const { mag, acc } = readings(r, enu);
     const truth = trueHeadingOf(r, referenceDevice('screen-up', 0))!;
     let t = 0;
+    const noise = rng(194);
     const feed = (ms: number, after: () => void = () => {}) => {
       for (const end = t + ms; t < end; t += 100) {
         e.accelerometer(t, acc[0], acc[1], acc[2]);
         // A real magnetometer's noise (bit-identical readings are taken as a frozen sensor).
-        const n = () => 0.03 * Math.sin(t * 0.37 + Math.random());
+        const n = () => 0.03 * noise.normal();
         e.magnetometer(t, mag[0] + offsetUt[0] + n(), mag[1] + offsetUt[1] + n(), mag[2] + offsetUt[2] + n());
         after();
       }
     };
     feed(300);
-    expect(headingError(e.state.headingDeg!, truth)).toBeGreaterThan(20); // uncalibrated: far off
+    expect(headingError(e.state.headingDeg, truth)).toBeGreaterThan(20); // uncalibrated: far off
     const cal = createIdentityCalibration();
     cal.offsetUt.set(offsetUt);
     cal.fieldStrengthUt = Math.hypot(...enu);
@@ -209,7 +214,7 @@ describe('engine: a calibration that arrives while readings flow', () => {
     feed(1000);
     feed(3000, () => {
       if (e.state.disturbed) disturbedReadings++;
-      expect(headingError(e.state.headingDeg!, truth)).toBeLessThan(1);
+      expect(headingError(e.state.headingDeg, truth)).toBeLessThan(1);
     });
     expect(disturbedReadings).toBe(0);
     expect(e.state.accuracyDeg).toBeLessThan(5);

@@ -26,7 +26,7 @@ function run(gyro: boolean, extraUt: (tS: number) => [number, number, number], p
   const e = new CompassEngine({ backgroundCalibration: false }, model);
   e.position(place.lat, place.lon, 0, WHEN);
   const here = model.fieldAt(place.lat, place.lon, 0, WHEN);
-  const field = worldField(here.declinationDeg, here.inclinationDeg, here.totalIntensityNt / 1000);
+  const field = worldField(here.declinationDeg, here.inclinationDeg, here.totalIntensityUt);
   const r = rng(3);
   const out: Out[] = [];
   const yawAt = (tS: number) => 70 + 10 * Math.sin((2 * Math.PI * tS) / 8);
@@ -52,6 +52,10 @@ function run(gyro: boolean, extraUt: (tS: number) => [number, number, number], p
 }
 
 const during = (o: Out[], a: number, b: number) => o.filter((x) => x.tS >= a && x.tS < b);
+/** Within the stated accuracy: a missing heading (an infinite error) or a missing accuracy never is. */
+const within = (x: Out) => x.accuracy !== null && x.err <= x.accuracy;
+/** The stated accuracy, NaN where none was stated (so that no comparison with it holds). */
+const acc = (x: Out) => x.accuracy ?? NaN;
 const worst = (o: Out[]) => Math.max(...o.map((x) => x.err));
 const ZERO: [number, number, number] = [0, 0, 0];
 
@@ -60,7 +64,7 @@ describe('interference', () => {
     for (const gyro of [true, false]) {
       const o = during(run(gyro, () => ZERO), 3, 40);
       expect(o.filter((x) => x.disturbed).length).toBe(0);
-      expect(o.filter((x) => x.err <= x.accuracy!).length / o.length).toBeGreaterThan(0.68);
+      expect(o.filter(within).length / o.length).toBeGreaterThan(0.68);
     }
   });
 
@@ -70,18 +74,18 @@ describe('interference', () => {
       const o = run(gyro, magnet);
       const d = during(o, 10, 25);
       expect(d.every((x) => x.disturbed)).toBe(true);
-      const cleanAcc = during(o, 3, 10).reduce((a, x) => a + x.accuracy!, 0) / during(o, 3, 10).length;
+      const cleanAcc = during(o, 3, 10).reduce((a, x) => a + acc(x), 0) / during(o, 3, 10).length;
       if (gyro) {
         // The swaying phone is followed through it; the stated accuracy does not narrow while
         // only the gyroscope carries the heading, and covers the error.
         expect(worst(d)).toBeLessThan(2);
-        expect(Math.min(...d.map((x) => x.accuracy!))).toBeGreaterThanOrEqual(0.95 * cleanAcc);
-        expect(d.every((x) => x.err <= x.accuracy!)).toBe(true);
+        expect(Math.min(...d.map((x) => acc(x)))).toBeGreaterThanOrEqual(0.95 * cleanAcc);
+        expect(d.every(within)).toBe(true);
       } else {
         // Held for the first seconds (the sway shows as error, inside the stated accuracy) ...
         const held = during(o, 10, 10 + defaultEngineSettings.maxHoldS);
         expect(new Set(held.map((x) => x.heading)).size).toBe(1);
-        expect(held.every((x) => x.err <= x.accuracy!)).toBe(true);
+        expect(held.every(within)).toBe(true);
         // ... then this field (a disturbance of at least 25 µT beside a 14 µT horizontal field) is
         // too bent to follow: no heading, and the reason, rather than a needle 150° off.
         const after = during(o, 10 + defaultEngineSettings.maxHoldS + 0.5, 25);
@@ -104,7 +108,7 @@ describe('interference', () => {
     const headings = following.map((x) => x.heading!);
     expect(Math.max(...headings) - Math.min(...headings)).toBeGreaterThan(10);
     expect(following.every((x) => x.disturbed && x.heading !== null)).toBe(true);
-    expect(following.filter((x) => x.err <= x.accuracy!).length / following.length).toBeGreaterThan(0.68);
+    expect(following.filter(within).length / following.length).toBeGreaterThan(0.68);
   });
 
   it('a magnet there from the start (the app opened beside it): no heading until the field is clean, then trusted within two seconds', () => {
@@ -119,9 +123,9 @@ describe('interference', () => {
       const clean = during(run(gyro, () => ZERO), 8, 40);
       expect(worst(during(o, 8, 40))).toBeLessThan(worst(clean) + 1);
       // And says so: the accuracy is soon what the same phone states with no magnet, and covers.
-      const cleanAcc = Math.max(...clean.map((x) => x.accuracy!)) + 1;
-      expect(Math.max(...during(o, 8, 40).map((x) => x.accuracy!))).toBeLessThan(cleanAcc);
-      expect(during(o, 5, 40).every((x) => x.err <= x.accuracy!)).toBe(true);
+      const cleanAcc = Math.max(...clean.map((x) => acc(x))) + 1;
+      expect(Math.max(...during(o, 8, 40).map((x) => acc(x)))).toBeLessThan(cleanAcc);
+      expect(during(o, 5, 40).every(within)).toBe(true);
     }
   });
 
@@ -141,12 +145,12 @@ describe('interference', () => {
   it('a slow drift (a hard iron creeping 1 µT/s for 30 s): the accuracy widens as the field departs, and it is flagged once past the gate', () => {
     const drift = (tS: number): [number, number, number] => (tS < 5 ? ZERO : [0.3 * Math.min(30, tS - 5), 0, -Math.min(30, tS - 5)]);
     const o = run(true, drift);
-    const acc = (a: number, b: number) => during(o, a, b).reduce((s, x) => s + x.accuracy!, 0) / during(o, a, b).length;
-    expect(acc(12, 14)).toBeGreaterThan(acc(3, 5));
+    const meanAcc = (a: number, b: number) => during(o, a, b).reduce((s, x) => s + acc(x), 0) / during(o, a, b).length;
+    expect(meanAcc(12, 14)).toBeGreaterThan(meanAcc(3, 5));
     expect(o.at(-1)!.disturbed).toBe(true);
     // Honest throughout: the error stays inside the stated accuracy.
     const d = during(o, 3, 40);
-    expect(d.filter((x) => x.err <= x.accuracy!).length / d.length).toBeGreaterThan(0.9);
+    expect(d.filter(within).length / d.length).toBeGreaterThan(0.9);
   });
 });
 

@@ -7,31 +7,12 @@
 import { describe, expect, it } from 'vitest';
 import { CompassEngine } from '../../src/core/engine';
 import { nodeMagneticModel } from '../../src/cli/node-model';
-import { type M3, attitude, headingError, referenceDevice, trueHeadingOf } from '../../src/sim/scenario';
+import { type M3, attitude, headingError, quaternionOf as matrixToQuaternion, referenceDevice, trueHeadingOf } from '../../src/sim/scenario';
 
 const model = nodeMagneticModel();
 const WHEN = Date.UTC(2026, 5, 1);
 const rad = (d: number) => (d * Math.PI) / 180;
 
-/** Shepperd's method: the unit quaternion [x, y, z, w] of a rotation matrix (row-major). */
-function matrixToQuaternion(m: M3): [number, number, number, number] {
-  const [m00, m01, m02, m10, m11, m12, m20, m21, m22] = m;
-  const tr = m00 + m11 + m22;
-  if (tr > 0) {
-    const s = Math.sqrt(tr + 1) * 2;
-    return [(m21 - m12) / s, (m02 - m20) / s, (m10 - m01) / s, s / 4];
-  }
-  if (m00 > m11 && m00 > m22) {
-    const s = Math.sqrt(1 + m00 - m11 - m22) * 2;
-    return [s / 4, (m01 + m10) / s, (m02 + m20) / s, (m21 - m12) / s];
-  }
-  if (m11 > m22) {
-    const s = Math.sqrt(1 + m11 - m00 - m22) * 2;
-    return [(m01 + m10) / s, s / 4, (m12 + m21) / s, (m02 - m20) / s];
-  }
-  const s = Math.sqrt(1 + m22 - m00 - m11) * 2;
-  return [(m02 + m20) / s, (m12 + m21) / s, s / 4, (m10 - m01) / s];
-}
 
 const mul = (a: M3, b: M3): M3 => {
   const o = new Array(9).fill(0) as M3;
@@ -52,7 +33,7 @@ describe('AbsoluteOrientationSensor (quaternion, magnetic north)', () => {
     for (const h of [0, 45, 100, 181, 300]) {
       const e = new CompassEngine();
       e.orientationQuaternion(0, 0, 0, Math.sin(rad(-h) / 2), Math.cos(rad(-h) / 2), 'absolute-orientation');
-      expect(headingError(e.state.magneticHeadingDeg!, h)).toBeLessThan(1e-9);
+      expect(headingError(e.state.magneticHeadingDeg, h)).toBeLessThan(1e-9);
       expect(e.state.source).toBe('absolute-orientation');
     }
   });
@@ -69,7 +50,7 @@ describe('AbsoluteOrientationSensor (quaternion, magnetic north)', () => {
         const axis = Math.abs(90 - tilt) < 45 ? 'camera' : 'screen-up';
         expect(e.state.axis).toBe(axis);
         const truth = trueHeadingOf(r, referenceDevice(axis, angle))!;
-        expect(headingError(e.state.magneticHeadingDeg!, truth)).toBeLessThan(1e-6);
+        expect(headingError(e.state.magneticHeadingDeg, truth)).toBeLessThan(1e-6);
         expect(e.state.accuracyDeg).toBeNull(); // the OS does not say, so neither do we
       }
     }
@@ -81,7 +62,7 @@ describe('AbsoluteOrientationSensor (quaternion, magnetic north)', () => {
     const decl = model.fieldAt(-33.9249, 18.4241, 0, WHEN).declinationDeg;
     const q = matrixToQuaternion(attitude(10, 5, 5));
     e.orientationQuaternion(0, q[0], q[1], q[2], q[3], 'absolute-orientation');
-    expect(headingError(e.state.headingDeg!, e.state.magneticHeadingDeg! + decl)).toBeLessThan(1e-9);
+    expect(headingError(e.state.headingDeg, e.state.magneticHeadingDeg! + decl)).toBeLessThan(1e-9);
     expect(decl).toBeLessThan(-20); // Cape Town: about 26° west, so the check is not vacuous
   });
 
@@ -110,7 +91,7 @@ describe('deviceorientationabsolute (alpha, beta, gamma)', () => {
       const e = new CompassEngine();
       e.orientationAngles(0, alpha, beta, gamma);
       const truth = trueHeadingOf(r, referenceDevice(e.state.axis, 0))!;
-      expect(headingError(e.state.magneticHeadingDeg!, truth)).toBeLessThan(1e-6);
+      expect(headingError(e.state.magneticHeadingDeg, truth)).toBeLessThan(1e-6);
     }
   });
 

@@ -30,8 +30,8 @@ describe('tilt compensation against physical scenarios', () => {
         const { truth, vector, euler } = both(h + p.d, 0, 0, 'screen-up', 0, p);
         // The top edge points at true heading h + d, i.e. magnetic heading h.
         expect(truth).toBeCloseTo(((h % 360) + 360) % 360, 9);
-        expect(headingError(vector!, truth!)).toBeLessThan(1e-9);
-        expect(headingError(euler!, truth!)).toBeLessThan(1e-9);
+        expect(headingError(vector, truth!)).toBeLessThan(1e-9);
+        expect(headingError(euler, truth!)).toBeLessThan(1e-9);
       }
     }
   });
@@ -48,8 +48,8 @@ describe('tilt compensation against physical scenarios', () => {
       for (let roll = -80; roll <= 80; roll += 20) {
         for (let yaw = 0; yaw < 360; yaw += 45) {
           const { truth, vector, euler } = both(yaw, pitch, roll, 'screen-up', 0);
-          expect(headingError(vector!, truth!)).toBeLessThan(1e-8);
-          expect(headingError(euler!, truth!)).toBeLessThan(1e-8);
+          expect(headingError(vector, truth!)).toBeLessThan(1e-8);
+          expect(headingError(euler, truth!)).toBeLessThan(1e-8);
         }
       }
     }
@@ -59,8 +59,8 @@ describe('tilt compensation against physical scenarios', () => {
     for (const roll of [180, -180, 170, -170]) {
       for (let yaw = 0; yaw < 360; yaw += 30) {
         const { truth, vector, euler } = both(yaw, 10, roll, 'screen-up', 0);
-        expect(headingError(vector!, truth!)).toBeLessThan(1e-8);
-        expect(headingError(euler!, truth!)).toBeLessThan(1e-8);
+        expect(headingError(vector, truth!)).toBeLessThan(1e-8);
+        expect(headingError(euler, truth!)).toBeLessThan(1e-8);
       }
     }
   });
@@ -69,8 +69,8 @@ describe('tilt compensation against physical scenarios', () => {
     for (const angle of ANGLES) {
       for (let yaw = 0; yaw < 360; yaw += 30) {
         const { truth, vector, euler } = both(yaw, -15, 12, 'screen-up', angle);
-        expect(headingError(vector!, truth!)).toBeLessThan(1e-8);
-        expect(headingError(euler!, truth!)).toBeLessThan(1e-8);
+        expect(headingError(vector, truth!)).toBeLessThan(1e-8);
+        expect(headingError(euler, truth!)).toBeLessThan(1e-8);
       }
       // Flat with the top edge at magnetic north: at 90° the device is turned counter-clockwise,
       // so the screen's top is its right edge, which points magnetic east.
@@ -84,8 +84,8 @@ describe('tilt compensation against physical scenarios', () => {
       for (const pitch of [60, 80, 90, 100, 120]) {
         for (let yaw = 0; yaw < 360; yaw += 30) {
           const { truth, vector, euler } = both(yaw, pitch, 5, 'camera', angle);
-          expect(headingError(vector!, truth!)).toBeLessThan(1e-8);
-          expect(headingError(euler!, truth!)).toBeLessThan(1e-8);
+          expect(headingError(vector, truth!)).toBeLessThan(1e-8);
+          expect(headingError(euler, truth!)).toBeLessThan(1e-8);
         }
       }
     }

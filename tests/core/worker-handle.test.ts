@@ -18,7 +18,7 @@ describe('worker handle()', () => {
     const f = model.fieldAt(52.52, 13.405, 0, when);
     handle(ws, { type: 'position', latDeg: 52.52, lonDeg: 13.405, altKm: 0, epochMs: when });
     const r = attitude(250, 4, 2);
-    const { mag, acc } = readings(r, worldField(f.declinationDeg, f.inclinationDeg, f.totalIntensityNt / 1000));
+    const { mag, acc } = readings(r, worldField(f.declinationDeg, f.inclinationDeg, f.totalIntensityUt));
     const n = 40;
     const buf = new Float64Array(n * READING_STRIDE);
     for (let i = 0; i < n; i++) {
@@ -31,7 +31,7 @@ describe('worker handle()', () => {
     if (reply?.type !== 'state') return;
     expect(reply.state.source).toBe('magnetometer');
     expect(reply.state.modelName).toBe('WMM2025');
-    expect(headingError(reply.state.headingDeg!, trueHeadingOf(r, [0, 1, 0])!)).toBeLessThan(1e-6);
+    expect(headingError(reply.state.headingDeg, trueHeadingOf(r, [0, 1, 0])!)).toBeLessThan(1e-6);
     // Plain data only: it survives structured cloning unchanged.
     expect(structuredClone(reply.state)).toEqual(reply.state);
   });

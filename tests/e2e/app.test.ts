@@ -13,7 +13,7 @@ import { readTrace } from '../../src/core/trace';
 import {
   CHROME, CHROME_ARGS, ALL_PERMISSIONS, feedFor, feedUntil, flatQuaternion, flatReadings, haveChrome, headingData, type HeadingData, headingError,
   near, openApp, push, ROOT, type SensorType, serveBuiltApp, tumbleReadings, uprightReadings,
-} from './harness';
+} from '../../src/testing/browser-harness';
 
 if (process.env.CI && !haveChrome) throw new Error(`CI needs Chromium at ${CHROME} for the end-to-end tests (.ci/run installs it)`);
 
@@ -25,7 +25,7 @@ const CAPE_TOWN = { latitude: -33.9249, longitude: 18.4241 };
 /** The field Cape Town has (the WMM's): weak, and pointing up out of the ground, as south of the magnetic equator. */
 const CAPE_TOWN_FIELD = (() => {
   const f = model.fieldAt(CAPE_TOWN.latitude, CAPE_TOWN.longitude, 0, Date.now());
-  return { horizontalUt: f.horizontalIntensityNt / 1000, downUt: f.downNt / 1000 };
+  return { horizontalUt: f.horizontalIntensityUt, downUt: f.downUt };
 })();
 
 /** Init scripts that take APIs away, so each source path can be reached in one browser. */
@@ -51,7 +51,24 @@ describe.skipIf(!haveChrome)('the app in Chromium', () => {
     await server?.close();
   });
 
-  describe('magnetometer + accelerometer (the full path)', () => {
+  /**
+ * What iOS Safari has, run in the page before the app: no Generic Sensors and no
+ * deviceorientationabsolute, the compass fields on the event, and a permission asked from a tap
+ * (window.asked says it was).
+ */
+function likeIosSafari(): void {
+  for (const k of ['Magnetometer', 'Accelerometer', 'Gyroscope', 'AbsoluteOrientationSensor', 'RelativeOrientationSensor']) delete (window as unknown as Record<string, unknown>)[k];
+  delete (window as unknown as Record<string, unknown>).ondeviceorientationabsolute;
+  delete (Window.prototype as unknown as Record<string, unknown>).ondeviceorientationabsolute;
+  Object.defineProperty(DeviceOrientationEvent.prototype, 'webkitCompassHeading', { get: () => undefined, configurable: true });
+  Object.defineProperty(DeviceOrientationEvent.prototype, 'webkitCompassAccuracy', { get: () => undefined, configurable: true });
+  (DeviceOrientationEvent as unknown as { requestPermission: () => Promise<string> }).requestPermission = () => {
+    (window as unknown as { asked: boolean }).asked = true;
+    return Promise.resolve('granted');
+  };
+}
+
+describe('magnetometer + accelerometer (the full path)', () => {
     it('flat in Berlin: the magnetic heading, plus the WMM declination for true north; then a turn the short way', async () => {
       const { context, page, cdp } = await open(['magnetometer', 'accelerometer']);
       const decl = declinationAt(BERLIN.latitude, BERLIN.longitude);
@@ -88,10 +105,11 @@ describe.skipIf(!haveChrome)('the app in Chromium', () => {
       await context.close();
     }, 60_000);
 
-    it('with a gyroscope: it is fused (the heading then turns between the 10 Hz magnetometer readings)', async () => {
+    it('with a gyroscope: the page fuses it (fused, and the source line says so); the turning between 10 Hz readings is tested in the engine (attitude.test.ts)', async () => {
       const { context, page, cdp } = await openApp(browser, url, { overrides: ['magnetometer', 'accelerometer', 'gyroscope'] });
       const d = await feedUntil(page, cdp, { ...flatReadings(200), gyro: [0, 0, 0.0001] }, (x) => near('magneticHeading', 200, 0.5)(x) && x.fused === 'true');
       expect(d.source).toBe('magnetometer');
+      expect(d.badge).toMatch(/Magnetometer \+ accelerometer \+ gyroscope/);
       await context.close();
     }, 60_000);
 
@@ -166,20 +184,7 @@ describe.skipIf(!haveChrome)('the app in Chromium', () => {
     }, 60_000);
 
     it('iOS: a tap asks for permission, then webkitCompassHeading (plus the screen angle); a negative accuracy means "calibrate"', async () => {
-      const { context, page } = await open([], {
-        init: () => {
-          for (const k of ['Magnetometer', 'Accelerometer', 'Gyroscope', 'AbsoluteOrientationSensor', 'RelativeOrientationSensor']) delete (window as unknown as Record<string, unknown>)[k];
-          delete (window as unknown as Record<string, unknown>).ondeviceorientationabsolute;
-          delete (Window.prototype as unknown as Record<string, unknown>).ondeviceorientationabsolute;
-          // What iOS Safari has: the compass fields on the event, and a permission asked from a tap.
-          Object.defineProperty(DeviceOrientationEvent.prototype, 'webkitCompassHeading', { get: () => undefined, configurable: true });
-          Object.defineProperty(DeviceOrientationEvent.prototype, 'webkitCompassAccuracy', { get: () => undefined, configurable: true });
-          (DeviceOrientationEvent as unknown as { requestPermission: () => Promise<string> }).requestPermission = () => {
-            (window as unknown as { asked: boolean }).asked = true;
-            return Promise.resolve('granted');
-          };
-        },
-      });
+      const { context, page } = await open([], { init: likeIosSafari });
       const fire = (heading: number, accuracy: number) => page.evaluate(([h, a]) => {
         const ev = new DeviceOrientationEvent('deviceorientation', { alpha: 0, beta: 0, gamma: 0, absolute: false });
         Object.defineProperties(ev, { webkitCompassHeading: { value: h }, webkitCompassAccuracy: { value: a } });
@@ -205,13 +210,7 @@ describe.skipIf(!haveChrome)('the app in Chromium', () => {
 
     it('iOS with devicemotion\'s rotationRate: the compass heading is checked against the gyroscope, and a bend it does not show is ridden through', async () => {
       const { context, page } = await open([], {
-        init: () => {
-          for (const k of ['Magnetometer', 'Accelerometer', 'Gyroscope', 'AbsoluteOrientationSensor', 'RelativeOrientationSensor']) delete (window as unknown as Record<string, unknown>)[k];
-          delete (window as unknown as Record<string, unknown>).ondeviceorientationabsolute;
-          delete (Window.prototype as unknown as Record<string, unknown>).ondeviceorientationabsolute;
-          Object.defineProperty(DeviceOrientationEvent.prototype, 'webkitCompassHeading', { get: () => undefined, configurable: true });
-          Object.defineProperty(DeviceOrientationEvent.prototype, 'webkitCompassAccuracy', { get: () => undefined, configurable: true });
-          (DeviceOrientationEvent as unknown as { requestPermission: () => Promise<string> }).requestPermission = () => Promise.resolve('granted');
+        init: [likeIosSafari, () => {
           (DeviceMotionEvent as unknown as { requestPermission: () => Promise<string> }).requestPermission = () => {
             (window as unknown as { motionAsked: boolean }).motionAsked = true;
             return Promise.resolve('granted');
@@ -224,7 +223,7 @@ describe.skipIf(!haveChrome)('the app in Chromium', () => {
             window.dispatchEvent(ev);
             window.dispatchEvent(new DeviceMotionEvent('devicemotion', { rotationRate: { alpha: 0.001, beta: 0, gamma: 0 }, interval: 16 }));
           }, 16);
-        },
+        }],
       });
       await expect.poll(() => page.isVisible('#start')).toBe(true);
       await page.click('#start');
@@ -446,8 +445,20 @@ describe.skipIf(!haveChrome)('the app in Chromium', () => {
 
     it('accessible: named controls, a calm aria-live reading, no live region on the digits', async () => {
       const { context, page, cdp } = await open(['magnetometer', 'accelerometer']);
-      // The spoken reading changes at most every 3 s.
       await feedUntil(page, cdp, flatReadings(90), (x) => near('magneticHeading', 90, 0.5)(x) && /degrees, [NESW]+, true north/.test(x.spoken), 10_000);
+      // The spoken reading changes at most every 3 s, however fast the heading does: turn the phone
+      // for 8 s and time every change of the live region.
+      await page.evaluate(() => {
+        const w = window as unknown as { spokenAt: number[] };
+        w.spokenAt = [];
+        new MutationObserver(() => w.spokenAt.push(performance.now())).observe(document.getElementById('spoken')!, { childList: true, characterData: true, subtree: true });
+      });
+      for (let k = 0; k < 72; k++) { await push(cdp, flatReadings(90 + 4 * k)); await page.waitForTimeout(110); }
+      const at = await page.evaluate(() => (window as unknown as { spokenAt: number[] }).spokenAt);
+      const gaps = at.slice(1).map((t, i) => t - at[i]);
+      console.log(`spoken ${at.length} times in 8 s of turning; shortest gap ${gaps.length ? Math.min(...gaps).toFixed(0) : '—'} ms`);
+      expect(at.length).toBeGreaterThanOrEqual(2);
+      expect(Math.min(...gaps)).toBeGreaterThanOrEqual(2900);
       expect(await page.getAttribute('#rose', 'role')).toBe('img');
       expect(await page.getAttribute('#rose', 'aria-label')).toMatch(/Compass rose/);
       expect(await page.getAttribute('#open-settings', 'aria-label')).toMatch(/settings/i);
@@ -594,7 +605,7 @@ describe.skipIf(!haveChrome)('the app in Chromium', () => {
       await feedUntil(page, cdp, flatReadings(30), near('magneticHeading', 30, 1));
       await page.click('#open-diagnostics');
       // The virtual field is 19 µT horizontal and 46 µT down: |B| 49.8 µT, dip 67.6°; expected: the WMM's at Berlin.
-      const expected = (model.fieldAt(BERLIN.latitude, BERLIN.longitude, 0, Date.now()).totalIntensityNt / 1000).toFixed(1);
+      const expected = model.fieldAt(BERLIN.latitude, BERLIN.longitude, 0, Date.now()).totalIntensityUt.toFixed(1);
       // (The harness adds a real sensor's ±0.03 µT of noise, so the last digit may move.)
       await expect.poll(() => page.textContent('#diagnostics-summary')).toMatch(new RegExp(`^\\|B\\| 49\\.[789] µT \\(expected ${expected.replace('.', '\\.')}\\) · dip 67\\.[4-8]°$`));
       await page.keyboard.press('Escape');

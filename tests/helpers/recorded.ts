@@ -19,7 +19,7 @@ export function loadTrace(path: string): Trace {
 export function calibrationFrom(path: string): MagCalibration {
   const e = new CompassEngine({}, nodeMagneticModel());
   replayTrace(loadTrace(path), e, () => {});
-  const r = e.calibrator!.solve(e.state.field ? e.state.field.totalIntensityNt / 1000 : null);
+  const r = e.calibrator!.solve(e.state.field ? e.state.field.totalIntensityUt : null);
   if ('reason' in r) throw new Error(`${path}: ${r.message}`);
   return toCalibration(r);
 }

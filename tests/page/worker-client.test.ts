@@ -35,7 +35,7 @@ class FakeWorker implements WorkerLike {
 
 function batch(): Float64Array {
   const f = model.fieldAt(60.17, 24.94, 0, WHEN);
-  const { mag, acc } = readings(attitude(77, 3, -2), worldField(f.declinationDeg, f.inclinationDeg, f.totalIntensityNt / 1000));
+  const { mag, acc } = readings(attitude(77, 3, -2), worldField(f.declinationDeg, f.inclinationDeg, f.totalIntensityUt));
   const n = 20;
   const buf = new Float64Array(n * READING_STRIDE);
   for (let i = 0; i < n; i++) {

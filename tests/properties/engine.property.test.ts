@@ -13,7 +13,7 @@ import { TraceError, readTrace } from '../../src/core/trace';
 import { createWorkerState, handle } from '../../src/worker/handle';
 import { READING_STRIDE } from '../../src/protocol/messages';
 import { nodeMagneticModel } from '../../src/cli/node-model';
-import { attitude, readings, worldField } from '../../src/sim/scenario';
+import { attitude, headingError, readings, referenceDevice, trueHeadingOf, worldField } from '../../src/sim/scenario';
 
 const model = nodeMagneticModel();
 const RUNS = Number(process.env.FC_RUNS ?? 200);
@@ -72,13 +72,18 @@ describe('properties', () => {
 
   it('the engine: random attitudes with good readings always give a heading, and the right one', () => {
     const f = model.fieldAt(45, 10, 0, Date.UTC(2026, 5, 1));
-    const field = worldField(f.declinationDeg, f.inclinationDeg, f.totalIntensityNt / 1000);
+    const field = worldField(f.declinationDeg, f.inclinationDeg, f.totalIntensityUt);
     fc.assert(fc.property(fc.double({ min: 0, max: 360, noNaN: true }), fc.double({ min: -40, max: 40, noNaN: true }), fc.double({ min: -40, max: 40, noNaN: true }), (yaw, pitch, roll) => {
-      const e = new CompassEngine({ backgroundCalibration: false }, model);
+      const e = new CompassEngine({ backgroundCalibration: false, axisMode: 'screen-up' }, model);
+      e.position(45, 10, 0, Date.UTC(2026, 5, 1));
       const { mag, acc } = readings(attitude(yaw, pitch, roll), field);
       for (let t = 0; t < 1000; t += 20) { e.accelerometer(t, acc[0], acc[1], acc[2]); e.magnetometer(t, mag[0], mag[1], mag[2]); }
       checkState(e.state);
       expect(e.state.magneticHeadingDeg).not.toBeNull();
+      // The right one: the heading of the top of the screen from the attitude itself (a noise-free
+      // still phone: the filter has nothing to smooth), and the declination on top of it.
+      const truth = trueHeadingOf(attitude(yaw, pitch, roll), referenceDevice('screen-up', 0))!;
+      expect(headingError(e.state.headingDeg, truth)).toBeLessThan(0.01);
     }), { numRuns: RUNS });
   });
 

@@ -19,7 +19,7 @@ describe('soak', () => {
     const model = nodeMagneticModel();
     const when = Date.UTC(2026, 5, 1);
     const f = model.fieldAt(60.17, 24.94, 0, when);
-    const field = worldField(f.declinationDeg, f.inclinationDeg, f.totalIntensityNt / 1000);
+    const field = worldField(f.declinationDeg, f.inclinationDeg, f.totalIntensityUt);
     const hardIron = [32, -18, 15];
     const r = rng(11);
     const newEngine = (cal: MagCalibration | null) => {

@@ -4,7 +4,7 @@
  * replaces the calibration in use only if it is better on the same samples. Refusals carry
  * their reason, so `compass calibrate` and the guided screen can say why.
  */
-import { type MagCalibration, type CalibrationQuality } from './model';
+import { type MagCalibration, type CalibrationQuality, copyCalibration } from './model';
 import { SampleBuffer, type SampleBufferSettings } from './buffer';
 import { type FitResult, type Solver, fit, fit4, fitOffset, shapeErrorPercent } from './fit';
 import { jacobiEigen } from './linalg';
@@ -77,10 +77,7 @@ export interface Fitted extends FitResult {
 }
 
 export function toCalibration(f: Fitted): MagCalibration {
-  return {
-    offsetUt: Float64Array.from(f.offsetUt), softIron: Float64Array.from(f.softIron), fieldStrengthUt: f.fieldStrengthUt,
-    fitErrorPercent: f.fitErrorPercent, quality: f.quality, solver: f.solver, samplesUsed: f.samplesUsed, coverage: f.coverage,
-  };
+  return copyCalibration(f);
 }
 
 const cov = new Float64Array(9), covVal = new Float64Array(3), covVec = new Float64Array(9);
@@ -123,11 +120,7 @@ export class Calibrator {
 
   /** Starts from a calibration found earlier (stored, or given to `replay --calibration`). */
   adopt(cal: MagCalibration, atMs: number): void {
-    this.current = {
-      solver: (cal.solver || 4) as Solver, offsetUt: Float64Array.from(cal.offsetUt), softIron: Float64Array.from(cal.softIron),
-      fieldStrengthUt: cal.fieldStrengthUt, fitErrorPercent: cal.fitErrorPercent, softIronMin: 1, softIronMax: 1,
-      samplesUsed: cal.samplesUsed, coverage: cal.coverage, quality: cal.quality,
-    };
+    this.current = { ...copyCalibration(cal), solver: (cal.solver || 4) as Solver, softIronMin: 1, softIronMax: 1 };
     this.currentAtMs = atMs;
     this.buffer.setCentre(cal.offsetUt[0], cal.offsetUt[1], cal.offsetUt[2]);
   }

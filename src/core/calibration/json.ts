@@ -7,8 +7,15 @@
  */
 import type { Fitted } from './calibrator';
 import type { CalibrationQuality, MagCalibration } from './model';
+import { InputError } from '../input-error';
 
-export class CalibrationFileError extends Error {}
+export class CalibrationFileError extends InputError {}
+
+/**
+ * A calibration file is a few hundred bytes; one over 16 KB is not one, and is refused before it
+ * is parsed (in the app, before it is even read).
+ */
+export const MAX_CALIBRATION_FILE_BYTES = 16_384;
 
 const r = (v: number, d: number) => Math.round(v * 10 ** d) / 10 ** d;
 

@@ -32,8 +32,8 @@ export interface OpenOptions {
   overrides?: SensorType[];
   permissions?: string[];
   geolocation?: { latitude: number; longitude: number; accuracy?: number } | null;
-  /** Runs in the page before its scripts (to remove APIs, or stub iOS ones). */
-  init?: () => void;
+  /** Run in the page before its scripts, in order (to remove APIs, or stub iOS ones); each must be self-contained. */
+  init?: (() => void) | Array<() => void>;
   path?: string;
 }
 
@@ -46,7 +46,7 @@ export async function openApp(target: Browser | BrowserContext, url: string, o: 
     })
     : target;
   const page = await context.newPage();
-  if (o.init) await page.addInitScript(o.init);
+  for (const script of o.init === undefined ? [] : [o.init].flat()) await page.addInitScript(script);
   const cdp = await context.newCDPSession(page);
   for (const type of o.overrides ?? []) await cdp.send('Emulation.setSensorOverrideEnabled', { enabled: true, type });
   await page.goto(url + (o.path ?? ''));

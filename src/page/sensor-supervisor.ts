@@ -1,0 +1,130 @@
+/**
+ * Keeps a compass source running: picks one (sensors/choose-source.ts), says which path runs
+ * and whether the gyroscope is fused, retries after a fault, and restarts a source that has gone
+ * quiet. The page's readings pass through it only to prove the sensor is alive.
+ */
+import { metrics } from './metrics';
+import { ReadingKind } from '../protocol/messages';
+import { NO_SENSOR, chooseSource, detectCandidates, needsTap } from '../sensors/choose-source';
+import { type ReadingSink, type RunningSource, SourceFailure, type SourceId } from '../sensors/source';
+import type { StatusBoard } from './status-board';
+
+export const SOURCE_NAMES: Record<SourceId, string> = {
+  magnetometer: 'Magnetometer + accelerometer',
+  'absolute-orientation': 'Phone orientation sensor',
+  deviceorientationabsolute: 'Device orientation',
+  webkit: 'iOS compass',
+};
+
+/** No heading-moving reading for this long while visible: the sensor has gone quiet. */
+export const SENSOR_SILENT_MS = 2500;
+/** A quiet sensor is restarted at most this often. */
+const RESTART_EVERY_MS = 10_000;
+/** After a fault that is not a refusal, the next try. */
+const RETRY_AFTER_MS = 1000;
+export const POSE_HINT = 'Hold the phone flat, or upright to aim the camera.';
+
+export interface SupervisorElements { source: HTMLElement; flagTip: HTMLElement; start: HTMLButtonElement }
+export interface SupervisorHooks {
+  /** The readings go here. */
+  sink: ReadingSink;
+  /** The drawn heading is no longer fed: grey it until a new state comes. */
+  stale(): void;
+  started(source: RunningSource): void;
+}
+
+export class SensorSupervisor {
+  running: RunningSource | null = null;
+  private lastReadingMs = performance.now();
+  private lastRestartMs = -Infinity;
+  private silent = false;
+  private shownFused: boolean | null = null;
+
+  constructor(private readonly el: SupervisorElements, private readonly board: StatusBoard, private readonly hooks: SupervisorHooks) {
+    document.addEventListener('visibilitychange', () => {
+      // Hidden pages get no readings: that is not a sensor failure.
+      if (document.visibilityState === 'visible') this.lastReadingMs = performance.now();
+    });
+  }
+
+  /** Every reading pushed (a ReadingSink): only one that moves the heading proves the compass alive. */
+  readonly noteReading: ReadingSink = (kind, tMs) => {
+    if (kind === ReadingKind.Screen || kind === ReadingKind.Accelerometer || kind === ReadingKind.Gyroscope || kind === ReadingKind.Course) return;
+    this.lastReadingMs = performance.now();
+    metrics.received(tMs);
+    if (this.silent) { this.silent = false; this.board.say('sensor', POSE_HINT); }
+  };
+
+  /** The top line: which path runs, and whether the gyroscope is fused into it. */
+  showFused(fused: boolean): void {
+    if (!this.running || fused === this.shownFused) return;
+    this.shownFused = fused;
+    this.el.source.textContent = `${SOURCE_NAMES[this.running.id]}${fused ? ' + gyroscope' : ''}`;
+  }
+
+  start(): void {
+    this.lastRestartMs = performance.now();
+    if (!isSecureContext) {
+      this.failed(new SourceFailure('policy', 'The compass sensors need a secure connection: open this app at its https:// address.'));
+      return;
+    }
+    const candidates = detectCandidates();
+    if (candidates.length === 0) { this.failed(NO_SENSOR()); return; }
+    const hooks = { sink: this.hooks.sink, onFault: (f: SourceFailure) => this.fault(f) };
+    const begin = () => chooseSource(candidates, hooks).then(({ source }) => this.started(source), (f) => this.failed(f));
+    if (needsTap(candidates) && !this.running) {
+      // iOS asks for motion access only from a tap, so the tap starts the compass.
+      const button = this.el.start;
+      button.hidden = false;
+      this.board.say('sensor', 'Tap “Start compass” to allow the compass.');
+      button.onclick = () => { button.hidden = true; this.board.say('sensor', 'Starting…'); void begin(); };
+      return;
+    }
+    this.board.say('sensor', 'Looking for a compass sensor…');
+    void begin();
+  }
+
+  /** Called every frame: a source quiet while the page is visible is said so and restarted. */
+  check(nowMs: number): void {
+    if (!this.running || document.visibilityState !== 'visible' || nowMs - this.lastReadingMs <= SENSOR_SILENT_MS) return;
+    if (!this.silent) {
+      this.silent = true;
+      this.hooks.stale();
+      this.board.say('sensor', 'The compass sensor stopped sending readings. Restarting it…');
+    }
+    if (nowMs - this.lastRestartMs > RESTART_EVERY_MS) {
+      this.running.stop();
+      this.running = null;
+      this.start();
+    }
+  }
+
+  private started(s: RunningSource): void {
+    this.running = s;
+    this.shownFused = null;
+    this.lastReadingMs = performance.now();
+    this.showFused(false);
+    // The flag that unlocks the raw magnetometer is worth a mention, never a requirement.
+    this.el.flagTip.hidden = s.id === 'magnetometer' || !('AbsoluteOrientationSensor' in window);
+    this.silent = false;
+    this.board.say('sensor', POSE_HINT);
+    this.hooks.started(s);
+  }
+
+  private failed(f: unknown): void {
+    this.running = null;
+    this.hooks.stale();
+    const kind = f instanceof SourceFailure ? f.kind : 'unavailable';
+    this.el.source.textContent = kind === 'denied' ? 'Sensors not allowed' : kind === 'policy' ? 'Sensors blocked' : 'No compass sensor';
+    this.board.say('sensor', f instanceof SourceFailure ? f.message : NO_SENSOR().message);
+  }
+
+  private fault(f: SourceFailure): void {
+    this.running?.stop();
+    this.running = null;
+    this.hooks.stale();
+    if (f.kind === 'denied') { this.failed(f); return; }
+    this.board.say('sensor', `${f.message} Trying again…`);
+    setTimeout(() => this.start(), RETRY_AFTER_MS);
+  }
+}

@@ -82,8 +82,12 @@ export async function browserFigures(report: Report): Promise<void> {
   const js = readdirSync(assets).filter((f) => f.endsWith('.js'));
   const worker = js.filter((f) => f.startsWith('compass.worker')).reduce((a, f) => a + gz(f), 0);
   const main = js.filter((f) => f.startsWith('index')).reduce((a, f) => a + gz(f), 0);
-  const other = js.filter((f) => !f.startsWith('compass.worker') && !f.startsWith('index')).reduce((a, f) => a + gz(f), 0);
+  const box = js.filter((f) => f.startsWith('workbox-window')).reduce((a, f) => a + gz(f), 0);
+  // Chunks only some screens load (navigation's geodesic, grid, place reader and QR code; the sky).
+  const lazy = js.filter((f) => !f.startsWith('compass.worker') && !f.startsWith('index') && !f.startsWith('workbox-window'));
   const sw = gzipSync(readFileSync(join(ROOT, 'dist-bench', 'sw.js'))).length / 1024;
-  report('build, gzipped JS: main + worker (+ workbox-window) = total, KB', `${main.toFixed(1)} + ${worker.toFixed(1)} (+ ${other.toFixed(1)}) = ${(main + worker + other).toFixed(1)}`);
+  report('build, gzipped JS the main screen loads: main + workbox-window (budget 60), KB', `${main.toFixed(1)} + ${box.toFixed(1)} = ${(main + box).toFixed(1)}`);
+  report('build, gzipped JS of the worker, KB', worker.toFixed(1));
+  report('build, gzipped JS loaded when a screen needs it, KB', lazy.map((f) => `${f.replace(/-[\w-]{8}\.js$/, '')} ${gz(f).toFixed(1)}`).join(', '));
   report('build, gzipped service worker (sw.js, not counted above), KB', sw.toFixed(1));
 }

@@ -9,6 +9,8 @@ import { registerSW } from 'virtual:pwa-register';
 import { type FromWorker, ReadingKind } from './protocol/messages';
 import { CalibrationController } from './page/controllers/calibration';
 import { CourseController } from './page/controllers/course';
+import { NavigationController } from './page/controllers/navigation';
+import { BrowserInfo } from './page/controllers/browser-info';
 import { PositionController } from './page/controllers/position';
 import { RecorderController } from './page/controllers/recorder';
 import { byId as $, screenAngleDeg } from './page/dom';
@@ -25,6 +27,7 @@ const board = new StatusBoard($('status'));
 const rose = new RoseView({
   dial: $('dial'), heading: $('heading'), digits: $('heading-digits'), cardinal: $('heading-cardinal'),
   details: $('details'), warnings: $('warnings'), bearing: $('bearing'), bearingMark: $('bearing-mark'), spoken: $('spoken'),
+  destinationMark: $('destination-mark'), sunMark: $('sun-mark'), moonMark: $('moon-mark'), level: $('level'), bubble: $('level-bubble'),
 }, matchMedia('(prefers-reduced-motion: reduce)').matches);
 buildTicks($('ticks'));
 const lockButton = $<HTMLButtonElement>('lock');
@@ -41,6 +44,8 @@ const onWorkerMessage = metrics.timed((m: FromWorker) => {
     calibration.show(m.state);
     diagnostics.add(m.state, performance.now());
     course.show(m.state);
+    navigation.show(m.state);
+    sensors.poseHint(m.state);
     expectedFieldUt = m.state.expectedFieldUt;
     const shown = rose.shown() !== null;
     if (lockButton.getAttribute('aria-pressed') !== 'true') lockButton.disabled = !shown;
@@ -48,6 +53,7 @@ const onWorkerMessage = metrics.timed((m: FromWorker) => {
     if (m.state.tMs !== lastAppliedTMs) { lastAppliedTMs = m.state.tMs; metrics.applied(m.state.tMs); }
   } else if (m.type === 'calibration') {
     calibration.found(m.calibration);
+    navigation.calibrationChanged();
   } else if (m.type === 'error') {
     board.say('app', m.message);
   }
@@ -65,10 +71,17 @@ const sensors = new SensorSupervisor(
   { sink: push, stale: () => rose.setStale(true), started: (s) => recorder.sourceStarted(s) },
 );
 readings.listen(sensors.noteReading);
-const calibration = new CalibrationController(client, board);
+const calibration = new CalibrationController(client, board, () => navigation.calibrationChanged());
 const course = new CourseController({ box: $('course'), text: $('course-text'), toggle: $('course-toggle') }, client);
 const position = new PositionController(client, board, push);
 const recorder = new RecorderController(readings, position, board);
+function showLock(locked: boolean): void {
+  lockButton.setAttribute('aria-pressed', String(locked));
+  lockButton.textContent = locked ? 'Release bearing' : 'Lock bearing';
+  if (locked) lockButton.disabled = false;
+}
+const navigation = new NavigationController(rose, position, board, { lock: (b) => { rose.lockBearing(b); showLock(b !== null); } });
+new BrowserInfo(sensors, readings);
 
 const sendScreen = () => push(ReadingKind.Screen, performance.now(), screenAngleDeg(), 0, 0, 0);
 sendScreen();
@@ -76,11 +89,7 @@ if (screen.orientation) screen.orientation.addEventListener('change', sendScreen
 else window.addEventListener('orientationchange', sendScreen);
 
 $<HTMLButtonElement>('open-diagnostics').addEventListener('click', () => diagnosticsDialog.showModal());
-lockButton.addEventListener('click', () => {
-  const locked = rose.toggleLock();
-  lockButton.setAttribute('aria-pressed', String(locked));
-  lockButton.textContent = locked ? 'Release bearing' : 'Lock bearing';
-});
+lockButton.addEventListener('click', () => showLock(rose.toggleLock()));
 $<SVGElement>('rose').addEventListener('click', () => { if (!lockButton.disabled) lockButton.click(); });
 
 // ---- The frame loop: easing, and the watchdogs for a silent sensor and a hung worker.

@@ -227,6 +227,9 @@ export interface EngineState {
   localDipDeg: number;
   /** Screen normal from up, degrees (0 flat screen up, 90 upright). */
   tiltDeg: number;
+  /** Up (unit vector, device frame) as the heading last used it: x and y, for a level on the page. */
+  upDeviceX: number;
+  upDeviceY: number;
   screenAngleDeg: ScreenAngleDeg;
   /** Readings skipped, per stream. */
   skipped: SkipCounts;
@@ -270,6 +273,8 @@ export function createEngineState(): EngineState {
     localFieldUt: NaN,
     localDipDeg: NaN,
     tiltDeg: 0,
+    upDeviceX: 0,
+    upDeviceY: 0,
     screenAngleDeg: 0,
     skipped: { magnetometer: 0, accelerometer: 0, gyroscope: 0, screen: 0, position: 0, orientation: 0 },
     discounted: { accelerometer: 0 },

@@ -710,6 +710,8 @@ export class CompassEngine {
       this.tiltFn(out, m, a, axis, st.screenAngleDeg, this.settings.tilt);
     }
     st.tiltDeg = out.tiltDeg;
+    const aNorm = Math.hypot(a[0], a[1], a[2]);
+    if (aNorm > 0) { st.upDeviceX = a[0] / aNorm; st.upDeviceY = a[1] / aNorm; }
     if (!out.valid) {
       return this.noHeading(out.horizontalShare < this.settings.tilt.minHorizontalShare ? 'vertical-axis' : 'field-parallel-to-gravity');
     }

@@ -23,6 +23,8 @@ const RESTART_EVERY_MS = 10_000;
 /** After a fault that is not a refusal, the next try. */
 const RETRY_AFTER_MS = 1000;
 export const POSE_HINT = 'Hold the phone flat, or upright to aim the camera.';
+/** Between flat and upright (tilt from flat, degrees): where the hint is worth showing. */
+const BETWEEN_POSES_DEG: [number, number] = [30, 60];
 
 export interface SupervisorElements { source: HTMLElement; flagTip: HTMLElement; start: HTMLButtonElement }
 export interface SupervisorHooks {
@@ -39,6 +41,9 @@ export class SensorSupervisor {
   private lastRestartMs = -Infinity;
   private silent = false;
   private shownFused: boolean | null = null;
+  private hinting = false;
+  /** The sources this browser offers, as last detected. */
+  candidates: string[] = [];
 
   constructor(private readonly el: SupervisorElements, private readonly board: StatusBoard, private readonly hooks: SupervisorHooks) {
     document.addEventListener('visibilitychange', () => {
@@ -52,8 +57,18 @@ export class SensorSupervisor {
     if (kind === ReadingKind.Screen || kind === ReadingKind.Accelerometer || kind === ReadingKind.Gyroscope || kind === ReadingKind.Course) return;
     this.lastReadingMs = performance.now();
     metrics.received(tMs);
-    if (this.silent) { this.silent = false; this.board.say('sensor', POSE_HINT); }
+    if (this.silent) { this.silent = false; this.board.say('sensor', null); this.hinting = false; }
   };
+
+  /** The hint about how to hold the phone, only when the pose calls for it: between flat and upright, or pointing at the sky. */
+  poseHint(st: { tiltDeg: number; noHeadingReason: string | null }): void {
+    if (this.silent || !this.running) return;
+    const up = Math.min(st.tiltDeg, 180 - st.tiltDeg);
+    const want = st.noHeadingReason === 'vertical-axis' || (up > BETWEEN_POSES_DEG[0] && up < BETWEEN_POSES_DEG[1]);
+    if (want === this.hinting) return;
+    this.hinting = want;
+    this.board.say('sensor', want ? POSE_HINT : null);
+  }
 
   /** The top line: which path runs, and whether the gyroscope is fused into it. */
   showFused(fused: boolean): void {
@@ -69,6 +84,7 @@ export class SensorSupervisor {
       return;
     }
     const candidates = detectCandidates();
+    this.candidates = candidates.map((c) => c.id);
     if (candidates.length === 0) { this.failed(NO_SENSOR()); return; }
     const hooks = { sink: this.hooks.sink, onFault: (f: SourceFailure) => this.fault(f) };
     const begin = () => chooseSource(candidates, hooks).then(({ source }) => this.started(source), (f) => this.failed(f));
@@ -107,7 +123,8 @@ export class SensorSupervisor {
     // The flag that unlocks the raw magnetometer is worth a mention, never a requirement.
     this.el.flagTip.hidden = s.id === 'magnetometer' || !('AbsoluteOrientationSensor' in window);
     this.silent = false;
-    this.board.say('sensor', POSE_HINT);
+    this.hinting = false;
+    this.board.say('sensor', null);
     this.hooks.started(s);
   }
 

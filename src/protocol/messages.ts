@@ -56,7 +56,7 @@ export type ToWorker =
 export type DrawState = Pick<
   EngineState,
   | 'tMs' | 'headingDeg' | 'magneticHeadingDeg' | 'declinationDeg' | 'declinationSource' | 'axis'
-  | 'calibration' | 'accuracyDeg' | 'disturbed' | 'disturbedReason' | 'source' | 'fieldUt' | 'dipDeg' | 'localFieldUt' | 'localDipDeg' | 'tiltDeg' | 'fused' | 'noHeadingReason'
+  | 'calibration' | 'accuracyDeg' | 'disturbed' | 'disturbedReason' | 'source' | 'fieldUt' | 'dipDeg' | 'localFieldUt' | 'localDipDeg' | 'tiltDeg' | 'upDeviceX' | 'upDeviceY' | 'screenAngleDeg' | 'fused' | 'noHeadingReason'
   | 'gnssCourseDeg' | 'gnssSpeedMps' | 'courseDifferenceDeg'
 > & {
   modelName: string | null;

@@ -3,6 +3,7 @@
  * back) of rings and sectors, one cell per orientation bin, lit as samples arrive; a progress
  * figure and one line of instruction. DOM only.
  */
+import { count } from './words';
 import type { DrawState } from '../protocol/messages';
 
 const SVG = 'http://www.w3.org/2000/svg';
@@ -57,7 +58,7 @@ export class CalibrationView {
       s.coverageBins.forEach((n, i) => this.cells[i]?.setAttribute('class', n > 0 ? (n > 1 ? 'cell full' : 'cell some') : 'cell'));
     }
     const pct = Math.round(s.calibrationCoverage * 100);
-    el.progress.textContent = `${pct}% of orientations · ${s.calibrationSamples} samples`;
+    el.progress.textContent = `${pct}% of orientations · ${count(s.calibrationSamples, 'sample')}`;
     el.progress.dataset.coverage = String(s.calibrationCoverage);
     const good = s.calibration === 'good';
     el.instructions.textContent = good

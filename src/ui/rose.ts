@@ -4,6 +4,7 @@
  */
 import { cardinal16, wrap180 } from '../core/angles';
 import type { DrawState } from '../protocol/messages';
+import { type AngleUnit, NORTH_NAME, NORTH_TAG, type NorthReference, backBearingDeg, formatAngle, formatTurn, inNorth, toUnit } from '../nav/units';
 
 const SVG = 'http://www.w3.org/2000/svg';
 
@@ -16,6 +17,21 @@ export function buildTicks(group: SVGGElement): void {
     line.setAttribute('y1', '-92'); line.setAttribute('y2', major ? '-80' : '-86');
     line.setAttribute('transform', `rotate(${d})`);
     group.appendChild(line);
+  }
+}
+
+/** The numbers round the dial every 30°, in the chosen unit, between the cardinal letters. */
+export function buildLabels(group: SVGGElement, unit: AngleUnit): void {
+  group.replaceChildren();
+  for (let d = 30; d < 360; d += 30) {
+    if (d % 90 === 0) continue;
+    const text = document.createElementNS(SVG, 'text');
+    const r = 68, a = (d * Math.PI) / 180;
+    text.setAttribute('class', 'num');
+    text.setAttribute('x', (r * Math.sin(a)).toFixed(1));
+    text.setAttribute('y', (-r * Math.cos(a) + 4).toFixed(1));
+    text.textContent = String(Math.round(toUnit(d, unit)));
+    group.appendChild(text);
   }
 }
 
@@ -32,10 +48,29 @@ export interface RoseElements {
   bearing: HTMLElement;
   bearingMark: SVGElement;
   spoken: HTMLElement;
+  destinationMark: SVGElement;
+  sunMark: SVGElement;
+  moonMark: SVGElement;
+  level: SVGElement;
+  bubble: SVGElement;
 }
 
+/** How numbers are shown: the unit, the north they are from, and what that north needs. */
+export interface ReadingView {
+  unit: AngleUnit;
+  north: NorthReference;
+  /** UTM convergence at the position, degrees, or null (no position, or beyond UTM). */
+  convergenceDeg: number | null;
+  /** A kept sun correction, added to every heading and named in the details; 0 for none. */
+  correctionDeg: number;
+  correctionNote: string | null;
+}
+
+/** Marks on the dial: true bearings, or null for none. */
+export interface DialMarks { destinationDeg: number | null; sunDeg: number | null; moonDeg: number | null }
+
 /** A kept bearing, in the north it was taken in. */
-interface LockedBearing { deg: number; north: 'true' | 'magnetic' }
+export interface LockedBearing { deg: number; north: 'true' | 'magnetic' }
 
 export class RoseView {
   private drawnDeg: number | null = null;
@@ -46,23 +81,66 @@ export class RoseView {
   private last: DrawState | null = null;
   private stale = false;
   private detailsText = '';
+  private view: ReadingView = { unit: 'deg', north: 'true', convergenceDeg: null, correctionDeg: 0, correctionNote: null };
+  private marks: DialMarks = { destinationDeg: null, sunDeg: null, moonDeg: null };
 
   constructor(private readonly el: RoseElements, private readonly reducedMotion: boolean) {}
 
-  /** The heading on screen now, and in which north; null when none is shown. */
+  /** The heading on screen now (a kept sun correction included), and in which north; null when none is shown. */
   shown(): LockedBearing | null {
     const s = this.last;
     if (!s || this.stale) return null;
-    if (s.headingDeg !== null) return { deg: s.headingDeg, north: 'true' };
-    if (s.magneticHeadingDeg !== null) return { deg: s.magneticHeadingDeg, north: 'magnetic' };
+    const c = this.view.correctionDeg;
+    if (s.headingDeg !== null) return { deg: (s.headingDeg + c + 360) % 360, north: 'true' };
+    if (s.magneticHeadingDeg !== null) return { deg: (s.magneticHeadingDeg + c + 360) % 360, north: 'magnetic' };
     return null;
   }
+
+  /** The last state from the worker. */
+  state(): DrawState | null { return this.last; }
 
   /** Locks the bearing shown now, or releases the lock. Returns whether a bearing is locked. */
   toggleLock(): boolean {
     this.locked = this.locked ? null : this.shown();
     this.render();
     return this.locked !== null;
+  }
+
+  /** Locks a given bearing (from a link, or typed): true degrees, or magnetic. */
+  lockBearing(b: LockedBearing | null): void {
+    this.locked = b;
+    this.render();
+  }
+
+  lockedBearing(): LockedBearing | null { return this.locked; }
+
+  setView(v: ReadingView): void {
+    this.view = v;
+    this.render();
+  }
+
+  setMarks(m: DialMarks): void {
+    this.marks = m;
+    this.renderMarks();
+  }
+
+  /** A bearing (true or magnetic) in the chosen north, or null when that north is not known here. */
+  private inView(b: LockedBearing, s: DrawState): { deg: number; north: NorthReference } | null {
+    const want = this.view.north;
+    if (b.north === 'magnetic') {
+      if (want === 'magnetic' || s.declinationDeg === null) return { deg: b.deg, north: 'magnetic' };
+      b = { deg: b.deg + s.declinationDeg, north: 'true' };
+    }
+    const d = inNorth(b.deg, want, s.declinationDeg, this.view.convergenceDeg);
+    return d === null ? { deg: (b.deg + 360) % 360, north: 'true' } : { deg: d, north: want };
+  }
+
+  /** "123° T", "2187 mil G": a bearing as the user reads it. */
+  formatted(b: LockedBearing): string {
+    const s = this.last;
+    const v = s ? this.inView(b, s) : { deg: b.deg, north: b.north };
+    if (!v) return '';
+    return `${formatAngle(v.deg, this.view.unit)} ${NORTH_TAG[v.north]}`;
   }
 
   /** New state from the worker. */
@@ -91,12 +169,18 @@ export class RoseView {
     h.source = shown === null || !s ? 'none' : s.source;
     h.accuracy = shown === null || !s || s.accuracyDeg === null ? '' : fmt(s.accuracyDeg, 1);
     h.fused = String(shown !== null && !!s?.fused);
-    el.digits.textContent = shown === null ? '---' : `${Math.round(shown.deg) % 360}°`;
+    const inView = shown && s ? this.inView(shown, s) : null;
+    el.digits.textContent = inView === null ? '---' : formatAngle(inView.deg, this.view.unit);
+    h.shownNorth = inView?.north ?? '';
+    h.shown = inView === null ? '' : toUnit(inView.deg, this.view.unit).toFixed(2);
     el.cardinal.textContent = shown === null ? '' : cardinal16(shown.deg);
     el.dial.classList.toggle('no-heading', shown === null);
+    this.renderLevel(s);
     if (!s) return;
 
-    const north = s.headingDeg !== null ? 'True north' : 'Magnetic north';
+    const northRef = inView?.north ?? (s.headingDeg !== null ? 'true' : 'magnetic');
+    const north = NORTH_NAME[northRef].replace(/^./, (c) => c.toUpperCase())
+      + (northRef === 'grid' && this.view.convergenceDeg !== null ? ` (convergence ${signed(this.view.convergenceDeg)})` : '');
     const decl = s.declinationDeg === null
       ? 'declination unknown: no position'
       : `declination ${signed(s.declinationDeg)}${s.declinationSource === 'manual' ? ' (set by hand)' : ''}`;
@@ -105,6 +189,8 @@ export class RoseView {
     if (s.source === 'magnetometer') parts.push(`calibration ${s.calibration}`);
     else if (shown !== null && s.source !== 'gnss') parts.push(s.fused ? 'the phone\'s compass, checked against the gyroscope' : 'the phone\'s compass as it comes (no gyroscope)');
     if (s.declinationSource === 'wmm' && s.modelValidUntil) parts.push(`${s.modelName} until ${s.modelValidUntil.slice(0, 10)}`);
+    if (this.view.correctionNote) parts.push(this.view.correctionNote);
+    if (this.view.north !== northRef) parts.push(this.view.north === 'grid' ? 'grid north needs a position inside UTM (80°S–84°N)' : `${NORTH_NAME[this.view.north]} needs a position`);
     const details = parts.join(' · ');
     if (details !== this.detailsText) {
       // One unbreakable span per fact, so a narrow screen wraps between them, never inside a date.
@@ -127,7 +213,40 @@ export class RoseView {
     el.warnings.textContent = warn.join(' ');
 
     this.renderBearing(s, shown);
+    this.renderMarks();
     this.speak(shown, north);
+  }
+
+  /** The bubble of a level, while the phone is near flat: it floats to the high side. */
+  private renderLevel(s: DrawState | null): void {
+    const flat = s !== null && !this.stale && s.axis === 'screen-up' && s.tiltDeg < 20;
+    this.el.level.setAttribute('visibility', flat ? 'visible' : 'hidden');
+    if (!flat || !s) return;
+    // Screen x/y from device x/y by the screen angle; the bubble goes up-slope, 12 units at 10° of tilt.
+    const a = (s.screenAngleDeg * Math.PI) / 180, scale = 12 / Math.sin((10 * Math.PI) / 180);
+    const x = s.upDeviceX * Math.cos(a) + s.upDeviceY * Math.sin(a), y = -s.upDeviceX * Math.sin(a) + s.upDeviceY * Math.cos(a);
+    const r = Math.min(14, Math.hypot(x, y) * scale), ang = Math.atan2(y, x);
+    this.el.bubble.setAttribute('cx', (r * Math.cos(ang)).toFixed(1));
+    this.el.bubble.setAttribute('cy', (-r * Math.sin(ang)).toFixed(1));
+    this.el.level.classList.toggle('level-ok', s.tiltDeg < 1);
+  }
+
+  /** Marks turn with the dial: their bearing from the dial's north (true, or magnetic without a position). */
+  private renderMarks(): void {
+    const s = this.last;
+    const onDial = (deg: number | null): number | null => {
+      if (deg === null || !s) return null;
+      if (s.headingDeg !== null) return deg;
+      return s.declinationDeg === null ? null : deg - s.declinationDeg;
+    };
+    const place = (mark: SVGElement, deg: number | null) => {
+      const d = onDial(deg);
+      mark.setAttribute('visibility', d === null ? 'hidden' : 'visible');
+      if (d !== null) mark.setAttribute('transform', `rotate(${d.toFixed(2)})`);
+    };
+    place(this.el.destinationMark, this.marks.destinationDeg);
+    place(this.el.sunMark, this.marks.sunDeg);
+    place(this.el.moonMark, this.marks.moonDeg);
   }
 
   private renderBearing(s: DrawState, shown: LockedBearing | null): void {
@@ -138,21 +257,21 @@ export class RoseView {
     if (!lock) { delete el.bearing.dataset.bearing; delete el.bearing.dataset.offBy; return; }
     el.bearingMark.setAttribute('transform', `rotate(${lock.deg.toFixed(2)})`);
     el.bearing.dataset.bearing = fmt(lock.deg);
-    const tag = lock.north === 'true' ? 'T' : 'M';
     // A lock taken in one north, read in the other: convert through the declination.
     let now = shown;
     if (now && now.north !== lock.north && s.declinationDeg !== null) {
       now = { deg: now.deg + (lock.north === 'true' ? s.declinationDeg : -s.declinationDeg), north: lock.north };
     }
+    const said = `Bearing ${this.formatted(lock)} · back ${this.formatted({ deg: backBearingDeg(lock.deg), north: lock.north })}`;
     if (!now || now.north !== lock.north) {
       el.bearing.dataset.offBy = '';
-      el.bearing.textContent = `Bearing ${Math.round(lock.deg) % 360}°${tag}`;
+      el.bearing.textContent = said;
       return;
     }
     const off = wrap180(lock.deg - now.deg);
     el.bearing.dataset.offBy = off.toFixed(2);
     const n = Math.round(Math.abs(off));
-    el.bearing.textContent = `Bearing ${Math.round(lock.deg) % 360}°${tag} · ${n === 0 ? 'on course' : `turn ${n}° ${off > 0 ? 'right' : 'left'}`}`;
+    el.bearing.textContent = `${said} · ${n === 0 ? 'on course' : `turn ${formatTurn(off, this.view.unit)} ${off > 0 ? 'right' : 'left'}`}`;
   }
 
   /** aria-live at a calm rate: at most every 3 s, and only when what would be said changed. */

@@ -21,7 +21,8 @@ export class CalibrationController {
   /** Settles once the stored calibration (if any) has gone to the worker, or could not be read. */
   readonly storedRead: Promise<void>;
 
-  constructor(private readonly client: WorkerClient, private readonly board: StatusBoard) {
+  /** `changed` is told whenever the user replaces the calibration (reset, import). */
+  constructor(private readonly client: WorkerClient, private readonly board: StatusBoard, private readonly changed: () => void = () => {}) {
     this.storedRead = loadCalibration().then((r) => {
       if (r.calibration) this.use(r.calibration);
       board.say('calibration', r.message);
@@ -59,6 +60,7 @@ export class CalibrationController {
 
   private reset(): void {
     this.use(null);
+    this.changed();
     // Said once storage has forgotten it too: an app closed at once after Reset starts afresh.
     void forgetCalibration().then((problem) => this.board.say('calibration', problem ?? 'Calibration reset: turn the phone through many orientations to calibrate afresh.'));
   }
@@ -77,6 +79,7 @@ export class CalibrationController {
     this.error.textContent = r.calibration ? '' : r.message ?? '';
     if (!r.calibration) return;
     this.use(r.calibration);
+    this.changed();
     this.board.say('calibration', r.message);
     this.board.say('calibration', (await saveCalibration(r.calibration)) ?? r.message);
   }

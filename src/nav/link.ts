@@ -1,0 +1,72 @@
+/**
+ * Links that open the compass with a destination: `#to=LAT,LON&name=…&follow=DEG&north=…`.
+ * In the fragment, so a link never sends the place to any server (this one included) and opens
+ * offline from the installed app. A link that is wrong in any part is refused whole, with a
+ * message: a partial link must never become a wrong target.
+ */
+import { type NorthReference, isNorthReference } from './units';
+
+export interface NavLink {
+  to: { latDeg: number; lonDeg: number } | null;
+  name: string | null;
+  /** A bearing to follow, degrees in `north`. */
+  followDeg: number | null;
+  north: NorthReference | null;
+}
+export type NavLinkResult = { ok: true; link: NavLink } | { ok: false; message: string } | { ok: true; link: null };
+
+const KEYS = new Set(['to', 'name', 'follow', 'north']);
+const NUMBER = /^[+-]?\d{1,3}(?:\.\d{1,10})?$/;
+
+/** Reads the fragment (or query) of the address the app was opened at; `link: null` when it carries none. */
+export function parseNavLink(hashOrSearch: string): NavLinkResult {
+  const raw = hashOrSearch.replace(/^[#?]/, '');
+  if (raw === '') return { ok: true, link: null };
+  let params: URLSearchParams;
+  try { params = new URLSearchParams(raw); } catch { return { ok: false, message: 'This link is damaged: its address cannot be read.' }; }
+  const keys = [...params.keys()];
+  if (!keys.some((k) => KEYS.has(k))) return { ok: true, link: null };
+  const unknown = keys.filter((k) => !KEYS.has(k));
+  if (unknown.length) return { ok: false, message: `This link has parts the compass does not know (${unknown.join(', ')}); it was not used. Ask for a new link.` };
+  const link: NavLink = { to: null, name: null, followDeg: null, north: null };
+  const to = params.get('to');
+  if (to !== null) {
+    const parts = to.split(',');
+    if (parts.length !== 2 || !parts.every((p) => NUMBER.test(p.trim()))) {
+      return { ok: false, message: `This link's destination "${to}" is not a latitude,longitude pair in degrees (for example 60.1699,24.9384); it was not used.` };
+    }
+    const [lat, lon] = parts.map(Number);
+    if (Math.abs(lat) > 90 || Math.abs(lon) > 180) return { ok: false, message: `This link's destination ${lat},${lon} is not on the Earth; it was not used.` };
+    link.to = { latDeg: lat, lonDeg: lon };
+  }
+  const name = params.get('name');
+  if (name !== null) link.name = name.slice(0, 80);
+  const follow = params.get('follow');
+  if (follow !== null) {
+    if (!NUMBER.test(follow) || !(Number(follow) >= 0 && Number(follow) < 360)) return { ok: false, message: `This link's bearing "${follow}" is not a number of degrees from 0 to 360; it was not used.` };
+    link.followDeg = Number(follow);
+  }
+  const north = params.get('north');
+  if (north !== null) {
+    if (!isNorthReference(north)) return { ok: false, message: `This link's north "${north}" is not true, magnetic or grid; it was not used.` };
+    link.north = north;
+  }
+  if (link.followDeg !== null && link.north === null) link.north = 'true';
+  if (link.to === null && link.followDeg === null) return { ok: false, message: 'This link has neither a destination nor a bearing; it was not used.' };
+  return { ok: true, link };
+}
+
+/** The link for a destination (and a bearing in its north), on the app's own address. */
+export function buildNavLink(base: string, link: NavLink): string {
+  const p = new URLSearchParams();
+  if (link.to) p.set('to', `${link.to.latDeg.toFixed(6)},${link.to.lonDeg.toFixed(6)}`);
+  if (link.name) p.set('name', link.name);
+  if (link.followDeg !== null) {
+    p.set('follow', link.followDeg.toFixed(1));
+    p.set('north', link.north ?? 'true');
+  }
+  const url = new URL(base);
+  url.hash = p.toString();
+  url.search = '';
+  return url.href;
+}

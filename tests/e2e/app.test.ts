@@ -699,7 +699,8 @@ describe('magnetometer + accelerometer (the full path)', () => {
       document.addEventListener('securitypolicyviolation', (e) => (window as unknown as { violations: string[] }).violations.push(`${e.violatedDirective} ${e.blockedURI}`));
     });
     const response = await context.request.get(url);
-    expect(response.headers()['permissions-policy']).toMatch(/magnetometer=\(self\).*camera=\(\)/);
+    // The camera only for the sun check's view (asked for when that button is tapped); never the microphone.
+    expect(response.headers()['permissions-policy']).toMatch(/magnetometer=\(self\).*camera=\(self\), microphone=\(\)/);
     expect(response.headers()['content-security-policy']).toMatch(/default-src 'self'.*frame-ancestors 'none'/);
     const { page, cdp } = await openApp(context, url, { overrides: ['magnetometer', 'accelerometer'] });
     await feedUntil(page, cdp, flatReadings(45), near('magneticHeading', 45, 1));
@@ -707,12 +708,13 @@ describe('magnetometer + accelerometer (the full path)', () => {
     await page.click('#open-diagnostics'); await page.waitForTimeout(300); await page.keyboard.press('Escape');
     await page.click('#open-calibration'); await page.keyboard.press('Escape');
     await page.click('#lock');
+    await page.click('#open-navigate'); await page.keyboard.press('Escape');
+    await page.click('#open-browser-info'); await page.keyboard.press('Escape');
     const csp = await page.getAttribute('meta[http-equiv="Content-Security-Policy"]', 'content');
     expect(csp).toMatch(/script-src 'self'/);
     expect(await page.$$eval('script:not([src])', (s) => s.length)).toBe(0); // no inline scripts
     const allowed = await page.evaluate(() => (document as unknown as { featurePolicy?: { allowedFeatures(): string[] } }).featurePolicy?.allowedFeatures() ?? []);
     expect(allowed).toEqual(expect.arrayContaining(['accelerometer', 'gyroscope', 'magnetometer', 'geolocation', 'screen-wake-lock']));
-    expect(allowed).not.toContain('camera');
     expect(allowed).not.toContain('microphone');
     expect(await page.evaluate(() => (window as unknown as { violations: string[] }).violations)).toEqual([]);
     expect([...origins]).toEqual([new URL(url).origin]);

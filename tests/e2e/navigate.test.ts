@@ -10,7 +10,7 @@ import { nodeMagneticModel } from '../../src/cli/node-model';
 import { geodesicLeg } from '../../src/nav/geodesic';
 import { gridConvergenceDeg } from '../../src/nav/grid';
 import { skyAt } from '../../src/nav/sky';
-import { CHROME, CHROME_ARGS, feedFor, feedUntil, flatReadings, haveChrome, headingError, near, openApp, ROOT, serveBuiltApp } from '../../src/testing/browser-harness';
+import { ALL_PERMISSIONS, CHROME, CHROME_ARGS, feedFor, feedUntil, flatReadings, haveChrome, headingError, near, openApp, ROOT, serveBuiltApp, uprightReadings } from '../../src/testing/browser-harness';
 
 if (process.env.CI && !haveChrome) throw new Error(`CI needs Chromium at ${CHROME} for the end-to-end tests (.ci/run installs it)`);
 
@@ -35,7 +35,8 @@ describe.skipIf(!haveChrome)('navigating in Chromium', () => {
 
   beforeAll(async () => {
     ({ server, url } = await serveBuiltApp('dist-e2e-nav'));
-    browser = await chromium.launch({ executablePath: CHROME, args: CHROME_ARGS });
+    // A fake back camera (a test pattern), so the sun check's camera view can be opened.
+    browser = await chromium.launch({ executablePath: CHROME, args: [...CHROME_ARGS, '--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream'] });
   }, 120_000);
 
   afterAll(async () => {
@@ -130,7 +131,7 @@ describe.skipIf(!haveChrome)('navigating in Chromium', () => {
     expect(place).not.toBeNull();
     const f = model.fieldAt(place!.latitude, place!.longitude, 0, now);
     const field = { horizontalUt: f.horizontalIntensityUt, downUt: f.downUt };
-    const { context, page, cdp } = await openApp(browser, url, { geolocation: place, overrides: ['magnetometer', 'accelerometer'] });
+    const { context, page, cdp } = await openApp(browser, url, { geolocation: place, overrides: ['magnetometer', 'accelerometer'], permissions: [...ALL_PERMISSIONS, 'camera'] });
     await page.click('#open-settings');
     await page.fill('#declination', (f.declinationDeg + 3).toFixed(2));
     await page.click('#save-declination');
@@ -147,9 +148,24 @@ describe.skipIf(!haveChrome)('navigating in Chromium', () => {
     const r = await data(page, 'sun-result');
     expect(r.text).toMatch(/^The compass reads \d+\.\d° east of the sun ± \d+\.\d° \(by the top edge\)/);
     expect(Math.abs(Number(r.offset) - -3)).toBeLessThanOrEqual(Number(r.uncertainty));
+    // Through the camera: the view opens behind the crosshair; upright, the camera on the sun.
+    await page.click('#use-camera');
+    await expect.poll(() => page.evaluate(() => (document.getElementById('sight-video') as HTMLVideoElement).videoWidth), { timeout: 10_000 }).toBeGreaterThan(0);
+    expect(await page.isVisible('#sight-view')).toBe(true);
+    const upright = () => uprightReadings(sunAz() - f.declinationDeg, field);
+    await feedUntil(page, cdp, upright(), (x) => x.trueHeading !== '' && headingError(Number(x.trueHeading), sunAz() + 3) < 0.5, 15_000);
+    await feedFor(page, cdp, upright(), 1500);
+    await page.click('#sight');
+    const viaCamera = await data(page, 'sun-result');
+    expect(viaCamera.text).toMatch(/east of the sun ± \d+\.\d° \(through the camera\)/);
+    expect(Math.abs(Number(viaCamera.offset) - -3)).toBeLessThanOrEqual(Number(viaCamera.uncertainty));
+    expect(Number(viaCamera.uncertainty)).toBeLessThan(Number(r.uncertainty));
+    await feedUntil(page, cdp, aim(), (x) => x.trueHeading !== '' && headingError(Number(x.trueHeading), sunAz() + 3) < 0.5, 15_000);
     await page.click('#keep-correction');
     expect(await page.textContent('#correction-now')).toMatch(/corrected by −\d\.\d° ±\d\.\d°, measured just now/);
     await page.keyboard.press('Escape');
+    // Closing the dialog stops the camera.
+    await expect.poll(() => page.evaluate(() => (document.getElementById('sight-video') as HTMLVideoElement).srcObject === null && !(document.getElementById('sun-check') as HTMLDialogElement).open)).toBe(true);
     await feedFor(page, cdp, aim(), 500);
     const corrected = await shown(page);
     expect(headingError(corrected.value, sunAz())).toBeLessThan(0.5);

@@ -308,6 +308,8 @@ export class NavigationController {
     });
     byId<HTMLButtonElement>('open-sun-check').addEventListener('click', () => { el.dialog.close(); void this.openSunCheck(); });
     byId<HTMLButtonElement>('sight').addEventListener('click', () => void this.sight());
+    byId<HTMLButtonElement>('use-camera').addEventListener('click', () => void this.startCamera());
+    el.sunDialog.addEventListener('close', () => this.stopCamera());
     el.keep.addEventListener('click', () => {
       if (!this.lastSighting) return;
       this.prefs.correction = { ...this.lastSighting, takenMs: Date.now() };
@@ -321,6 +323,36 @@ export class NavigationController {
       this.applyView();
       this.renderCorrection();
     });
+  }
+
+  private camera: MediaStream | null = null;
+
+  /** The back camera behind a crosshair, for aiming at the sun upright. Asked for only from this tap. */
+  private async startCamera(): Promise<void> {
+    const el = this.el;
+    if (!navigator.mediaDevices?.getUserMedia) { el.sunResult.textContent = 'This browser gives no camera to a page: aim by the top edge instead.'; return; }
+    try {
+      this.camera = await navigator.mediaDevices.getUserMedia({ video: { facingMode: 'environment' }, audio: false });
+    } catch (e) {
+      const name = (e as Error).name;
+      el.sunResult.textContent = name === 'NotAllowedError'
+        ? 'The camera is not allowed: aim by the top edge, or allow the camera in the site settings.'
+        : 'No camera could be opened: aim by the top edge instead.';
+      return;
+    }
+    const video = byId<HTMLVideoElement>('sight-video');
+    video.srcObject = this.camera;
+    byId<HTMLElement>('sight-view').hidden = false;
+    byId<HTMLButtonElement>('use-camera').hidden = true;
+    el.sunResult.textContent = 'Hold the phone upright and put the sun on the crosshair (do not look at the sun itself), then tap Sight.';
+  }
+
+  private stopCamera(): void {
+    for (const t of this.camera?.getTracks() ?? []) t.stop();
+    this.camera = null;
+    byId<HTMLVideoElement>('sight-video').srcObject = null;
+    byId<HTMLElement>('sight-view').hidden = true;
+    byId<HTMLButtonElement>('use-camera').hidden = false;
   }
 
   private renderCorrection(): void {

@@ -25,7 +25,7 @@ import { RoseView, buildTicks } from './ui/rose';
 
 const board = new StatusBoard($('status'));
 const rose = new RoseView({
-  dial: $('dial'), heading: $('heading'), digits: $('heading-digits'), cardinal: $('heading-cardinal'),
+  dial: $('dial'), heading: $('heading'), digits: $('heading-digits'), cardinal: $('heading-cardinal'), north: $('heading-north'),
   details: $('details'), warnings: $('warnings'), bearing: $('bearing'), bearingMark: $('bearing-mark'), spoken: $('spoken'),
   destinationMark: $('destination-mark'), sunMark: $('sun-mark'), moonMark: $('moon-mark'), level: $('level'), bubble: $('level-bubble'),
 }, matchMedia('(prefers-reduced-motion: reduce)').matches);

@@ -16,7 +16,7 @@ export interface NavLink {
 export type NavLinkResult = { ok: true; link: NavLink } | { ok: false; message: string } | { ok: true; link: null };
 
 const KEYS = new Set(['to', 'name', 'follow', 'north']);
-const NUMBER = /^[+-]?\d{1,3}(?:\.\d{1,10})?$/;
+const NUMBER = /^[+-]?\d{1,3}(?:\.\d{1,15})?$/;
 
 /** Reads the fragment (or query) of the address the app was opened at; `link: null` when it carries none. */
 export function parseNavLink(hashOrSearch: string): NavLinkResult {

@@ -43,6 +43,7 @@ export interface RoseElements {
   heading: HTMLElement;
   digits: HTMLElement;
   cardinal: HTMLElement;
+  north: HTMLElement;
   details: HTMLElement;
   warnings: HTMLElement;
   bearing: HTMLElement;
@@ -172,6 +173,8 @@ export class RoseView {
     const inView = shown && s ? this.inView(shown, s) : null;
     el.digits.textContent = inView === null ? '---' : formatAngle(inView.deg, this.view.unit);
     h.shownNorth = inView?.north ?? '';
+    // The north the number is from, named beside it (T, M, G).
+    el.north.textContent = inView === null ? '' : NORTH_TAG[inView.north];
     h.shown = inView === null ? '' : toUnit(inView.deg, this.view.unit).toFixed(2);
     el.cardinal.textContent = shown === null ? '' : cardinal16(shown.deg);
     el.dial.classList.toggle('no-heading', shown === null);

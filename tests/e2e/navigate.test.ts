@@ -91,6 +91,15 @@ describe.skipIf(!haveChrome)('navigating in Chromium', () => {
     await context.close();
   }, 90_000);
 
+  it('arrival: within twice the fix\'s stated accuracy the line says so', async () => {
+    const { context, page, cdp } = await openApp(browser, url, { geolocation: { latitude: GATE.lat, longitude: GATE.lon, accuracy: 8 }, overrides: ['magnetometer', 'accelerometer'], path: `#to=${(GATE.lat + 0.0001).toFixed(6)},${GATE.lon}&name=Gate` });
+    await feedUntil(page, cdp, flatReadings(20), (x) => x.trueHeading !== '');
+    await expect.poll(async () => (await data(page, 'destination')).text, { timeout: 10_000 }).toBe('Arrived at Gate (within 16 m)');
+    expect((await data(page, 'destination')).arrived).toBe('true');
+    expect(await page.textContent('#heading-north')).toBe('T');
+    await context.close();
+  }, 60_000);
+
   it('a malformed or partial link is refused with a message, and no target appears', async () => {
     for (const [path, says] of [['#to=52.5163', /not a latitude,longitude pair/], ['#to=52.5,13.4&north=up', /not true, magnetic or grid/], ['#to=95,13', /not on the Earth/]] as const) {
       const { context, page, cdp } = await openApp(browser, url, { geolocation: BERLIN, overrides: ['magnetometer', 'accelerometer'], path });

@@ -7,7 +7,7 @@
 import { type MagCalibration, type CalibrationQuality, copyCalibration } from './model';
 import { SampleBuffer, type SampleBufferSettings } from './buffer';
 import { type FitResult, type Solver, fit, fit4, fitOffset, shapeErrorPercent } from './fit';
-import { jacobiEigen } from './linalg';
+import { jacobiEigen, scatter3 } from './linalg';
 
 export interface CalibratorSettings {
   buffer: Partial<SampleBufferSettings>;
@@ -80,19 +80,11 @@ export function toCalibration(f: Fitted): MagCalibration {
   return copyCalibration(f);
 }
 
-const cov = new Float64Array(9), covVal = new Float64Array(3), covVec = new Float64Array(9);
+const cov = new Float64Array(9), covMean = new Float64Array(3), covVal = new Float64Array(3), covVec = new Float64Array(9);
 
 /** Smallest over largest eigenvalue of the samples' covariance: ~1 for a sphere, ~0 for a plane or a line. */
 export function spreadRatio(samples: Float64Array, n: number): number {
-  let mx = 0, my = 0, mz = 0;
-  for (let i = 0; i < n; i++) { mx += samples[3 * i]; my += samples[3 * i + 1]; mz += samples[3 * i + 2]; }
-  mx /= n; my /= n; mz /= n;
-  cov.fill(0);
-  for (let i = 0; i < n; i++) {
-    const x = samples[3 * i] - mx, y = samples[3 * i + 1] - my, z = samples[3 * i + 2] - mz;
-    cov[0] += x * x; cov[1] += x * y; cov[2] += x * z; cov[4] += y * y; cov[5] += y * z; cov[8] += z * z;
-  }
-  cov[3] = cov[1]; cov[6] = cov[2]; cov[7] = cov[5];
+  scatter3(cov, covMean, samples, n);
   jacobiEigen(cov, 3, covVal, covVec);
   const lo = Math.min(covVal[0], covVal[1], covVal[2]), hi = Math.max(covVal[0], covVal[1], covVal[2]);
   return hi > 0 ? Math.max(0, lo) / hi : 0;

@@ -16,7 +16,7 @@
  * Every solver reports the same geometric fit error: the RMS of (|W⁻¹(x − V)| − B) as a
  * percentage of B, so solvers can be compared on the same samples.
  */
-import { argMin, det3, inv3, jacobiEigen, sqrtSym3 } from './linalg';
+import { argMin, det3, inv3, jacobiEigen, scatter3, sqrtSym3 } from './linalg';
 
 export type Solver = 4 | 7 | 10;
 
@@ -215,7 +215,7 @@ export function shapeErrorPercent(samples: Float64Array, n: number, offsetUt: Ar
 
 let correctedBuf = new Float64Array(3 * 400);
 const m4 = new Float64Array(16), r4 = new Float64Array(4);
-const covM = new Float64Array(9), covVals = new Float64Array(3), covVecs = new Float64Array(9);
+const covM = new Float64Array(9), covMean = new Float64Array(3), covVals = new Float64Array(3), covVecs = new Float64Array(9);
 const lsA = new Float64Array(9), lsB = new Float64Array(3), lsX = new Float64Array(3), lsInv = new Float64Array(9);
 const wFwd = new Float64Array(9);
 
@@ -231,20 +231,12 @@ export function fitOffset(samples: Float64Array, n: number, softIron: ArrayLike<
   if (n < 10 || !inv3(wFwd, softIron)) return null;
   if (correctedBuf.length < 3 * n) correctedBuf = new Float64Array(3 * Math.max(n, 64));
   const u = correctedBuf, w = softIron;
-  let mx = 0, my = 0, mz = 0;
   for (let i = 0; i < n; i++) {
     const x = samples[3 * i], y = samples[3 * i + 1], z = samples[3 * i + 2];
-    const a = w[0] * x + w[1] * y + w[2] * z, b = w[3] * x + w[4] * y + w[5] * z, c = w[6] * x + w[7] * y + w[8] * z;
-    u[3 * i] = a; u[3 * i + 1] = b; u[3 * i + 2] = c;
-    mx += a; my += b; mz += c;
+    u[3 * i] = w[0] * x + w[1] * y + w[2] * z; u[3 * i + 1] = w[3] * x + w[4] * y + w[5] * z; u[3 * i + 2] = w[6] * x + w[7] * y + w[8] * z;
   }
-  mx /= n; my /= n; mz /= n;
-  covM.fill(0);
-  for (let i = 0; i < n; i++) {
-    const a = u[3 * i] - mx, b = u[3 * i + 1] - my, c = u[3 * i + 2] - mz;
-    covM[0] += a * a; covM[1] += a * b; covM[2] += a * c; covM[4] += b * b; covM[5] += b * c; covM[8] += c * c;
-  }
-  covM[3] = covM[1]; covM[6] = covM[2]; covM[7] = covM[5];
+  scatter3(covM, covMean, u, n);
+  const mx = covMean[0], my = covMean[1], mz = covMean[2];
   jacobiEigen(covM, 3, covVals, covVecs);
   const lo = argMin(covVals, 3);
   const hi = Math.max(covVals[0], covVals[1], covVals[2]);

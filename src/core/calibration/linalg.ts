@@ -51,6 +51,24 @@ export function jacobiEigen(a: Float64Array, n: number, values: Float64Array, ve
 }
 
 /** Index of the smallest of the first n values. */
+/**
+ * The mean (into `meanOut`, 3) and the covariance's sum of squares (into `covOut`, 3×3 row-major,
+ * symmetric, not divided by n) of `n` 3-vectors packed in `samples`. Eigenvalue ratios, the only
+ * use, do not need the 1/n.
+ */
+export function scatter3(covOut: Float64Array, meanOut: Float64Array, samples: ArrayLike<number>, n: number): void {
+  let mx = 0, my = 0, mz = 0;
+  for (let i = 0; i < n; i++) { mx += samples[3 * i]; my += samples[3 * i + 1]; mz += samples[3 * i + 2]; }
+  mx /= n; my /= n; mz /= n;
+  covOut.fill(0);
+  for (let i = 0; i < n; i++) {
+    const x = samples[3 * i] - mx, y = samples[3 * i + 1] - my, z = samples[3 * i + 2] - mz;
+    covOut[0] += x * x; covOut[1] += x * y; covOut[2] += x * z; covOut[4] += y * y; covOut[5] += y * z; covOut[8] += z * z;
+  }
+  covOut[3] = covOut[1]; covOut[6] = covOut[2]; covOut[7] = covOut[5];
+  meanOut[0] = mx; meanOut[1] = my; meanOut[2] = mz;
+}
+
 export function argMin(values: Float64Array, n: number): number {
   let k = 0;
   for (let i = 1; i < n; i++) if (values[i] < values[k]) k = i;

@@ -4,6 +4,7 @@
  * antipodes included (where Vincenty's iteration does not).
  */
 import { Geodesic } from 'geographiclib-geodesic';
+import { wrap360 } from '../core/angles';
 
 export interface Leg {
   distanceM: number;
@@ -12,8 +13,6 @@ export interface Leg {
   /** True bearing where it arrives (the way you face on arrival), degrees [0, 360). */
   finalBearingDeg: number;
 }
-
-const wrap360 = (d: number) => ((d % 360) + 360) % 360;
 
 export function geodesicLeg(fromLatDeg: number, fromLonDeg: number, toLatDeg: number, toLonDeg: number): Leg {
   const r = Geodesic.WGS84.Inverse(fromLatDeg, fromLonDeg, toLatDeg, toLonDeg);

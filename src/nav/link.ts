@@ -13,7 +13,8 @@ export interface NavLink {
   followDeg: number | null;
   north: NorthReference | null;
 }
-export type NavLinkResult = { ok: true; link: NavLink } | { ok: false; message: string } | { ok: true; link: null };
+/** `link: null` when the address carries no link at all. */
+export type NavLinkResult = { ok: true; link: NavLink | null } | { ok: false; message: string };
 
 const KEYS = new Set(['to', 'name', 'follow', 'north']);
 const NUMBER = /^[+-]?\d{1,3}(?:\.\d{1,15})?$/;

@@ -10,6 +10,7 @@
  * refused: by the edge above 60°, by the camera above 75°. The compass's side is its headings over
  * the second before the tap: their mean is the reading, their scatter its noise.
  */
+import { wrap180 } from '../core/angles';
 import type { SkyPosition } from './sky';
 
 export type SightingAxis = 'top-edge' | 'camera';
@@ -35,8 +36,6 @@ export const MIN_SIGHTING_HEADINGS = 5;
 export type SunCheck =
   | { ok: true; offsetDeg: number; uncertaintyDeg: number; sightingSdDeg: number }
   | { ok: false; message: string };
-
-const wrap180 = (d: number) => ((((d + 180) % 360) + 360) % 360) - 180;
 
 /**
  * How far the compass is off: the correction to add to its heading (positive: the compass reads

@@ -3,6 +3,7 @@
  * measured from (true, magnetic, or the UTM grid). Pure; a bearing here is always a true bearing
  * in degrees until it is shown.
  */
+import { wrap360 } from '../core/angles';
 
 /**
  * Full-circle sizes. NATO's mil is 1/6400 of a turn (STANAG 2434); the Warsaw Pact's and
@@ -32,7 +33,7 @@ export function toUnit(deg: number, unit: AngleUnit): number {
 
 /** The unit → degrees, in [0, 360). */
 export function fromUnit(value: number, unit: AngleUnit): number {
-  return wrap((value * 360) / ANGLE_UNITS[unit].perTurn, 360);
+  return wrap360((value * 360) / ANGLE_UNITS[unit].perTurn);
 }
 
 /** A bearing rounded in its unit, "0" for a full turn: 359.7° reads 0°, not 360°. */
@@ -54,7 +55,7 @@ export function formatTurn(deg: number, unit: AngleUnit): string {
 }
 
 /** The back bearing: the way back along the same line. */
-export const backBearingDeg = (deg: number) => wrap(deg + 180, 360);
+export const backBearingDeg = (deg: number) => wrap360(deg + 180);
 
 /**
  * A true bearing in the chosen north: magnetic = true − declination (east positive);
@@ -62,17 +63,20 @@ export const backBearingDeg = (deg: number) => wrap(deg + 180, 360);
  * asked for is not known here (no declination, or no grid beyond UTM's latitudes).
  */
 export function inNorth(trueDeg: number, north: NorthReference, declinationDeg: number | null, convergenceDeg: number | null): number | null {
-  if (north === 'true') return wrap(trueDeg, 360);
+  if (north === 'true') return wrap360(trueDeg);
   const d = north === 'magnetic' ? declinationDeg : convergenceDeg;
-  return d === null ? null : wrap(trueDeg - d, 360);
+  return d === null ? null : wrap360(trueDeg - d);
 }
 
 /** The inverse of inNorth: a bearing read in a north, as a true bearing. */
 export function fromNorth(deg: number, north: NorthReference, declinationDeg: number | null, convergenceDeg: number | null): number | null {
-  if (north === 'true') return wrap(deg, 360);
+  if (north === 'true') return wrap360(deg);
   const d = north === 'magnetic' ? declinationDeg : convergenceDeg;
-  return d === null ? null : wrap(deg + d, 360);
+  return d === null ? null : wrap360(deg + d);
 }
+
+/** A signed angle in degrees, one decimal, with a true minus: "+5.2°", "−1.3°". */
+export const formatSignedDeg = (deg: number) => `${deg >= 0 ? '+' : '−'}${Math.abs(deg).toFixed(1)}°`;
 
 /** Distances as walkers read them: metres up to 1 km, then km with one decimal up to 100 km. */
 export function formatDistance(m: number): string {

@@ -43,7 +43,7 @@ export class SensorSupervisor {
   private shownFused: boolean | null = null;
   private hinting = false;
   /** The sources this browser offers, as last detected. */
-  candidates: string[] = [];
+  candidates: SourceId[] = [];
 
   constructor(private readonly el: SupervisorElements, private readonly board: StatusBoard, private readonly hooks: SupervisorHooks) {
     document.addEventListener('visibilitychange', () => {

@@ -2,9 +2,9 @@
  * The compass rose and its readout: DOM only. The one piece of arithmetic is easing the drawn
  * angle the short way round, and the bearing lock's offset.
  */
-import { cardinal16, wrap180 } from '../core/angles';
+import { cardinal16, wrap180, wrap360 } from '../core/angles';
 import type { DrawState } from '../protocol/messages';
-import { type AngleUnit, NORTH_NAME, NORTH_TAG, type NorthReference, backBearingDeg, formatAngle, formatTurn, inNorth, toUnit } from '../nav/units';
+import { type AngleUnit, NORTH_NAME, NORTH_TAG, type NorthReference, backBearingDeg, formatAngle, formatSignedDeg as signed, formatTurn, inNorth, toUnit } from '../nav/units';
 
 const SVG = 'http://www.w3.org/2000/svg';
 
@@ -36,7 +36,6 @@ export function buildLabels(group: SVGGElement, unit: AngleUnit): void {
 }
 
 const fmt = (v: number | null, digits = 2) => (v === null ? '' : v.toFixed(digits));
-const signed = (v: number) => `${v >= 0 ? '+' : '−'}${Math.abs(v).toFixed(1)}°`;
 
 export interface RoseElements {
   dial: SVGGElement;
@@ -92,8 +91,8 @@ export class RoseView {
     const s = this.last;
     if (!s || this.stale) return null;
     const c = this.view.correctionDeg;
-    if (s.headingDeg !== null) return { deg: (s.headingDeg + c + 360) % 360, north: 'true' };
-    if (s.magneticHeadingDeg !== null) return { deg: (s.magneticHeadingDeg + c + 360) % 360, north: 'magnetic' };
+    if (s.headingDeg !== null) return { deg: wrap360(s.headingDeg + c), north: 'true' };
+    if (s.magneticHeadingDeg !== null) return { deg: wrap360(s.magneticHeadingDeg + c), north: 'magnetic' };
     return null;
   }
 
@@ -115,32 +114,37 @@ export class RoseView {
 
   lockedBearing(): LockedBearing | null { return this.locked; }
 
+  /** How numbers are shown; told on every state, drawn only when it changed. */
   setView(v: ReadingView): void {
+    const o = this.view;
+    if (o.unit === v.unit && o.north === v.north && o.convergenceDeg === v.convergenceDeg && o.correctionDeg === v.correctionDeg && o.correctionNote === v.correctionNote) return;
     this.view = v;
     this.render();
   }
 
+  /** The dial's marks; told on every state, moved only when one changed. */
   setMarks(m: DialMarks): void {
+    const o = this.marks;
+    if (o.destinationDeg === m.destinationDeg && o.sunDeg === m.sunDeg && o.moonDeg === m.moonDeg) return;
     this.marks = m;
     this.renderMarks();
   }
 
-  /** A bearing (true or magnetic) in the chosen north, or null when that north is not known here. */
-  private inView(b: LockedBearing, s: DrawState): { deg: number; north: NorthReference } | null {
+  /** A bearing (true or magnetic) in the chosen north; in true north when the chosen one is not known here. */
+  private inView(b: LockedBearing, s: DrawState): { deg: number; north: NorthReference } {
     const want = this.view.north;
     if (b.north === 'magnetic') {
       if (want === 'magnetic' || s.declinationDeg === null) return { deg: b.deg, north: 'magnetic' };
       b = { deg: b.deg + s.declinationDeg, north: 'true' };
     }
     const d = inNorth(b.deg, want, s.declinationDeg, this.view.convergenceDeg);
-    return d === null ? { deg: (b.deg + 360) % 360, north: 'true' } : { deg: d, north: want };
+    return d === null ? { deg: wrap360(b.deg), north: 'true' } : { deg: d, north: want };
   }
 
   /** "123° T", "2187 mil G": a bearing as the user reads it. */
   formatted(b: LockedBearing): string {
     const s = this.last;
     const v = s ? this.inView(b, s) : { deg: b.deg, north: b.north };
-    if (!v) return '';
     return `${formatAngle(v.deg, this.view.unit)} ${NORTH_TAG[v.north]}`;
   }
 

@@ -26,7 +26,7 @@ export class BrowserInfo {
       if (!t) this.times.set(kind, (t = []));
       const now = performance.now();
       t.push(now);
-      if (t.length > 600 || (t.length > 1 && t[0] < now - RATE_WINDOW_MS)) { while (t.length > 0 && t[0] < now - RATE_WINDOW_MS) t.shift(); }
+      while (t[0] < now - RATE_WINDOW_MS) t.shift();
     });
     byId<HTMLButtonElement>('open-browser-info').addEventListener('click', () => { void this.render(); this.dialog.showModal(); });
     byId<HTMLButtonElement>('copy-browser-info').addEventListener('click', async () => {
@@ -47,13 +47,11 @@ export class BrowserInfo {
     const running = this.sensors.running;
     const w = window as unknown as Record<string, unknown>;
     lines.push(`Running: ${running ? SOURCE_NAMES[running.id] : 'no compass source'}`);
-    lines.push(`Sources found: ${this.sensors.candidates.length ? this.sensors.candidates.map((c) => SOURCE_NAMES[c as keyof typeof SOURCE_NAMES] ?? c).join(', ') : 'none'}`);
+    lines.push(`Sources found: ${this.sensors.candidates.length ? this.sensors.candidates.map((c) => SOURCE_NAMES[c]).join(', ') : 'none'}`);
     lines.push('Rates over the last 5 s:');
-    for (const [kind, name] of STREAMS) {
-      const r = this.rate(kind);
-      if (r > 0) lines.push(`  ${name}: ${r.toFixed(1)} Hz`);
-    }
-    if (!STREAMS.some(([k]) => this.rate(k) > 0)) lines.push('  none');
+    const rates = STREAMS.map(([kind, name]) => [name, this.rate(kind)] as const).filter(([, r]) => r > 0);
+    for (const [name, r] of rates) lines.push(`  ${name}: ${r.toFixed(1)} Hz`);
+    if (rates.length === 0) lines.push('  none');
     lines.push(`APIs: ${['Magnetometer', 'Accelerometer', 'Gyroscope', 'AbsoluteOrientationSensor'].map((k) => `${k} ${k in w ? 'yes' : 'no'}`).join(', ')}; deviceorientationabsolute ${'ondeviceorientationabsolute' in w ? 'yes' : 'no'}; iOS compass ${'DeviceOrientationEvent' in w && 'webkitCompassHeading' in DeviceOrientationEvent.prototype ? 'yes' : 'no'}`);
     const perms: string[] = [];
     for (const name of ['magnetometer', 'accelerometer', 'gyroscope', 'geolocation']) {

@@ -7,7 +7,8 @@
 import type { DrawState } from '../../protocol/messages';
 import { buildNavLink, parseNavLink } from '../../nav/link';
 import { checkAgainstSun, type SightingAxis } from '../../nav/sun-check';
-import { type AngleUnit, type NorthReference, NORTH_NAME, formatDistance, formatTurn, fromNorth, fromUnit, isAngleUnit, isNorthReference } from '../../nav/units';
+import { wrap180 } from '../../core/angles';
+import { ANGLE_UNITS, type NorthReference, NORTH_NAME, backBearingDeg, formatDistance, formatSignedDeg as signed, formatTurn, fromNorth, fromUnit, isAngleUnit, isNorthReference } from '../../nav/units';
 import { type LockedBearing, type RoseView, buildLabels } from '../../ui/rose';
 import { byId } from '../dom';
 import { type Destination, type NavPrefs, loadNavPrefs, saveNavPrefs, withRecent } from '../nav-store';
@@ -25,7 +26,6 @@ const SKY_EVERY_MS = 30_000;
 /** The headings a sighting averages: the second before the tap. */
 const SIGHTING_WINDOW_MS = 1000;
 
-const signed = (v: number, digits = 1) => `${v >= 0 ? '+' : '−'}${Math.abs(v).toFixed(digits)}°`;
 const ago = (ms: number) => {
   const min = Math.round(ms / 60_000);
   return min < 1 ? 'just now' : min < 90 ? `${min} min ago` : min < 36 * 60 ? `${Math.round(min / 60)} h ago` : `${Math.round(min / 1440)} days ago`;
@@ -161,13 +161,13 @@ export class NavigationController {
         if (shown && st) {
           const nowTrue = shown.north === 'true' ? shown.deg : st.declinationDeg === null ? null : shown.deg + st.declinationDeg;
           if (nowTrue !== null) {
-            const off = ((leg.initialBearingDeg - nowTrue + 540) % 360) - 180;
+            const off = wrap180(leg.initialBearingDeg - nowTrue);
             line.dataset.turnDeg = off.toFixed(2);
             turn = Math.abs(off) < 2.5 ? ' · ahead' : ` · turn ${formatTurn(off, this.prefs.unit)} ${off > 0 ? 'right' : 'left'}`;
           }
         }
         const from = this.position.position?.source === 'manual' ? ' (from the position entered by hand)' : '';
-        line.textContent = `To ${name}: ${formatDistance(leg.distanceM)} at ${this.fmt(leg.initialBearingDeg)}${turn} · back ${this.fmt((leg.initialBearingDeg + 180) % 360)}${from}`;
+        line.textContent = `To ${name}: ${formatDistance(leg.distanceM)} at ${this.fmt(leg.initialBearingDeg)}${turn} · back ${this.fmt(backBearingDeg(leg.initialBearingDeg))}${from}`;
       }
     }
     // The sky, refreshed every half minute while shown.
@@ -184,7 +184,7 @@ export class NavigationController {
     if (d) this.prefs.recent = withRecent(this.prefs.recent, d);
     this.save();
     if (d) void this.loadLazy();
-    this.renderDialog();
+    void this.renderDialog();
     this.refresh();
   }
 
@@ -212,7 +212,8 @@ export class NavigationController {
     return true;
   }
 
-  private async sharedLink(): Promise<string | null> {
+
+  private sharedLink(): string | null {
     const d = this.prefs.destination;
     if (!d) return null;
     const lock = this.rose.lockedBearing();
@@ -235,7 +236,7 @@ export class NavigationController {
       return b;
     }));
     this.el.share.hidden = !('share' in navigator);
-    const link = await this.sharedLink();
+    const link = this.sharedLink();
     if (link) {
       this.el.linkText.textContent = link;
       const lazy = await this.loadLazy();
@@ -267,20 +268,20 @@ export class NavigationController {
     });
     el.clear.addEventListener('click', () => this.setDestination(null));
     el.share.addEventListener('click', async () => {
-      const url = await this.sharedLink();
+      const url = this.sharedLink();
       if (!url) return;
       try { await navigator.share({ url, title: this.prefs.destination?.name ?? 'A destination for the compass' }); } catch (e) {
         if ((e as Error).name !== 'AbortError') el.error.textContent = 'Sharing failed; copy the link instead.';
       }
     });
     el.copy.addEventListener('click', async () => {
-      const url = await this.sharedLink();
+      const url = this.sharedLink();
       if (!url) return;
       try { await navigator.clipboard.writeText(url); el.error.textContent = 'Link copied.'; } catch { el.error.textContent = 'Copying is not allowed here: select the link below and copy it.'; }
     });
     el.unit.addEventListener('change', () => {
       if (!isAngleUnit(el.unit.value)) return;
-      this.prefs.unit = el.unit.value as AngleUnit;
+      this.prefs.unit = el.unit.value;
       buildLabels(el.labels, this.prefs.unit);
       this.save();
       this.refresh();
@@ -299,7 +300,7 @@ export class NavigationController {
     });
     byId<HTMLButtonElement>('follow-go').addEventListener('click', () => {
       const v = Number(el.follow.value.trim().replace(',', '.'));
-      const turn = { deg: 360, 'mil-nato': 6400, 'mil-6000': 6000, 'mil-6300': 6300, grad: 400 }[this.prefs.unit];
+      const turn = ANGLE_UNITS[this.prefs.unit].perTurn;
       if (el.follow.value.trim() === '' || !Number.isFinite(v) || v < 0 || v >= turn) {
         el.error.textContent = `A bearing is a number from 0 to ${turn} in ${this.prefs.unit === 'deg' ? 'degrees' : 'the unit chosen below'}.`;
         return;

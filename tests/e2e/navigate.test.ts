@@ -91,6 +91,15 @@ describe.skipIf(!haveChrome)('navigating in Chromium', () => {
     await context.close();
   }, 90_000);
 
+  it('a link\'s bearing in magnetic north is followed once the declination is known (the page opens before it is)', async () => {
+    const { context, page, cdp } = await openApp(browser, url, { geolocation: BERLIN, overrides: ['magnetometer', 'accelerometer'], path: '#follow=245&north=magnetic' });
+    await feedUntil(page, cdp, flatReadings(20), (x) => x.trueHeading !== '');
+    await expect.poll(async () => (await data(page, 'bearing')).text, { timeout: 10_000 }).toMatch(/^Bearing 245° M · back 65° M · turn \d+° (left|right)/);
+    expect(await page.getAttribute('#lock', 'aria-pressed')).toBe('true');
+    expect(await page.textContent('#status')).not.toMatch(/followed once/);
+    await context.close();
+  }, 60_000);
+
   it('arrival: within twice the fix\'s stated accuracy the line says so', async () => {
     const { context, page, cdp } = await openApp(browser, url, { geolocation: { latitude: GATE.lat, longitude: GATE.lon, accuracy: 8 }, overrides: ['magnetometer', 'accelerometer'], path: `#to=${(GATE.lat + 0.0001).toFixed(6)},${GATE.lon}&name=Gate` });
     await feedUntil(page, cdp, flatReadings(20), (x) => x.trueHeading !== '');

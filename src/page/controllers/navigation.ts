@@ -46,6 +46,8 @@ export class NavigationController {
   private convergence: { latDeg: number; lonDeg: number; deg: number | null } | null = null;
   private headings: Array<[number, number | null]> = [];
   private lastSighting: { offsetDeg: number; uncertaintyDeg: number } | null = null;
+  /** A bearing to follow whose north is not known yet (see followBearing). */
+  private pendingFollow: { deg: number; north: NorthReference } | null = null;
   private readonly el = {
     dialog: byId<HTMLDialogElement>('navigate'), place: byId<HTMLInputElement>('place'), name: byId<HTMLInputElement>('place-name'),
     error: byId<HTMLElement>('place-error'), now: byId<HTMLElement>('destination-now'), clear: byId<HTMLButtonElement>('clear-destination'),
@@ -134,6 +136,7 @@ export class NavigationController {
   private fmt(trueDeg: number): string { return this.rose.formatted({ deg: trueDeg, north: 'true' }); }
 
   private refresh(): void {
+    if (this.pendingFollow) this.followBearing(this.pendingFollow.deg, this.pendingFollow.north);
     this.applyView();
     const here = this.here(), d = this.prefs.destination;
     let destinationDeg: number | null = null;
@@ -200,14 +203,20 @@ export class NavigationController {
     this.board.say('app', null);
   }
 
+  /**
+   * Locks a bearing read in `north`. A north not known yet (no declination or grid before the
+   * position, or before the grid's chunk) keeps the bearing pending: each refresh tries again.
+   */
   private followBearing(deg: number, north: NorthReference): boolean {
     const st = this.rose.state();
     const t = fromNorth(deg, north, st?.declinationDeg ?? null, this.convergenceDeg());
     if (t === null) {
-      this.board.say('app', `A bearing from ${NORTH_NAME[north]} needs ${north === 'grid' ? 'a position inside UTM' : 'the declination, from a position'}: it is not followed yet.`);
-      if (north === 'grid') void this.loadLazy().then(() => this.followBearing(deg, north));
+      if (!this.pendingFollow) this.board.say('app', `A bearing from ${NORTH_NAME[north]} needs ${north === 'grid' ? 'a position inside UTM' : 'the declination, from a position'}: it is followed once there is one.`);
+      this.pendingFollow = { deg, north };
+      if (north === 'grid') void this.loadLazy();
       return false;
     }
+    if (this.pendingFollow) { this.pendingFollow = null; this.board.say('app', null); }
     this.hooks.lock({ deg: t, north: 'true' });
     return true;
   }

@@ -13,6 +13,22 @@ const jsonLines = (stdout: string) => stdout.trim().split('\n').map((l) => JSON.
 /** A gzipped trace of the project, parsed. */
 const readGzTrace = (path: string) => JSON.parse(gunzipSync(readFileSync(join(ROOT, path))).toString('utf8'));
 
+/**
+ * MAE of replay lines against a trace's truth (the row in force at a line's time: rows hold until
+ * the next), from 5 s after the first truth; a missing heading is an infinite error, and counted.
+ */
+function maeAgainstTruth(lines: Array<{ t: number; heading: number | null }>, truth: Array<[number, number | null]>): { mae: number; missing: number } {
+  let i = 0, sum = 0, n = 0, missing = 0;
+  for (const l of lines) {
+    while (i + 1 < truth.length && truth[i + 1][0] <= l.t) i++;
+    if (l.t < truth[0][0] + 5000 || truth[i][1] === null) continue;
+    if (l.heading === null) missing++;
+    sum += l.heading === null ? Infinity : Math.abs(((((l.heading - truth[i][1]!) % 360) + 540) % 360) - 180);
+    n++;
+  }
+  return { mae: sum / n, missing };
+}
+
 /** The command as other tools call it: the package's `bin` (bin/compass.mjs), in a fresh process. */
 function compass(...args: string[]) {
   const r = spawnSync(process.execPath, ['bin/compass.mjs', ...args], { cwd: ROOT, encoding: 'utf8', maxBuffer: 256 * 1024 * 1024 });
@@ -101,20 +117,10 @@ describe('compass replay', () => {
     const trace = readGzTrace(walk);
     expect(la.length).toBe(trace.magnetometer.length);
     expect(lb.length).toBe(trace.magnetometer.length);
-    // The truth in force at a line's time (rows hold until the next); a missing heading never scores.
-    const truth: Array<[number, number | null]> = trace.truth.heading;
-    const mae = (lines: Array<{ t: number; heading: number | null }>) => {
-      let i = 0, sum = 0, n = 0;
-      for (const l of lines) {
-        while (i + 1 < truth.length && truth[i + 1][0] <= l.t) i++;
-        if (l.t < truth[0][0] + 5000 || truth[i][1] === null) continue;
-        expect(l.heading).not.toBeNull();
-        sum += Math.abs(((((l.heading! - truth[i][1]!) % 360) + 540) % 360) - 180);
-        n++;
-      }
-      return sum / n;
-    };
-    const fused = mae(la), plain = mae(lb);
+    const fusedScore = maeAgainstTruth(la, trace.truth.heading), plainScore = maeAgainstTruth(lb, trace.truth.heading);
+    expect(fusedScore.missing).toBe(0);
+    expect(plainScore.missing).toBe(0);
+    const fused = fusedScore.mae, plain = plainScore.mae;
     console.log(`replay with the d1 calibration: MAE ${fused.toFixed(2)}° fused, ${plain.toFixed(2)}° with --no-gyro`);
     expect(fused).toBeLessThan(2.5);
     expect(plain).toBeLessThan(6);
@@ -135,18 +141,7 @@ describe('compass replay', () => {
       expect(l.calibration).toBe('none');
       expect(l.source).toBe('orientation');
     }
-    const truth: Array<[number, number | null]> = trace.truth.heading;
-    const mae = (lines: Array<{ t: number; heading: number | null }>) => {
-      let i = 0, sum = 0, n = 0;
-      for (const l of lines) {
-        while (i + 1 < truth.length && truth[i + 1][0] <= l.t) i++;
-        if (l.t < truth[0][0] + 5000 || truth[i][1] === null) continue;
-        sum += l.heading === null ? Infinity : Math.abs(((((l.heading - truth[i][1]!) % 360) + 540) % 360) - 180);
-        n++;
-      }
-      return sum / n;
-    };
-    const fused = mae(la), alone = mae(lb);
+    const fused = maeAgainstTruth(la, trace.truth.heading).mae, alone = maeAgainstTruth(lb, trace.truth.heading).mae;
     console.log(`--source orientation on ${walk}: MAE ${fused.toFixed(2)}° with the gyroscope, ${alone.toFixed(2)}° the platform alone (the phone's own compass on the set's scoring: 25.7°)`);
     expect(alone).toBeGreaterThan(20);
     expect(fused).toBeLessThan(alone / 2);

@@ -5,7 +5,7 @@
  * every array is a Float64Array); this file adds the compass's own operations on top, with
  * out-parameters and nothing allocated.
  */
-import { quat, vec3 } from 'gl-matrix';
+import { quat } from 'gl-matrix';
 
 const colMajor = new Float64Array(9);
 const step = new Float64Array(4);
@@ -18,11 +18,6 @@ export function upNorthOfQuaternion(outUp: Float64Array, outNorth: Float64Array,
   const x = q[0], y = q[1], z = q[2], w = q[3];
   outUp[0] = 2 * (x * z - w * y); outUp[1] = 2 * (y * z + w * x); outUp[2] = 1 - 2 * (x * x + y * y);
   outNorth[0] = 2 * (x * y + w * z); outNorth[1] = 1 - 2 * (x * x + z * z); outNorth[2] = 2 * (y * z - w * x);
-}
-
-/** v_world = R(q)·v_device, written into out (may alias v). */
-export function rotateToWorld(out: Float64Array, q: Float64Array, v: Float64Array): Float64Array {
-  return vec3.transformQuat(out, v, q) as Float64Array;
 }
 
 /**

@@ -4,7 +4,7 @@
  * read: a damaged value is dropped with a message, never used.
  */
 import { type AngleUnit, type NorthReference, isAngleUnit, isNorthReference } from '../nav/units';
-import type { StorageLike } from './stored-settings';
+import { type StorageLike, finiteIn, saveJson } from './stored-settings';
 
 export interface Destination { latDeg: number; lonDeg: number; name: string | null }
 export interface SunCorrection { offsetDeg: number; uncertaintyDeg: number; takenMs: number }
@@ -21,7 +21,6 @@ export const RECENT_KEPT = 5;
 const KEY = 'compass.navigation.v1';
 export const defaultNavPrefs = (): NavPrefs => ({ unit: 'deg', north: 'true', showSky: false, destination: null, recent: [], correction: null });
 
-const finiteIn = (v: unknown, lo: number, hi: number): v is number => typeof v === 'number' && Number.isFinite(v) && v >= lo && v <= hi;
 export function validDestination(v: unknown): v is Destination {
   const d = v as Destination;
   return typeof v === 'object' && v !== null && finiteIn(d.latDeg, -90, 90) && finiteIn(d.lonDeg, -180, 180)
@@ -55,10 +54,7 @@ export function loadNavPrefs(storage: StorageLike | null): { prefs: NavPrefs; pr
   return { prefs, problem: damaged ? 'Some navigation settings saved on this phone were damaged and have been reset.' : null };
 }
 
-export function saveNavPrefs(storage: StorageLike | null, prefs: NavPrefs): string | null {
-  if (!storage) return 'There is no storage here, so the destination and units will not be remembered.';
-  try { storage.setItem(KEY, JSON.stringify(prefs)); return null; } catch { return 'The navigation settings could not be saved on this phone (storage full or blocked); they are used until you close the app.'; }
-}
+export const saveNavPrefs = (storage: StorageLike | null, prefs: NavPrefs): string | null => saveJson(storage, KEY, prefs, 'destination and units');
 
 /** The destination first among the recent ones, the same place (within ~1 m) not twice. */
 export function withRecent(recent: Destination[], d: Destination): Destination[] {

@@ -24,7 +24,8 @@ export interface StorageLike {
 
 export type LoadResult<T> = { value: T | null; problem: string | null };
 
-const finiteIn = (v: unknown, lo: number, hi: number): v is number => typeof v === 'number' && Number.isFinite(v) && v >= lo && v <= hi;
+/** A finite number within [lo, hi]: the check every stored value's fields go through. */
+export const finiteIn = (v: unknown, lo: number, hi: number): v is number => typeof v === 'number' && Number.isFinite(v) && v >= lo && v <= hi;
 
 export function validPosition(v: unknown): v is StoredPosition {
   const p = v as StoredPosition;
@@ -50,19 +51,20 @@ function load<T>(storage: StorageLike | null, key: string, what: string, valid: 
   return { value: null, problem: `The ${what} saved on this phone was damaged and has been ignored.` };
 }
 
-function save(storage: StorageLike | null, key: string, value: unknown, what: string): string | null {
+/** Stores `value` as JSON under `key` (null removes it); a message for the user when it cannot. */
+export function saveJson(storage: StorageLike | null, key: string, value: unknown, what: string): string | null {
   if (!storage) return `There is no storage here, so the ${what} will not be remembered.`;
   try {
     if (value === null) storage.removeItem(key);
     else storage.setItem(key, JSON.stringify(value));
     return null;
   } catch {
-    return `The ${what} could not be saved on this phone (storage full or blocked); it will be used until you close the app.`;
+    return `The ${what} could not be saved on this phone (storage full or blocked); what you set is used until you close the app.`;
   }
 }
 
 export const loadPosition = (s: StorageLike | null) => load(s, POSITION_KEY, 'last position', validPosition);
-export const savePosition = (s: StorageLike | null, p: StoredPosition) => save(s, POSITION_KEY, p, 'position');
+export const savePosition = (s: StorageLike | null, p: StoredPosition) => saveJson(s, POSITION_KEY, p, 'position');
 
 const validDeclination = (v: unknown): v is { declinationDeg: number } =>
   typeof v === 'object' && v !== null && finiteIn((v as { declinationDeg: unknown }).declinationDeg, -180, 180);
@@ -71,7 +73,7 @@ export const loadManualDeclination = (s: StorageLike | null) => {
   return { value: r.value?.declinationDeg ?? null, problem: r.problem };
 };
 export const saveManualDeclination = (s: StorageLike | null, declinationDeg: number | null) =>
-  save(s, DECLINATION_KEY, declinationDeg === null ? null : { declinationDeg }, 'declination');
+  saveJson(s, DECLINATION_KEY, declinationDeg === null ? null : { declinationDeg }, 'declination');
 
 /** localStorage, or null where even touching it throws (some privacy modes). */
 export function browserStorage(): StorageLike | null {

@@ -13,7 +13,7 @@ import { existsSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { nodeMagneticModel } from '../src/cli/node-model';
 import { type EngineSettings } from '../src/core';
-import { type WalkScores, TARGET_MAE_DEG, categoryOf, meetsTargets, scoreWalk } from '../src/eval/walks';
+import { type WalkScores, TARGET_MAE_DEG, categoryOf, median, meetsTargets, scoreWalk } from '../src/eval/walks';
 import { ROOT, SHARED_WALKS, loadWalks } from '../src/cli/walk-files';
 
 type Settings = Partial<EngineSettings>;
@@ -92,11 +92,6 @@ async function main(): Promise<void> {
   for (const u of users) process.stdout.write(`the defaults (candidate 0) on ${u}: ${summary(results[0].filter((r) => r.user === u))}\n`);
   const all = pick(() => true);
   process.stdout.write(`on everyone: candidate ${all} ${JSON.stringify(grid[all])}: ${summary(results[all])}\n`);
-}
-
-function median(xs: number[]): number {
-  const s = [...xs].sort((a, b) => a - b);
-  return s[s.length >> 1];
 }
 
 main().catch((e) => { process.stderr.write(`cross-validate: ${(e as Error).message}\n`); process.exit(1); });

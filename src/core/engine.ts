@@ -79,6 +79,20 @@ const START_LAG_RAD = 20 * RAD_PER_DEG;
 /** The tilt error below which the dip may teach the local field, rad (2°). */
 const TRUSTED_TILT_RAD = 2 * RAD_PER_DEG;
 
+/** The dip's slack is this many σ of the tilt the dip is measured against (a 3σ gate, as the others). */
+const DIP_SLACK_SIGMAS = 3;
+/** While gravity settles, dip slack per degree of its lag: a tilt error moves the measured dip by up to itself; twice that leaves a margin (chosen on the hold scenarios, issue #13). */
+const DIP_SLACK_PER_LAG = 2;
+/** A settling gravity is credited at least this much lag, degrees (chosen on the hold scenarios, issue #13). */
+const MIN_SETTLING_LAG_DEG = 5;
+/** The least hard-iron error a calibration is credited with, µT, however small its fit error. */
+const MIN_RESIDUAL_UT = 0.3;
+
+/** The time constant, s, of the share of readings whose strength is off the local field (magnetNear). */
+const OFF_SHARE_TAU_S = 30;
+/** Off that share of the time, the calibration is what is wrong, not a magnet (magnetNear). */
+const OFF_SHARE_NEW_CASE = 0.6;
+
 export class CompassEngine {
   readonly settings: EngineSettings;
   readonly state: EngineState = createEngineState();
@@ -322,10 +336,10 @@ export class CompassEngine {
    * Whether this reading's field is likely a magnet's: with a calibration in use and a local
    * field known, a strength further from it than `calibrationSampleShare` (stricter than the
    * interference gate: one reading in a magnet's field can pass that by chance and would bend the
-   * next fit), a flagged jump, or without a gyroscope a field the judge distrusts for any reason
-   * (a magnet carried with a tumbling phone keeps |B| where it was at some orientations; its dip
-   * gives it away; with a gyroscope the fused walks lose more samples than magnets). Unless the strength
-   * has been off for most of the last half minute: then the calibration itself is what is wrong
+   * next fit), a flagged jump, or without a gyroscope a flagged field while gravity is still
+   * settling (the dip of a magnet carried with a tumbling phone gives it away, but only against a
+   * gravity that has caught up). Unless the strength has been off for most of the last half
+   * minute (OFF_SHARE_NEW_CASE over OFF_SHARE_TAU_S): then the calibration itself is what is wrong
    * (a new case), and the samples are needed.
    */
   private magnetNear(tMs: number): boolean {
@@ -334,8 +348,8 @@ export class CompassEngine {
     const off = Math.abs(st.fieldUt - it.localFieldUt) > this.settings.calibrationSampleShare * it.localFieldUt;
     const dtS = Math.max(0, Math.min(1, (tMs - this.offShareTMs) / 1000));
     this.offShareTMs = tMs;
-    this.offShare += (1 - Math.exp(-dtS / 30)) * ((off ? 1 : 0) - this.offShare);
-    if (this.offShare > 0.6) return false;
+    this.offShare += (1 - Math.exp(-dtS / OFF_SHARE_TAU_S)) * ((off ? 1 : 0) - this.offShare);
+    if (this.offShare > OFF_SHARE_NEW_CASE) return false;
     return off || (it.fieldDisturbed && (it.fieldReason === 'sudden-change' || (!st.fused && gravitySettling(this.gravity, tMs))));
   }
 
@@ -384,7 +398,7 @@ export class CompassEngine {
     const floorRad = s.headingNoiseFloorDeg * RAD_PER_DEG;
     const sigmaRad = Math.sqrt(whiteRad * whiteRad + floorRad * floorRad * correlatedReadings(s.headingNoiseCorrelationS, dtS));
     const tiltSdDeg = tiltSdRad(att) * DEG_PER_RAD;
-    const r = this.fieldReading(tMs, 3 * tiltSdDeg, tiltSdRad(att) < TRUSTED_TILT_RAD);
+    const r = this.fieldReading(tMs, DIP_SLACK_SIGMAS * tiltSdDeg, tiltSdRad(att) < TRUSTED_TILT_RAD);
     r.gyro = true;
     // The gate judges one reading against how far one reading strays (not against the stretched
     // noise the gain uses for errors that persist): a bend that comes and goes is what it must catch.
@@ -440,8 +454,8 @@ export class CompassEngine {
     // The dip is measured against gravity; while gravity is still catching up with a new pose, the
     // dip is the lag's as much as the field's (a pose the phone has left must not judge the field).
     const settling = gravitySettling(gr, tMs);
-    const lagDeg = settling ? Math.max(gr.lagRad * DEG_PER_RAD, 5) : 0;
-    const r = this.fieldReading(tMs, 3 * shakeDeg + 2 * lagDeg, !settling && shakeDeg < TRUSTED_TILT_RAD * DEG_PER_RAD);
+    const lagDeg = settling ? Math.max(gr.lagRad * DEG_PER_RAD, MIN_SETTLING_LAG_DEG) : 0;
+    const r = this.fieldReading(tMs, DIP_SLACK_SIGMAS * shakeDeg + DIP_SLACK_PER_LAG * lagDeg, !settling && shakeDeg < TRUSTED_TILT_RAD * DEG_PER_RAD);
     r.gyro = false;
     r.innovationSigmas = NaN; r.innovationDeg = NaN; r.headingSdDeg = NaN; r.verifiable = false;
     const it = this.interference;
@@ -511,7 +525,7 @@ export class CompassEngine {
     const st = this.state, a = this.accuracyIn, cal = this.calibration;
     a.tMs = tMs;
     // The calibration's residual, as a hard-iron error in the horizontal field.
-    a.residualUt = cal.quality === 'none' ? this.settings.uncalibratedResidualUt : Math.max(0.3, (cal.fitErrorPercent / 100) * cal.fieldStrengthUt);
+    a.residualUt = cal.quality === 'none' ? this.settings.uncalibratedResidualUt : Math.max(MIN_RESIDUAL_UT, (cal.fitErrorPercent / 100) * cal.fieldStrengthUt);
     a.fieldUt = st.fieldUt;
     a.horizontalFieldUt = this.tilt.horizontalFieldUt;
     a.dipDeg = st.dipDeg;

@@ -1,4 +1,5 @@
 /** The position and declination dialog: parses what is typed, says what is wrong, hands on what is right. */
+import { byId } from '../page/dom';
 
 /** A number typed by hand: "60.17", "-33,9" (decimal comma), " 9.5 "; null when it is not one or out of range. */
 export function parseDegrees(text: string, min: number, max: number): number | null {
@@ -16,16 +17,15 @@ export interface SettingsHandlers {
 }
 
 export function wireSettings(h: SettingsHandlers): void {
-  const q = <T extends Element>(id: string) => document.getElementById(id) as unknown as T;
-  const dialog = q<HTMLDialogElement>('settings');
-  const error = q<HTMLElement>('settings-error');
-  const lat = q<HTMLInputElement>('lat'), lon = q<HTMLInputElement>('lon'), decl = q<HTMLInputElement>('declination');
-  q<HTMLButtonElement>('open-settings').addEventListener('click', () => {
+  const dialog = byId<HTMLDialogElement>('settings');
+  const error = byId<HTMLElement>('settings-error');
+  const lat = byId<HTMLInputElement>('lat'), lon = byId<HTMLInputElement>('lon'), decl = byId<HTMLInputElement>('declination');
+  byId<HTMLButtonElement>('open-settings').addEventListener('click', () => {
     error.textContent = '';
-    q<HTMLElement>('position-now').textContent = h.describePosition();
+    byId<HTMLElement>('position-now').textContent = h.describePosition();
     dialog.showModal();
   });
-  q<HTMLButtonElement>('save-position').addEventListener('click', () => {
+  byId<HTMLButtonElement>('save-position').addEventListener('click', () => {
     const la = parseDegrees(lat.value, -90, 90), lo = parseDegrees(lon.value, -180, 180);
     if (la === null || lo === null) {
       error.textContent = 'Enter the latitude as a number from −90 to 90 and the longitude from −180 to 180 (for example 60.17 and 24.94).';
@@ -34,7 +34,7 @@ export function wireSettings(h: SettingsHandlers): void {
     h.setPosition(la, lo);
     dialog.close();
   });
-  q<HTMLButtonElement>('save-declination').addEventListener('click', () => {
+  byId<HTMLButtonElement>('save-declination').addEventListener('click', () => {
     const d = parseDegrees(decl.value, -180, 180);
     if (d === null) {
       error.textContent = 'Enter the declination in degrees, east positive, west negative (for example 9.5 or −26).';
@@ -43,7 +43,7 @@ export function wireSettings(h: SettingsHandlers): void {
     h.setDeclination(d);
     dialog.close();
   });
-  q<HTMLButtonElement>('auto-declination').addEventListener('click', () => {
+  byId<HTMLButtonElement>('auto-declination').addEventListener('click', () => {
     decl.value = '';
     h.setDeclination(null);
     dialog.close();

@@ -1,25 +1,14 @@
 /**
- * The engine's settings (with their units and where the numbers come from) and the state it
- * keeps for a host to draw. The worker protocol imports the state's type from here.
+ * The state the engine keeps for a host to draw, and the names of its sources. The worker
+ * protocol imports the state's type from here; the settings are in engine-settings.ts.
  */
-import type { AccuracySettings } from './accuracy';
-import type { AttitudeSettings } from './attitude';
-import type { AxisSelectSettings } from './axis-select';
 import type { CalibrationQuality } from './calibration/model';
-import type { CalibratorSettings, Refusal } from './calibration/calibrator';
-import type { CourseSettings } from './course';
+import type { Refusal } from './calibration/calibrator';
 import type { FieldAtPoint } from './declination';
-import type { Axis, AxisMode, ScreenAngleDeg } from './frames';
-import type { GravitySettings } from './gravity';
-import type { HeadingFilterSettings } from './heading-filter';
-import type { InterferenceReason, InterferenceSettings } from './interference';
-import type { PlatformJudgeSettings } from './platform-judge';
-import { type ReadingCheckSettings, type SkipReason, defaultReadingCheckSettings } from './reading-check';
-import type { RewindSettings } from './rewind';
-import type { StillnessSettings } from './stillness';
-import { type TiltSettings, defaultTiltSettings } from './tilt';
+import type { Axis, ScreenAngleDeg } from './frames';
+import type { InterferenceReason } from './interference';
+import type { SkipReason } from './reading-check';
 
-export type Formulation = 'vector' | 'euler';
 /** Where the heading comes from: the raw field, one of the platform's own compasses, or the GNSS course. */
 export type HeadingSource = 'magnetometer' | 'absolute-orientation' | 'deviceorientationabsolute' | 'webkit' | 'gnss' | 'none';
 /** The sensor sources a page can start (every heading source but the course and none). */
@@ -30,140 +19,6 @@ export type FusedSource = 'absolute-orientation' | 'deviceorientationabsolute';
 export type PlatformSource = FusedSource | 'webkit';
 /** `offer`: a reliable GNSS course is reported beside the compass; `vehicle`: it is shown instead. */
 export type CourseMode = 'offer' | 'vehicle';
-
-export interface EngineSettings {
-  axisMode: AxisMode;
-  formulation: Formulation;
-  gravity: Partial<GravitySettings>;
-  /** An accelerometer reading older than this is too stale to tilt-compensate with, ms. */
-  maxGravityAgeMs: number;
-  /**
-   * Hard-iron error assumed to remain when no calibration has been fitted, µT: the browser's
-   * `Magnetometer` is already calibrated by the OS, to about this (Android's hub: ~5 µT bound).
-   */
-  uncalibratedResidualUt: number;
-  filter: Partial<HeadingFilterSettings>;
-  tilt: TiltSettings;
-  axis: Partial<AxisSelectSettings>;
-  readings: ReadingCheckSettings;
-  /** Interference gates with the gyroscope fused, and without it (see interference.ts). */
-  interference: Partial<InterferenceSettings>;
-  interferenceWithoutGyro: Partial<InterferenceSettings>;
-  /** Fuse the gyroscope when there is one (`compass replay --no-gyro` leaves it out). */
-  gyroFusion: boolean;
-  attitude: Partial<AttitudeSettings>;
-  /**
-   * How much the accelerometer's direction is believed in the fusion, 1σ per reading: at least
-   * `floorRad`, `spreadShare` times its scatter about its own mean in the world frame, and
-   * `shakeShare` times the tilt the present shaking of |a| can make (the same for every reading of
-   * a stretch; see attitude.ts); and as errors that persist for `correlationS` (a step, a swing).
-   */
-  accelDirection: { floorRad: number; spreadShare: number; shakeShare: number; correlationS: number };
-  /**
-   * The field's heading noise in the fusion: the magnetometer's own noise (µT, across the
-   * horizontal field) and a floor for what the model of it leaves out, degrees, which persists
-   * for about `headingNoiseCorrelationS`.
-   */
-  magnetometerNoiseUt: number;
-  headingNoiseFloorDeg: number;
-  headingNoiseCorrelationS: number;
-  /** How far one field reading's heading may stray beyond its white noise before the innovation gate counts it, 1σ, degrees. */
-  innovationGateFloorDeg: number;
-  /** When the phone lies still (stillness.ts) its gyroscope reads the bias, with this noise, rad/s. */
-  stillness: Partial<StillnessSettings>;
-  zeroRateSdRadS: number;
-  /** When a disturbance begins, the heading is re-processed from this long before, without the field, s. */
-  rewindS: number;
-  rewind: Partial<RewindSettings>;
-  /** Without a gyroscope a distrusted field holds the heading for at most this long; then it is followed, flagged, s. */
-  maxHoldS: number;
-  /** ... unless it is bent further than this from the local field (as a heading error): then there is no heading, degrees. */
-  maxFollowBendDeg: number;
-  /** A heading whose stated accuracy would be wider than this is no heading: nothing is drawn, degrees. */
-  maxAccuracyDeg: number;
-  /** A gyroscope reading older than this at a magnetometer reading means there is no gyroscope now, ms. */
-  maxGyroAgeMs: number;
-  /**
-   * The platform's own fused attitude (AbsoluteOrientationSensor, DeviceOrientation, iOS's
-   * compass) as the measurement the gyroscope fusion corrects itself by, on the default paths:
-   * its "up" (1σ, rad, persisting for `tiltCorrelationS`), its heading (1σ at least, degrees,
-   * persisting for `headingCorrelationS`; iOS's own accuracy, times `accuracyShare`, where it is
-   * more), judged against the gyroscope with `judge` (interference.ts's innovation settings).
-   */
-  platform: Partial<PlatformFusionSettings>;
-  /** Which platform headings are believed, judged against the gyroscope (platform-judge.ts). */
-  platformJudge: Partial<PlatformJudgeSettings>;
-  courseMode: CourseMode;
-  course: Partial<CourseSettings>;
-  accuracy: Partial<AccuracySettings>;
-  /** Calibrate in the background from the raw readings (`compass replay --no-calibration` turns it off). */
-  backgroundCalibration: boolean;
-  calibrator: Partial<CalibratorSettings>;
-  /** A reading teaches the calibration only within this share of the local field's strength (when both are known). */
-  calibrationSampleShare: number;
-}
-
-export interface PlatformFusionSettings {
-  tiltSdRad: number;
-  tiltCorrelationS: number;
-  headingNoiseDeg: number;
-  headingCorrelationS: number;
-  accuracyShare: number;
-  /** Whether the gyroscope's bias learns from the platform's heading (else only from stillness and tilt). */
-  learnBias: boolean;
-  /** How far one platform heading may stray before the gyroscope's judge counts it, 1σ, degrees. */
-  gateFloorDeg: number;
-  /** Agreement verifies the heading only from this long after the attitude started, s. */
-  verifiableAfterS: number;
-}
-
-export const defaultPlatformFusionSettings: Readonly<PlatformFusionSettings> = {
-  tiltSdRad: 0.02,
-  tiltCorrelationS: 0.5,
-  headingNoiseDeg: 2,
-  headingCorrelationS: 2,
-  accuracyShare: 0.5,
-  learnBias: false,
-  gateFloorDeg: 8,
-  verifiableAfterS: 2,
-};
-
-export const defaultEngineSettings: Readonly<EngineSettings> = {
-  axisMode: 'auto',
-  formulation: 'vector',
-  gravity: {},
-  maxGravityAgeMs: 1000,
-  uncalibratedResidualUt: 2,
-  filter: {},
-  tilt: defaultTiltSettings,
-  axis: {},
-  readings: defaultReadingCheckSettings,
-  interference: {},
-  interferenceWithoutGyro: {},
-  gyroFusion: true,
-  attitude: {},
-  accelDirection: { floorRad: 0.02, spreadShare: 2, shakeShare: 1, correlationS: 0.25 },
-  magnetometerNoiseUt: 1,
-  headingNoiseFloorDeg: 2,
-  headingNoiseCorrelationS: 2,
-  innovationGateFloorDeg: 8,
-  stillness: {},
-  zeroRateSdRadS: 0.005,
-  rewindS: 2,
-  rewind: {},
-  maxHoldS: 3,
-  maxFollowBendDeg: 60,
-  maxAccuracyDeg: 90,
-  maxGyroAgeMs: 250,
-  platform: {},
-  platformJudge: {},
-  courseMode: 'offer',
-  course: {},
-  accuracy: {},
-  backgroundCalibration: true,
-  calibrator: {},
-  calibrationSampleShare: 0.1,
-};
 
 export interface SkipCounts {
   magnetometer: number;

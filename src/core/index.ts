@@ -6,6 +6,7 @@
  */
 export { CompassEngine, G } from './engine';
 export * from './engine-state';
+export * from './engine-settings';
 export { replayTrace, type ReplayOptions } from './replay';
 export { MAX_TRACE_ROWS, type Trace, TraceError, type TraceStream, readTrace, traceToJson, truthAt } from './trace';
 export { DeclinationInputError, type FieldAtPoint, type MagneticModel, createMagneticModel } from './declination';

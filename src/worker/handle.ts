@@ -108,7 +108,7 @@ export function handle(ws: WorkerState, msg: ToWorker): FromWorker | null {
       ws.announcedVersion = e.state.calibrationVersion; // the page knows this one
       return { type: 'state', state: drawState(ws) };
     case 'course-mode':
-      e.settings.courseMode = msg.mode === 'vehicle' ? 'vehicle' : 'offer';
+      e.setCourseMode(msg.mode === 'vehicle' ? 'vehicle' : 'offer');
       return { type: 'state', state: drawState(ws) };
     case 'guided':
       ws.guided = msg.on;

@@ -11,8 +11,8 @@ import { attitude, headingError, readings, referenceDevice, rng, trueHeadingOf, 
 const FIELD = worldField(0, 60, 48);
 
 /** The engine's learned gyroscope bias, rad/s (its fusion state, read for the test). */
-function biasOf(e: CompassEngine): Float64Array {
-  return (e as unknown as { attitude: { biasRadS: Float64Array } }).attitude.biasRadS;
+function biasOf(e: CompassEngine): Readonly<Float64Array> {
+  return e.gyroBiasRadS;
 }
 
 /** A device-frame disturbance that turns the horizontal field by about `deg` (a bent field). */

@@ -5,7 +5,7 @@
  */
 import { describe, expect, it } from 'vitest';
 import { CompassEngine } from '../../src/core/engine';
-import { defaultEngineSettings } from '../../src/core/engine';
+import { defaultTiltCompassSettings } from '../../src/core/paths/tilt-compass';
 import { createFieldReading, createInterference, defaultInterferenceSettings, judgeInterference } from '../../src/core/interference';
 import { nodeMagneticModel } from '../../src/cli/node-model';
 import { attitude, headingError, readings, referenceDevice, rng, trueHeadingOf, worldField } from '../../src/sim/scenario';
@@ -83,12 +83,12 @@ describe('interference', () => {
         expect(d.every(within)).toBe(true);
       } else {
         // Held for the first seconds (the sway shows as error, inside the stated accuracy) ...
-        const held = during(o, 10, 10 + defaultEngineSettings.maxHoldS);
+        const held = during(o, 10, 10 + defaultTiltCompassSettings.maxHoldS);
         expect(new Set(held.map((x) => x.heading)).size).toBe(1);
         expect(held.every(within)).toBe(true);
         // ... then this field (a disturbance of at least 25 µT beside a 14 µT horizontal field) is
         // too bent to follow: no heading, and the reason, rather than a needle 150° off.
-        const after = during(o, 10 + defaultEngineSettings.maxHoldS + 0.5, 25);
+        const after = during(o, 10 + defaultTiltCompassSettings.maxHoldS + 0.5, 25);
         expect(after.every((x) => x.heading === null && x.noHeading === 'disturbed-field')).toBe(true);
       }
       // Cleared within a couple of seconds of the magnet going, and no jump on the way back:
@@ -103,7 +103,7 @@ describe('interference', () => {
     // Along the device's z, which is nearly vertical: the strength is 28% off, the direction barely.
     const magnet = (tS: number): [number, number, number] => (tS >= 10 && tS < 30 ? [0, 0, -15] : ZERO);
     const o = run(false, magnet, GRENOBLE);
-    const following = during(o, 10 + defaultEngineSettings.maxHoldS + 0.5, 30);
+    const following = during(o, 10 + defaultTiltCompassSettings.maxHoldS + 0.5, 30);
     // Not a frozen needle: it moves with the swaying phone again.
     const headings = following.map((x) => x.heading!);
     expect(Math.max(...headings) - Math.min(...headings)).toBeGreaterThan(10);

@@ -11,14 +11,21 @@
  */
 import { execFileSync } from 'node:child_process';
 import { createHash } from 'node:crypto';
-import { existsSync, mkdtempSync, readdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { copyFileSync, existsSync, mkdirSync, mkdtempSync, readdirSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { gunzipSync } from 'node:zlib';
 
 const root = new URL('..', import.meta.url).pathname;
-const bin = join(root, 'bin', 'compass.mjs');
 const tmp = mkdtempSync(join(tmpdir(), 'digest-'));
+// The command bundled once (bin/compass.mjs rebuilds it when a source is newer), then run from a
+// copy of its own, so that editing the sources while this runs cannot mix two versions.
+execFileSync(process.execPath, [join(root, 'bin', 'compass.mjs'), 'declination', '--lat', '0', '--lon', '0', '--date', '2026-01-01'], { stdio: 'ignore' });
+const frozen = join(root, 'node_modules', `.compass-digest-${process.pid}`);
+mkdirSync(frozen, { recursive: true });
+const bin = join(frozen, 'compass.mjs');
+copyFileSync(join(root, 'node_modules', '.compass-cli', 'compass.mjs'), bin);
+process.on('exit', () => rmSync(frozen, { recursive: true, force: true }));
 const compass = (args) => execFileSync(process.execPath, [bin, ...args], { maxBuffer: 1 << 30, stdio: ['ignore', 'pipe', 'pipe'] });
 const digest = (buf) => createHash('sha256').update(buf).digest('hex').slice(0, 16);
 

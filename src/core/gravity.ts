@@ -4,6 +4,7 @@
  * acceleration not taken as gravity; and how hard the phone is being shaken, which sets how much
  * the accelerometer's direction is believed (here and in the gyroscope fusion).
  */
+import { EVERY_STEP, RESTART_AFTER_1S, type StepRule, lowPassGain, restartAfter } from './low-pass';
 
 /** Standard gravity, m/s² (the CGPM's 9.80665, the unit of the W3C sensors' "g"). */
 export const G = 9.80665;
@@ -43,6 +44,8 @@ export const defaultGravitySettings: Readonly<GravitySettings> = {
 
 export interface GravityState {
   readonly settings: GravitySettings;
+  /** A gap longer than `maxGapS` starts the estimates afresh. */
+  readonly gapRule: StepRule;
   /** The estimate, m/s², device frame (up when still). */
   readonly g: Float64Array;
   have: boolean;
@@ -70,7 +73,8 @@ export interface GravityState {
 }
 
 export function createGravity(settings: Partial<GravitySettings> = {}): GravityState {
-  return { settings: { ...defaultGravitySettings, ...settings }, g: new Float64Array(3), have: false, lastTMs: -Infinity, shakeVar: 0, discounted: 0, slowDirection: new Float64Array(3), scatterVar: 0, pose: new Float64Array(3), lagRad: 0, settleUntilTMs: -Infinity };
+  const merged = { ...defaultGravitySettings, ...settings };
+  return { settings: merged, gapRule: restartAfter(merged.maxGapS), g: new Float64Array(3), have: false, lastTMs: -Infinity, shakeVar: 0, discounted: 0, slowDirection: new Float64Array(3), scatterVar: 0, pose: new Float64Array(3), lagRad: 0, settleUntilTMs: -Infinity };
 }
 
 export function resetGravity(s: GravityState): void {
@@ -84,7 +88,7 @@ export function updateGravity(s: GravityState, tMs: number, x: number, y: number
   const dtS = (tMs - s.lastTMs) / 1000;
   const norm = Math.sqrt(x * x + y * y + z * z);
   const dev = norm - G;
-  const k = dtS > 0 && dtS < st.maxGapS ? 1 - Math.exp(-dtS / st.shakeTimeConstantS) : 1;
+  const k = lowPassGain(dtS, st.shakeTimeConstantS, s.gapRule);
   s.shakeVar += k * (dev * dev - s.shakeVar);
   if (norm > 0) {
     const d = s.slowDirection;
@@ -105,7 +109,7 @@ export function updateGravity(s: GravityState, tMs: number, x: number, y: number
   } else {
     const notGravity = norm < st.freeFallG * G || norm > st.shockG * G;
     if (notGravity) s.discounted++;
-    const a = notGravity || !(dtS > 0) ? 0 : 1 - Math.exp(-dtS / st.timeConstantS);
+    const a = notGravity ? 0 : lowPassGain(dtS, st.timeConstantS, EVERY_STEP);
     g[0] += a * (x - g[0]); g[1] += a * (y - g[1]); g[2] += a * (z - g[2]);
     // A new pose (the direction moved, |a| did not): follow it rather than average it in.
     const pn = Math.hypot(p[0], p[1], p[2]);
@@ -114,7 +118,7 @@ export function updateGravity(s: GravityState, tMs: number, x: number, y: number
     // (Not while the phone is being shaken: a walker's sway passes through |a| = g twice a step.)
     const turning = s.lagRad > st.followLagRad && Math.abs(dev) < st.followShare * G && Math.sqrt(s.shakeVar) < st.followShare * G;
     if (turning) s.settleUntilTMs = tMs + st.settleS * 1000;
-    const ap = notGravity || !(dtS > 0) ? 0 : 1 - Math.exp(-dtS / (turning ? st.followTimeConstantS : st.timeConstantS));
+    const ap = notGravity ? 0 : lowPassGain(dtS, turning ? st.followTimeConstantS : st.timeConstantS, EVERY_STEP);
     p[0] += ap * (x - p[0]); p[1] += ap * (y - p[1]); p[2] += ap * (z - p[2]);
   }
   s.lastTMs = tMs;
@@ -159,7 +163,7 @@ export function createDirectionSpread(timeConstantS = 1): DirectionSpread {
 export function updateDirectionSpread(s: DirectionSpread, tMs: number, rx: number, ry: number): number {
   const dtS = (tMs - s.lastTMs) / 1000;
   s.lastTMs = tMs;
-  const k = dtS > 0 && dtS < 1 ? 1 - Math.exp(-dtS / s.timeConstantS) : 1;
+  const k = lowPassGain(dtS, s.timeConstantS, RESTART_AFTER_1S);
   const m = s.mean;
   if (k === 1) { m[0] = rx; m[1] = ry; s.variance = 0; return 0; }
   const dx = rx - m[0], dy = ry - m[1];

@@ -22,6 +22,7 @@
  * than averages: readings of a pose still being measured are not the rest it will settle to.
  */
 import { angleDiffDeg, wrap360 } from './angles';
+import { lowPassGain } from './low-pass';
 
 export type HeadingFilterKind = 'an4248' | 'adaptive';
 
@@ -137,9 +138,9 @@ export function updateHeadingFilter(f: HeadingFilterState, tMs: number, headingD
   f.lastTMs = tMs;
   if (dtS === 0) return filteredHeadingDeg(f);
   if (s.kind === 'an4248') {
-    f.headingDeg += (1 - Math.exp(-dtS / s.timeConstantS)) * angleDiffDeg(headingDeg, f.headingDeg);
+    f.headingDeg += lowPassGain(dtS, s.timeConstantS) * angleDiffDeg(headingDeg, f.headingDeg);
   } else {
-    const aFast = 1 - Math.exp(-dtS / s.fastTimeConstantS);
+    const aFast = lowPassGain(dtS, s.fastTimeConstantS);
     const predicted = f.fastDeg + f.rateDegS * dtS;
     const dFast = angleDiffDeg(headingDeg, predicted);
     f.fastDeg = predicted + aFast * dFast;
@@ -175,7 +176,7 @@ export function updateHeadingFilter(f: HeadingFilterState, tMs: number, headingD
       f.headingDeg = f.fastDeg;
     } else {
       f.restS += dtS;
-      const perReadingRate = 1 - Math.exp(-(Number.isFinite(f.intervalS) ? f.intervalS : dtS) / s.noiseTimeConstantS);
+      const perReadingRate = lowPassGain(Number.isFinite(f.intervalS) ? f.intervalS : dtS, s.noiseTimeConstantS);
       if (!over) f.rateVarDeg2S2 += perReadingRate * (f.rateDegS * f.rateDegS - f.rateVarDeg2S2);
       f.rateDegS *= Math.exp(-dtS / s.restRateTimeConstantS);
       // Running mean since the phone stopped (α = Δt / time at rest), never longer than the cap.
@@ -184,7 +185,7 @@ export function updateHeadingFilter(f: HeadingFilterState, tMs: number, headingD
       // Learn the noise only at rest, over a few seconds, and robustly (one innovation counts
       // for at most 3σ): a jump the detector missed must not inflate the noise.
       const capDeg2 = 9 * Math.max(f.noiseVarDeg2, s.noiseFloorDeg ** 2);
-      const perReading = 1 - Math.exp(-(Number.isFinite(f.intervalS) ? f.intervalS : dtS) / s.noiseTimeConstantS);
+      const perReading = lowPassGain(Number.isFinite(f.intervalS) ? f.intervalS : dtS, s.noiseTimeConstantS);
       f.noiseVarDeg2 += perReading * (Math.min(dFast * dFast, capDeg2) - f.noiseVarDeg2);
     }
   }

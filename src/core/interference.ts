@@ -17,6 +17,10 @@
  *   not the field, was wrong (it started inside a disturbance); a heading that a clean field has
  *   confirmed waits much longer, so a lasting disturbance cannot take over a good heading.
  */
+import { CLAMP_TO_1S, type StepRule, lowPassGain } from './low-pass';
+
+/** The short average follows readings up to 5 s apart; after a longer gap it is seeded afresh (below), not averaged. */
+const AVERAGE_STEP: StepRule = { maxStepS: 5, maxIncluded: true, gapGain: 0, noStepGain: 0 };
 
 export interface InterferenceSettings {
   /** |B| may differ from the local field's strength by this share. */
@@ -230,7 +234,7 @@ export function judgeInterference(s: InterferenceState, r: FieldReading): boolea
   // The short average, for sudden changes: it follows every reading, bad or not.
   if (!Number.isFinite(s.averageFieldUt) || !(dtS > 0) || dtS > 5) s.averageFieldUt = r.fieldUt;
   const jumped = Math.abs(r.fieldUt - s.averageFieldUt) > st.jumpUt;
-  if (dtS > 0 && dtS <= 5) s.averageFieldUt += (1 - Math.exp(-dtS / st.averageTimeConstantS)) * (r.fieldUt - s.averageFieldUt);
+  s.averageFieldUt += lowPassGain(dtS, st.averageTimeConstantS, AVERAGE_STEP) * (r.fieldUt - s.averageFieldUt);
   // The local field is seeded by the first field that could be the Earth's here; learned quickly
   // at first (a running mean), a seed caught on a magnet's way past is soon outvoted.
   if (!Number.isFinite(s.localFieldUt) && !reason) seed(s, r);
@@ -310,7 +314,7 @@ export function judgeInterference(s: InterferenceState, r: FieldReading): boolea
   // with the time constant, so that walking from room to room is followed.
   if (s.use && !reason && Number.isFinite(s.localFieldUt)) {
     s.localReadings++;
-    const k = Math.max(1 / s.localReadings, dtS > 0 ? 1 - Math.exp(-Math.min(dtS, 1) / st.referenceTimeConstantS) : 0);
+    const k = Math.max(1 / s.localReadings, lowPassGain(dtS, st.referenceTimeConstantS, CLAMP_TO_1S));
     const dB = r.fieldUt - s.localFieldUt;
     s.localFieldUt += k * dB;
     s.localFieldVarUt2 += k * (dB * dB - s.localFieldVarUt2);

@@ -9,6 +9,7 @@
  * field, not the accelerometer; the field's horizontal part, because under a steep dip the whole
  * field hardly moves when the phone turns about the vertical). Nothing here allocates.
  */
+import { RESTART_AFTER_1S, lowPassGain } from './low-pass';
 
 export interface StillnessSettings {
   /** Time constant of the running means and spreads, s. */
@@ -62,7 +63,7 @@ export function resetStillness(s: StillnessState): void {
 }
 
 function weight(s: StillnessState, dtS: number): number {
-  return dtS > 0 && dtS < 1 ? 1 - Math.exp(-dtS / s.settings.windowS) : 1;
+  return lowPassGain(dtS, s.settings.windowS, RESTART_AFTER_1S);
 }
 
 export function noteGyroForStillness(s: StillnessState, tMs: number, x: number, y: number, z: number): void {

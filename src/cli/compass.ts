@@ -39,8 +39,8 @@ function sourceName(s: EngineState): string {
  * in the contract's key order; built by hand for speed. The orientation path uses no
  * magnetometer calibration: `calibration` is "none" there.
  */
-export function replayLine(s: EngineState, orientation = false): string {
-  return `{"t":${num(s.tMs, 3)},"heading":${num(s.headingDeg, 3)},"magneticHeading":${num(s.magneticHeadingDeg, 3)},"declination":${num(s.declinationDeg, 3)},"axis":"${s.axis}","calibration":"${orientation ? 'none' : s.calibration}","accuracyDeg":${num(s.accuracyDeg, 2)},"disturbed":${s.disturbed},"source":"${orientation && s.source !== 'gnss' ? 'orientation' : sourceName(s)}"}\n`;
+export function replayLine(s: EngineState, orientation = false, tMs = s.tMs): string {
+  return `{"t":${num(tMs, 3)},"heading":${num(s.headingDeg, 3)},"magneticHeading":${num(s.magneticHeadingDeg, 3)},"declination":${num(s.declinationDeg, 3)},"axis":"${s.axis}","calibration":"${orientation ? 'none' : s.calibration}","accuracyDeg":${num(s.accuracyDeg, 2)},"disturbed":${s.disturbed},"source":"${orientation && s.source !== 'gnss' ? 'orientation' : sourceName(s)}"}\n`;
 }
 
 function cmdReplay(args: string[], out: StdoutWriter): void {
@@ -58,7 +58,7 @@ function cmdReplay(args: string[], out: StdoutWriter): void {
   if (!trace.location && !trace.geolocation) process.stderr.write('compass: the trace has no location, so only magnetic headings are given\n');
   const engine = new CompassEngine({ axisMode: axis, backgroundCalibration: background, courseMode: values.vehicle === true ? 'vehicle' : 'offer' }, nodeMagneticModel());
   if (start) engine.setCalibration(start);
-  replayTrace(trace, engine, (state) => out.write(replayLine(state, orientation)), { noGyro: values['no-gyro'] === true, source });
+  replayTrace(trace, engine, (state, _used, rowTMs) => out.write(replayLine(state, orientation, rowTMs)), { noGyro: values['no-gyro'] === true, source });
   if (engine.state.field?.outOfRange) process.stderr.write(`compass: the date is outside ${engine.state.field.model}'s validity; declination is extrapolated\n`);
   const c = engine.calibration;
   if (orientation) process.stderr.write(`compass: the platform's orientation${values['no-gyro'] === true || !trace.gyroscope ? ' alone' : ' with the gyroscope fused'}; no magnetometer calibration on this path\n`);

@@ -19,6 +19,7 @@ import type { CalibrationFeedSettings } from './parts/calibration-feed';
 import type { HeadingSettings } from './parts/heading-correction';
 import type { LocalFieldSettings } from './parts/local-field';
 import type { ReadingAgeSettings } from './parts/reading-clocks';
+import type { RefusalSettings } from './parts/refusals';
 import type { FieldFusionSettings } from './paths/field-fused';
 import type { PlatformFusionSettings } from './paths/platform';
 import type { TiltCompassSettings } from './paths/tilt-compass';
@@ -41,6 +42,8 @@ export interface EngineSettings {
 
   /** What a reading must look like to be used (reading-check.ts). */
   readings: Partial<ReadingCheckSettings>;
+  /** When refused readings mean no heading, and how a unit error is told (parts/refusals.ts). */
+  refusals: Partial<RefusalSettings>;
   /** How old the accelerometer and the gyroscope may be at a heading measurement (parts/reading-clocks.ts). */
   ages: Partial<ReadingAgeSettings>;
   gravity: Partial<GravitySettings>;
@@ -82,6 +85,7 @@ export const defaultEngineSettings: Readonly<EngineSettings> = {
   backgroundCalibration: true,
   courseMode: 'offer',
   readings: {},
+  refusals: {},
   ages: {},
   gravity: {},
   tilt: {},

@@ -40,7 +40,19 @@ export type NoHeadingReason =
    * The field is disturbed and nothing says where north is: it has not been the Earth's since
    * the compass started, or (without a gyroscope) it is bent too far to follow after the hold.
    */
-  | 'disturbed-field';
+  | 'disturbed-field'
+  /** The magnetometer has been reading more than it can (saturated) for a second or more. */
+  | 'saturated-magnetometer'
+  /** The magnetometer has been reading exact zeros. */
+  | 'zero-magnetometer'
+  /** The magnetometer has been sending values that are not numbers (NaN, Infinity). */
+  | 'magnetometer-not-a-number'
+  /** The magnetometer's timestamps have been running backwards. */
+  | 'time-backwards'
+  /** The magnetometer reads about 1000× (nT) or 1/100 (gauss) of the Earth's field: not in µT. */
+  | 'likely-unit-error'
+  /** The accelerometer reads about 1/9.81 of gravity: in g, not m/s². */
+  | 'accelerometer-unit-error';
 
 /** What a host draws. One object, reused: copy what you keep. */
 export interface EngineState {

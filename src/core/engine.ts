@@ -30,6 +30,7 @@ import { feedCalibration, keepFromCalibration, useCalibration } from './parts/ca
 import { useGyroAttitude } from './parts/heading-correction';
 import { type EngineParts, createEngineParts } from './parts/parts';
 import { restartClocks } from './parts/reading-clocks';
+import { accelInG, clearRefused, noteAccelSize, noteRefused, refusalReason } from './parts/refusals';
 import { withholdHeading } from './parts/reference-heading';
 import { refreshDeclination, refreshTrueHeading } from './parts/true-north';
 import { fieldFusedHeading, fieldFusionReady } from './paths/field-fused';
@@ -67,7 +68,7 @@ export class CompassEngine {
     const why = checkVector(tMs, gr.lastTMs, x, y, z, p.readings.maxAccelMs2, p.readings.clockResetMs);
     if (why) return this.skip('accelerometer', why);
     if (tMs < gr.lastTMs) this.clockReset();
-    updateGravity(gr, tMs, x, y, z);
+    noteAccelSize(p.refusals, tMs, updateGravity(gr, tMs, x, y, z));
     noteAccelForStillness(p.stillness, tMs, x, y, z);
     p.state.discounted.accelerometer = gr.discounted;
     tiltFromAccelerometer(p, tMs, x, y, z);
@@ -140,8 +141,9 @@ export class CompassEngine {
    */
   magnetometer(tMs: number, x: number, y: number, z: number): boolean {
     const p = this.p, st = this.state, gr = p.gravity, m = p.scratch.magUt;
-    const why = checkVector(tMs, p.clocks.magTMs, x, y, z, p.readings.maxFieldUt, p.readings.clockResetMs);
-    if (why) return this.skip('magnetometer', why);
+    const why = checkVector(tMs, p.clocks.magTMs, x, y, z, p.readings.maxFieldUt, p.readings.clockResetMs) ?? this.unitCheck(x, y, z);
+    if (why) return this.refuseMagnetometer(tMs, why, x, y, z);
+    clearRefused(p.refusals);
     if (tMs < p.clocks.magTMs) this.clockReset();
     p.clocks.magTMs = tMs;
     if (isFrozen(p.frozen, tMs, x, y, z, p.readings.frozenAfterMs)) {
@@ -153,6 +155,7 @@ export class CompassEngine {
     applyCalibration(m, m, p.feed.calibration);
     if (!gr.have) { feedCalibration(p, tMs, x, y, z); return withholdHeading(p, 'no-accelerometer'); }
     if (tMs - gr.lastTMs > p.clocks.settings.maxGravityAgeMs) return withholdHeading(p, 'stale-accelerometer');
+    if (accelInG(p.refusals, gr.lastTMs)) return withholdHeading(p, 'accelerometer-unit-error');
     const fuse = useGyroAttitude(p, tMs, 'magnetometer') && fieldFusionReady(p);
     const ok = fuse ? fieldFusedHeading(p, tMs, m) : tiltCompassHeading(p, tMs, m);
     // A field whose strength is not the local one's is a magnet's, not the phone's: it teaches the
@@ -161,6 +164,21 @@ export class CompassEngine {
     if (!ok) return false;
     refreshTrueHeading(p);
     return true;
+  }
+
+  /** A field of the size the Earth's has in another unit (gauss: about a hundredth) is refused as such. */
+  private unitCheck(x: number, y: number, z: number): SkipReason | null {
+    const expectedUt = this.state.field ? this.state.field.totalIntensityUt : NaN;
+    return Math.hypot(x, y, z) < this.p.refusals.settings.gaussRatio[1] * (expectedUt > 0 ? expectedUt : this.p.refusals.settings.typicalFieldUt) ? 'out-of-range' : null;
+  }
+
+  /** A refused magnetometer reading: counted, and once they run on, no heading with the reason (never the last one left standing). */
+  private refuseMagnetometer(tMs: number, why: SkipReason, x: number, y: number, z: number): false {
+    const p = this.p;
+    this.skip('magnetometer', why);
+    const reason = refusalReason(p.refusals.settings, why, Math.hypot(x, y, z), this.state.field ? this.state.field.totalIntensityUt : NaN);
+    if (noteRefused(p.refusals, tMs, reason)) withholdHeading(p, reason);
+    return false;
   }
 
   /**

@@ -19,12 +19,13 @@ export interface ReplayOptions {
 
 /**
  * Calls `onHeading` after every heading reading (a magnetometer reading, or with
- * `source: 'orientation'` an orientation row) with the engine's state.
+ * `source: 'orientation'` an orientation row) with the engine's state, whether the engine used
+ * the reading, and the row's own time (a refused row's state still holds the last used time).
  */
 export function replayTrace(
   trace: Trace,
   engine: CompassEngine,
-  onHeading: (state: EngineState, used: boolean) => void,
+  onHeading: (state: EngineState, used: boolean, rowTMs: number) => void,
   options: ReplayOptions = {},
 ): void {
   const platform = options.source === 'orientation';
@@ -61,8 +62,8 @@ export function replayTrace(
         break;
       case 2: engine.gyroscope(v[o], v[o + 1], v[o + 2], v[o + 3]); break;
       case 3: engine.accelerometer(v[o], v[o + 1], v[o + 2], v[o + 3]); break;
-      case 4: onHeading(engine.state, engine.magnetometer(v[o], v[o + 1], v[o + 2], v[o + 3])); break;
-      case 5: onHeading(engine.state, engine.orientationQuaternion(v[o], v[o + 1], v[o + 2], v[o + 3], v[o + 4], 'absolute-orientation')); break;
+      case 4: onHeading(engine.state, engine.magnetometer(v[o], v[o + 1], v[o + 2], v[o + 3]), v[o]); break;
+      case 5: onHeading(engine.state, engine.orientationQuaternion(v[o], v[o + 1], v[o + 2], v[o + 3], v[o + 4], 'absolute-orientation'), v[o]); break;
     }
   }
 }

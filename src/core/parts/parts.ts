@@ -26,6 +26,7 @@ import { type CalibrationFeed, createCalibrationFeed } from './calibration-feed'
 import { type HeadingCorrection, createHeadingCorrection } from './heading-correction';
 import { type LocalFieldSettings, defaultLocalFieldSettings } from './local-field';
 import { type ReadingClocks, createReadingClocks } from './reading-clocks';
+import { type Refusals, createRefusals } from './refusals';
 import { type ReferenceHeading, createReferenceHeading } from './reference-heading';
 import { type TrueNorth, createTrueNorth } from './true-north';
 
@@ -45,6 +46,7 @@ export interface EngineParts {
   readonly readings: Readonly<ReadingCheckSettings>;
   readonly clocks: ReadingClocks;
   readonly frozen: FrozenCheck;
+  readonly refusals: Refusals;
   readonly gravity: GravityState;
   /** The accelerometer's direction scatter about its own mean, world frame (how far it is believed in the fusion). */
   readonly accelSpread: DirectionSpread;
@@ -90,6 +92,7 @@ export function createEngineParts(settings: Readonly<EngineSettings>, model: Mag
     readings: { ...defaultReadingCheckSettings, ...settings.readings },
     clocks: createReadingClocks(settings.ages),
     frozen: createFrozenCheck(),
+    refusals: createRefusals(settings.refusals),
     gravity: createGravity(settings.gravity),
     accelSpread: createDirectionSpread(),
     stillness: createStillness(settings.stillness),

@@ -13,7 +13,7 @@ import { NavigationController } from './page/controllers/navigation';
 import { BrowserInfo } from './page/controllers/browser-info';
 import { PositionController } from './page/controllers/position';
 import { RecorderController } from './page/controllers/recorder';
-import { byId as $, screenAngleDeg } from './page/dom';
+import { byId as $, screenAngleDeg } from './ui/dom';
 import { metrics } from './page/metrics';
 import { ReadingBatcher } from './page/reading-batcher';
 import { SensorSupervisor } from './page/sensor-supervisor';

@@ -1,5 +1,5 @@
 /** The position and declination dialog: parses what is typed, says what is wrong, hands on what is right. */
-import { byId } from '../page/dom';
+import { byId } from './dom';
 
 /** A number typed by hand: "60.17", "-33,9" (decimal comma), " 9.5 "; null when it is not one or out of range. */
 export function parseDegrees(text: string, min: number, max: number): number | null {

@@ -4,7 +4,7 @@
  * for accuracy, as one copyable text: the first thing to paste into a bug report, beside a trace.
  */
 import { ReadingKind } from '../../protocol/messages';
-import { byId } from '../dom';
+import { byId } from '../../ui/dom';
 import type { ReadingBatcher } from '../reading-batcher';
 import { SOURCE_NAMES, type SensorSupervisor } from '../sensor-supervisor';
 

@@ -6,7 +6,7 @@ import type { MagCalibration } from '../../core/calibration/model';
 import type { DrawState } from '../../protocol/messages';
 import { CalibrationView } from '../../ui/calibration-view';
 import { MAX_CALIBRATION_FILE_BYTES, forgetCalibration, loadCalibration, parseImport, saveCalibration, toStored } from '../calibration-store';
-import { byId, saveFile } from '../dom';
+import { byId, saveFile } from '../../ui/dom';
 import type { StatusBoard } from '../status-board';
 import type { WorkerClient } from '../worker-client';
 

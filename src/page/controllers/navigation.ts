@@ -10,7 +10,7 @@ import { checkAgainstSun, type SightingAxis } from '../../nav/sun-check';
 import { wrap180 } from '../../core/angles';
 import { ANGLE_UNITS, type NorthReference, NORTH_NAME, backBearingDeg, formatDistance, formatSignedDeg as signed, formatTurn, fromNorth, fromUnit, isAngleUnit, isNorthReference } from '../../nav/units';
 import { type LockedBearing, type RoseView, buildLabels } from '../../ui/rose';
-import { byId } from '../dom';
+import { byId } from '../../ui/dom';
 import { type Destination, type NavPrefs, loadNavPrefs, saveNavPrefs, withRecent } from '../nav-store';
 import type { StatusBoard } from '../status-board';
 import { browserStorage } from '../stored-settings';

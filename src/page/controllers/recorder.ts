@@ -7,7 +7,7 @@ import { del as idbDel, get as idbGet, set as idbSet } from 'idb-keyval';
 import { ReadingKind } from '../../protocol/messages';
 import type { RunningSource } from '../../sensors/source';
 import { deviceKey } from '../calibration-store';
-import { byId, saveFile, screenAngleDeg } from '../dom';
+import { byId, saveFile, screenAngleDeg } from '../../ui/dom';
 import { type ChunkStore, type RecordingHeader, TraceRecorder, assemble, discard, unfinished } from '../recorder';
 import type { ReadingBatcher } from '../reading-batcher';
 import type { PositionController } from './position';

@@ -1,3 +1,6 @@
+// In ui/, the lowest browser layer, so the views (ui/settings.ts) and the page's controllers share
+// these helpers without a view importing from page/.
+
 /** The page's one way to find its elements (index.html holds every id the page uses). */
 export const byId = <T extends Element>(id: string): T => document.getElementById(id) as unknown as T;
 

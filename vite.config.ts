@@ -66,7 +66,14 @@ export default defineConfig(({ command }) => ({
   ],
   preview: { headers: securityHeaders() },
   worker: { format: 'es' },
-  build: { target: 'es2022' },
+  build: {
+    target: 'es2022',
+    // The page imports a few small helpers through src/core/index.ts, which also leads to the
+    // engine and the magnetic model. Neither the core (pure by rule: its modules only define) nor
+    // geomagnetism (CommonJS, so a bundler must assume the worst) does anything when loaded, so
+    // what the page does not use is left out of its bundle (else about 8 kB of it).
+    rolldownOptions: { treeshake: { moduleSideEffects: (id: string) => (/[\\/](src[\\/]core|node_modules[\\/]geomagnetism)[\\/]/.test(id) ? false : undefined) } },
+  },
   test: {
     include: ['tests/**/*.test.ts'],
     environment: 'node',

@@ -1,21 +1,35 @@
 /**
- * The core's public face: what the worker, the command, the bench and the evaluation use. Pure
- * TypeScript (no DOM, no Node, no globals), so the same files run in the page's worker and in
- * Node. The modules behind it each hold one concept (see the README's layer picture); reach past
- * this file only to test a module on its own.
+ * The core's public face, the one door into src/core from every other folder (docs/layers.md;
+ * tests/architecture/layers.test.ts holds every import to it). Pure TypeScript (no DOM, no Node,
+ * no globals), so the same files run in the page's worker and in Node. Named exports only, and
+ * only what something outside the core uses: a name nobody imports is a name nobody can break.
+ * Tests may still reach a module behind this file to test it on its own.
  */
-export { CompassEngine, G } from './engine';
-export * from './engine-state';
-export { replayTrace, type ReplayOptions } from './replay';
-export { MAX_TRACE_ROWS, type Trace, TraceError, type TraceStream, readTrace, traceToJson, truthAt } from './trace';
+
+// The engine, its settings and the state it draws from: the worker, the command, eval/, the bench.
+export { CompassEngine } from './engine';
+export { type CourseMode, type EngineSettings, type EngineState, type SensorSourceId } from './engine-state';
+export { replayTrace } from './replay';
+
+// Traces and the magnetic model: the command, eval/, sim/, the worker.
+export { type Trace, readTrace, truthAt } from './trace';
 export { DeclinationInputError, type FieldAtPoint, type MagneticModel, createMagneticModel } from './declination';
-export { type GeomagnetismJson, type WmmCoefficients, WmmParseError, fromGeomagnetismJson, parseCof } from './wmm-coefficients';
+export { type GeomagnetismJson, type WmmCoefficients, fromGeomagnetismJson, parseCof } from './wmm-coefficients';
 export { InputError } from './input-error';
-export { type CalibrationQuality, type MagCalibration, applyCalibration, copyCalibration, createIdentityCalibration } from './calibration/model';
-export { Calibrator, type Fitted, toCalibration } from './calibration/calibrator';
+
+// Calibration: the model everywhere, the file format on the page and in the command, the
+// solvers in the bench.
+export { type MagCalibration, applyCalibration, copyCalibration, createIdentityCalibration } from './calibration/model';
+export { Calibrator, toCalibration } from './calibration/calibrator';
 export { fit } from './calibration/fit';
 export { CalibrationFileError, type CalibrationJson, MAX_CALIBRATION_FILE_BYTES, calibrationFromJson, calibrationToJson } from './calibration/json';
+
+// The tilt compass's parts on their own: eval/'s plain compass and the bench.
 export { type Axis, type AxisMode } from './frames';
 export { type HeadingFilterKind, createHeadingFilter, updateHeadingFilter } from './heading-filter';
 export { createTiltResult, tiltHeadingEuler, tiltHeadingVector } from './tilt';
-export { angleDiffDeg, cardinal16, wrap180, wrap360 } from './angles';
+
+// Small pure helpers the page, ui/ and nav/ use (the browser side's whole share of the core's
+// code; see docs/layers.md).
+export { cardinal16, wrap180, wrap360 } from './angles';
+export { deviceOrientationQuaternion } from './orientation';

@@ -4,7 +4,7 @@
  * antipodes included (where Vincenty's iteration does not).
  */
 import { Geodesic } from 'geographiclib-geodesic';
-import { wrap360 } from '../core/angles';
+import { wrap360 } from '../core';
 
 export interface Leg {
   distanceM: number;

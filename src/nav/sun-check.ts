@@ -10,7 +10,7 @@
  * refused: by the edge above 60°, by the camera above 75°. The compass's side is its headings over
  * the second before the tap: their mean is the reading, their scatter its noise.
  */
-import { wrap180 } from '../core/angles';
+import { wrap180 } from '../core';
 import type { SkyPosition } from './sky';
 
 export type SightingAxis = 'top-edge' | 'camera';

@@ -3,7 +3,7 @@
  * measured from (true, magnetic, or the UTM grid). Pure; a bearing here is always a true bearing
  * in degrees until it is shown.
  */
-import { wrap360 } from '../core/angles';
+import { wrap360 } from '../core';
 
 /**
  * Full-circle sizes. NATO's mil is 1/6400 of a turn (STANAG 2434); the Warsaw Pact's and

@@ -6,8 +6,7 @@
  * Export and import use the same JSON, checked by the same reader as `compass replay --calibration`.
  */
 import { del, get, set } from 'idb-keyval';
-import { CalibrationFileError, MAX_CALIBRATION_FILE_BYTES, calibrationFromJson, calibrationToJson, type CalibrationJson } from '../core/calibration/json';
-import type { MagCalibration } from '../core/calibration/model';
+import { CalibrationFileError, MAX_CALIBRATION_FILE_BYTES, calibrationFromJson, calibrationToJson, type CalibrationJson, type MagCalibration } from '../core';
 
 const KEY = 'calibration.v1';
 /** A calibration file is a few hundred bytes; anything far larger is not one. */

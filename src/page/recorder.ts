@@ -4,7 +4,7 @@
  * page is hidden) to a chunk store, so a recording is never one growing string and survives the
  * page being closed; the file is assembled from the chunks as a Blob.
  */
-import { deviceOrientationQuaternion } from '../core/orientation';
+import { deviceOrientationQuaternion } from '../core';
 import { ReadingKind } from '../protocol/messages';
 
 export type StreamName = 'magnetometer' | 'accelerometer' | 'gyroscope' | 'orientation' | 'screen' | 'geolocation';

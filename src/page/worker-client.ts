@@ -5,7 +5,7 @@
  * The page's calibration choices are numbered, so a fit the worker found from an earlier one
  * (a reset, then a fit that was already on its way) is dropped, not stored over the reset.
  */
-import type { MagCalibration } from '../core/calibration/model';
+import type { MagCalibration } from '../core';
 import { type FromWorker, PROTOCOL_VERSION, type ToWorker } from '../protocol/messages';
 
 export interface WorkerLike {

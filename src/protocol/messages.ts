@@ -2,8 +2,7 @@
  * The worker protocol: the only module both sides share. The page imports the worker's
  * types from here, never the worker's code.
  */
-import type { MagCalibration } from '../core/calibration/model';
-import type { CourseMode, EngineState, SensorSourceId } from '../core/engine-state';
+import type { CourseMode, EngineState, MagCalibration, SensorSourceId } from '../core';
 
 /** The facts both sides share, from their one home. */
 export type { CourseMode, SensorSourceId };

@@ -2,7 +2,7 @@
  * The compass rose and its readout: DOM only. The one piece of arithmetic is easing the drawn
  * angle the short way round, and the bearing lock's offset.
  */
-import { cardinal16, wrap180, wrap360 } from '../core/angles';
+import { cardinal16, wrap180, wrap360 } from '../core';
 import type { DrawState } from '../protocol/messages';
 import { type AngleUnit, NORTH_NAME, NORTH_TAG, type NorthReference, backBearingDeg, formatAngle, formatSignedDeg as signed, formatTurn, inNorth, toUnit } from '../nav/units';
 

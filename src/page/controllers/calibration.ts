@@ -2,7 +2,7 @@
  * The calibration the phone keeps: read from storage at start, replaced by the worker's better
  * fits, reset, exported and imported from the calibration screen.
  */
-import type { MagCalibration } from '../../core/calibration/model';
+import type { MagCalibration } from '../../core';
 import type { DrawState } from '../../protocol/messages';
 import { CalibrationView } from '../../ui/calibration-view';
 import { MAX_CALIBRATION_FILE_BYTES, forgetCalibration, loadCalibration, parseImport, saveCalibration, toStored } from '../calibration-store';

@@ -7,7 +7,7 @@
 import type { DrawState } from '../../protocol/messages';
 import { buildNavLink, parseNavLink } from '../../nav/link';
 import { checkAgainstSun, type SightingAxis } from '../../nav/sun-check';
-import { wrap180 } from '../../core/angles';
+import { wrap180 } from '../../core';
 import { ANGLE_UNITS, type NorthReference, NORTH_NAME, backBearingDeg, formatDistance, formatSignedDeg as signed, formatTurn, fromNorth, fromUnit, isAngleUnit, isNorthReference } from '../../nav/units';
 import { type LockedBearing, type RoseView, buildLabels } from '../../ui/rose';
 import { byId } from '../../ui/dom';

@@ -13,8 +13,8 @@ import { READING_STRIDE, ReadingKind } from '../src/protocol/messages';
 import { browserFigures } from './browser';
 import { randomDistortion, tumble } from '../src/sim/tumble';
 import { attitude, headingError, readings, rng, worldField } from '../src/sim/scenario';
-import { holdScenarios, makeHoldTrace } from '../src/sim/holds';
-import { scoreHolds } from '../src/eval/holds';
+import { holdScenarios, makeHoldTrace } from '../src/sim/hold-scenarios';
+import { scoreHolds } from '../src/eval/hold-scoring';
 
 const model = nodeMagneticModel();
 const rows: Array<[string, string]> = [];

@@ -1,5 +1,5 @@
 /**
- * Holds (issue #13): 48 scenarios at eight places from the equator to 78°N (src/sim/holds.ts):
+ * Holds (issue #13): 48 scenarios at eight places from the equator to 78°N (src/sim/hold-scenarios.ts):
  * flat, tilted ±30°, tilted ±55° at 50 Hz, a tumble with unknown hard and soft iron first, a
  * magnet that comes and goes, and a 60 Hz gyroscope beside Chrome's 10 Hz magnetometer. Every
  * settled hold (from 1.5 s after its turn) against issue #13's bounds and the physical floor (an
@@ -9,8 +9,8 @@
  */
 import { describe, expect, it } from 'vitest';
 import { nodeMagneticModel } from '../../src/cli/node-model';
-import { holdBounds, scoreHolds } from '../../src/eval/holds';
-import { holdScenarios, makeHoldTrace } from '../../src/sim/holds';
+import { holdBounds, scoreHolds } from '../../src/eval/hold-scoring';
+import { holdScenarios, makeHoldTrace } from '../../src/sim/hold-scenarios';
 
 const model = nodeMagneticModel();
 

@@ -1,10 +1,10 @@
 /**
- * Scoring the hold scenarios (src/sim/holds.ts) against the physical floor (oracle.ts): for every
+ * Scoring the hold scenarios (src/sim/hold-scenarios.ts) against the physical floor (oracle.ts): for every
  * hold, from 1.5 s after its turn to its end, the engine's RMS and worst error and the oracle's.
  * Pure: shared by the tests and the bench.
  */
 import { type MagneticModel, CompassEngine, type EngineSettings, replayTrace, readTrace } from '../core';
-import type { HoldScenario, HoldTrace } from '../sim/holds';
+import type { HoldScenario, HoldTrace } from '../sim/hold-scenarios';
 import { oracleHeadings } from './oracle';
 import { headingErrorDeg } from './score';
 

@@ -195,7 +195,7 @@ export function makeHoldTrace(s: HoldScenario, fieldAt: (lat: number, lon: numbe
     format: 'compass-trace', version: 1,
     meta: {
       recordedAt: s.recordedAt, device: 'synthetic', source: 'synthetic',
-      notes: `src/sim/holds.ts "${s.name}": ${s.place.label}; ${s.kind}; magnetometer ${s.magHz} Hz, accelerometer ${s.accHz} Hz${s.gyroHz ? `, gyroscope ${s.gyroHz} Hz` : ''}, ±${s.jitterMs} ms; seed ${s.seed}`,
+      notes: `src/sim/hold-scenarios.ts "${s.name}": ${s.place.label}; ${s.kind}; magnetometer ${s.magHz} Hz, accelerometer ${s.accHz} Hz${s.gyroHz ? `, gyroscope ${s.gyroHz} Hz` : ''}, ±${s.jitterMs} ms; seed ${s.seed}`,
     },
     location: { lat: s.place.lat, lon: s.place.lon, altKm: s.place.altKm },
     magnetometer, accelerometer,

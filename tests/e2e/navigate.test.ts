@@ -220,7 +220,7 @@ describe.skipIf(!haveChrome)('navigating in Chromium', () => {
       await feedUntil(page, cdp, flatReadings(300), (x) => x.trueHeading !== '');
       await page.evaluate(() => { (document.getElementById('show-sky') as HTMLInputElement).click(); });
       await feedFor(page, cdp, flatReadings(300), 1500);
-      await page.screenshot({ path: `${ROOT}tests/e2e/screenshots/${name}.png` });
+      await page.screenshot({ path: `${ROOT}docs/screenshots/${name}.png` });
       await context.close();
     }
   }, 60_000);

@@ -1,5 +1,5 @@
 /**
- * `npm run cross-validate` (needs ../shared/traces/tyrex/): how the engine's thresholds and time
+ * `npm run cross-validate` (reads the whole set, ../shared/traces/tyrex/; docs/evaluation.md): how the engine's thresholds and time
  * constants were chosen without tuning on the walks they are judged by. For each person, every
  * candidate setting is scored on the other two people's walks, the best is chosen there, and the
  * chosen one is reported on the held-out person's walks; then all three ways round, the

@@ -1,6 +1,6 @@
 #!/usr/bin/env node
 /**
- * `npx compass …` (the `bin` of package.json): the command of ../shared/cli-contract.md, started
+ * `npx compass …` (the `bin` of package.json): the command of docs/command.md, started
  * fast. Its TypeScript is bundled once, with the project's own Vite, into
  * node_modules/.compass-cli/compass.mjs, and plain Node runs the bundle; it is rebuilt when any of
  * its sources is newer. (Node 20 cannot run TypeScript itself, and compiling it on every call, as

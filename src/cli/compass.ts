@@ -1,5 +1,5 @@
 /**
- * `compass`: the engine in Node (../shared/cli-contract.md, summarised in the README).
+ * `compass`: the engine in Node (docs/command.md: every subcommand, option and exit code).
  * JSON to stdout only; messages to stderr; exit 0 ok, 2 bad input, 1 anything else.
  */
 import { readFileSync } from 'node:fs';

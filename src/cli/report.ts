@@ -9,7 +9,7 @@
  *   each with its day's calibration on the truth's axis: fused, without a gyroscope, the plain
  *   compass, the phone's own compass and the best published filter (from the set's README), %
  *   flagged, ± coverage; per walk, then per phone × motion.
- * The README's tables are this command's output.
+ * docs/results.md's tables are this command's output (`npm run results`).
  */
 import { existsSync } from 'node:fs';
 import { join } from 'node:path';

@@ -52,7 +52,7 @@ export interface AccuracySettings {
 }
 
 /**
- * Chosen on the tyrex walks by cross-validation over people (README, "Honest accuracy"): the
+ * Chosen on the tyrex walks by cross-validation over people (docs/algorithms/accuracy.md, docs/evaluation.md): the
  * shares that give the most walks a coverage of at least 68% without a median wider than twice
  * the error it must cover.
  */

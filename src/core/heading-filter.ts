@@ -12,7 +12,7 @@
  *   longer the phone is held; as soon as the fast filter moves away by more than
  *   `motionSigma` of its own noise, the shown heading follows it. The noise is measured, not
  *   assumed, so the filter smooths more where the horizontal field is weak (high latitudes).
- *   The numbers that chose it are in the README.
+ *   The numbers that chose it are in docs/algorithms/heading-filter.md.
  *
  * What it learns about the noise, it learns per reading: one reading weighs as one reading of
  * the usual interval however late it comes (after a held stretch the first one comes a second

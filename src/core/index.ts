@@ -1,7 +1,7 @@
 /**
  * The core's public face: what the worker, the command, the bench and the evaluation use. Pure
  * TypeScript (no DOM, no Node, no globals), so the same files run in the page's worker and in
- * Node. The modules behind it each hold one concept (see the README's layer picture); reach past
+ * Node. The modules behind it each hold one concept (docs/architecture.md, "The layers"); reach past
  * this file only to test a module on its own.
  */
 export { CompassEngine, G } from './engine';

@@ -1,5 +1,5 @@
 /**
- * Compass trace format v1 (../shared/trace-format.md, kept in the README): reading and
+ * Compass trace format v1 (docs/trace-format.md): reading and
  * validating a parsed trace, and writing one. Pure: the host parses JSON (and gunzips).
  *
  * The reader rejects, never repairs: every message names the file, the stream and the row.

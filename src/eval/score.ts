@@ -1,6 +1,6 @@
 /**
  * How the project scores a heading against the truth. Pure (no Node, no DOM), shared by the
- * `compass report`, the bench and the tests, so every figure in the README is computed one way.
+ * `compass report`, the bench and the tests, so every figure in docs/results.md is computed one way.
  *
  * A missing heading is an infinite error, never 0°: it is never "within" any stated accuracy,
  * and it is counted apart (`missing`) so that an MAE over the headings given cannot hide it.

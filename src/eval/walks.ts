@@ -1,7 +1,7 @@
 /**
  * The tyrex walks as a benchmark (tests/traces/tyrex/walks.json describes all 31; the walks
- * themselves are in ../shared/traces/tyrex/, and a representative subset is copied into
- * tests/traces/tyrex/). Each walk is scored the same way on every path: replayed with the
+ * themselves are in the shared folder beside the repository, and a representative subset is
+ * copied into tests/traces/tyrex/; docs/testing.md says which and where from). Each walk is scored the same way on every path: replayed with the
  * calibration run of its day, on the truth's axis, from the first truth + 5 s.
  *
  * Pure: the host loads the traces (Node in the command, the bench and the tests).

@@ -1,6 +1,6 @@
 /**
  * Driving the built app in headless Chromium (Debian's chromium + playwright-core) with
- * virtual sensors over CDP, as ../shared/research/browser.md describes. Shared by the
+ * virtual sensors over CDP, as docs/testing.md ("The browser harness") describes. Shared by the
  * end-to-end tests and `npm run bench`.
  */
 import { existsSync } from 'node:fs';

@@ -62,7 +62,7 @@ describe('Nexus 5 walks against motion capture (mean absolute error after the fi
 
 describe('interference and honest accuracy on the Nexus 5 walks', () => {
   // In-sample: these three walks took part in choosing the accuracy model's shares (the
-  // cross-validation over people, README); this guards against regressions. Where a walk falls
+  // cross-validation over people, docs/evaluation.md); this guards against regressions. Where a walk falls
   // short, the shortfall is asserted as it stands.
   const cases = [
     { walk: 'texting_nodist', cal: 'd1', clean: true, fusedPad: 4, why: 'the clean flat walk is 1.5° at the 68th percentile, and the 2° floor plus the filter\'s own 1σ is more than twice that' },

@@ -35,8 +35,8 @@ describe('synthetic traces', () => {
     expect(rows.every((r) => r.headingDeg === null || (r.headingDeg >= 0 && r.headingDeg < 360))).toBe(true);
     if (spec.place.lat > 75 && spec.magHz < 50) {
       // 78°N at Chrome's 10 Hz: the horizontal field is 7 µT, so one reading with 0.4 µT of
-      // noise is worth 3.2°, and 15 readings in 1.5 s average to 0.8° at best; the README
-      // states this shortfall (these traces have no gyroscope). Bound it at that.
+      // noise is worth 3.2°, and 15 readings in 1.5 s average to 0.8° at best;
+      // docs/algorithms/heading-filter.md states this shortfall (these traces have no gyroscope). Bound it at that.
       expect(rms).toBeLessThan(1);
       expect(max).toBeLessThanOrEqual(2);
     } else {

@@ -5,7 +5,7 @@
  *
  * What this can and cannot show: the engine's thresholds and time constants were chosen by
  * cross-validation over people on the whole set of 31 walks (bench/cross-validate.ts, figures in
- * the README), so these walks took part in that choice. This guards the behaviour against
+ * docs/evaluation.md), so these walks took part in that choice. This guards the behaviour against
  * regressions; the validation is the held-out figures of the cross-validation (and the held-out
  * set the project does not have). Where a walk falls short of issue #11's targets, the shortfall
  * is asserted as it stands, named below with its reason, so that it cannot quietly grow.

@@ -1,5 +1,5 @@
 /**
- * The calibration as JSON, the shape `compass calibrate` writes (../shared/cli-contract.md):
+ * The calibration as JSON, the shape `compass calibrate` writes (docs/command.md):
  * {"solver": "4|7|10", "offset": [x, y, z], "softIron": [[…],[…],[…]], "fieldStrength",
  *  "fitErrorPercent", "samplesUsed", "coverage"}. The reader checks every field and refuses
  * the rest with a message; it never repairs. The app's stored and exported calibrations use

@@ -92,7 +92,11 @@ export function noteAccelSize(r: Refusals, tMs: number, normMs2: number): boolea
   return accelInG(r, tMs);
 }
 
-/** Whether the accelerometer has been reporting in g (its readings near 1/9.81 of gravity) for long enough. */
+/**
+ * Whether the accelerometer has been reporting in g (its readings near 1/9.81 of gravity) for
+ * long enough: a second and ten readings both, since a running phone's swing passes through that
+ * size for a moment (at 200 Hz ten readings are only 50 ms).
+ */
 export function accelInG(r: Refusals, tMs: number): boolean {
-  return r.accelInG >= r.settings.blankAfterReadings || (r.accelInG > 0 && tMs - r.accelInGSinceTMs >= r.settings.blankAfterMs);
+  return r.accelInG >= r.settings.blankAfterReadings && tMs - r.accelInGSinceTMs >= r.settings.blankAfterMs;
 }

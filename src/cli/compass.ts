@@ -63,7 +63,7 @@ function cmdReplay(args: string[], out: StdoutWriter): void {
   const c = engine.calibration;
   if (orientation) process.stderr.write(`compass: the platform's orientation${values['no-gyro'] === true || !trace.gyroscope ? ' alone' : ' with the gyroscope fused'}; no magnetometer calibration on this path\n`);
   else process.stderr.write(`compass: calibration at the end: ${c.quality === 'none' ? 'none' : `${c.solver}-parameter, fit error ${c.fitErrorPercent.toFixed(2)}%, ${c.quality}`}${background ? '' : ' (background calibration off)'}\n`);
-  const sk = engine.state.skipped;
+  const sk = engine.state.diagnostics.skipped;
   const skippedTotal = sk.magnetometer + sk.accelerometer + sk.gyroscope + sk.screen + sk.position + sk.orientation;
   if (skippedTotal > 0) process.stderr.write(`compass: skipped readings ${JSON.stringify(sk)}\n`);
 }

@@ -54,6 +54,20 @@ export type NoHeadingReason =
   /** The accelerometer reads about 1/9.81 of gravity: in g, not m/s². */
   | 'accelerometer-unit-error';
 
+/** The engine's own counters (the command's stderr, the page's developer report, the tests). */
+export interface EngineDiagnostics {
+  /** Readings skipped, per stream. */
+  skipped: SkipCounts;
+  /** Readings used but not trusted: accelerometer readings in free fall or under strong acceleration. */
+  discounted: { accelerometer: number };
+  /** Times a stream's clock jumped back by more than `clockResetMs` and was started again. */
+  clockResets: number;
+  /** Times the heading was re-processed without the field at the start of a disturbance. */
+  rewinds: number;
+  /** The last reading skipped: its stream and why (one object, reused). */
+  lastSkip: { stream: keyof SkipCounts; reason: SkipReason } | null;
+}
+
 /** What a host draws. One object, reused: copy what you keep. */
 export interface EngineState {
   /** Time of the latest reading used, ms on the sensors' clock. */
@@ -98,15 +112,8 @@ export interface EngineState {
   upDeviceX: number;
   upDeviceY: number;
   screenAngleDeg: ScreenAngleDeg;
-  /** Readings skipped, per stream. */
-  skipped: SkipCounts;
-  /** Readings used but not trusted: accelerometer readings in free fall or under strong acceleration. */
-  discounted: { accelerometer: number };
-  /** Times a stream's clock jumped back by more than `clockResetMs` and was started again. */
-  clockResets: number;
-  /** Times the heading was re-processed without the field at the start of a disturbance. */
-  rewinds: number;
-  lastSkip: { stream: keyof SkipCounts; reason: SkipReason } | null;
+  /** What the engine refused, discounted and restarted: counters for a developer, not for drawing. */
+  diagnostics: EngineDiagnostics;
   /** The reliable GNSS course (true north), when moving fast enough, else null. */
   gnssCourseDeg: number | null;
   gnssSpeedMps: number | null;
@@ -143,11 +150,13 @@ export function createEngineState(): EngineState {
     upDeviceX: 0,
     upDeviceY: 0,
     screenAngleDeg: 0,
-    skipped: { magnetometer: 0, accelerometer: 0, gyroscope: 0, screen: 0, position: 0, orientation: 0 },
-    discounted: { accelerometer: 0 },
-    clockResets: 0,
-    rewinds: 0,
-    lastSkip: null,
+    diagnostics: {
+      skipped: { magnetometer: 0, accelerometer: 0, gyroscope: 0, screen: 0, position: 0, orientation: 0 },
+      discounted: { accelerometer: 0 },
+      clockResets: 0,
+      rewinds: 0,
+      lastSkip: null,
+    },
     gnssCourseDeg: null,
     gnssSpeedMps: null,
     courseDifferenceDeg: null,

@@ -12,7 +12,7 @@
  *   a heading not believed), then parts/true-north.ts (declination, the GNSS course).
  *
  * Per reading it allocates nothing, never throws and never yields NaN: a reading it cannot use
- * is skipped and counted in `state.skipped`, with the last reason in `state.lastSkip`.
+ * is skipped and counted in `state.diagnostics.skipped`, with the last reason in `.lastSkip`.
  */
 import { resetAttitude } from './attitude';
 import type { Calibrator } from './calibration/calibrator';
@@ -70,7 +70,7 @@ export class CompassEngine {
     if (tMs < gr.lastTMs) this.clockReset();
     noteAccelSize(p.refusals, tMs, updateGravity(gr, tMs, x, y, z));
     noteAccelForStillness(p.stillness, tMs, x, y, z);
-    p.state.discounted.accelerometer = gr.discounted;
+    p.state.diagnostics.discounted.accelerometer = gr.discounted;
     tiltFromAccelerometer(p, tMs, x, y, z);
     p.clocks.accelTMs = tMs;
     return true;
@@ -231,7 +231,7 @@ export class CompassEngine {
   /** A stream's clock went back far: start every stream's clock and the filters afresh. */
   private clockReset(): void {
     const p = this.p;
-    p.state.clockResets++;
+    p.state.diagnostics.clockResets++;
     resetGravity(p.gravity);
     restartClocks(p.clocks);
     resetFrozenCheck(p.frozen);
@@ -245,8 +245,9 @@ export class CompassEngine {
   }
 
   private skip(stream: keyof SkipCounts, reason: SkipReason): false {
-    this.state.skipped[stream]++;
-    this.state.lastSkip = { stream, reason };
+    const d = this.state.diagnostics;
+    d.skipped[stream]++;
+    if (d.lastSkip) { d.lastSkip.stream = stream; d.lastSkip.reason = reason; } else d.lastSkip = { stream, reason };
     return false;
   }
 }

@@ -29,7 +29,7 @@ export function events(ws: WorkerState): FromWorker[] {
 
 export function drawState(ws: WorkerState): DrawState {
   const s = ws.engine.state;
-  const sk = s.skipped;
+  const sk = s.diagnostics.skipped;
   return {
     tMs: s.tMs,
     headingDeg: s.headingDeg,

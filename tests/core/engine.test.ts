@@ -93,17 +93,17 @@ describe('engine: bad readings are skipped and said, never NaN, never thrown', (
     feedStill(e, r, enu, 0, 1000);
     const good = e.state.headingDeg;
     expect(e.magnetometer(2000, NaN, 1, 1)).toBe(false);
-    expect(e.state.lastSkip).toEqual({ stream: 'magnetometer', reason: 'non-finite' });
+    expect(e.state.diagnostics.lastSkip).toEqual({ stream: 'magnetometer', reason: 'non-finite' });
     expect(e.magnetometer(2000, 0, 0, 0)).toBe(false);
-    expect(e.state.lastSkip?.reason).toBe('zero-vector');
+    expect(e.state.diagnostics.lastSkip?.reason).toBe('zero-vector');
     expect(e.magnetometer(2000, 5000, 0, 0)).toBe(false);
-    expect(e.state.lastSkip?.reason).toBe('out-of-range');
+    expect(e.state.diagnostics.lastSkip?.reason).toBe('out-of-range');
     expect(e.magnetometer(10, 10, 10, 10)).toBe(false);
-    expect(e.state.lastSkip?.reason).toBe('time-backwards');
+    expect(e.state.diagnostics.lastSkip?.reason).toBe('time-backwards');
     expect(e.accelerometer(2000, Infinity, 0, 0)).toBe(false);
     expect(e.screen(2000, 45)).toBe(false);
     expect(e.position(91, 0, 0, WHEN)).toBe(false);
-    expect(e.state.skipped).toEqual({ magnetometer: 4, accelerometer: 1, gyroscope: 0, screen: 1, position: 1, orientation: 0 });
+    expect(e.state.diagnostics.skipped).toEqual({ magnetometer: 4, accelerometer: 1, gyroscope: 0, screen: 1, position: 1, orientation: 0 });
     expect(e.state.headingDeg).toBe(good);
   });
 
@@ -129,7 +129,7 @@ describe('engine: bad readings are skipped and said, never NaN, never thrown', (
     for (let t = 0; t <= 5000; t += 100) { e.accelerometer(t, acc[0], acc[1], acc[2]); e.magnetometer(t, mag[0], mag[1], mag[2]); }
     expect(e.state.magneticHeadingDeg).toBeNull();
     expect(e.state.noHeadingReason).toBe('frozen-magnetometer');
-    expect(e.state.lastSkip).toEqual({ stream: 'magnetometer', reason: 'frozen' });
+    expect(e.state.diagnostics.lastSkip).toEqual({ stream: 'magnetometer', reason: 'frozen' });
     e.magnetometer(5100, mag[0] + 0.02, mag[1], mag[2]);
     expect(e.state.magneticHeadingDeg).not.toBeNull();
   });
@@ -142,11 +142,11 @@ describe('engine: bad readings are skipped and said, never NaN, never thrown', (
     for (let k = 0; k < 20; k++) feed(1000 + k * 20, k);
     feed(1e9, 99); // a bogus timestamp far ahead
     for (let k = 0; k < 20; k++) feed(1500 + k * 20, k + 100);
-    expect(e.state.clockResets).toBeGreaterThan(0);
+    expect(e.state.diagnostics.clockResets).toBeGreaterThan(0);
     expect(e.state.magneticHeadingDeg).not.toBeNull();
     // A small step back is still a glitch, skipped.
     expect(e.magnetometer(1500, mag[0], mag[1], mag[2])).toBe(false);
-    expect(e.state.lastSkip?.reason).toBe('time-backwards');
+    expect(e.state.diagnostics.lastSkip?.reason).toBe('time-backwards');
   });
 
   it('free fall and strong acceleration are not taken as gravity', () => {
@@ -158,7 +158,7 @@ describe('engine: bad readings are skipped and said, never NaN, never thrown', (
     // Dropped (0.1 g), then a shock sideways (3 g): the heading must not swing.
     for (let t = 1000; t < 1300; t += 20) { e.accelerometer(t, 0.1, 0.2, 0.5); e.magnetometer(t, mag[0] + t * 1e-6, mag[1], mag[2]); }
     for (let t = 1300; t < 1500; t += 20) { e.accelerometer(t, 29, 0, 9.8); e.magnetometer(t, mag[0] + t * 1e-6, mag[1], mag[2]); }
-    expect(e.state.discounted.accelerometer).toBeGreaterThan(20);
+    expect(e.state.diagnostics.discounted.accelerometer).toBeGreaterThan(20);
     expect(Math.abs(((e.state.magneticHeadingDeg! - before + 540) % 360) - 180)).toBeLessThan(1);
   });
 

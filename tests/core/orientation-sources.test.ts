@@ -72,7 +72,7 @@ describe('AbsoluteOrientationSensor (quaternion, magnetic north)', () => {
     for (const bad of [[NaN, 0, 0, 1], [0, 0, 0, 0], [0, 0, 0, 3], [Infinity, 0, 0, 1]]) {
       expect(e.orientationQuaternion(10, bad[0], bad[1], bad[2], bad[3], 'absolute-orientation')).toBe(false);
     }
-    expect(e.state.skipped.orientation).toBe(4);
+    expect(e.state.diagnostics.skipped.orientation).toBe(4);
     expect(e.state.magneticHeadingDeg).toBeCloseTo(0, 9);
   });
 });

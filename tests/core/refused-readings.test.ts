@@ -95,7 +95,7 @@ describe('refused readings never leave a heading standing', () => {
       it('one bad reading among good ones is a glitch: counted, the heading stays', () => {
         const { e, out } = run((i) => ({ m: i === 3 ? [NaN, 0, 0] : flatField(30) }), { gyro });
         expect(out.filter((r) => r.phase === 'bad').every((r) => r.heading !== null)).toBe(true);
-        expect(e.state.skipped.magnetometer).toBe(1);
+        expect(e.state.diagnostics.skipped.magnetometer).toBe(1);
       });
 
       it('the heading comes back once the readings are good again', () => {

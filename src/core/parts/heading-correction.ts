@@ -81,7 +81,7 @@ export function startAttitude(p: EngineParts, tMs: number, ux: number, uy: numbe
 export function rewindAtOnset(p: EngineParts, tMs: number, onset: boolean): boolean {
   const c = p.correction;
   if (!onset || !rewindAttitude(p.rewind, p.attitude, Math.max(tMs - c.settings.rewindS * 1000, c.realignedTMs))) return false;
-  p.state.rewinds++;
+  p.state.diagnostics.rewinds++;
   return true;
 }
 

@@ -11,10 +11,10 @@
 import { spawn } from 'node:child_process';
 import { existsSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { nodeMagneticModel } from '../src/cli/node-model';
+import { nodeMagneticModel } from '../src/node/node-model';
 import { type EngineSettings } from '../src/core';
 import { type WalkScores, TARGET_MAE_DEG, categoryOf, median, meetsTargets, scoreWalk } from '../src/eval/walks';
-import { ROOT, SHARED_WALKS, loadWalks } from '../src/cli/walk-files';
+import { ROOT, SHARED_WALKS, loadWalks } from '../src/node/walk-files';
 
 type Settings = Partial<EngineSettings>;
 interface Row { walk: string; user: string; fused: number; noGyro: number; plain: number; covFused: number; covNoGyro: number; padFused: number; padNoGyro: number; limit: number; meets: boolean }

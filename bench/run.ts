@@ -7,7 +7,7 @@ import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { CompassEngine, createHeadingFilter, updateHeadingFilter, type HeadingFilterKind, createTiltResult, tiltHeadingEuler, tiltHeadingVector, fit, Calibrator } from '../src/core';
-import { nodeMagneticModel } from '../src/cli/node-model';
+import { nodeMagneticModel } from '../src/node/node-model';
 import { createWorkerState, handle } from '../src/worker/handle';
 import { READING_STRIDE, ReadingKind } from '../src/protocol/messages';
 import { browserFigures } from './browser';

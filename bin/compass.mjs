@@ -24,7 +24,7 @@ function newest(dir) {
   return t;
 }
 
-const sourcesMs = Math.max(newest(join(root, 'src', 'core')), newest(join(root, 'src', 'cli')), newest(join(root, 'src', 'eval')), newest(join(root, 'src', 'sim')), statSync(join(root, 'package.json')).mtimeMs);
+const sourcesMs = Math.max(newest(join(root, 'src', 'core')), newest(join(root, 'src', 'cli')), newest(join(root, 'src', 'node')), newest(join(root, 'src', 'eval')), newest(join(root, 'src', 'sim')), statSync(join(root, 'package.json')).mtimeMs);
 if (!existsSync(bundle) || statSync(bundle).mtimeMs < sourcesMs) {
   // Built aside and moved into place, so that two calls at once never run half a bundle.
   const aside = join(root, 'node_modules', `.compass-cli-${process.pid}`);

@@ -1,6 +1,6 @@
 /** Writes the synthetic traces to tests/traces/synthetic/ (see synthetic-traces.ts). */
 import { mkdirSync, writeFileSync } from 'node:fs';
-import { nodeMagneticModel } from '../src/cli/node-model';
+import { nodeMagneticModel } from '../src/node/node-model';
 import { makeSyntheticTrace, syntheticSpecs } from '../src/sim/synthetic-traces';
 
 const dir = new URL('../tests/traces/synthetic/', import.meta.url);

@@ -4,11 +4,11 @@
  */
 import { readFileSync } from 'node:fs';
 import { InputError, calibrationToJson, DeclinationInputError, type FieldAtPoint, CompassEngine, type EngineState, type AxisMode, replayTrace } from '../core';
-import { nodeMagneticModel } from './node-model';
+import { nodeMagneticModel } from '../node/node-model';
 import { parseCliArgs } from './args';
 import { StdoutWriter } from './stdout-writer';
 
-import { BadInput, loadCalibrationFile, loadTraceFile } from './trace-file';
+import { BadInput, loadCalibrationFile, loadTraceFile } from '../node/trace-file';
 import { cmdReport } from './report';
 import { cmdPlot } from './plot';
 

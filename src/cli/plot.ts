@@ -9,11 +9,11 @@ import { basename, dirname, join, relative } from 'node:path';
 import { gunzipSync } from 'node:zlib';
 import { applyCalibration, type MagCalibration, CompassEngine, replayTrace, truthAt } from '../core';
 import { parseCliArgs } from './args';
-import { nodeMagneticModel } from './node-model';
-import { fitCalibration } from './fit-calibration';
+import { nodeMagneticModel } from '../node/node-model';
+import { fitCalibration } from '../node/fit-calibration';
 import { readIndex } from './traces-index';
 import type { StdoutWriter } from './stdout-writer';
-import { BadInput, loadCalibrationFile, loadTraceFile } from './trace-file';
+import { BadInput, loadCalibrationFile, loadTraceFile } from '../node/trace-file';
 
 type Series = { name: string; colour: string; points: Array<[number, number | null]>; dots?: boolean };
 

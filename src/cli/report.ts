@@ -17,12 +17,12 @@ import { type MagCalibration, CompassEngine, type EngineSettings, replayTrace, t
 import { type WalkScores, categoryOf, median, scoreWalk } from '../eval/walks';
 import { headingErrorDeg } from '../eval/score';
 import { parseCliArgs } from './args';
-import { fitCalibration } from './fit-calibration';
-import { nodeMagneticModel } from './node-model';
+import { fitCalibration } from '../node/fit-calibration';
+import { nodeMagneticModel } from '../node/node-model';
 import type { StdoutWriter } from './stdout-writer';
-import { BadInput, loadTraceFile } from './trace-file';
+import { BadInput, loadTraceFile } from '../node/trace-file';
 import { readIndex } from './traces-index';
-import { ROOT, SHARED_WALKS, TEST_WALKS, loadWalks } from './walk-files';
+import { ROOT, SHARED_WALKS, TEST_WALKS, loadWalks } from '../node/walk-files';
 
 export function scoreTrace(trace: Trace, calibration: MagCalibration | null, axis: EngineSettings['axisMode'], noGyro: boolean): { mae: number; n: number; missing: number; coverage: number; disturbedShare: number } {
   const e = new CompassEngine({ axisMode: axis }, nodeMagneticModel());

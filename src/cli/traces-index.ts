@@ -1,7 +1,7 @@
 /** tests/traces/index.json: the recorded and synthetic traces `compass report` scores, and how (which calibration run, the axis, the peers). */
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { BadInput } from './trace-file';
+import { BadInput } from '../node/trace-file';
 
 export interface IndexEntry { file: string; calibration?: string; axis?: 'screen-up' | 'camera'; peers?: string; peerSuffix?: string }
 

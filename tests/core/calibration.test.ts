@@ -8,7 +8,7 @@ import { Calibrator, toCalibration } from '../../src/core/calibration/calibrator
 import { fit4, fit7, fit10 } from '../../src/core/calibration/fit';
 import { det3 } from '../../src/core/calibration/linalg';
 import { CompassEngine } from '../../src/core/engine';
-import { nodeMagneticModel } from '../../src/cli/node-model';
+import { nodeMagneticModel } from '../../src/node/node-model';
 import { type Distortion, latticeOrientation, randomDistortion, tumble } from '../../src/sim/tumble';
 import { type M3, attitude, headingError, readings, referenceDevice, rng, trueHeadingOf, worldField } from '../../src/sim/scenario';
 

@@ -5,7 +5,7 @@
  */
 import { describe, expect, it } from 'vitest';
 import { CompassEngine } from '../../src/core/engine';
-import { nodeMagneticModel } from '../../src/cli/node-model';
+import { nodeMagneticModel } from '../../src/node/node-model';
 import { attitude, headingError, readings, worldField } from '../../src/sim/scenario';
 
 const model = nodeMagneticModel();

@@ -2,7 +2,7 @@ import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
 import { DeclinationInputError, decimalYear, decimalYearToEpochMs } from '../../src/core/declination';
 import { parseCof, WmmParseError } from '../../src/core/wmm-coefficients';
-import { nodeMagneticModel } from '../../src/cli/node-model';
+import { nodeMagneticModel } from '../../src/node/node-model';
 
 const model = nodeMagneticModel();
 

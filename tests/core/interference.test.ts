@@ -7,7 +7,7 @@ import { describe, expect, it } from 'vitest';
 import { CompassEngine } from '../../src/core/engine';
 import { defaultEngineSettings } from '../../src/core/engine';
 import { createFieldReading, createInterference, defaultInterferenceSettings, judgeInterference } from '../../src/core/interference';
-import { nodeMagneticModel } from '../../src/cli/node-model';
+import { nodeMagneticModel } from '../../src/node/node-model';
 import { attitude, headingError, readings, referenceDevice, rng, trueHeadingOf, worldField } from '../../src/sim/scenario';
 
 const model = nodeMagneticModel();

@@ -6,7 +6,7 @@
  */
 import { describe, expect, it } from 'vitest';
 import { CompassEngine } from '../../src/core/engine';
-import { nodeMagneticModel } from '../../src/cli/node-model';
+import { nodeMagneticModel } from '../../src/node/node-model';
 import { type M3, attitude, headingError, quaternionOf as matrixToQuaternion, referenceDevice, trueHeadingOf } from '../../src/sim/scenario';
 
 const model = nodeMagneticModel();

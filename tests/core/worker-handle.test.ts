@@ -1,7 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import { createWorkerState, handle } from '../../src/worker/handle';
 import { PROTOCOL_VERSION, READING_STRIDE, ReadingKind } from '../../src/protocol/messages';
-import { nodeMagneticModel } from '../../src/cli/node-model';
+import { nodeMagneticModel } from '../../src/node/node-model';
 import { attitude, headingError, readings, trueHeadingOf, worldField } from '../../src/sim/scenario';
 
 describe('worker handle()', () => {

@@ -6,7 +6,7 @@
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import type { PreviewServer } from 'vite';
 import { chromium, type Browser, type Page } from 'playwright-core';
-import { nodeMagneticModel } from '../../src/cli/node-model';
+import { nodeMagneticModel } from '../../src/node/node-model';
 import { geodesicLeg } from '../../src/nav/geodesic';
 import { gridConvergenceDeg } from '../../src/nav/grid';
 import { skyAt } from '../../src/nav/sky';

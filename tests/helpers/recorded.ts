@@ -4,7 +4,7 @@ import { gunzipSync } from 'node:zlib';
 import { CompassEngine, type EngineSettings, type EngineState } from '../../src/core/engine';
 import { replayTrace } from '../../src/core/replay';
 import { type Trace, readTrace, truthAt } from '../../src/core/trace';
-import { nodeMagneticModel } from '../../src/cli/node-model';
+import { nodeMagneticModel } from '../../src/node/node-model';
 import type { MagCalibration } from '../../src/core/calibration/model';
 import { toCalibration } from '../../src/core/calibration/calibrator';
 

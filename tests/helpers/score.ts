@@ -2,7 +2,7 @@
 import { CompassEngine, type EngineSettings } from '../../src/core/engine';
 import { replayTrace } from '../../src/core/replay';
 import { type Trace, truthAt } from '../../src/core/trace';
-import { nodeMagneticModel } from '../../src/cli/node-model';
+import { nodeMagneticModel } from '../../src/node/node-model';
 import { headingError } from '../../src/sim/scenario';
 
 export interface ReplayRow { tMs: number; headingDeg: number | null; truthDeg: number | null; axis: string }

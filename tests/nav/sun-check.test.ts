@@ -5,7 +5,7 @@
  * check must recover the error within the uncertainty it states.
  */
 import { describe, expect, it } from 'vitest';
-import { nodeMagneticModel } from '../../src/cli/node-model';
+import { nodeMagneticModel } from '../../src/node/node-model';
 import { CompassEngine, createIdentityCalibration } from '../../src/core';
 import { attitude, readings, rng, worldField } from '../../src/sim/scenario';
 import { skyAt } from '../../src/nav/sky';

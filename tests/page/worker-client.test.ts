@@ -7,7 +7,7 @@ import { describe, expect, it } from 'vitest';
 import { WorkerClient, type WorkerLike } from '../../src/page/worker-client';
 import { createWorkerState, events, handle } from '../../src/worker/handle';
 import { type DrawState, type FromWorker, READING_STRIDE, ReadingKind, type ToWorker } from '../../src/protocol/messages';
-import { nodeMagneticModel } from '../../src/cli/node-model';
+import { nodeMagneticModel } from '../../src/node/node-model';
 import { attitude, readings, worldField } from '../../src/sim/scenario';
 import { randomDistortion, tumble } from '../../src/sim/tumble';
 import type { MagCalibration } from '../../src/core/calibration/model';

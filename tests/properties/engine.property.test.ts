@@ -12,7 +12,7 @@ import { CalibrationFileError, calibrationFromJson } from '../../src/core/calibr
 import { TraceError, readTrace } from '../../src/core/trace';
 import { createWorkerState, handle } from '../../src/worker/handle';
 import { READING_STRIDE } from '../../src/protocol/messages';
-import { nodeMagneticModel } from '../../src/cli/node-model';
+import { nodeMagneticModel } from '../../src/node/node-model';
 import { attitude, headingError, readings, referenceDevice, trueHeadingOf, worldField } from '../../src/sim/scenario';
 
 const model = nodeMagneticModel();

@@ -9,7 +9,7 @@
 import { describe, expect, it } from 'vitest';
 import { CompassEngine } from '../../src/core/engine';
 import type { MagCalibration } from '../../src/core/calibration/model';
-import { nodeMagneticModel } from '../../src/cli/node-model';
+import { nodeMagneticModel } from '../../src/node/node-model';
 import { attitude, headingError, readings, referenceDevice, rng, trueHeadingOf, worldField } from '../../src/sim/scenario';
 
 const MINUTES = Number(process.env.SOAK_MINUTES ?? 60);

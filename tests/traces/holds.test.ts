@@ -8,7 +8,7 @@
  * Where a hold falls short, the shortfall is asserted as it stands, named below with its reason.
  */
 import { describe, expect, it } from 'vitest';
-import { nodeMagneticModel } from '../../src/cli/node-model';
+import { nodeMagneticModel } from '../../src/node/node-model';
 import { holdBounds, scoreHolds } from '../../src/eval/holds';
 import { holdScenarios, makeHoldTrace } from '../../src/sim/holds';
 

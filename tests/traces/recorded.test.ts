@@ -4,7 +4,7 @@
  * the behaviours the boards' recordings show. Each test prints the figures it measured.
  */
 import { describe, expect, it } from 'vitest';
-import { nodeMagneticModel } from '../../src/cli/node-model';
+import { nodeMagneticModel } from '../../src/node/node-model';
 import { truthAt } from '../../src/core/trace';
 import { accuracyFigures, calibrationFrom, diffDeg, loadPeers, loadTrace, maeAfter, replayRows } from '../helpers/recorded';
 

@@ -6,7 +6,7 @@
 import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
 import { readTrace } from '../../src/core/trace';
-import { nodeMagneticModel } from '../../src/cli/node-model';
+import { nodeMagneticModel } from '../../src/node/node-model';
 import { holdWindows, makeSyntheticTrace, syntheticSpecs } from '../../src/sim/synthetic-traces';
 import { replayRows, scoreWindow } from '../helpers/score';
 

@@ -11,9 +11,9 @@
  * is asserted as it stands, named below with its reason, so that it cannot quietly grow.
  */
 import { describe, expect, it } from 'vitest';
-import { nodeMagneticModel } from '../../src/cli/node-model';
+import { nodeMagneticModel } from '../../src/node/node-model';
 import { TARGET_MAE_DEG, categoryOf, scoreWalk } from '../../src/eval/walks';
-import { TEST_WALKS, loadWalks } from '../../src/cli/walk-files';
+import { TEST_WALKS, loadWalks } from '../../src/node/walk-files';
 
 const walks = loadWalks(TEST_WALKS, (w) => w.inTests);
 const model = nodeMagneticModel();

@@ -49,7 +49,12 @@ export function readRecord(v: unknown, where: string, requireSameDevice: boolean
     if (e instanceof CalibrationFileError) return { calibration: null, message: `${e.message}. It was ignored.` };
     throw e;
   }
-  if (requireSameDevice && typeof o.device === 'string' && o.device !== deviceKey()) {
+  // A record that does not name its device (an older or hand-made one) may come from any
+  // phone: it is treated as from an unknown device, never let through unchecked.
+  if (requireSameDevice && typeof o.device !== 'string') {
+    return { calibration: null, message: `${where} does not say which device it was made on, so it may be another phone's; it was ignored and the compass calibrates afresh.` };
+  }
+  if (requireSameDevice && o.device !== deviceKey()) {
     return { calibration: null, message: `${where} was made on another device; it was ignored and the compass calibrates afresh.` };
   }
   const when = typeof o.savedAt === 'string' && Number.isFinite(Date.parse(o.savedAt)) ? o.savedAt.slice(0, 10) : 'an unknown date';

@@ -8,6 +8,7 @@
 import type { Fitted } from './calibrator';
 import type { CalibrationQuality, MagCalibration } from './model';
 import { InputError } from '../input-error';
+import { softIronProblem } from './soft-iron-check';
 
 export class CalibrationFileError extends InputError {}
 
@@ -60,7 +61,9 @@ export function calibrationFromJson(v: unknown, where: string): MagCalibration {
   if (!Array.isArray(w) || w.length !== 3 || !w.every((row) => Array.isArray(row) && row.length === 3 && row.every(finite))) fail('softIron must be a 3×3 list of numbers');
   const flat = (w as number[][]).flat();
   for (let i = 0; i < 3; i++) for (let j = i + 1; j < 3; j++) if (Math.abs(flat[i * 3 + j] - flat[j * 3 + i]) > 1e-6) fail('softIron must be symmetric');
-  if (flat.some((x) => Math.abs(x) > 5) || !(flat[0] > 0 && flat[4] > 0 && flat[8] > 0)) fail('softIron is not a plausible correction');
+  if (flat.some((x) => Math.abs(x) > 5)) fail('softIron entries must lie within ±5; a phone\'s correction is near the identity');
+  const shape = softIronProblem(flat);
+  if (shape) fail(shape);
   if (!finite(o.fieldStrength) || o.fieldStrength <= 0 || o.fieldStrength > 1000) fail('fieldStrength must be a positive number of µT');
   if (!finite(o.fitErrorPercent) || o.fitErrorPercent < 0 || o.fitErrorPercent > 100) fail('fitErrorPercent must be a number from 0 to 100');
   const samplesUsed = o.samplesUsed === undefined ? 0 : o.samplesUsed;

@@ -29,9 +29,10 @@ export function createCourse(settings: Partial<CourseSettings> = {}): CourseStat
   return { settings: { ...defaultCourseSettings, ...settings }, courseDeg: NaN, speedMps: 0, tMs: -Infinity, fastSinceTMs: Infinity };
 }
 
-/** A fix's velocity; returns false for one that carries none (stationary receivers give null or NaN). */
+/** A fix's velocity (NaN where the receiver gives none: the fix is still a fix); returns false for a broken one. */
 export function updateCourse(s: CourseState, tMs: number, speedMps: number, courseDeg: number): boolean {
-  if (!Number.isFinite(tMs) || !Number.isFinite(speedMps) || speedMps < 0) return false;
+  // NaN is a receiver that gives no velocity (`speed: null`): a fix without a course, not a bad reading.
+  if (!Number.isFinite(tMs) || speedMps < 0 || speedMps === Infinity || speedMps === -Infinity) return false;
   s.tMs = tMs;
   s.speedMps = speedMps;
   const fast = speedMps >= s.settings.minSpeedMps && Number.isFinite(courseDeg);

@@ -37,6 +37,9 @@ export interface FieldAtPoint {
 
 export class DeclinationInputError extends InputError {}
 
+/** Heights above the ellipsoid the model is asked about, km: a mine's floor to a satellite's orbit. */
+export const ALT_KM_RANGE: readonly [number, number] = [-10, 1000];
+
 const MS_PER_DAY = 86_400_000;
 /** The model speaks nanotesla, the sensors microtesla. */
 const NT_PER_UT = 1000;
@@ -128,8 +131,8 @@ export function createMagneticModel(sets: readonly WmmCoefficients[]): MagneticM
     if (typeof lonDeg !== 'number' || !Number.isFinite(lonDeg)) {
       throw new DeclinationInputError(`longitude must be a finite number, got ${String(lonDeg)}`);
     }
-    if (typeof altKm !== 'number' || !Number.isFinite(altKm) || altKm < -10 || altKm > 1000) {
-      throw new DeclinationInputError(`height above the ellipsoid must be a number of km in [-10, 1000], got ${String(altKm)}`);
+    if (typeof altKm !== 'number' || !Number.isFinite(altKm) || altKm < ALT_KM_RANGE[0] || altKm > ALT_KM_RANGE[1]) {
+      throw new DeclinationInputError(`height above the ellipsoid must be a number of km in [${ALT_KM_RANGE[0]}, ${ALT_KM_RANGE[1]}], got ${String(altKm)}`);
     }
     // ±8.64e15 ms is the range of a JavaScript Date (about ±275 000 years).
     if (typeof epochMs !== 'number' || !Number.isFinite(epochMs) || Math.abs(epochMs) > 8.64e15) {

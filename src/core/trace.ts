@@ -5,6 +5,8 @@
  * The reader rejects, never repairs: every message names the file, the stream and the row.
  */
 import { InputError } from './input-error';
+import { ALT_KM_RANGE } from './declination';
+import { parseIsoDateMs } from './iso-date';
 
 export const TRACE_FORMAT = 'compass-trace';
 export const TRACE_VERSION = 1;
@@ -44,6 +46,20 @@ export class TraceError extends InputError {}
 /** Upper bound on rows in one stream: 10 h at 100 Hz. Bigger is an error, not a freeze. */
 export const MAX_TRACE_ROWS = 3_600_000;
 
+/**
+ * Bound on |t|, ms: 31 700 years of clock. Beyond it a time no longer keeps its milliseconds,
+ * and from ~1.8e305 on the command's output (three decimals) would print as Infinity, not JSON.
+ */
+export const MAX_ABS_T_MS = 1e15;
+
+/** The years a phone's recording can come from; a date outside them is a broken clock or field. */
+export const RECORDED_YEARS: readonly [number, number] = [1970, 2100];
+
+/** What a value that is not a finite number is, for the message: JSON's 1e400 arrives as Infinity. */
+function notFinite(v: unknown): string {
+  return typeof v === 'number' ? 'is a number out of range (beyond ±1.8e308)' : `must be a finite number, got ${JSON.stringify(v)}`;
+}
+
 function isObject(v: unknown): v is Record<string, unknown> {
   return typeof v === 'object' && v !== null && !Array.isArray(v);
 }
@@ -67,12 +83,11 @@ function readStream(
         values[i * width + k] = NaN;
         continue;
       }
-      if (typeof v !== 'number' || !Number.isFinite(v)) {
-        throw new TraceError(`${where} row ${i}: value ${k} must be a finite number, got ${JSON.stringify(v)}`);
-      }
+      if (typeof v !== 'number' || !Number.isFinite(v)) throw new TraceError(`${where} row ${i}: value ${k} ${notFinite(v)}`);
       values[i * width + k] = v;
     }
     const t = row[0] as number;
+    if (Math.abs(t) > MAX_ABS_T_MS) throw new TraceError(`${where} row ${i}: t must be within ±${MAX_ABS_T_MS} ms, got ${t}`);
     if (t < lastT) throw new TraceError(`${where} row ${i}: t goes backwards (${t} after ${lastT})`);
     lastT = t;
     const bad = opts.rowCheck?.(row as number[], i);
@@ -89,8 +104,10 @@ export function readTrace(json: unknown, file: string): Trace {
   if (!isObject(json.meta)) throw new TraceError(`${file}: meta is required and must be an object`);
   const recordedAt = json.meta.recordedAt;
   if (typeof recordedAt !== 'string') throw new TraceError(`${file}: meta.recordedAt is required (ISO-8601 date)`);
-  const recordedAtMs = Date.parse(recordedAt);
-  if (!Number.isFinite(recordedAtMs)) throw new TraceError(`${file}: meta.recordedAt is not a date: ${JSON.stringify(recordedAt)}`);
+  const recordedAtMs = parseIsoDateMs(recordedAt);
+  if (recordedAtMs === null) throw new TraceError(`${file}: meta.recordedAt is not an ISO 8601 date of a real day: ${JSON.stringify(recordedAt).slice(0, 80)}`);
+  const year = new Date(recordedAtMs).getUTCFullYear();
+  if (year < RECORDED_YEARS[0] || year >= RECORDED_YEARS[1]) throw new TraceError(`${file}: meta.recordedAt must be a date from ${RECORDED_YEARS[0]} to ${RECORDED_YEARS[1] - 1}, got ${recordedAt}`);
   if (!('magnetometer' in json)) throw new TraceError(`${file}: magnetometer is required`);
   if (!('accelerometer' in json)) throw new TraceError(`${file}: accelerometer is required`);
 
@@ -102,7 +119,7 @@ export function readTrace(json: unknown, file: string): Trace {
     const altKm = l.altKm ?? 0;
     if (typeof lat !== 'number' || !Number.isFinite(lat) || lat < -90 || lat > 90) throw new TraceError(`${file}: location.lat must be a number in [-90, 90]`);
     if (typeof lon !== 'number' || !Number.isFinite(lon)) throw new TraceError(`${file}: location.lon must be a finite number`);
-    if (typeof altKm !== 'number' || !Number.isFinite(altKm)) throw new TraceError(`${file}: location.altKm must be a finite number`);
+    if (typeof altKm !== 'number' || !(altKm >= ALT_KM_RANGE[0] && altKm <= ALT_KM_RANGE[1])) throw new TraceError(`${file}: location.altKm must be a number of km in [${ALT_KM_RANGE[0]}, ${ALT_KM_RANGE[1]}] (the magnetic model's heights), got ${JSON.stringify(altKm)}`);
     location = { lat, lon, altKm };
     if (typeof l.accuracyM === 'number') location.accuracyM = l.accuracyM;
   }
@@ -140,7 +157,7 @@ export function readTrace(json: unknown, file: string): Trace {
       const row = t.heading[i];
       if (!Array.isArray(row) || row.length !== 2) throw new TraceError(`${file}: truth.heading row ${i}: expected [t, headingDeg]`);
       const [tt, h] = row;
-      if (typeof tt !== 'number' || !Number.isFinite(tt)) throw new TraceError(`${file}: truth.heading row ${i}: t must be a finite number`);
+      if (typeof tt !== 'number' || !(Math.abs(tt) <= MAX_ABS_T_MS)) throw new TraceError(`${file}: truth.heading row ${i}: t must be a number within ±${MAX_ABS_T_MS} ms`);
       if (tt < lastT) throw new TraceError(`${file}: truth.heading row ${i}: t goes backwards`);
       if (h !== null && (typeof h !== 'number' || !Number.isFinite(h) || h < 0 || h >= 360)) {
         throw new TraceError(`${file}: truth.heading row ${i}: heading must be null or a number in [0, 360), got ${JSON.stringify(h)}`);

@@ -1,0 +1,53 @@
+/**
+ * One pass over a trace's JSON text before it is parsed. `JSON.parse` builds every row of a
+ * stream before anyone can count them: ten million rows take gigabytes and half a minute just
+ * to be told "too many". This scan counts each array's values, the nesting depth and the
+ * number of arrays and objects, and refuses at the first row over a limit, so the memory the
+ * parse then needs is bounded by the limits, not by the file.
+ */
+import { MAX_TRACE_ROWS, TraceError } from './trace';
+
+/** A trace nests four deep (trace → truth → heading → row); far deeper is no trace. */
+export const MAX_TRACE_DEPTH = 64;
+/**
+ * Arrays and objects in all: the rows two streams at their limit need, and a margin. More
+ * cannot fit the read limit as rows of numbers; it is empty rows that would cost ~50 bytes each.
+ */
+export const MAX_TRACE_CONTAINERS = 2 * MAX_TRACE_ROWS + 100_000;
+
+const QUOTE = 0x22, BACKSLASH = 0x5c, OPEN_ARRAY = 0x5b, CLOSE_ARRAY = 0x5d, OPEN_OBJECT = 0x7b, CLOSE_OBJECT = 0x7d, COMMA = 0x2c;
+
+/** Throws TraceError when the text holds more rows, nesting or containers than a trace may. */
+export function scanTraceText(text: string, file: string): void {
+  const commas = new Float64Array(MAX_TRACE_DEPTH + 1);
+  const isArray = new Uint8Array(MAX_TRACE_DEPTH + 1);
+  let depth = 0, containers = 0, lastKey = '', streamKey = '';
+  const n = text.length;
+  for (let i = 0; i < n; i++) {
+    const c = text.charCodeAt(i);
+    if (c === QUOTE) {
+      let j = i;
+      for (;;) {
+        j = text.indexOf('"', j + 1);
+        if (j < 0) return; // an unterminated string: JSON.parse says so
+        let k = j - 1;
+        while (text.charCodeAt(k) === BACKSLASH) k--;
+        if ((j - 1 - k) % 2 === 0) break;
+      }
+      // At the top level the last string before an array is that array's key.
+      if (depth === 1 && j - i <= 64) lastKey = text.slice(i + 1, j);
+      i = j;
+    } else if (c === OPEN_ARRAY || c === OPEN_OBJECT) {
+      if (++depth > MAX_TRACE_DEPTH) throw new TraceError(`${file}: nested more than ${MAX_TRACE_DEPTH} deep; a trace nests four deep`);
+      if (++containers > MAX_TRACE_CONTAINERS) throw new TraceError(`${file}: more than ${MAX_TRACE_CONTAINERS} arrays and objects; a trace may hold ${MAX_TRACE_ROWS} rows a stream`);
+      isArray[depth] = c === OPEN_ARRAY ? 1 : 0;
+      commas[depth] = 0;
+      if (depth === 2) streamKey = lastKey;
+    } else if (c === CLOSE_ARRAY || c === CLOSE_OBJECT) {
+      if (depth > 0) depth--;
+    } else if (c === COMMA && isArray[depth] === 1 && ++commas[depth] >= MAX_TRACE_ROWS) {
+      const what = depth === 2 && streamKey ? `${JSON.stringify(streamKey).slice(1, -1)}: more than` : 'an array of more than';
+      throw new TraceError(`${file}: ${what} the ${MAX_TRACE_ROWS} rows allowed (refused while reading, at character ${i})`);
+    }
+  }
+}

@@ -1,15 +1,59 @@
-/** Reading trace files from disk for the command (.trace.json or .trace.json.gz), validated. */
-import { readFileSync } from 'node:fs';
+/**
+ * Reading trace and calibration files from disk for the command (.trace.json or
+ * .trace.json.gz), validated, within limits: the file is read up to a size cap, gzip is
+ * recognised by its bytes (not its name) and decompressed up to a ceiling, the text must be
+ * UTF-8 (a byte-order mark is allowed, as the page allows it), and the rows are counted before
+ * JSON.parse builds them. Every refusal is a BadInput naming the file.
+ */
 import { gunzipSync } from 'node:zlib';
-import { MAX_CALIBRATION_FILE_BYTES, calibrationFromJson, type Trace, readTrace, InputError } from '../core';
+import { MAX_CALIBRATION_FILE_BYTES, calibrationFromJson, type Trace, readTrace } from '../core';
+import { scanTraceText } from '../core/trace-scan';
+import { BadInput, printable } from './bad-input';
+import { readCapped, sizeText } from './read-capped';
 
-export class BadInput extends InputError {}
+export { BadInput };
 
-function readBytes(file: string): Buffer {
+/**
+ * A trace's JSON text may be this large, plain or once decompressed: 3.6 million rows of one
+ * stream (the row limit) take ~130 MB; V8 cannot hold a string over 512 MiB at all.
+ */
+export const MAX_TRACE_JSON_BYTES = 256 * 1024 * 1024;
+
+const isGzip = (b: Buffer) => b.length >= 2 && b[0] === 0x1f && b[1] === 0x8b;
+
+/** Why `head` (a file's first bytes) cannot begin a JSON object, or null when it can. */
+function notJsonObject(head: Buffer, what: string, orGzip = true): string | null {
+  let i = head[0] === 0xef && head[1] === 0xbb && head[2] === 0xbf ? 3 : 0;
+  while (i < head.length && (head[i] === 0x20 || head[i] === 0x0a || head[i] === 0x0d || head[i] === 0x09)) i++;
+  if (i >= head.length || head[i] === 0x7b) return null;
+  const c = head[i];
+  if (c >= 0x21 && c <= 0x7e) return `${what} must be a JSON object, and this file starts with "${String.fromCharCode(c)}"`;
+  return `is ${orGzip ? 'neither JSON nor gzip' : 'not JSON'} (it starts with the bytes ${[...head.subarray(i, i + 4)].map((b) => b.toString(16).padStart(2, '0')).join(' ')})`;
+}
+
+function decompress(file: string, bytes: Buffer): Buffer {
+  let out: { buffer: Buffer; engine: { bytesWritten: number } };
   try {
-    return readFileSync(file);
+    out = gunzipSync(bytes, { maxOutputLength: MAX_TRACE_JSON_BYTES, info: true }) as unknown as typeof out;
   } catch (e) {
-    throw new BadInput(`${file}: cannot read (${(e as NodeJS.ErrnoException).code ?? String(e)})`);
+    const err = e as NodeJS.ErrnoException;
+    if (err.code === 'ERR_BUFFER_TOO_LARGE') throw new BadInput(`${file}: decompresses to more than ${sizeText(MAX_TRACE_JSON_BYTES)}, too large for a trace`);
+    if (err.code === 'Z_BUF_ERROR') throw new BadInput(`${file}: the gzip data ends early (a truncated file)`);
+    throw new BadInput(`${file}: not valid gzip (${printable(err.message)}; data after the end of the compressed trace is refused too)`);
+  }
+  // zlib stops quietly at bytes that follow the gzip data (padding, a second file): refused, not ignored.
+  if (out.engine.bytesWritten < bytes.length) throw new BadInput(`${file}: ${sizeText(bytes.length - out.engine.bytesWritten)} of other data after the end of the gzip data`);
+  if (isGzip(out.buffer)) throw new BadInput(`${file}: is gzipped twice; decompress it once (gunzip) and read that`);
+  return out.buffer;
+}
+
+const utf8 = new TextDecoder('utf-8', { fatal: true });
+
+function decodeText(file: string, bytes: Uint8Array): string {
+  try {
+    return utf8.decode(bytes); // drops a leading byte-order mark
+  } catch {
+    throw new BadInput(`${file}: is not UTF-8 text`);
   }
 }
 
@@ -17,25 +61,34 @@ function parseJson(file: string, text: string): unknown {
   try {
     return JSON.parse(text);
   } catch (e) {
-    throw new BadInput(`${file}: not valid JSON (${(e as Error).message})`);
+    throw new BadInput(`${file}: not valid JSON (${printable((e as Error).message)})`);
   }
+}
+
+/** The JSON text of a trace file, plain or gzipped, within the limits. */
+export function readTraceText(file: string): string {
+  const bytes = readCapped(file, MAX_TRACE_JSON_BYTES, 'a trace', (head) => (isGzip(head) ? null : notJsonObject(head, 'a trace')));
+  if (!isGzip(bytes)) return decodeText(file, bytes);
+  const plain = decompress(file, bytes);
+  const why = notJsonObject(plain.subarray(0, 16), 'a trace');
+  if (why) throw new BadInput(`${file}: decompressed, ${why.replace(/^is /, 'it is ')}`);
+  return decodeText(file, plain);
 }
 
 /** Reads a trace file (.trace.json or .trace.json.gz), validated. */
 export function loadTraceFile(file: string): Trace {
-  const bytes = readBytes(file);
-  let text: string;
-  try {
-    text = (file.endsWith('.gz') || (bytes[0] === 0x1f && bytes[1] === 0x8b) ? gunzipSync(bytes) : bytes).toString('utf8');
-  } catch (e) {
-    throw new BadInput(`${file}: not valid gzip (${(e as Error).message})`);
-  }
+  const text = readTraceText(file);
+  scanTraceText(text, file);
   return readTrace(parseJson(file, text), file);
+}
+
+/** Reads a JSON file of at most `maxBytes` (a list of points, an index), parsed but not validated. */
+export function loadJsonFile(file: string, maxBytes: number, what: string): unknown {
+  return parseJson(file, decodeText(file, readCapped(file, maxBytes, what)));
 }
 
 /** Reads a calibration file (what `calibrate` writes), validated. */
 export function loadCalibrationFile(file: string) {
-  const text = readBytes(file).toString('utf8');
-  if (text.length > MAX_CALIBRATION_FILE_BYTES) throw new BadInput(`${file}: too large for a calibration (${text.length} bytes, at most ${MAX_CALIBRATION_FILE_BYTES})`);
-  return calibrationFromJson(parseJson(file, text), file);
+  const bytes = readCapped(file, MAX_CALIBRATION_FILE_BYTES, 'a calibration', (head) => notJsonObject(head, 'a calibration', false));
+  return calibrationFromJson(parseJson(file, decodeText(file, bytes)), file);
 }

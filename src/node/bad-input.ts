@@ -1,0 +1,26 @@
+/** Bad input met by the Node host (a file, an option): exit 2 with one line, as the contract says. */
+import { InputError } from '../core';
+
+export class BadInput extends InputError {}
+
+/** A file-system error as one line: the path, what went wrong in words, and the code. */
+export function fileProblem(file: string, e: unknown, doing = 'cannot read'): BadInput {
+  const err = e as NodeJS.ErrnoException;
+  const words: Record<string, string> = {
+    ENOENT: 'no such file or directory', EACCES: 'permission denied', EISDIR: 'is a directory', ENOTDIR: 'a part of the path is not a directory',
+    EPERM: 'not permitted', ENOSPC: 'no space left on the device', EROFS: 'read-only file system', EMFILE: 'too many open files', EIO: 'input/output error',
+  };
+  const code = typeof err?.code === 'string' ? err.code : '';
+  return new BadInput(`${file}: ${doing} (${words[code] ? `${words[code]}, ${code}` : code || String(err?.message ?? e)})`);
+}
+
+/** Whether `e` is an error from the file system (it carries a syscall and an errno code). */
+export function isFileSystemError(e: unknown): e is NodeJS.ErrnoException {
+  return e instanceof Error && typeof (e as NodeJS.ErrnoException).code === 'string' && typeof (e as NodeJS.ErrnoException).syscall === 'string';
+}
+
+/** Text from outside made safe for a one-line message: control and direction characters escaped, long text cut. */
+export function printable(text: string, max = 120): string {
+  const cut = text.length > max ? `${text.slice(0, max)}…` : text;
+  return cut.replace(/[\u0000-\u001f\u007f-\u009f\u061c\u200e\u200f\u202a-\u202e\u2066-\u2069\ufeff\ufffd]/g, (ch) => `\\u${ch.charCodeAt(0).toString(16).padStart(4, '0')}`);
+}

@@ -19,6 +19,8 @@ export function parseCliArgs(args: string[], spec: ArgSpec): { values: Record<st
     const name = a.slice(2, eq < 0 ? undefined : eq);
     const kind = spec[name];
     if (!kind) throw new ArgError(`unknown option --${name}`);
+    // Which of two values was meant cannot be known: neither is taken.
+    if (name in values) throw new ArgError(`--${name} is given more than once`);
     if (kind === 'boolean') {
       if (eq >= 0) throw new ArgError(`--${name} takes no value`);
       values[name] = true;
@@ -30,4 +32,18 @@ export function parseCliArgs(args: string[], spec: ArgSpec): { values: Record<st
     }
   }
   return { values, positionals };
+}
+
+/** A plain decimal as people write coordinates: `-71.35`, `60`, `.5`; no hex, exponent, `Infinity` or blanks. */
+const PLAIN_DECIMAL = /^[+-]?(?:\d+(?:\.\d*)?|\.\d+)$/;
+
+/**
+ * An option's number, refused unless a plain decimal within [min, max]. `Number()` alone takes
+ * `0x10`, `1e300` and `  7 `, none of which anyone means as a coordinate.
+ */
+export function plainDecimal(name: string, what: string, text: unknown, min: number, max: number): number {
+  if (typeof text !== 'string' || !PLAIN_DECIMAL.test(text)) throw new ArgError(`${name} must be a number written as a plain decimal (like -71.35), got ${JSON.stringify(text)}`);
+  const v = Number(text);
+  if (!(v >= min && v <= max)) throw new ArgError(`${name} must be ${what} in [${min}, ${max}], got ${text}`);
+  return v;
 }

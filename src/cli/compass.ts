@@ -2,13 +2,14 @@
  * `compass`: the engine in Node (../shared/cli-contract.md, summarised in the README).
  * JSON to stdout only; messages to stderr; exit 0 ok, 2 bad input, 1 anything else.
  */
-import { readFileSync } from 'node:fs';
-import { InputError, calibrationToJson, DeclinationInputError, type FieldAtPoint, CompassEngine, type EngineState, type AxisMode, replayTrace } from '../core';
+import { ALT_KM_RANGE, InputError, calibrationToJson, DeclinationInputError, type FieldAtPoint, CompassEngine, type EngineState, type AxisMode, parseIsoDateMs, replayTrace } from '../core';
 import { nodeMagneticModel } from '../node/node-model';
-import { parseCliArgs } from './args';
+import { isFileSystemError, fileProblem, printable } from '../node/bad-input';
+import { unitProblems } from '../core/trace-units';
+import { parseCliArgs, plainDecimal } from './args';
 import { StdoutWriter } from './stdout-writer';
 
-import { BadInput, loadCalibrationFile, loadTraceFile } from '../node/trace-file';
+import { BadInput, loadCalibrationFile, loadJsonFile, loadTraceFile } from '../node/trace-file';
 import { cmdReport } from './report';
 import { cmdPlot } from './plot';
 
@@ -20,8 +21,8 @@ const USAGE = `usage: compass <subcommand> [options]
   report [DIR] [--json]
   report --walks [DIR] [--json]
   plot FILE [--out FILE.svg] [--calibration CAL.json]
-  declination --lat DEG --lon DEG [--alt-km KM] [--date ISO-8601]
-  declination --points FILE`;
+  declination --lat DEG --lon DEG [--alt-km KM] [--date ISO-8601] [--extrapolate]
+  declination --points FILE [--extrapolate]`;
 
 function num(v: number | null, digits: number): string {
   if (v === null || !Number.isFinite(v)) return 'null';
@@ -55,6 +56,7 @@ function cmdReplay(args: string[], out: StdoutWriter): void {
   const start = typeof values.calibration === 'string' ? loadCalibrationFile(values.calibration) : null;
   const trace = loadTraceFile(positionals[0]);
   if (orientation && !trace.orientation) throw new BadInput(`${positionals[0]}: --source orientation needs an orientation stream, and this trace has none`);
+  for (const p of unitProblems(trace)) process.stderr.write(`compass: ${positionals[0]}: ${p}\n`);
   if (!trace.location && !trace.geolocation) process.stderr.write('compass: the trace has no location, so only magnetic headings are given\n');
   const engine = new CompassEngine({ axisMode: axis, backgroundCalibration: background, courseMode: values.vehicle === true ? 'vehicle' : 'offer' }, nodeMagneticModel());
   if (start) engine.setCalibration(start);
@@ -77,6 +79,7 @@ function cmdCalibrate(args: string[], out: StdoutWriter): void {
   if (positionals.length !== 1) throw new BadInput('calibrate needs exactly one trace FILE');
   const file = positionals[0];
   const trace = loadTraceFile(file);
+  for (const p of unitProblems(trace)) process.stderr.write(`compass: ${file}: ${p}\n`);
   const engine = new CompassEngine({}, nodeMagneticModel());
   replayTrace(trace, engine, () => {});
   const expected = engine.state.field ? engine.state.field.totalIntensityUt : null;
@@ -102,69 +105,69 @@ function fieldJson(f: FieldAtPoint): Record<string, unknown> {
   return o;
 }
 
-function parseNumber(name: string, v: unknown): number {
-  if (typeof v === 'number') return v;
-  if (typeof v !== 'string' || v.trim() === '' || !Number.isFinite(Number(v))) throw new BadInput(`${name} must be a number, got ${JSON.stringify(v)}`);
-  return Number(v);
-}
+/** A --points file is a list of a few places; a megabyte holds thousands. */
+const MAX_POINTS_FILE_BYTES = 1 << 20;
+
+const ISO_HELP = 'YYYY-MM-DD or YYYY-MM-DDTHH:MM[:SS][Z|±HH:MM], a real calendar day';
 
 function parseDate(name: string, v: unknown): number {
   if (v === undefined || v === null) return Date.now();
-  if (typeof v !== 'string') throw new BadInput(`${name} must be an ISO-8601 date string, got ${JSON.stringify(v)}`);
-  const ms = Date.parse(v);
-  if (!Number.isFinite(ms)) throw new BadInput(`${name} must be an ISO-8601 date, got "${v}"`);
+  const ms = typeof v === 'string' ? parseIsoDateMs(v) : null;
+  if (ms === null) throw new BadInput(`${name} must be an ISO 8601 date (${ISO_HELP}), got ${printable(JSON.stringify(v) ?? String(v))}`);
   return ms;
 }
 
-function lookup(where: string, lat: number, lon: number, altKm: number, dateMs: number): FieldAtPoint {
+function lookup(where: string, lat: number, lon: number, altKm: number, dateMs: number, extrapolate: boolean): FieldAtPoint {
+  let f: FieldAtPoint;
   try {
-    return nodeMagneticModel().fieldAt(lat, lon, altKm, dateMs);
+    f = nodeMagneticModel().fieldAt(lat, lon, altKm, dateMs);
   } catch (e) {
     if (e instanceof DeclinationInputError) throw new BadInput(`${where}${e.message}`);
     throw e;
   }
+  // Years outside the model are a guess that grows worse each year (84.9° for the year 3000): only when asked.
+  if (f.outOfRange && !extrapolate) throw new BadInput(`${where}${new Date(dateMs).toISOString().slice(0, 10)} is outside ${f.model}'s validity (${f.validFrom} to ${f.validUntil}); add --extrapolate for the model's answer anyway`);
+  return f;
+}
+
+/** A number of a --points entry: JSON has no hex or blanks, but 1e300 is a JSON number too. */
+function pointNumber(where: string, name: string, v: unknown, min: number, max: number): number {
+  if (typeof v !== 'number' || !(v >= min && v <= max)) throw new BadInput(`${where}${name} must be a number in [${min}, ${max}], got ${printable(JSON.stringify(v) ?? String(v))}`);
+  return v;
 }
 
 function cmdDeclination(args: string[], out: StdoutWriter): void {
-  const { values, positionals } = parseCliArgs(args, { lat: 'string', lon: 'string', 'alt-km': 'string', date: 'string', points: 'string' });
+  const { values, positionals } = parseCliArgs(args, { lat: 'string', lon: 'string', 'alt-km': 'string', date: 'string', points: 'string', extrapolate: 'boolean' });
   if (positionals.length > 0) throw new BadInput(`declination takes no FILE argument (did you mean --points ${positionals[0]}?)`);
+  const extrapolate = values.extrapolate === true;
   if (typeof values.points === 'string') {
+    if (values.lat !== undefined || values.lon !== undefined || values['alt-km'] !== undefined || values.date !== undefined) throw new BadInput('--points takes the places from its FILE; --lat, --lon, --alt-km and --date go without it');
     const file = values.points;
-    let list: unknown;
-    try {
-      list = JSON.parse(readFileSync(file, 'utf8'));
-    } catch (e) {
-      throw new BadInput(`${file}: ${(e as NodeJS.ErrnoException).code ? `cannot read (${(e as NodeJS.ErrnoException).code})` : `not valid JSON (${(e as Error).message})`}`);
-    }
+    const list = loadJsonFile(file, MAX_POINTS_FILE_BYTES, 'a list of points');
     if (!Array.isArray(list)) throw new BadInput(`${file}: must be a JSON list of {"lat", "lon", "altKm", "date"}`);
     const results = list.map((p, i) => {
       const where = `${file}: point ${i}: `;
       if (typeof p !== 'object' || p === null || Array.isArray(p)) throw new BadInput(`${where}must be an object`);
       const q = p as Record<string, unknown>;
-      const lat = parseNumberAt(where, 'lat', q.lat);
-      const lon = parseNumberAt(where, 'lon', q.lon);
-      const altKm = q.altKm === undefined ? 0 : parseNumberAt(where, 'altKm', q.altKm);
+      const lat = pointNumber(where, 'lat', q.lat, -90, 90);
+      const lon = pointNumber(where, 'lon', q.lon, -180, 180);
+      const altKm = q.altKm === undefined ? 0 : pointNumber(where, 'altKm', q.altKm, ALT_KM_RANGE[0], ALT_KM_RANGE[1]);
       let dateMs: number;
       try { dateMs = parseDate('date', q.date); } catch (e) { throw new BadInput(where + (e as Error).message); }
-      return fieldJson(lookup(where, lat, lon, altKm, dateMs));
+      return fieldJson(lookup(where, lat, lon, altKm, dateMs, extrapolate));
     });
     for (const [i, r] of results.entries()) if (r.outOfRange) process.stderr.write(`compass: point ${i} is outside the model's validity window; the answer is extrapolated\n`);
     out.write(JSON.stringify(results) + '\n');
     return;
   }
   if (values.lat === undefined || values.lon === undefined) throw new BadInput('declination needs --lat and --lon, or --points FILE');
-  const lat = parseNumber('--lat', values.lat);
-  const lon = parseNumber('--lon', values.lon);
-  const altKm = values['alt-km'] === undefined ? 0 : parseNumber('--alt-km', values['alt-km']);
+  const lat = plainDecimal('--lat', 'a latitude', values.lat, -90, 90);
+  const lon = plainDecimal('--lon', 'a longitude', values.lon, -180, 180);
+  const altKm = values['alt-km'] === undefined ? 0 : plainDecimal('--alt-km', 'a height above the ellipsoid', values['alt-km'], ALT_KM_RANGE[0], ALT_KM_RANGE[1]);
   const dateMs = parseDate('--date', values.date);
-  const f = lookup('', lat, lon, altKm, dateMs);
+  const f = lookup('', lat, lon, altKm, dateMs, extrapolate);
   if (f.outOfRange) process.stderr.write(`compass: ${new Date(dateMs).toISOString()} is outside ${f.model}'s validity (${f.validFrom} to ${f.validUntil}); the answer is extrapolated\n`);
   out.write(JSON.stringify(fieldJson(f)) + '\n');
-}
-
-function parseNumberAt(where: string, name: string, v: unknown): number {
-  if (typeof v !== 'number' || !Number.isFinite(v)) throw new BadInput(`${where}${name} must be a finite number, got ${JSON.stringify(v)}`);
-  return v;
 }
 
 export function main(argv: string[]): number {
@@ -189,6 +192,11 @@ export function main(argv: string[]): number {
     out.flush();
     if (e instanceof InputError) {
       process.stderr.write(`compass: ${e.message}\n`);
+      return 2;
+    }
+    // A file that cannot be read or written is the user's to fix, said in one line, not a fault of ours.
+    if (isFileSystemError(e)) {
+      process.stderr.write(`compass: ${fileProblem(e.path ?? 'a file', e, e.syscall === 'open' || e.syscall === 'read' ? 'cannot read' : `cannot ${e.syscall}`).message}\n`);
       return 2;
     }
     process.stderr.write(`compass: internal error: ${(e as Error).stack ?? String(e)}\n`);

@@ -4,7 +4,7 @@
  * strength and dip over time, and the magnetometer samples before and after calibration (three
  * projections each, with the fitted sphere). Written by hand: a plot needs lines, dots and text.
  */
-import { existsSync, readFileSync, writeFileSync } from 'node:fs';
+import { existsSync, writeFileSync } from 'node:fs';
 import { basename, dirname, join, relative } from 'node:path';
 import { gunzipSync } from 'node:zlib';
 import { applyCalibration, type MagCalibration, CompassEngine, replayTrace, truthAt } from '../core';
@@ -14,6 +14,8 @@ import { fitCalibration } from '../node/fit-calibration';
 import { readIndex } from './traces-index';
 import type { StdoutWriter } from './stdout-writer';
 import { BadInput, loadCalibrationFile, loadTraceFile } from '../node/trace-file';
+import { fileProblem } from '../node/bad-input';
+import { readCapped } from '../node/read-capped';
 
 type Series = { name: string; colour: string; points: Array<[number, number | null]>; dots?: boolean };
 
@@ -95,7 +97,14 @@ export function plotSvg(file: string, calibrationFile?: string): string {
   const heading: Series[] = [{ name: e.state.declinationDeg === null ? 'this compass (magnetic)' : 'this compass', colour: '#d03030', points: ours }];
   if (trace.truth) heading.unshift({ name: 'truth', colour: '#000000', points: truth });
   if (entry?.peers) {
-    const lines = gunzipSync(readFileSync(join(dir, entry.peers))).toString('utf8').trim().split('\n');
+    const peers = join(dir, entry.peers);
+    let lines: string[];
+    try {
+      lines = gunzipSync(readCapped(peers, 64 << 20, 'a peer file'), { maxOutputLength: 256 << 20 }).toString('utf8').trim().split('\n');
+    } catch (e) {
+      if (e instanceof BadInput) throw e;
+      throw new BadInput(`${peers}: not a readable gzipped CSV (${(e as Error).message})`);
+    }
     const head = lines[0].split(',');
     const col = head.indexOf(`imufusion_ahrs_heading_deg${entry.peerSuffix ?? ''}`);
     if (col > 0) {
@@ -134,7 +143,11 @@ export function cmdPlot(args: string[], out: StdoutWriter): void {
   if (positionals.length !== 1) throw new BadInput('plot needs exactly one trace FILE');
   const svg = plotSvg(positionals[0], typeof values.calibration === 'string' ? values.calibration : undefined);
   if (typeof values.out === 'string') {
-    writeFileSync(values.out, svg);
+    try {
+      writeFileSync(values.out, svg);
+    } catch (e) {
+      throw fileProblem(values.out, e, 'cannot write');
+    }
     process.stderr.write(`compass: wrote ${values.out}\n`);
   } else {
     out.write(svg);

@@ -48,8 +48,8 @@ describe('compass declination', () => {
     expect(o.declination).toBeCloseTo(-13.6891, 3);
   });
 
-  it('out of range still answers, flagged, and says so on stderr', () => {
-    const r = compass('declination', '--lat', '45', '--lon', '5', '--date', '2030-01-01');
+  it('out of range answers only with --extrapolate, flagged, and says so on stderr', () => {
+    const r = compass('declination', '--lat', '45', '--lon', '5', '--date', '2030-01-01', '--extrapolate');
     expect(r.code).toBe(0);
     expect(JSON.parse(r.stdout).outOfRange).toBe(true);
     expect(r.stderr).toMatch(/outside WMM2025/);

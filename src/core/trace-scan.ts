@@ -5,6 +5,7 @@
  * number of arrays and objects, and refuses at the first row over a limit, so the memory the
  * parse then needs is bounded by the limits, not by the file.
  */
+import { quoted } from './input-error';
 import { MAX_TRACE_ROWS, TraceError } from './trace';
 
 /** A trace nests four deep (trace → truth → heading → row); far deeper is no trace. */
@@ -46,7 +47,7 @@ export function scanTraceText(text: string, file: string): void {
     } else if (c === CLOSE_ARRAY || c === CLOSE_OBJECT) {
       if (depth > 0) depth--;
     } else if (c === COMMA && isArray[depth] === 1 && ++commas[depth] >= MAX_TRACE_ROWS) {
-      const what = depth === 2 && streamKey ? `${JSON.stringify(streamKey).slice(1, -1)}: more than` : 'an array of more than';
+      const what = depth === 2 && streamKey ? `${quoted(streamKey).slice(1, -1)}: more than` : 'an array of more than';
       throw new TraceError(`${file}: ${what} the ${MAX_TRACE_ROWS} rows allowed (refused while reading, at character ${i})`);
     }
   }

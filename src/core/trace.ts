@@ -4,7 +4,7 @@
  *
  * The reader rejects, never repairs: every message names the file, the stream and the row.
  */
-import { InputError } from './input-error';
+import { InputError, quoted } from './input-error';
 import { ALT_KM_RANGE } from './declination';
 import { parseIsoDateMs } from './iso-date';
 
@@ -57,7 +57,7 @@ export const RECORDED_YEARS: readonly [number, number] = [1970, 2100];
 
 /** What a value that is not a finite number is, for the message: JSON's 1e400 arrives as Infinity. */
 function notFinite(v: unknown): string {
-  return typeof v === 'number' ? 'is a number out of range (beyond ±1.8e308)' : `must be a finite number, got ${JSON.stringify(v)}`;
+  return typeof v === 'number' ? 'is a number out of range (beyond ±1.8e308)' : `must be a finite number, got ${quoted(v)}`;
 }
 
 function isObject(v: unknown): v is Record<string, unknown> {
@@ -99,13 +99,13 @@ function readStream(
 /** Validates a parsed trace. `file` names it in errors. */
 export function readTrace(json: unknown, file: string): Trace {
   if (!isObject(json)) throw new TraceError(`${file}: a trace must be a JSON object`);
-  if (json.format !== TRACE_FORMAT) throw new TraceError(`${file}: format must be "${TRACE_FORMAT}", got ${JSON.stringify(json.format)}`);
-  if (json.version !== TRACE_VERSION) throw new TraceError(`${file}: unknown version ${JSON.stringify(json.version)} (this reader knows version ${TRACE_VERSION})`);
+  if (json.format !== TRACE_FORMAT) throw new TraceError(`${file}: format must be "${TRACE_FORMAT}", got ${quoted(json.format)}`);
+  if (json.version !== TRACE_VERSION) throw new TraceError(`${file}: unknown version ${quoted(json.version)} (this reader knows version ${TRACE_VERSION})`);
   if (!isObject(json.meta)) throw new TraceError(`${file}: meta is required and must be an object`);
   const recordedAt = json.meta.recordedAt;
   if (typeof recordedAt !== 'string') throw new TraceError(`${file}: meta.recordedAt is required (ISO-8601 date)`);
   const recordedAtMs = parseIsoDateMs(recordedAt);
-  if (recordedAtMs === null) throw new TraceError(`${file}: meta.recordedAt is not an ISO 8601 date of a real day: ${JSON.stringify(recordedAt).slice(0, 80)}`);
+  if (recordedAtMs === null) throw new TraceError(`${file}: meta.recordedAt is not an ISO 8601 date of a real day: ${quoted(recordedAt)}`);
   const year = new Date(recordedAtMs).getUTCFullYear();
   if (year < RECORDED_YEARS[0] || year >= RECORDED_YEARS[1]) throw new TraceError(`${file}: meta.recordedAt must be a date from ${RECORDED_YEARS[0]} to ${RECORDED_YEARS[1] - 1}, got ${recordedAt}`);
   if (!('magnetometer' in json)) throw new TraceError(`${file}: magnetometer is required`);
@@ -119,7 +119,7 @@ export function readTrace(json: unknown, file: string): Trace {
     const altKm = l.altKm ?? 0;
     if (typeof lat !== 'number' || !Number.isFinite(lat) || lat < -90 || lat > 90) throw new TraceError(`${file}: location.lat must be a number in [-90, 90]`);
     if (typeof lon !== 'number' || !Number.isFinite(lon)) throw new TraceError(`${file}: location.lon must be a finite number`);
-    if (typeof altKm !== 'number' || !(altKm >= ALT_KM_RANGE[0] && altKm <= ALT_KM_RANGE[1])) throw new TraceError(`${file}: location.altKm must be a number of km in [${ALT_KM_RANGE[0]}, ${ALT_KM_RANGE[1]}] (the magnetic model's heights), got ${JSON.stringify(altKm)}`);
+    if (typeof altKm !== 'number' || !(altKm >= ALT_KM_RANGE[0] && altKm <= ALT_KM_RANGE[1])) throw new TraceError(`${file}: location.altKm must be a number of km in [${ALT_KM_RANGE[0]}, ${ALT_KM_RANGE[1]}] (the magnetic model's heights), got ${quoted(altKm)}`);
     location = { lat, lon, altKm };
     if (typeof l.accuracyM === 'number') location.accuracyM = l.accuracyM;
   }
@@ -147,7 +147,7 @@ export function readTrace(json: unknown, file: string): Trace {
     const t = json.truth;
     if (!isObject(t)) throw new TraceError(`${file}: truth must be an object`);
     if (t.axis !== 'screen-up' && t.axis !== 'camera' && t.axis !== 'auto') {
-      throw new TraceError(`${file}: truth.axis must be "screen-up", "camera" or "auto", got ${JSON.stringify(t.axis)}`);
+      throw new TraceError(`${file}: truth.axis must be "screen-up", "camera" or "auto", got ${quoted(t.axis)}`);
     }
     if (!Array.isArray(t.heading)) throw new TraceError(`${file}: truth.heading must be an array of rows`);
     if (t.heading.length > MAX_TRACE_ROWS) throw new TraceError(`${file}: truth.heading has too many rows`);
@@ -160,7 +160,7 @@ export function readTrace(json: unknown, file: string): Trace {
       if (typeof tt !== 'number' || !(Math.abs(tt) <= MAX_ABS_T_MS)) throw new TraceError(`${file}: truth.heading row ${i}: t must be a number within ±${MAX_ABS_T_MS} ms`);
       if (tt < lastT) throw new TraceError(`${file}: truth.heading row ${i}: t goes backwards`);
       if (h !== null && (typeof h !== 'number' || !Number.isFinite(h) || h < 0 || h >= 360)) {
-        throw new TraceError(`${file}: truth.heading row ${i}: heading must be null or a number in [0, 360), got ${JSON.stringify(h)}`);
+        throw new TraceError(`${file}: truth.heading row ${i}: heading must be null or a number in [0, 360), got ${quoted(h)}`);
       }
       lastT = tt;
       heading.push([tt, h]);

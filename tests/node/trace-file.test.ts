@@ -107,6 +107,10 @@ describe('calibration files', () => {
     expect(refusal(() => loadCalibrationFile(put('spaces.json', ' '.repeat(100_000))))).toBe('spaces.json: 100 KB is too large for a calibration (at most 16 KB)');
   });
 
+  it('a value quoted from the file has its direction override escaped (found by the fuzz test)', () => {
+    expect(refusal(() => loadCalibrationFile(put('rlo.json', JSON.stringify({ solver: '\u202e01' }))))).toBe('rlo.json: solver must be "4", "7" or "10", got "\\u202e01"');
+  });
+
   it('a good calibration with a byte-order mark is read', () => {
     const good = { solver: '10', offset: [10, -5, 40], softIron: [[1.05, 0.02, 0], [0.02, 0.97, 0], [0, 0, 0.98]], fieldStrength: 49.8, fitErrorPercent: 1.1 };
     expect(loadCalibrationFile(put('good.json', '\ufeff' + JSON.stringify(good))).fieldStrengthUt).toBe(49.8);

@@ -7,7 +7,7 @@
  */
 import type { Fitted } from './calibrator';
 import type { CalibrationQuality, MagCalibration } from './model';
-import { InputError } from '../input-error';
+import { InputError, quoted } from '../input-error';
 import { softIronProblem } from './soft-iron-check';
 
 export class CalibrationFileError extends InputError {}
@@ -53,7 +53,7 @@ export function calibrationFromJson(v: unknown, where: string): MagCalibration {
   if (typeof v !== 'object' || v === null || Array.isArray(v)) fail('must be a JSON object with solver, offset, softIron, fieldStrength, fitErrorPercent');
   const o = v as Record<string, unknown>;
   const solver = Number(o.solver);
-  if (solver !== 4 && solver !== 7 && solver !== 10) fail(`solver must be "4", "7" or "10", got ${JSON.stringify(o.solver)}`);
+  if (solver !== 4 && solver !== 7 && solver !== 10) fail(`solver must be "4", "7" or "10", got ${quoted(o.solver)}`);
   const off = o.offset;
   if (!Array.isArray(off) || off.length !== 3 || !off.every(finite)) fail('offset must be a list of 3 numbers (µT)');
   if ((off as number[]).some((x) => Math.abs(x) > 5000)) fail('offset is implausibly large (over 5000 µT)');

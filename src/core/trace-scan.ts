@@ -17,15 +17,28 @@ export const MAX_TRACE_DEPTH = 64;
 export const MAX_TRACE_CONTAINERS = 2 * MAX_TRACE_ROWS + 100_000;
 
 const QUOTE = 0x22, BACKSLASH = 0x5c, OPEN_ARRAY = 0x5b, CLOSE_ARRAY = 0x5d, OPEN_OBJECT = 0x7b, CLOSE_OBJECT = 0x7d, COMMA = 0x2c;
+/** 1 for the characters the scan acts on, by char code. */
+const STRUCTURAL = new Uint8Array(128);
+for (const c of [QUOTE, OPEN_ARRAY, CLOSE_ARRAY, OPEN_OBJECT, CLOSE_OBJECT, COMMA]) STRUCTURAL[c] = 1;
+
+/**
+ * Below this length no array can hold more than MAX_TRACE_ROWS values (each takes a character
+ * and a comma) and JSON.parse's memory is bounded by the text, so the scan is skipped: most
+ * traces (a 20-minute walk is ~4 MB) pay nothing for it.
+ */
+export const SCAN_FROM_CHARS = 2 * MAX_TRACE_ROWS;
 
 /** Throws TraceError when the text holds more rows, nesting or containers than a trace may. */
 export function scanTraceText(text: string, file: string): void {
+  const n = text.length;
+  if (n <= SCAN_FROM_CHARS) return;
   const commas = new Float64Array(MAX_TRACE_DEPTH + 1);
   const isArray = new Uint8Array(MAX_TRACE_DEPTH + 1);
   let depth = 0, containers = 0, lastKey = '', streamKey = '';
-  const n = text.length;
   for (let i = 0; i < n; i++) {
     const c = text.charCodeAt(i);
+    // Digits, signs, points and blanks are most of a trace: one look-up and on.
+    if (c > 127 || STRUCTURAL[c] === 0) continue;
     if (c === QUOTE) {
       let j = i;
       for (;;) {

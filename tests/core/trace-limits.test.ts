@@ -6,7 +6,7 @@ import { describe, expect, it } from 'vitest';
 import { CompassEngine } from '../../src/core/engine';
 import { replayTrace } from '../../src/core/replay';
 import { MAX_TRACE_ROWS, readTrace, TraceError } from '../../src/core/trace';
-import { MAX_TRACE_DEPTH, scanTraceText } from '../../src/core/trace-scan';
+import { MAX_TRACE_DEPTH, SCAN_FROM_CHARS, scanTraceText } from '../../src/core/trace-scan';
 import { unitProblems } from '../../src/core/trace-units';
 import { nodeMagneticModel } from '../../src/node/node-model';
 import { loadTraceFile } from '../../src/node/trace-file';
@@ -60,7 +60,10 @@ describe('the row limit, enforced while reading the text, before JSON.parse buil
   });
 
   it(`nesting deeper than ${MAX_TRACE_DEPTH} is refused, and millions of empty arrays outside the streams too`, () => {
-    expect(() => scanTraceText(`{"meta":${'['.repeat(MAX_TRACE_DEPTH)}${']'.repeat(MAX_TRACE_DEPTH)}}`, 'deep')).toThrow(/nested more than 64 deep/);
+    // (Texts under SCAN_FROM_CHARS are not scanned: JSON.parse's memory is bounded by them; this one is padded past it.)
+    const pad = `"notes":"${' '.repeat(SCAN_FROM_CHARS)}"`;
+    expect(() => scanTraceText(`{${pad},"meta":${'['.repeat(MAX_TRACE_DEPTH + 1)}${']'.repeat(MAX_TRACE_DEPTH + 1)}}`, 'deep')).toThrow(/nested more than 64 deep/);
+    expect(() => scanTraceText(`{${pad},"meta":${'['.repeat(MAX_TRACE_DEPTH - 1)}${']'.repeat(MAX_TRACE_DEPTH - 1)}}`, 'deep')).not.toThrow();
     const empties = (n: number) => `[${'[],'.repeat(n - 1)}[]]`;
     expect(() => scanTraceText(`{"a":${empties(3_000_000)},"b":${empties(3_000_000)},"c":${empties(1_500_000)}}`, 'empties')).toThrow(/more than 7300000 arrays and objects/);
   });

@@ -136,7 +136,7 @@ describe('the command under a memory limit, on the files that used to take gigab
     const million = gzipSync('[0,0,0,0],'.repeat(1_000_000));
     writeFileSync(rows, Buffer.concat([gzipSync('{"format":"compass-trace","version":1,"meta":{"recordedAt":"2026-05-01T12:00:00Z"},"accelerometer":[],"magnetometer":['), ...Array.from({ length: 10 }, () => million), gzipSync('[0,0,0,0]]}')]));
     const deep = join(tmp, 'deep.trace.json');
-    writeFileSync(deep, `{"meta":${'['.repeat(500_000)}${']'.repeat(500_000)}}`);
+    writeFileSync(deep, `{"meta":${'['.repeat(4_000_000)}${']'.repeat(4_000_000)}}`);
     const random = fc.sample(anyTraceBytes, { numRuns: 3, seed: 20 }).map((b, i) => { const f = join(tmp, `random-${i}.trace.json`); writeFileSync(f, b); return f; });
     const cases: Array<[string[], RegExp]> = [
       [['replay', '/dev/zero'], /neither JSON nor gzip/],

@@ -196,7 +196,7 @@ export function main(argv: string[]): number {
     }
     // A file that cannot be read or written is the user's to fix, said in one line, not a fault of ours.
     if (isFileSystemError(e)) {
-      process.stderr.write(`compass: ${fileProblem(e.path ?? 'a file', e, e.syscall === 'open' || e.syscall === 'read' ? 'cannot read' : `cannot ${e.syscall}`).message}\n`);
+      process.stderr.write(`compass: ${fileProblem(e.path ?? (e.syscall === 'write' ? 'stdout' : 'a file'), e, e.syscall === 'open' || e.syscall === 'read' ? 'cannot read' : `cannot ${e.syscall}`).message}\n`);
       return 2;
     }
     process.stderr.write(`compass: internal error: ${(e as Error).stack ?? String(e)}\n`);

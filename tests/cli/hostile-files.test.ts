@@ -4,7 +4,7 @@
  * replay. Few process starts: each case's logic is tested in-process in tests/core and tests/node.
  */
 import { spawnSync } from 'node:child_process';
-import { mkdtempSync, writeFileSync } from 'node:fs';
+import { closeSync, existsSync, mkdtempSync, openSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { describe, expect, it } from 'vitest';
@@ -45,6 +45,17 @@ describe('compass on hostile input', () => {
       [['replay', SYN, '--calibration', singular], /singular\.json: softIron must be positive definite/],
       [['replay', '/dev/zero'], /\/dev\/zero: is neither JSON nor gzip/],
     ]);
+  });
+
+  it.skipIf(!existsSync('/dev/full'))('stdout on a full disk: exit 2 and one line saying so', () => {
+    const full = openSync('/dev/full', 'w');
+    try {
+      const r = spawnSync(process.execPath, ['bin/compass.mjs', 'declination', '--lat', '60', '--lon', '25', '--date', '2026-06-01'], { cwd: ROOT, encoding: 'utf8', stdio: ['ignore', full, 'pipe'], timeout: 60_000 });
+      expect(r.status).toBe(2);
+      expect(r.stderr).toBe('compass: stdout: cannot write (no space left on the device, ENOSPC)\n');
+    } finally {
+      closeSync(full);
+    }
   });
 
   it('declination: ISO dates of real days, plain decimals in range, no repeated option, the model\'s years unless --extrapolate', () => {

@@ -1,12 +1,12 @@
 /**
  * ISO 8601 dates as the command and the trace format take them, and nothing else:
- * `YYYY-MM-DD`, or `YYYY-MM-DDTHH:MM[:SS[.fff…]]` with `Z` or `±HH:MM` (no zone means UTC, so that an
+ * `YYYY-MM-DD`, or `YYYY-MM-DDTHH:MM[:SS[.fff…]]` with `Z`, `±HH:MM` or `±HHMM` (no zone means UTC, so that an
  * answer never depends on the machine's time zone). `Date.parse` alone is too kind: it turns
  * "June 5" into 2001-06-05 and rolls 2026-02-30 over into March; a date is either a real
  * calendar day and time or refused.
  */
 
-const ISO = /^(\d{4})-(\d{2})-(\d{2})(?:T(\d{2}):(\d{2})(?::(\d{2})(\.\d{1,9})?)?(Z|[+-]\d{2}:\d{2})?)?$/;
+const ISO = /^(\d{4})-(\d{2})-(\d{2})(?:T(\d{2}):(\d{2})(?::(\d{2})(\.\d{1,9})?)?(Z|[+-]\d{2}:?\d{2})?)?$/;
 
 const DAYS = [31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31];
 const leap = (y: number) => (y % 4 === 0 && y % 100 !== 0) || y % 400 === 0;
@@ -23,7 +23,7 @@ export function parseIsoDateMs(text: string): number | null {
   if (hour > 23 || minute > 59 || second > 59) return null;
   let offsetMin = 0;
   if (zone !== undefined && zone !== 'Z') {
-    const oh = +zone.slice(1, 3), om = +zone.slice(4, 6);
+    const oh = +zone.slice(1, 3), om = +zone.slice(-2);
     if (oh > 23 || om > 59) return null;
     offsetMin = (zone[0] === '-' ? -1 : 1) * (oh * 60 + om);
   }

@@ -13,9 +13,12 @@ export { replayTrace } from './replay';
 
 // Traces and the magnetic model: the command, eval/, sim/, the worker.
 export { type Trace, readTrace, truthAt } from './trace';
-export { DeclinationInputError, type FieldAtPoint, type MagneticModel, createMagneticModel } from './declination';
+export { ALT_KM_RANGE, DeclinationInputError, type FieldAtPoint, type MagneticModel, createMagneticModel } from './declination';
 export { type GeomagnetismJson, type WmmCoefficients, fromGeomagnetismJson, parseCof } from './wmm-coefficients';
-export { InputError } from './input-error';
+export { InputError, escapeForMessage } from './input-error';
+export { scanTraceText } from './trace-scan';
+export { unitProblems } from './trace-units';
+export { parseIsoDateMs } from './iso-date';
 
 // Calibration: the model everywhere, the file format on the page and in the command, the
 // solvers in the bench.

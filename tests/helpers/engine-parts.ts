@@ -12,7 +12,12 @@ import { type MagneticModel, createMagneticModel } from '../../src/core/declinat
 import { type EngineSettings, defaultEngineSettings } from '../../src/core/engine-settings';
 import { updateGravity } from '../../src/core/gravity';
 import { tiltFromAccelerometer, turnWithGyroscope } from '../../src/core/parts/attitude-inputs';
+import { feedCalibration, keepFromCalibration } from '../../src/core/parts/calibration-feed';
+import { useGyroAttitude } from '../../src/core/parts/heading-correction';
 import { type EngineParts, createEngineParts } from '../../src/core/parts/parts';
+import { refreshTrueHeading } from '../../src/core/parts/true-north';
+import { fieldFusedHeading, fieldFusionReady } from '../../src/core/paths/field-fused';
+import { tiltCompassHeading } from '../../src/core/paths/tilt-compass';
 import { noteAccelForStillness } from '../../src/core/stillness';
 import { parseCof } from '../../src/core/wmm-coefficients';
 import type { V3 } from '../../src/sim/scenario';
@@ -50,4 +55,17 @@ export function calibratedField(p: EngineParts, tMs: number, rawUt: Readonly<V3>
   p.state.tMs = tMs;
   m[0] = rawUt[0]; m[1] = rawUt[1]; m[2] = rawUt[2];
   return applyCalibration(m, m, p.feed.calibration);
+}
+
+/**
+ * A raw magnetometer reading through the path the composer would choose (the gyroscope-fused
+ * one while the gyroscope reads and gravity has caught up, else the tilt compass), the
+ * calibration fed as it feeds it, and the true heading; whether it gave a heading.
+ */
+export function feedField(p: EngineParts, tMs: number, rawUt: Readonly<V3>): boolean {
+  const m = calibratedField(p, tMs, rawUt);
+  const ok = useGyroAttitude(p, tMs, 'magnetometer') && fieldFusionReady(p) ? fieldFusedHeading(p, tMs, m) : tiltCompassHeading(p, tMs, m);
+  if (!keepFromCalibration(p, tMs)) feedCalibration(p, tMs, rawUt[0], rawUt[1], rawUt[2]);
+  if (ok) refreshTrueHeading(p);
+  return ok;
 }

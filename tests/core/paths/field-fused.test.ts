@@ -1,0 +1,101 @@
+import { describe, expect, it } from 'vitest';
+import type { EngineParts } from '../../../src/core/parts/parts';
+import { fieldFusedHeading } from '../../../src/core/paths/field-fused';
+import { type M3, type V3, attitude, bodyRate, headingError, readings, referenceDevice, toDevice, trueHeadingOf, worldField } from '../../../src/sim/scenario';
+import { calibratedField, feedAccel, feedGyro, partsWith } from '../../helpers/engine-parts';
+import { useGyroAttitude } from '../../../src/core/parts/heading-correction';
+
+/** No declination, so magnetic headings are true ones; a 60° dip, 50 µT (horizontal 25 µT). */
+const EARTH = worldField(0, 60, 50);
+
+/**
+ * A phone on attitude path `rAt` for `toMs`: accelerometer and gyroscope at 100 Hz, the field at
+ * 10 Hz (Chrome) plus `magnetUt(tS)` (world frame), each field reading through the fused path.
+ * Calls `check` after each field reading with the truth of the screen's top and the bent field's own heading.
+ */
+function run(p: EngineParts, rAt: (tS: number) => M3, toMs: number, magnetUt: (tS: number) => V3, check: (tMs: number, ok: boolean, truthDeg: number, bentDeg: number) => void): void {
+  for (let t = 0; t <= toMs; t += 10) {
+    const tS = t / 1000, r = rAt(tS);
+    const { acc } = readings(r, EARTH);
+    feedAccel(p, t, acc);
+    feedGyro(p, t, bodyRate(rAt, tS, 0.001));
+    if (t % 100 !== 0) continue;
+    const d = magnetUt(tS);
+    const bent: V3 = [EARTH[0] + d[0], EARTH[1] + d[1], EARTH[2] + d[2]];
+    const m = calibratedField(p, t, toDevice(r, bent));
+    const fused = useGyroAttitude(p, t, 'magnetometer');
+    expect(fused).toBe(true);
+    const ok = fieldFusedHeading(p, t, m);
+    const bentHeadingDeg = (Math.atan2(bent[0], bent[1]) * 180) / Math.PI; // where the bent field says north is
+    check(t, ok, trueHeadingOf(r, referenceDevice('screen-up', 0))!, (trueHeadingOf(r, referenceDevice('screen-up', 0))! - bentHeadingDeg + 360) % 360);
+  }
+}
+
+const none = (): V3 => [0, 0, 0];
+
+describe('field-fused path: the field as a heading measurement of the gyroscope-fused attitude', () => {
+  it('the heading of a phone turning and swaying in the hand follows the truth within 2°', () => {
+    const p = partsWith();
+    // Turning at 40°/s while tipping ±20° and rolling ±15°.
+    const rAt = (tS: number) => attitude(10 + 40 * tS, 20 * Math.sin(1.3 * tS), 15 * Math.sin(0.9 * tS + 0.5));
+    let worst = 0, n = 0;
+    run(p, rAt, 8000, none, (t, ok, truthDeg) => {
+      if (t < 500) return;
+      n++;
+      worst = Math.max(worst, ok ? headingError(p.state.magneticHeadingDeg, truthDeg) : Infinity);
+    });
+    expect(n).toBeGreaterThan(70);
+    expect(worst).toBeLessThan(2);
+    expect(p.state.fused).toBe(true);
+    expect(p.state.disturbed).toBe(false);
+    expect(p.state.accuracyDeg).toBeGreaterThan(0);
+  });
+
+  it("a magnet brought near is flagged, and the gyroscope carries the heading through it: the bend is kept out", () => {
+    const p = partsWith();
+    // Turning slowly on a table; after 6 s a magnet on the table bends the field 30 µT east
+    // (the bent field's north is 50° off), brought in over half a second, taken away after 4 s.
+    const rAt = (tS: number) => attitude(200 + 5 * tS, 5, -3);
+    const magnet = (tS: number): V3 => { const k = tS < 6 ? 0 : tS < 6.5 ? (tS - 6) / 0.5 : tS < 10 ? 1 : 0; return [30 * k, 0, 0]; };
+    let worstIn = 0, flagged = 0, inMagnet = 0, worstBend = 0;
+    run(p, rAt, 12_000, magnet, (t, ok, truthDeg, bendDeg) => {
+      if (t < 6000 || t >= 10_000) return;
+      // Once it is fully in, every reading is flagged (on its way in it may pass for the Earth's a moment).
+      if (t >= 6500) { inMagnet++; if (p.state.disturbed) flagged++; }
+      worstBend = Math.max(worstBend, Math.abs(((bendDeg + 180) % 360) - 180));
+      worstIn = Math.max(worstIn, ok ? headingError(p.state.magneticHeadingDeg, truthDeg) : Infinity);
+    });
+    expect(worstBend).toBeGreaterThan(45); // what following the field would have cost
+    expect(worstIn).toBeLessThan(5);
+    expect(inMagnet).toBeGreaterThan(30);
+    expect(flagged).toBe(inMagnet);
+    // Gone again: clean, and right.
+    expect(p.state.disturbed).toBe(false);
+  });
+
+  it('a field along gravity (a magnetic pole) starts no attitude and gives no heading, saying why', () => {
+    const p = partsWith();
+    const pole = worldField(0, 90, 58);
+    const r = attitude(0, 0, 0);
+    const { acc } = readings(r, pole);
+    for (let t = 0; t <= 500; t += 10) { feedAccel(p, t, acc); feedGyro(p, t, [0, 0, 0]); }
+    useGyroAttitude(p, 500, 'magnetometer');
+    expect(fieldFusedHeading(p, 500, calibratedField(p, 500, toDevice(r, pole)))).toBe(false);
+    expect(p.state.noHeadingReason).toBe('field-parallel-to-gravity');
+    expect(p.attitude.ready).toBe(false);
+  });
+
+  it('a phone started inside a magnet\'s field shows no heading until a clean field has set one', () => {
+    const p = partsWith();
+    const rAt = () => attitude(120, 0, 0);
+    // From the start a strong magnet (far beyond what the Earth's field could be here).
+    const magnet = (tS: number): V3 => (tS < 3 ? [60, 20, -40] : [0, 0, 0]);
+    let shownInMagnet = 0, rightAfter = 0;
+    run(p, rAt, 8000, magnet, (t, ok, truthDeg) => {
+      if (t < 3000 && ok) shownInMagnet++;
+      if (t > 6000 && headingError(ok ? p.state.magneticHeadingDeg : null, truthDeg) < 2) rightAfter++;
+    });
+    expect(shownInMagnet).toBe(0);
+    expect(rightAfter).toBeGreaterThan(15);
+  });
+});

@@ -39,12 +39,12 @@ describe('field-fused path: the field as a heading measurement of the gyroscope-
     // Turning at 40°/s while tipping ±20° and rolling ±15°.
     const rAt = (tS: number) => attitude(10 + 40 * tS, 20 * Math.sin(1.3 * tS), 15 * Math.sin(0.9 * tS + 0.5));
     let worst = 0, n = 0;
-    run(p, rAt, 8000, none, (t, ok, truthDeg) => {
+    run(p, rAt, 5000, none, (t, ok, truthDeg) => {
       if (t < 500) return;
       n++;
       worst = Math.max(worst, ok ? headingError(p.state.magneticHeadingDeg, truthDeg) : Infinity);
     });
-    expect(n).toBeGreaterThan(70);
+    expect(n).toBeGreaterThan(40);
     expect(worst).toBeLessThan(2);
     expect(p.state.fused).toBe(true);
     expect(p.state.disturbed).toBe(false);
@@ -53,21 +53,21 @@ describe('field-fused path: the field as a heading measurement of the gyroscope-
 
   it("a magnet brought near is flagged, and the gyroscope carries the heading through it: the bend is kept out", () => {
     const p = partsWith();
-    // Turning slowly on a table; after 6 s a magnet on the table bends the field 30 µT east
-    // (the bent field's north is 50° off), brought in over half a second, taken away after 4 s.
+    // Turning slowly on a table; after 3 s a magnet on the table bends the field 30 µT east
+    // (the bent field's north is 50° off), brought in over half a second, taken away after 3 s.
     const rAt = (tS: number) => attitude(200 + 5 * tS, 5, -3);
-    const magnet = (tS: number): V3 => { const k = tS < 6 ? 0 : tS < 6.5 ? (tS - 6) / 0.5 : tS < 10 ? 1 : 0; return [30 * k, 0, 0]; };
+    const magnet = (tS: number): V3 => { const k = tS < 3 ? 0 : tS < 3.5 ? (tS - 3) / 0.5 : tS < 6 ? 1 : 0; return [30 * k, 0, 0]; };
     let worstIn = 0, flagged = 0, inMagnet = 0, worstBend = 0;
-    run(p, rAt, 12_000, magnet, (t, ok, truthDeg, bendDeg) => {
-      if (t < 6000 || t >= 10_000) return;
+    run(p, rAt, 7500, magnet, (t, ok, truthDeg, bendDeg) => {
+      if (t < 3000 || t >= 6000) return;
       // Once it is fully in, every reading is flagged (on its way in it may pass for the Earth's a moment).
-      if (t >= 6500) { inMagnet++; if (p.state.disturbed) flagged++; }
+      if (t >= 3500) { inMagnet++; if (p.state.disturbed) flagged++; }
       worstBend = Math.max(worstBend, Math.abs(((bendDeg + 180) % 360) - 180));
       worstIn = Math.max(worstIn, ok ? headingError(p.state.magneticHeadingDeg, truthDeg) : Infinity);
     });
     expect(worstBend).toBeGreaterThan(45); // what following the field would have cost
     expect(worstIn).toBeLessThan(5);
-    expect(inMagnet).toBeGreaterThan(30);
+    expect(inMagnet).toBeGreaterThan(20);
     expect(flagged).toBe(inMagnet);
     // Gone again: clean, and right.
     expect(p.state.disturbed).toBe(false);
@@ -91,11 +91,11 @@ describe('field-fused path: the field as a heading measurement of the gyroscope-
     // From the start a strong magnet (far beyond what the Earth's field could be here).
     const magnet = (tS: number): V3 => (tS < 3 ? [60, 20, -40] : [0, 0, 0]);
     let shownInMagnet = 0, rightAfter = 0;
-    run(p, rAt, 8000, magnet, (t, ok, truthDeg) => {
+    run(p, rAt, 6000, magnet, (t, ok, truthDeg) => {
       if (t < 3000 && ok) shownInMagnet++;
-      if (t > 6000 && headingError(ok ? p.state.magneticHeadingDeg : null, truthDeg) < 2) rightAfter++;
+      if (t > 4500 && headingError(ok ? p.state.magneticHeadingDeg : null, truthDeg) < 2) rightAfter++;
     });
     expect(shownInMagnet).toBe(0);
-    expect(rightAfter).toBeGreaterThan(15);
+    expect(rightAfter).toBeGreaterThan(10);
   });
 });

@@ -73,6 +73,23 @@ describe('field-fused path: the field as a heading measurement of the gyroscope-
     expect(p.state.disturbed).toBe(false);
   });
 
+  it('a magnet that creeps in is rewound out at its onset: the pull it made before it was noticed is taken back', () => {
+    const p = partsWith({ heading: { rewindS: 2 } });
+    // Brought in slowly over 3 s from 6 s on (the local field learned, the heading verified): at
+    // first it passes for the Earth's field and pulls the heading.
+    const rAt = (tS: number) => attitude(200 + 5 * tS, 5, -3);
+    const magnet = (tS: number): V3 => [30 * Math.min(1, Math.max(0, (tS - 6) / 3)), 0, 0];
+    let before = NaN, after = NaN, rewoundAt = -1;
+    run(p, rAt, 10_000, magnet, (t, ok, truthDeg) => {
+      const errDeg = headingError(ok ? p.state.magneticHeadingDeg : null, truthDeg);
+      if (p.state.rewinds > 0 && rewoundAt < 0) { rewoundAt = t; after = errDeg; }
+      else if (rewoundAt < 0) before = errDeg;
+    });
+    expect(rewoundAt).toBeGreaterThan(6000);
+    expect(before).toBeGreaterThan(1); // it had pulled
+    expect(after).toBeLessThan(before);
+  });
+
   it('a field along gravity (a magnetic pole) starts no attitude and gives no heading, saying why', () => {
     const p = partsWith();
     const pole = worldField(0, 90, 58);

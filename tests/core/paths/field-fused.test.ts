@@ -90,6 +90,22 @@ describe('field-fused path: the field as a heading measurement of the gyroscope-
     expect(after).toBeLessThan(before);
   });
 
+  // A finding (reported to the lead): the same magnet creeping in 3 s after the start, before the
+  // heading has been verified (verifyAfterS), is flagged for a moment and then taken for the
+  // Earth's: the unverified heading that keeps disagreeing is realigned to it, and its field
+  // becomes the new normal. At 10 s the heading is 50° off, unflagged, with a stated ± of 10°
+  // that keeps shrinking (7° at 20 s). Which of the two was wrong cannot be told so early; the ±
+  // claiming 10° for it is the part that is not honest.
+  it.fails('a magnet that creeps in before the heading is verified is flagged, or the stated ± covers the error', () => {
+    const p = partsWith();
+    const rAt = (tS: number) => attitude(200 + 5 * tS, 5, -3);
+    const magnet = (tS: number): V3 => [30 * Math.min(1, Math.max(0, (tS - 3) / 3)), 0, 0];
+    let errDeg = NaN;
+    run(p, rAt, 10_000, magnet, (t, ok, truthDeg) => { errDeg = headingError(ok ? p.state.magneticHeadingDeg : null, truthDeg); });
+    expect(errDeg).toBeGreaterThan(45); // the heading went with the magnet
+    expect(p.state.disturbed || (p.state.accuracyDeg ?? 0) >= errDeg).toBe(true);
+  });
+
   it('a field along gravity (a magnetic pole) starts no attitude and gives no heading, saying why', () => {
     const p = partsWith();
     const pole = worldField(0, 90, 58);

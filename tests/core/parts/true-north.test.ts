@@ -70,12 +70,15 @@ describe("true north: the magnetic heading turned by the place's declination", (
     expect(headingError(p.state.headingDeg, 250)).toBeLessThan(1e-9);
     expect(headingError(p.state.magneticHeadingDeg, 242)).toBeLessThan(1e-9);
     expect(p.state.accuracyDeg).not.toBeNull();
-    // The car stops: the course is no longer reliable and the compass is back, as the magnetometer's.
+    // The car stops (a fix without speed, as the engine's course() hands it on): the course is no
+    // longer reliable and the source is the compass again; its next reading is drawn.
     updateCourse(p.course, 6000, 0, NaN);
-    measured(p, 10, 6000);
-    p.state.source = 'gnss'; // what the previous reading left
+    p.state.tMs = 6000;
     refreshTrueHeading(p);
     expect(p.state.source).toBe('magnetometer');
+    expect(p.state.gnssCourseDeg).toBeNull();
+    measured(p, 10, 6100);
+    refreshTrueHeading(p);
     expect(headingError(p.state.headingDeg, 18)).toBeLessThan(1e-9);
   });
 

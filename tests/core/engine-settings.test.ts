@@ -8,7 +8,10 @@ const DIP_DEG = 74, STRENGTH_UT = 52;
 const EARTH = worldField(0, DIP_DEG, STRENGTH_UT);
 const H_UT = STRENGTH_UT * Math.cos((DIP_DEG * Math.PI) / 180);
 
-/** A still phone in attitude `r`: accelerometer and gyroscope (when `gyro`) at 50 Hz, the field at 10 Hz. */
+/**
+ * A still phone in attitude `r`: accelerometer and gyroscope (when `gyro`) at 50 Hz, the field at 10 Hz.
+ * Noise-free, so kept under the 3 s after which a magnetometer repeating itself exactly counts as frozen.
+ */
 function hold(e: CompassEngine, r: M3, fromMs: number, toMs: number, gyro = true): void {
   const { mag, acc } = readings(r, EARTH);
   for (let t = fromMs; t <= toMs; t += 20) {
@@ -35,7 +38,7 @@ describe('engine settings: the host\'s choices and every group merged over its d
     expect((Math.asin(2 / H_UT) * 180) / Math.PI).toBeGreaterThan(5);
     const strict = new CompassEngine({ heading: { maxAccuracyDeg: 5 } });
     const plain = new CompassEngine();
-    for (const e of [strict, plain]) { e.setManualDeclination(0); hold(e, attitude(200, 0, 0), 0, 3000); }
+    for (const e of [strict, plain]) { e.setManualDeclination(0); hold(e, attitude(200, 0, 0), 0, 2500); }
     expect(plain.state.fused).toBe(true);
     expect(headingError(plain.state.headingDeg, 200)).toBeLessThan(1);
     expect(plain.state.accuracyDeg).toBeGreaterThan(5);
@@ -78,7 +81,7 @@ describe('engine settings: the host\'s choices and every group merged over its d
     expect(JSON.stringify(defaultEngineSettings)).toBe(before);
     const next = new CompassEngine();
     next.setManualDeclination(0);
-    hold(next, attitude(300, 0, 0), 0, 3000);
+    hold(next, attitude(300, 0, 0), 0, 2500);
     expect(headingError(next.state.headingDeg, 300)).toBeLessThan(1);
   });
 });

@@ -92,7 +92,7 @@ describe('heading correction: putting the fused heading right', () => {
     expect(heading(p, 6000)! - TRUE_DEG).toBeGreaterThan(10); // pulled far
     expect(rewindAtOnset(p, 6000, false)).toBe(false); // no onset, no rewind
     expect(rewindAtOnset(p, 6000, true)).toBe(true);
-    expect(p.state.rewinds).toBe(1);
+    expect(p.state.diagnostics.rewinds).toBe(1);
     const after = heading(p, 6000)!;
     // Back to a snapshot at most 2 s (and one snapshot interval) before, with the still gyroscope since.
     expect(after).toBeLessThanOrEqual(history.get(4000)! + 1e-6);

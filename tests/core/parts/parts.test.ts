@@ -20,6 +20,7 @@ import { defaultPlatformFusionSettings } from '../../../src/core/paths/platform'
 import { defaultTiltCompassSettings } from '../../../src/core/paths/tilt-compass';
 import { defaultPlatformJudgeSettings } from '../../../src/core/platform-judge';
 import { defaultReadingCheckSettings } from '../../../src/core/reading-check';
+import { defaultRefusalSettings } from '../../../src/core/parts/refusals';
 import { defaultRewindSettings } from '../../../src/core/rewind';
 import { defaultStillnessSettings } from '../../../src/core/stillness';
 import { defaultTiltSettings } from '../../../src/core/tilt';
@@ -31,6 +32,7 @@ type Group = Exclude<keyof EngineSettings, 'axisMode' | 'formulation' | 'gyroFus
 /** Each settings group: its part's documented defaults, and where the part keeps the merged settings. */
 const GROUPS: Record<Group, [Readonly<object>, (p: EngineParts) => object][]> = {
   readings: [[defaultReadingCheckSettings, (p) => p.readings]],
+  refusals: [[defaultRefusalSettings, (p) => p.refusals.settings]],
   ages: [[defaultReadingAgeSettings, (p) => p.clocks.settings]],
   gravity: [[defaultGravitySettings, (p) => p.gravity.settings]],
   tilt: [[defaultTiltSettings, (p) => p.tiltSettings]],

@@ -82,7 +82,7 @@ describe('field-fused path: the field as a heading measurement of the gyroscope-
     let before = NaN, after = NaN, rewoundAt = -1;
     run(p, rAt, 10_000, magnet, (t, ok, truthDeg) => {
       const errDeg = headingError(ok ? p.state.magneticHeadingDeg : null, truthDeg);
-      if (p.state.rewinds > 0 && rewoundAt < 0) { rewoundAt = t; after = errDeg; }
+      if (p.state.diagnostics.rewinds > 0 && rewoundAt < 0) { rewoundAt = t; after = errDeg; }
       else if (rewoundAt < 0) before = errDeg;
     });
     expect(rewoundAt).toBeGreaterThan(6000);

@@ -8,7 +8,7 @@ import { ReadingKind } from '../../protocol/messages';
 import type { RunningSource } from '../../sensors/source';
 import { deviceKey } from '../calibration-store';
 import { byId, saveFile, screenAngleDeg } from '../dom';
-import { type ChunkStore, type RecordingHeader, TraceRecorder, assemble, discard, unfinished } from '../recorder';
+import { type ChunkStore, type RecordingHeader, TraceRecorder, assemble, discard, unfinished } from '../trace-recording';
 import type { ReadingBatcher } from '../reading-batcher';
 import type { PositionController } from './position';
 import type { StatusBoard } from '../status-board';

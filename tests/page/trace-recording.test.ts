@@ -1,6 +1,6 @@
 /** The recorder writes trace format v1 that the project's own reader accepts, from chunks, and keeps position only when asked. */
 import { describe, expect, it } from 'vitest';
-import { type ChunkStore, type RecordingHeader, TraceRecorder, assemble, discard, unfinished } from '../../src/page/recorder';
+import { type ChunkStore, type RecordingHeader, TraceRecorder, assemble, discard, unfinished } from '../../src/page/trace-recording';
 import { ReadingKind } from '../../src/protocol/messages';
 import { readTrace } from '../../src/core/trace';
 

@@ -2,7 +2,7 @@
  * The status line: one message per topic, shown most important first, so that a later message
  * about storage never hides the one saying the sensors are refused.
  */
-export const STATUS_TOPICS = ['sensor', 'position', 'calibration', 'storage', 'app'] as const;
+export const STATUS_TOPICS = ['sensor', 'position', 'calibration', 'storage', 'recording', 'app'] as const;
 export type StatusTopic = (typeof STATUS_TOPICS)[number];
 
 export class StatusBoard {

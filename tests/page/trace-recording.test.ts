@@ -1,6 +1,7 @@
 /** The recorder writes trace format v1 that the project's own reader accepts, from chunks, and keeps position only when asked. */
 import { describe, expect, it } from 'vitest';
-import { type ChunkStore, type RecordingHeader, TraceRecorder, assemble, discard, unfinished } from '../../src/page/trace-recording';
+import { type ChunkStore, type RecordingHeader, TraceRecorder } from '../../src/page/trace-recording';
+import { assemble, discard, finish, unfinished } from '../../src/page/trace-assembly';
 import { ReadingKind } from '../../src/protocol/messages';
 import { readTrace } from '../../src/core/trace';
 
@@ -9,6 +10,7 @@ class MemoryStore implements ChunkStore {
   async put(k: string, v: unknown) { this.m.set(k, structuredClone(v)); }
   async get(k: string) { return this.m.get(k); }
   async del(k: string) { this.m.delete(k); }
+  async keys() { return [...this.m.keys()]; }
 }
 
 const header = (keepPosition: boolean): RecordingHeader => ({
@@ -34,7 +36,7 @@ describe('trace recorder', () => {
   it('writes a v1 trace from chunks that readTrace accepts, with every stream and the screen angle', async () => {
     const { rec, store } = await record(false);
     expect(rec.info().rows).toBeGreaterThan(600);
-    const text = await (await rec.finish()).text();
+    const text = await (await finish(rec, store)).blob.text();
     const t = readTrace(JSON.parse(text), 'recorded');
     expect(t.magnetometer.rows).toBe(50);
     expect(t.accelerometer.rows).toBe(300);
@@ -48,13 +50,14 @@ describe('trace recorder', () => {
   });
 
   it('records the platform\'s orientation: AbsoluteOrientationSensor\'s quaternion as it is, DeviceOrientation\'s angles turned into the same rotation', async () => {
-    const rec = await TraceRecorder.start(header(false), new MemoryStore());
+    const store = new MemoryStore();
+    const rec = await TraceRecorder.start(header(false), store);
     const h = (30 * Math.PI) / 180;
     // A flat phone whose top points 30° east of magnetic north, both ways.
     rec.reading(ReadingKind.AbsoluteOrientation, 5000, 0, 0, Math.sin(-h / 2), Math.cos(-h / 2));
     rec.reading(ReadingKind.DeviceOrientationAbsolute, 5020, 330, 0, 0);
     rec.reading(ReadingKind.AbsoluteOrientation, 5040, 0, 0, 0, 3); // not a rotation: left out
-    const t = readTrace(JSON.parse(await (await rec.finish()).text()), 'recorded');
+    const t = readTrace(JSON.parse(await (await finish(rec, store)).blob.text()), 'recorded');
     expect(t.orientation!.rows).toBe(2);
     const q = t.orientation!.values;
     for (let k = 1; k < 5; k++) expect(q[5 + k]).toBeCloseTo(q[k], 5);
@@ -62,8 +65,8 @@ describe('trace recorder', () => {
   });
 
   it('keeps the position only when asked', async () => {
-    const { rec } = await record(true);
-    const t = readTrace(JSON.parse(await (await rec.finish()).text()), 'recorded');
+    const { rec, store } = await record(true);
+    const t = readTrace(JSON.parse(await (await finish(rec, store)).blob.text()), 'recorded');
     expect(t.geolocation!.rows).toBe(5);
     expect(t.location).toMatchObject({ lat: 60.17, lon: 24.94 });
   });
@@ -71,9 +74,9 @@ describe('trace recorder', () => {
   it('a recording the page never finished is found, assembled from what was flushed, and can be discarded', async () => {
     const store = new MemoryStore();
     await record(false, store); // no finish(): the page was closed
-    const h = await unfinished(store);
+    const h = (await unfinished(store)).header;
     expect(h?.id).toBe('r1');
-    const t = readTrace(JSON.parse(await (await assemble(h!, store)).text()), 'recovered');
+    const t = readTrace(JSON.parse(await (await assemble(h!, store)).blob.text()), 'recovered');
     expect(t.accelerometer.rows).toBe(300);
     await discard(h!, store);
     expect(store.m.size).toBe(0);

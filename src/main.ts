@@ -68,7 +68,7 @@ const readings = new ReadingBatcher((buf, count) => client.send({ type: 'reading
 const push = metrics.timed(readings.push);
 const sensors = new SensorSupervisor(
   { source: $('source'), flagTip: $('flag-tip'), start: $('start') }, board,
-  { sink: push, stale: () => rose.setStale(true), started: (s) => recorder.sourceStarted(s) },
+  { sink: push, stale: () => rose.setStale(true), live: () => rose.setStale(false), started: (s) => recorder.sourceStarted(s) },
 );
 readings.listen(sensors.noteReading);
 const calibration = new CalibrationController(client, board, () => navigation.calibrationChanged());

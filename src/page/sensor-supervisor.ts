@@ -1,11 +1,14 @@
 /**
  * Keeps a compass source running: picks one (sensors/choose-source.ts), says which path runs
- * and whether the gyroscope is fused, retries after a fault, and restarts a source that has gone
- * quiet. The page's readings pass through it only to prove the sensor is alive.
+ * and whether the gyroscope is fused, restarts a source that has gone quiet, and after a fault
+ * or a start that found nothing tries again with backoff until a source reads, so a sensor that
+ * comes back is used again (only a refusal the user must undo ends the trying). The heading is
+ * blanked the moment the sensor is found silent, and stays blank until it reads again. The
+ * page's readings pass through it only to prove the sensor is alive.
  */
 import { metrics } from './metrics';
 import { ReadingKind } from '../protocol/messages';
-import { NO_SENSOR, chooseSource, detectCandidates, needsTap } from '../sensors/choose-source';
+import { type Candidate, NO_SENSOR, chooseSource, detectCandidates, needsTap, retryDelayMs, worthRetrying } from '../sensors/choose-source';
 import { type ReadingSink, type RunningSource, SourceFailure, type SourceId } from '../sensors/source';
 import type { StatusBoard } from './status-board';
 
@@ -20,8 +23,8 @@ export const SOURCE_NAMES: Record<SourceId, string> = {
 export const SENSOR_SILENT_MS = 2500;
 /** A quiet sensor is restarted at most this often. */
 const RESTART_EVERY_MS = 10_000;
-/** After a fault that is not a refusal, the next try. */
-const RETRY_AFTER_MS = 1000;
+/** Said, after a source has run, when none answers now: the device has one, so it is not "no compass sensor". */
+export const SENSOR_LOST = 'The compass sensor stopped answering. Trying again…';
 export const POSE_HINT = 'Hold the phone flat, or upright to aim the camera.';
 /** Between flat and upright (tilt from flat, degrees): where the hint is worth showing. */
 const BETWEEN_POSES_DEG: [number, number] = [30, 60];
@@ -30,8 +33,10 @@ export interface SupervisorElements { source: HTMLElement; flagTip: HTMLElement;
 export interface SupervisorHooks {
   /** The readings go here. */
   sink: ReadingSink;
-  /** The drawn heading is no longer fed: grey it until a new state comes. */
+  /** The drawn heading is no longer fed: blank it, and keep it blank (whatever the worker still sends) until live(). */
   stale(): void;
+  /** The sensor reads again: the next state may be drawn. */
+  live(): void;
   started(source: RunningSource): void;
 }
 
@@ -42,10 +47,18 @@ export class SensorSupervisor {
   private silent = false;
   private shownFused: boolean | null = null;
   private hinting = false;
+  /** A source has run since the page opened: a later failure is a sensor lost, not a device without one. */
+  private hadSource = false;
+  private choosing = false;
+  private retryAttempt = 0;
+  private retryTimer: ReturnType<typeof setTimeout> | null = null;
   /** The sources this browser offers, as last detected. */
   candidates: SourceId[] = [];
 
-  constructor(private readonly el: SupervisorElements, private readonly board: StatusBoard, private readonly hooks: SupervisorHooks) {
+  constructor(
+    private readonly el: SupervisorElements, private readonly board: StatusBoard, private readonly hooks: SupervisorHooks,
+    private readonly detect: () => Candidate[] = detectCandidates,
+  ) {
     document.addEventListener('visibilitychange', () => {
       // Hidden pages get no readings: that is not a sensor failure.
       if (document.visibilityState === 'visible') this.lastReadingMs = performance.now();
@@ -57,7 +70,7 @@ export class SensorSupervisor {
     if (kind === ReadingKind.Screen || kind === ReadingKind.Accelerometer || kind === ReadingKind.Gyroscope || kind === ReadingKind.Course) return;
     this.lastReadingMs = performance.now();
     metrics.received(tMs);
-    if (this.silent) { this.silent = false; this.board.say('sensor', null); this.hinting = false; }
+    if (this.silent) { this.silent = false; this.board.say('sensor', null); this.hinting = false; this.hooks.live(); }
   };
 
   /** The hint about how to hold the phone, only when the pose calls for it: between flat and upright, or pointing at the sky. */
@@ -78,16 +91,24 @@ export class SensorSupervisor {
   }
 
   start(): void {
+    if (this.choosing || this.running) return;
+    if (this.retryTimer !== null) { clearTimeout(this.retryTimer); this.retryTimer = null; }
     this.lastRestartMs = performance.now();
     if (!isSecureContext) {
       this.failed(new SourceFailure('policy', 'The compass sensors need a secure connection: open this app at its https:// address.'));
       return;
     }
-    const candidates = detectCandidates();
+    const candidates = this.detect();
     this.candidates = candidates.map((c) => c.id);
     if (candidates.length === 0) { this.failed(NO_SENSOR()); return; }
     const hooks = { sink: this.hooks.sink, onFault: (f: SourceFailure) => this.fault(f) };
-    const begin = () => chooseSource(candidates, hooks).then(({ source }) => this.started(source), (f) => this.failed(f));
+    const begin = () => {
+      this.choosing = true;
+      return chooseSource(candidates, hooks).then(
+        ({ source }) => { this.choosing = false; this.started(source); },
+        (f) => { this.choosing = false; this.failed(f); },
+      );
+    };
     if (needsTap(candidates) && !this.running) {
       // iOS asks for motion access only from a tap, so the tap starts the compass.
       const button = this.el.start;
@@ -96,7 +117,8 @@ export class SensorSupervisor {
       button.onclick = () => { button.hidden = true; this.board.say('sensor', 'Starting…'); void begin(); };
       return;
     }
-    this.board.say('sensor', 'Looking for a compass sensor…');
+    // A restart or a retry keeps what the line says (stopped, trying again) rather than flicker.
+    if (!this.hadSource && this.retryAttempt === 0) this.board.say('sensor', 'Looking for a compass sensor…');
     void begin();
   }
 
@@ -115,6 +137,12 @@ export class SensorSupervisor {
     }
   }
 
+  /** The next try, later each time (retryDelayMs), unless one is already due. */
+  private retryLater(): void {
+    if (this.retryTimer !== null) return;
+    this.retryTimer = setTimeout(() => { this.retryTimer = null; this.start(); }, retryDelayMs(this.retryAttempt++));
+  }
+
   private started(s: RunningSource): void {
     this.running = s;
     this.shownFused = null;
@@ -124,24 +152,33 @@ export class SensorSupervisor {
     this.el.flagTip.hidden = s.id === 'magnetometer' || !('AbsoluteOrientationSensor' in window);
     this.silent = false;
     this.hinting = false;
+    this.hadSource = true;
+    this.retryAttempt = 0;
     this.board.say('sensor', null);
+    this.hooks.live();
     this.hooks.started(s);
   }
 
-  private failed(f: unknown): void {
+  private failed(e: unknown): void {
     this.running = null;
     this.hooks.stale();
-    const kind = f instanceof SourceFailure ? f.kind : 'unavailable';
-    this.el.source.textContent = kind === 'denied' ? 'Sensors not allowed' : kind === 'policy' ? 'Sensors blocked' : 'No compass sensor';
-    this.board.say('sensor', f instanceof SourceFailure ? f.message : NO_SENSOR().message);
+    const f = e instanceof SourceFailure ? e : NO_SENSOR();
+    if (!worthRetrying(f) || !isSecureContext) {
+      this.el.source.textContent = f.kind === 'denied' ? 'Sensors not allowed' : 'Sensors blocked';
+      this.board.say('sensor', f.message);
+      return;
+    }
+    this.el.source.textContent = this.hadSource ? 'Compass sensor lost' : 'No compass sensor';
+    this.board.say('sensor', this.hadSource ? SENSOR_LOST : f.message);
+    this.retryLater();
   }
 
   private fault(f: SourceFailure): void {
     this.running?.stop();
     this.running = null;
     this.hooks.stale();
-    if (f.kind === 'denied') { this.failed(f); return; }
+    if (!worthRetrying(f)) { this.failed(f); return; }
     this.board.say('sensor', `${f.message} Trying again…`);
-    setTimeout(() => this.start(), RETRY_AFTER_MS);
+    this.retryLater();
   }
 }

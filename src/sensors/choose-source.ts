@@ -33,6 +33,17 @@ export interface Choice {
   passedOver: SourceFailure[];
 }
 
+/**
+ * After a source fails or every source failed (a sensor gone, readings null for seconds), the
+ * next tries are this far apart, then every last one: a sensor that comes back is used within
+ * seconds, and a phone without one costs a few sensor constructors every 5 s.
+ */
+export const RETRY_BACKOFF_MS: readonly number[] = [1000, 2000, 4000, 5000];
+export const retryDelayMs = (attempt: number): number => RETRY_BACKOFF_MS[Math.min(attempt, RETRY_BACKOFF_MS.length - 1)];
+
+/** Only the user can undo a refused permission or a policy (site settings, then a reload): trying again cannot help. */
+export const worthRetrying = (f: SourceFailure): boolean => f.kind !== 'denied' && f.kind !== 'policy';
+
 export const NO_SENSOR = () => new SourceFailure('unavailable', 'No compass sensor on this device: the compass needs a phone or tablet with one.');
 
 /**

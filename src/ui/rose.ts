@@ -80,6 +80,8 @@ export class RoseView {
   private locked: LockedBearing | null = null;
   private last: DrawState | null = null;
   private stale = false;
+  /** The sensor is silent: states that still come (the accelerometer drives the worker) carry an old heading. */
+  private held = false;
   private detailsText = '';
   private view: ReadingView = { unit: 'deg', north: 'true', convergenceDeg: null, correctionDeg: 0, correctionNote: null };
   private marks: DialMarks = { destinationDeg: null, sunDeg: null, moonDeg: null };
@@ -151,14 +153,18 @@ export class RoseView {
   /** New state from the worker. */
   update(s: DrawState): void {
     this.last = s;
-    this.stale = false;
+    if (!this.held) this.stale = false;
     this.render();
   }
 
-  /** The sensor went quiet: a heading that is not being measured is not shown. */
+  /**
+   * The sensor went quiet (true): a heading that is not being measured is not shown, at once and
+   * until it reads again (false) and a state made from its readings has come.
+   */
   setStale(stale: boolean): void {
-    if (stale === this.stale) return;
-    this.stale = stale;
+    this.held = stale;
+    if (!stale || this.stale) return;
+    this.stale = true;
     this.render();
   }
 

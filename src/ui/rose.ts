@@ -4,6 +4,7 @@
  */
 import { cardinal16, wrap180, wrap360 } from '../core/angles';
 import type { DrawState } from '../protocol/messages';
+import { noHeadingWords } from './words';
 import { type AngleUnit, NORTH_NAME, NORTH_TAG, type NorthReference, backBearingDeg, formatAngle, formatSignedDeg as signed, formatTurn, inNorth, toUnit } from '../nav/units';
 
 const SVG = 'http://www.w3.org/2000/svg';
@@ -34,6 +35,10 @@ export function buildLabels(group: SVGGElement, unit: AngleUnit): void {
     group.appendChild(text);
   }
 }
+
+/** Whether a heading can be given in this north here: true and grid north need the declination (a position), grid also UTM. */
+const northKnown = (north: NorthReference, declinationDeg: number | null, convergenceDeg: number | null) =>
+  north === 'magnetic' || (declinationDeg !== null && (north === 'true' || convergenceDeg !== null));
 
 const fmt = (v: number | null, digits = 2) => (v === null ? '' : v.toFixed(digits));
 
@@ -191,7 +196,9 @@ export class RoseView {
     this.renderLevel(s);
     if (!s) return;
 
-    const northRef = inView?.north ?? (s.headingDeg !== null ? 'true' : 'magnetic');
+    // With no heading at all the chosen north is still named when it is known here, so a missing
+    // heading (the accelerometer, say) is never put down to a missing position.
+    const northRef = inView?.north ?? (northKnown(this.view.north, s.declinationDeg, this.view.convergenceDeg) ? this.view.north : 'magnetic');
     const north = NORTH_NAME[northRef].replace(/^./, (c) => c.toUpperCase())
       + (northRef === 'grid' && this.view.convergenceDeg !== null ? ` (convergence ${signed(this.view.convergenceDeg)})` : '');
     const decl = s.declinationDeg === null
@@ -217,8 +224,8 @@ export class RoseView {
     }
 
     const warn: string[] = [];
-    if (s.noHeadingReason === 'os-uncalibrated') warn.push('The phone’s compass needs calibrating: wave it in a figure eight.');
-    else if (s.noHeadingReason === 'vertical-axis') warn.push('Tilt the phone a little: straight up or down has no heading.');
+    const why = noHeadingWords(s.noHeadingReason);
+    if (why) warn.push(why);
     if (s.noHeadingReason === 'disturbed-field') warn.push(`No heading: ${interferenceWhy(s)} Move away from metal, magnets and electronics; if it stays, calibrate (◎).`);
     else if (shown !== null && s.disturbed) warn.push(`Magnetic interference: ${interferenceWhy(s)} Move away from metal, magnets and electronics.`);
     if (shown !== null && s.accuracyDeg !== null && s.accuracyDeg > 15 && !s.disturbed) warn.push(`Low accuracy (±${Math.round(s.accuracyDeg)}°).`);

@@ -10,6 +10,9 @@ import { CURRENT_KEY, type ChunkStore, type RecordingHeader, STREAMS, type Strea
 /** A chunk index above this is not one the recorder made (a chunk a second is 11 days of recording). */
 export const MAX_CHUNK_INDEX = 1_000_000;
 
+/** Stop waits this long for the last write before building the file from what it has. */
+const FINISH_WAIT_MS = 2000;
+
 /** A row's length per stream, t included (trace-format.md). */
 const ROW_LENGTH: Record<StreamName, number> = { magnetometer: 4, accelerometer: 4, gyroscope: 4, orientation: 5, screen: 2, geolocation: 6 };
 
@@ -138,7 +141,8 @@ export async function assemble(header: RecordingHeader, store: ChunkStore, inMem
  * the chunks storage still refuses (which stay queued, and are written once it takes them).
  */
 export async function finish(rec: TraceRecorder, store: ChunkStore): Promise<AssembledRecording> {
-  await rec.writeNow();
+  // A write that never settles (a blocked database) must not keep the file from the user.
+  await Promise.race([rec.writeNow(), new Promise((resolve) => setTimeout(resolve, FINISH_WAIT_MS))]);
   return assemble(rec.header, store, rec.unsaved());
 }
 

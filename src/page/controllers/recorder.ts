@@ -47,7 +47,7 @@ export class RecorderController {
     readings.listen((kind, tMs, a, b, c, d) => this.recorder?.reading(kind, tMs, a, b, c, d));
     position.listen((p) => this.recorder?.position(performance.now(), p.coords.latitude, p.coords.longitude, p.coords.accuracy, p.coords.speed, p.coords.heading));
     this.button.addEventListener('click', () => { if (this.recorder) void this.stop(); else this.askToStart(); });
-    this.startDialog.addEventListener('close', () => { if (this.startDialog.returnValue === 'start') void this.start(); });
+    this.startDialog.addEventListener('close', () => { if (this.startDialog.returnValue === 'start') this.start(); });
     document.addEventListener('visibilitychange', () => { if (document.visibilityState === 'hidden') void this.recorder?.flush(); });
     byId<HTMLButtonElement>('record-save').addEventListener('click', () => this.save());
     byId<HTMLButtonElement>('record-share').addEventListener('click', () => void this.share());
@@ -78,7 +78,7 @@ export class RecorderController {
     this.startDialog.showModal();
   }
 
-  private async start(): Promise<void> {
+  private start(): void {
     const keep = byId<HTMLInputElement>('record-position').checked;
     const fix = this.position.lastFix?.coords;
     const header: RecordingHeader = {
@@ -86,8 +86,10 @@ export class RecorderController {
       device: deviceKey(), userAgent: navigator.userAgent,
       location: keep && fix ? { lat: fix.latitude, lon: fix.longitude, altKm: (fix.altitude ?? 0) / 1000, accuracyM: fix.accuracy } : null,
     };
-    // Never refused for want of storage: the rows wait in memory until it takes them, and the tick says so.
-    this.recorder = await TraceRecorder.start(header, this.store);
+    // Never refused for want of storage, nor kept waiting for it: the rows wait in memory until
+    // it takes them, and the tick says so.
+    this.recorder = new TraceRecorder(header, this.store);
+    void this.recorder.flush();
     this.button.dataset.recording = 'true';
     // The screen angle at the start, so the trace knows it.
     this.recorder.reading(ReadingKind.Screen, performance.now(), screenAngleDeg(), 0, 0);

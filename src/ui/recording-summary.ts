@@ -5,10 +5,8 @@
  */
 import type { AssembledRecording } from '../page/trace-assembly';
 import type { StreamName } from '../page/trace-recording';
+import { clock } from './clock';
 import { count } from './words';
-
-/** "1:05": a recording's time, minutes and seconds. */
-export const clock = (seconds: number): string => `${Math.floor(seconds / 60)}:${String(Math.floor(seconds % 60)).padStart(2, '0')}`;
 
 /** "12 kB", "3.4 MB": small files are not "0.00 MB". */
 export const fileSize = (bytes: number): string => (bytes < 1e6 ? `${Math.max(1, Math.round(bytes / 1e3))} kB` : `${(bytes / 1e6).toFixed(1)} MB`);
@@ -46,8 +44,9 @@ export function describeRecording(a: AssembledRecording, c: SummaryContext): str
   if (a.storageUnreadable) out.push('Storage could not be read, so only the part not yet saved is in this file.');
   if (c.onlyInMemoryS > 0) out.push(`Storage is still full: the last ${Math.ceil(c.onlyInMemoryS)} s are only in memory, so save the file now (they go to storage as soon as there is room).`);
   if (c.unfinished) {
-    out.push(c.lost && c.lost.toS > c.lost.fromS
-      ? `It was not stopped, and ${clock(c.lost.fromS)}–${clock(c.lost.toS)} never reached storage (it was full), so that part is lost.`
+    // The lost part runs from where what was saved ends to where the page last noted it.
+    out.push(c.lost && c.lost.toS > a.seconds
+      ? `It was not stopped, and ${clock(a.seconds)}–${clock(c.lost.toS)} never reached storage (it was full), so that part is lost.`
       : `It was not stopped, so whatever came after ${clock(a.seconds)} was not saved.`);
   }
   return out.join(' ');

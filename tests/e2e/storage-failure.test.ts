@@ -108,14 +108,20 @@ describe.skipIf(!haveChrome)('a recording when storage is full (Chromium)', () =
     await page.click('#record-go');
     await feedFor(page, cdp, flatReadings(30), 3000);
     await setDiskFull(page, true);
-    await feedUntil(page, cdp, flatReadings(30), (d) => /Storage full: [4-9] s not yet saved/.test(d.status));
+    const full = await feedUntil(page, cdp, flatReadings(30), (d) => /Storage full: [4-9] s not yet saved/.test(d.status));
+    const unsavedS = Number(/Storage full: (\d+) s/.exec(full.status)![1]);
     // The page goes away with storage still full (after the reload it is free again).
     await page.reload();
     await expect.poll(() => page.isVisible('#record-done'), { timeout: 10_000 }).toBe(true);
     const summary = await page.textContent('#record-summary');
     console.log(`offered after the reload: ${summary}`);
     expect(summary).toMatch(/^A recording was left unfinished; here is what was saved\. It holds 0:0[234] of readings \(rows: .*magnetometer \d+/);
-    expect(summary).toMatch(/It was not stopped, and 0:0[234]–0:0[6-9] never reached storage \(it was full\), so that part is lost\./);
+    // The span said lost is at least what the page said was waiting before it went, and starts where what was saved ends.
+    const lost = /It was not stopped, and 0:(\d\d)–0:(\d\d) never reached storage \(it was full\), so that part is lost\./.exec(summary ?? '');
+    expect(lost).not.toBeNull();
+    const [fromS, toS] = [Number(lost![1]), Number(lost![2])];
+    expect(toS - fromS).toBeGreaterThanOrEqual(unsavedS - 1);
+    expect(Math.abs(fromS - Number(/It holds 0:(\d\d)/.exec(summary ?? '')![1]))).toBeLessThanOrEqual(1);
     const t = times((await savedTrace(page)).magnetometer.values);
     expect(t.length).toBeGreaterThan(15);
     await context.close();

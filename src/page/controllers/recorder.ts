@@ -8,11 +8,11 @@
 import { del as idbDel, get as idbGet, keys as idbKeys, set as idbSet } from 'idb-keyval';
 import { ReadingKind } from '../../protocol/messages';
 import type { RunningSource } from '../../sensors/source';
-import { type LostSpan, clock, describeRecording } from '../../ui/recording-summary';
+import { clock } from '../../ui/clock';
+import type { LostSpan } from '../../ui/recording-summary';
 import { deviceKey } from '../calibration-store';
 import { byId, saveFile, screenAngleDeg } from '../dom';
-import { assemble, discard, finish, unfinished } from '../trace-assembly';
-import { type ChunkStore, MAX_UNSAVED_BYTES, type RecordingHeader, TraceRecorder } from '../trace-recording';
+import { CURRENT_KEY, type ChunkStore, MAX_UNSAVED_BYTES, type RecordingHeader, TraceRecorder } from '../trace-recording';
 import type { ReadingBatcher } from '../reading-batcher';
 import type { PositionController } from './position';
 import type { StatusBoard } from '../status-board';
@@ -27,6 +27,7 @@ const RECOVERED_NOTE_MS = 5000;
  * what never reached storage.
  */
 const LOST_NOTE_KEY = 'compass.recording.unsaved';
+type RecordingFiles = typeof import('../recording-lazy');
 const megabytes = (b: number) => `${(b / 1e6).toFixed(b < 1e6 ? 2 : 1)} MB`;
 const fileName = (h: RecordingHeader) => `compass-${h.startedAtIso.slice(0, 19).replace(/[:T]/g, '-')}.trace.json`;
 
@@ -38,6 +39,7 @@ export class RecorderController {
   private flushTimer = 0;
   private troubled = false;
   private recoveredUntilMs = 0;
+  private files: Promise<RecordingFiles> | null = null;
   private readonly store: ChunkStore = { put: (k, v) => idbSet(k, v), get: (k) => idbGet(k), del: (k) => idbDel(k), keys: () => idbKeys() };
   private readonly button = byId<HTMLButtonElement>('record');
   private readonly startDialog = byId<HTMLDialogElement>('record-start');
@@ -61,13 +63,21 @@ export class RecorderController {
     this.button.title = s.id === 'webkit' ? 'iOS gives a page its compass heading, not an attitude a trace can hold' : '';
   }
 
+  /** The file-building chunk, loaded once, when first needed. */
+  private load(): Promise<RecordingFiles> {
+    return this.files ??= import('../recording-lazy').catch((e: unknown) => { this.files = null; throw e; });
+  }
+
   private async offerUnfinished(): Promise<void> {
     try {
-      const u = await unfinished(this.store);
+      // Most starts have no unfinished recording: the file-building chunk is not loaded for them.
+      if ((await this.store.get(CURRENT_KEY)) === undefined) return;
+      const f = await this.load();
+      const u = await f.unfinished(this.store);
       if (!u.header) { if (u.problem) this.board.say('recording', u.problem); return; }
-      const a = await assemble(u.header, this.store);
+      const a = await f.assemble(u.header, this.store);
       this.showFinished({ header: u.header, blob: a.blob, rec: null }, 'A recording was left unfinished; here is what was saved. '
-        + describeRecording(a, { keepPosition: u.header.keepPosition, unfinished: true, onlyInMemoryS: 0, lost: readLostNote(u.header.id) }));
+        + f.describeRecording(a, { keepPosition: u.header.keepPosition, unfinished: true, onlyInMemoryS: 0, lost: readLostNote(u.header.id) }));
     } catch {
       this.board.say('recording', 'A recording left unfinished could not be read back from storage; it is kept there and offered again on the next start.');
     }
@@ -133,9 +143,10 @@ export class RecorderController {
     this.button.textContent = '● Record';
     try {
       // One more try now; what storage still refuses goes into the file from memory.
-      const a = await finish(rec, this.store);
+      const f = await this.load();
+      const a = await f.finish(rec, this.store);
       const i = rec.info();
-      this.showFinished({ header: rec.header, blob: a.blob, rec }, `${describeRecording(a, { keepPosition: rec.header.keepPosition, unfinished: false, onlyInMemoryS: i.storageError ? i.unsavedSeconds : 0, lost: null })}`);
+      this.showFinished({ header: rec.header, blob: a.blob, rec }, `${f.describeRecording(a, { keepPosition: rec.header.keepPosition, unfinished: false, onlyInMemoryS: i.storageError ? i.unsavedSeconds : 0, lost: null })}`);
     } catch {
       this.board.say('recording', 'The recording could not be read back from storage; it is kept there and offered again on the next start.');
     }
@@ -178,7 +189,7 @@ export class RecorderController {
   private async forget(f: Finished): Promise<void> {
     await f.rec?.close();
     if (this.finished === f) this.finished = { ...f, rec: null };
-    await discard(f.header, this.store).catch(() => {});
+    await this.load().then((m) => m.discard(f.header, this.store)).catch(() => {});
     clearLostNote();
     this.troubled = false;
     this.board.say('recording', null);

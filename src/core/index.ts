@@ -7,7 +7,7 @@
  */
 // The engine, its settings and the state it draws from: the worker, the command, eval/, the bench.
 export { CompassEngine } from './engine';
-export { type CourseMode, type EngineState, type SensorSourceId } from './engine-state';
+export { type CourseMode, type EngineState, type NoHeadingReason, type SensorSourceId } from './engine-state';
 export { type EngineSettings } from './engine-settings';
 export { replayTrace } from './replay';
 

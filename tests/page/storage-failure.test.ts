@@ -9,7 +9,7 @@ import { type ChunkStore, type RecordingHeader, TraceRecorder } from '../../src/
 import { assemble, finish, unfinished } from '../../src/page/trace-assembly';
 import { ReadingKind } from '../../src/protocol/messages';
 import { readTrace } from '../../src/core/trace';
-import { describeRecording } from '../../src/ui/recording-summary';
+import { describeRecording } from '../../src/page/recording-summary';
 
 /** IndexedDB as a full disk behaves: every put rejects with QuotaExceededError while `full`; reads still work. */
 class DiskStore implements ChunkStore {

@@ -9,7 +9,7 @@ import { del as idbDel, get as idbGet, keys as idbKeys, set as idbSet } from 'id
 import { ReadingKind } from '../../protocol/messages';
 import type { RunningSource } from '../../sensors/source';
 import { clock } from '../../ui/clock';
-import type { LostSpan } from '../../ui/recording-summary';
+import type { LostSpan } from '../recording-summary';
 import { deviceKey } from '../calibration-store';
 import { byId, saveFile, screenAngleDeg } from '../../ui/dom';
 import { CURRENT_KEY, type ChunkStore, MAX_UNSAVED_BYTES, type RecordingHeader, TraceRecorder } from '../trace-recording';

@@ -3,10 +3,10 @@
  * one left unfinished is offered again, so a cut (storage full, the page closed, a damaged
  * piece) is never passed over in silence.
  */
-import type { AssembledRecording } from '../page/trace-assembly';
-import type { StreamName } from '../page/trace-recording';
-import { clock } from './clock';
-import { count } from './words';
+import type { AssembledRecording } from './trace-assembly';
+import type { StreamName } from './trace-recording';
+import { clock } from '../ui/clock';
+import { count } from '../ui/words';
 
 /** "12 kB", "3.4 MB": small files are not "0.00 MB". */
 export const fileSize = (bytes: number): string => (bytes < 1e6 ? `${Math.max(1, Math.round(bytes / 1e3))} kB` : `${(bytes / 1e6).toFixed(1)} MB`);

@@ -4,4 +4,4 @@
  * (trace-recording.ts) is in the main bundle; this is not, to keep the first load small.
  */
 export { assemble, discard, finish, unfinished } from './trace-assembly';
-export { describeRecording } from '../page/recording-summary';
+export { describeRecording } from './recording-summary';

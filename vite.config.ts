@@ -2,7 +2,12 @@ import { readFileSync } from 'node:fs';
 import basicSsl from '@vitejs/plugin-basic-ssl';
 import type { Plugin } from 'vite';
 import { VitePWA } from 'vite-plugin-pwa';
-import { defineConfig } from 'vitest/config';
+import { configDefaults, defineConfig } from 'vitest/config';
+
+/** The test folders that are tiers of their own; every other folder under tests/ is the unit tier. */
+const TIERS = ['traces', 'properties', 'soak', 'e2e'];
+/** Test files run at once (COMPASS_TEST_FILES overrides). */
+const TEST_FILES_AT_ONCE = Number(process.env.COMPASS_TEST_FILES) || 3;
 
 /** The security headers of public/_headers, parsed, so `npm run preview` (and the e2e tests) serve the build as a host would. */
 function securityHeaders(): Record<string, string> {
@@ -68,8 +73,20 @@ export default defineConfig(({ command }) => ({
   worker: { format: 'es' },
   build: { target: 'es2022' },
   test: {
-    include: ['tests/**/*.test.ts'],
     environment: 'node',
     testTimeout: 60_000,
+    // vitest's default is one file at a time on two cores; the e2e files spend most of their time
+    // waiting for the browser, so more files at once finish sooner (tests/README.md).
+    maxWorkers: TEST_FILES_AT_ONCE,
+    // The tiers of tests/README.md; `vitest run --project e2e` runs one. All share one pool (the
+    // same maxWorkers and group), so the e2e files wait on Chromium while the others compute.
+    projects: [
+      { extends: true, test: { name: 'unit', include: ['tests/**/*.test.ts'], exclude: [...configDefaults.exclude, ...TIERS.map((t) => `tests/${t}/**`)] } },
+      { extends: true, test: { name: 'traces', include: ['tests/traces/**/*.test.ts'] } },
+      { extends: true, test: { name: 'properties', include: ['tests/properties/**/*.test.ts'] } },
+      { extends: true, test: { name: 'soak', include: ['tests/soak/**/*.test.ts'] } },
+      // The app is built once for all e2e files, and only when one of them runs.
+      { extends: true, test: { name: 'e2e', include: ['tests/e2e/**/*.test.ts'], globalSetup: ['tests/e2e/global-setup.ts'] } },
+    ],
   },
 }));

@@ -1,6 +1,6 @@
 /**
  * The browser figures for `npm run bench`: the built app in headless Chromium with virtual
- * sensors (tests/e2e/harness.ts), measured by the page itself (`?metrics`, src/page/metrics.ts).
+ * sensors (tests/helpers/browser-harness.ts), measured by the page itself (`?metrics`, src/page/metrics.ts).
  */
 import { readdirSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
@@ -8,7 +8,7 @@ import { gzipSync } from 'node:zlib';
 import { chromium, type CDPSession, type Page } from 'playwright-core';
 import {
   ALL_PERMISSIONS, CHROME, CHROME_ARGS, ROOT, feedUntil, flatQuaternion, flatReadings, haveChrome, near, openApp, push, type Readings, serveBuiltApp,
-} from '../src/testing/browser-harness';
+} from '../tests/helpers/browser-harness';
 
 type Report = (name: string, value: string) => void;
 interface Metrics { latencyMs: number[]; toFrameMs: number[]; deliveryMs: number[]; pipelineMs: number[]; workPerFrameMs: number[]; firstHeadingMs: number | null }

@@ -1,27 +1,20 @@
 /**
  * Navigating with the built app in headless Chromium (virtual sensors, geolocation): a destination
- * from a link, back bearings and mils, grid north, a malformed link, the sun check, the browser
- * screen; and the README's screenshots at phone size, portrait and landscape.
+ * from a link, back bearings and mils, grid north, arrival, a malformed link, a place typed as
+ * MGRS, and the browser screen. The sun check is in sun-check.test.ts.
+ * Skipped where no Chromium is installed, except in CI, where it is required (global-setup.ts).
  */
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import type { PreviewServer } from 'vite';
-import { chromium, type Browser, type Page } from 'playwright-core';
-import { nodeMagneticModel } from '../../src/cli/node-model';
+import type { Browser, Page } from 'playwright-core';
 import { geodesicLeg } from '../../src/nav/geodesic';
 import { gridConvergenceDeg } from '../../src/nav/grid';
-import { skyAt } from '../../src/nav/sky';
-import { ALL_PERMISSIONS, CHROME, CHROME_ARGS, feedFor, feedUntil, flatReadings, haveChrome, headingError, near, openApp, ROOT, serveBuiltApp, uprightReadings } from '../../src/testing/browser-harness';
+import { feedFor, feedUntil, flatReadings, haveChrome, headingError, near, openApp } from '../helpers/browser-harness';
+import { data, declinationAt, launchOnApp, shown } from '../helpers/e2e-app';
 
-if (process.env.CI && !haveChrome) throw new Error(`CI needs Chromium at ${CHROME} for the end-to-end tests (.ci/run installs it)`);
-
-const model = nodeMagneticModel();
 const BERLIN = { latitude: 52.52, longitude: 13.405, accuracy: 8 };
 const GATE = { lat: 52.516275, lon: 13.377704 }; // the Brandenburg Gate
-const declinationAt = (lat: number, lon: number) => model.fieldAt(lat, lon, 0, Date.now()).declinationDeg;
 const wrap180 = (d: number) => ((((d % 360) + 540) % 360) - 180);
-/** An element's data attributes, its text and whether it is hidden. */
-const data = (page: Page, id: string) => page.evaluate((i) => ({ ...(document.getElementById(i)?.dataset ?? {}), text: document.getElementById(i)?.textContent ?? '', hidden: document.getElementById(i)?.hidden === true }), id) as Promise<Record<string, string | undefined> & { text: string; hidden: boolean }>;
-const shown = (page: Page) => page.evaluate(() => ({ value: Number(document.getElementById('heading')!.dataset.shown), north: document.getElementById('heading')!.dataset.shownNorth, digits: document.getElementById('heading-digits')!.textContent }));
+/** Where a mark on the dial points, degrees, or null when it is not shown. */
 const markDeg = (page: Page, id: string) => page.evaluate((i) => {
   const m = document.getElementById(i)!;
   const r = /rotate\(([-\d.]+)\)/.exec(m.getAttribute('transform') ?? '');
@@ -29,20 +22,10 @@ const markDeg = (page: Page, id: string) => page.evaluate((i) => {
 }, id);
 
 describe.skipIf(!haveChrome)('navigating in Chromium', () => {
-  let server: PreviewServer;
   let browser: Browser;
   let url: string;
-
-  beforeAll(async () => {
-    ({ server, url } = await serveBuiltApp('dist-e2e-nav'));
-    // A fake back camera (a test pattern), so the sun check's camera view can be opened.
-    browser = await chromium.launch({ executablePath: CHROME, args: [...CHROME_ARGS, '--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream'] });
-  }, 120_000);
-
-  afterAll(async () => {
-    await browser?.close();
-    await server?.close();
-  });
+  beforeAll(async () => { ({ browser, url } = await launchOnApp()); }, 60_000);
+  afterAll(async () => { await browser?.close(); });
 
   it('a destination link: the dial marks it, the distance and bearing are the geodesic\'s, the turn is right; a back bearing and mils; grid north moves the number by the convergence', async () => {
     const { context, page, cdp } = await openApp(browser, url, { geolocation: BERLIN, overrides: ['magnetometer', 'accelerometer'], path: `#to=${GATE.lat},${GATE.lon}&name=Brandenburg%20Gate&follow=250` });
@@ -136,66 +119,6 @@ describe.skipIf(!haveChrome)('navigating in Chromium', () => {
     await context.close();
   }, 60_000);
 
-  it('the sun check: a compass 3° east of the truth (a declination typed wrong) is found so, kept as a correction that is named, and dropped when the calibration changes', async () => {
-    // A place where the sun is now 15–50° up, so the check can run whenever the test does.
-    const now = Date.now();
-    let place: { latitude: number; longitude: number; accuracy: number } | null = null;
-    for (let lon = -180; lon < 180 && !place; lon += 5) {
-      for (const lat of [0, 30, -30, 50]) {
-        const a = skyAt(now + 60_000, lat, lon).sun.altitudeDeg;
-        if (a > 15 && a < 50) { place = { latitude: lat, longitude: lon, accuracy: 10 }; break; }
-      }
-    }
-    expect(place).not.toBeNull();
-    const f = model.fieldAt(place!.latitude, place!.longitude, 0, now);
-    const field = { horizontalUt: f.horizontalIntensityUt, downUt: f.downUt };
-    const { context, page, cdp } = await openApp(browser, url, { geolocation: place, overrides: ['magnetometer', 'accelerometer'], permissions: [...ALL_PERMISSIONS, 'camera'] });
-    await page.click('#open-settings');
-    await page.fill('#declination', (f.declinationDeg + 3).toFixed(2));
-    await page.click('#save-declination');
-    await page.keyboard.press('Escape');
-    // The top edge physically at the sun: the compass, with the declination 3° too far east, reads 3° east of it.
-    const sunAz = () => skyAt(Date.now(), place!.latitude, place!.longitude).sun.azimuthDeg;
-    const aim = () => flatReadings(sunAz() - f.declinationDeg, field);
-    await feedUntil(page, cdp, aim(), (x) => x.trueHeading !== '' && headingError(Number(x.trueHeading), sunAz() + 3) < 0.5, 15_000);
-    await page.click('#open-navigate');
-    await page.click('#open-sun-check');
-    await expect.poll(() => page.textContent('#sun-now')).toMatch(/The sun is at \d+° T, \d+° above the horizon/);
-    await feedFor(page, cdp, aim(), 1500);
-    await page.click('#sight');
-    const r = await data(page, 'sun-result');
-    expect(r.text).toMatch(/^The compass reads \d+\.\d° east of the sun ± \d+\.\d° \(by the top edge\)/);
-    expect(Math.abs(Number(r.offset) - -3)).toBeLessThanOrEqual(Number(r.uncertainty));
-    // Through the camera: the view opens behind the crosshair; upright, the camera on the sun.
-    await page.click('#use-camera');
-    await expect.poll(() => page.evaluate(() => (document.getElementById('sight-video') as HTMLVideoElement).videoWidth), { timeout: 10_000 }).toBeGreaterThan(0);
-    expect(await page.isVisible('#sight-view')).toBe(true);
-    const upright = () => uprightReadings(sunAz() - f.declinationDeg, field);
-    await feedUntil(page, cdp, upright(), (x) => x.trueHeading !== '' && headingError(Number(x.trueHeading), sunAz() + 3) < 0.5, 15_000);
-    await feedFor(page, cdp, upright(), 1500);
-    await page.click('#sight');
-    const viaCamera = await data(page, 'sun-result');
-    expect(viaCamera.text).toMatch(/east of the sun ± \d+\.\d° \(through the camera\)/);
-    expect(Math.abs(Number(viaCamera.offset) - -3)).toBeLessThanOrEqual(Number(viaCamera.uncertainty));
-    expect(Number(viaCamera.uncertainty)).toBeLessThan(Number(r.uncertainty));
-    await feedUntil(page, cdp, aim(), (x) => x.trueHeading !== '' && headingError(Number(x.trueHeading), sunAz() + 3) < 0.5, 15_000);
-    await page.click('#keep-correction');
-    expect(await page.textContent('#correction-now')).toMatch(/corrected by −\d\.\d° ±\d\.\d°, measured just now/);
-    await page.keyboard.press('Escape');
-    // Closing the dialog stops the camera.
-    await expect.poll(() => page.evaluate(() => (document.getElementById('sight-video') as HTMLVideoElement).srcObject === null && !(document.getElementById('sun-check') as HTMLDialogElement).open)).toBe(true);
-    await feedFor(page, cdp, aim(), 500);
-    const corrected = await shown(page);
-    expect(headingError(corrected.value, sunAz())).toBeLessThan(0.5);
-    expect(await page.textContent('#details')).toMatch(/sun-corrected −\d\.\d° ±\d\.\d° \(just now\)/);
-    // A new calibration: the correction no longer holds, and the page says so.
-    await page.click('#open-calibration');
-    await page.click('#calibration-reset');
-    await expect.poll(() => page.textContent('#status')).toMatch(/sun correction was dropped/);
-    expect(await page.textContent('#details')).not.toMatch(/sun-corrected/);
-    await context.close();
-  }, 90_000);
-
   it('what this browser gives: the running source, measured rates, permissions and the flag, as copyable text', async () => {
     const { context, page, cdp } = await openApp(browser, url, { geolocation: BERLIN, overrides: ['magnetometer', 'accelerometer'] });
     await feedUntil(page, cdp, flatReadings(20), (x) => x.trueHeading !== '');
@@ -208,20 +131,5 @@ describe.skipIf(!haveChrome)('navigating in Chromium', () => {
     expect(text).toMatch(/Permissions: magnetometer granted/);
     expect(text).toMatch(/Raw magnetometer: exposed/);
     await context.close();
-  }, 60_000);
-
-  it('screenshots at phone size, portrait and landscape, for the README', async () => {
-    for (const [name, viewport] of [['portrait', { width: 390, height: 844 }], ['landscape', { width: 844, height: 390 }]] as const) {
-      const context = await browser.newContext({ viewport, deviceScaleFactor: 2, permissions: ['accelerometer', 'gyroscope', 'magnetometer', 'geolocation'], geolocation: BERLIN });
-      const page = await context.newPage();
-      const cdp = await context.newCDPSession(page);
-      for (const type of ['magnetometer', 'accelerometer'] as const) await cdp.send('Emulation.setSensorOverrideEnabled', { enabled: true, type });
-      await page.goto(`${url}#to=${GATE.lat},${GATE.lon}&name=Brandenburg%20Gate`);
-      await feedUntil(page, cdp, flatReadings(300), (x) => x.trueHeading !== '');
-      await page.evaluate(() => { (document.getElementById('show-sky') as HTMLInputElement).click(); });
-      await feedFor(page, cdp, flatReadings(300), 1500);
-      await page.screenshot({ path: `${ROOT}tests/e2e/screenshots/${name}.png` });
-      await context.close();
-    }
   }, 60_000);
 });

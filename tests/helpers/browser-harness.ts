@@ -1,7 +1,7 @@
 /**
  * Driving the built app in headless Chromium (Debian's chromium + playwright-core) with
  * virtual sensors over CDP, as ../shared/research/browser.md describes. Shared by the
- * end-to-end tests and `npm run bench`.
+ * end-to-end tests (built once for all of them by tests/e2e/global-setup.ts) and `npm run bench`.
  */
 import { existsSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
@@ -20,12 +20,23 @@ export const ALL_PERMISSIONS = ['accelerometer', 'gyroscope', 'magnetometer', 'g
 
 export type SensorType = 'magnetometer' | 'accelerometer' | 'gyroscope' | 'absolute-orientation';
 
-/** Builds the app into `outDir` and serves it on 127.0.0.1 (a secure context without TLS). */
-export async function serveBuiltApp(outDir: string): Promise<{ url: string; server: PreviewServer }> {
+/** Builds the app into `outDir` (an absolute path, or one relative to the project root). */
+export async function buildApp(outDir: string): Promise<void> {
+  // Plain HTTP: 127.0.0.1 is a secure context without TLS, and the browser needs no certificate.
   process.env.COMPASS_HTTP = '1';
   await build({ root: ROOT, logLevel: 'error', build: { outDir, emptyOutDir: true } });
+}
+
+/** Serves a build on 127.0.0.1 with the host's headers (public/_headers), on a free port. */
+export async function serveApp(outDir: string): Promise<{ url: string; server: PreviewServer }> {
   const server = await preview({ root: ROOT, logLevel: 'error', build: { outDir }, preview: { port: 0, host: '127.0.0.1', strictPort: false, allowedHosts: ['compass.test'] } });
   return { url: server.resolvedUrls!.local[0], server };
+}
+
+/** Builds the app into `outDir` and serves it. */
+export async function serveBuiltApp(outDir: string): Promise<{ url: string; server: PreviewServer }> {
+  await buildApp(outDir);
+  return serveApp(outDir);
 }
 
 export interface OpenOptions {

@@ -10,9 +10,9 @@
  * set the project does not have). Where a walk falls short of issue #11's targets, the shortfall
  * is asserted as it stands, named below with its reason, so that it cannot quietly grow.
  */
-import { describe, expect, it } from 'vitest';
+import { beforeAll, describe, expect, it } from 'vitest';
 import { nodeMagneticModel } from '../../src/cli/node-model';
-import { TARGET_MAE_DEG, categoryOf, scoreWalk } from '../../src/eval/walks';
+import { TARGET_MAE_DEG, type WalkScores, categoryOf, scoreWalk } from '../../src/eval/walks';
 import { TEST_WALKS, loadWalks } from '../../src/cli/walk-files';
 
 const walks = loadWalks(TEST_WALKS, (w) => w.inTests);
@@ -30,20 +30,22 @@ const SHORT: Record<string, { fusedMaeDeg?: number; fusedCoverage?: number; noGy
 /**
  * Shortfalls on the default paths (the platform's own orientation with the gyroscope): the bound
  * asserted instead of issue #12's targets, and why. `maeDeg`: instead of "no worse than the
- * platform alone" (clean: +0.3°; disturbed: half); `coverage`: instead of 68%.
+ * platform alone" (clean: +0.3°; disturbed: half); `coverage`: instead of 68%. Each bound is the
+ * figure measured when it was set, less a little (2026-12-17: the coverages 48.2, 52.9, 3.0, 3.8,
+ * 36.7, 61.6 and 49.7% in the order below), so that a shortfall cannot quietly grow.
  */
 const SHORT_PLATFORM: Record<string, { maeDeg?: number; coverage?: number; why: string }> = {
   Guillaume_Nexus5_Dist_AR: { maeDeg: 6.5, why: 'the bends there are slow enough to be followed part of the way: 6.0° against the platform\'s 8.8°, not half' },
   Guillaume_iPhone4S_Dist_Texting: { maeDeg: 16, coverage: 0.45, why: 'CoreMotion ramps 36° over 4 s (slow enough to be followed), then snaps back, and a verified heading does not follow the snap: 15° against 9.2°' },
   Guillaume_iPhone5_NoDist_AR: { maeDeg: 7, coverage: 0.5, why: 'the platform\'s own 6° error is a bias the gyroscope cannot see; the fusion adds half a degree of lag on the upright swings' },
-  Guillaume_iPhone5_NoDist_RunningHand: { coverage: 0.02, why: 'CoreMotion drifts about 1.5°/s from the start while running; no measurement here can tell a steady drift from the truth' },
-  Jakob_iPhone4S_NoDist_RunningHand: { coverage: 0.02, why: 'as above: CoreMotion\'s heading 44° off and drifting for the whole run' },
+  Guillaume_iPhone5_NoDist_RunningHand: { coverage: 0.028, why: 'CoreMotion drifts about 1.5°/s from the start while running; no measurement here can tell a steady drift from the truth, so the ± covers 3.0% of it' },
+  Jakob_iPhone4S_NoDist_RunningHand: { coverage: 0.036, why: 'as above: CoreMotion\'s heading 44° off and drifting for the whole run; the ± covers 3.8% of it' },
   Jakob_iPhone5_Dist_AR: { coverage: 0.3, why: 'bends lasting tens of seconds: ridden through, the ± grows but not as fast as the gyroscope drifts from them' },
   Jakob_iPhone5_Dist_Texting: { maeDeg: 18, coverage: 0.55, why: 'the platform is bent by up to 100° for most of the walk, with short returns: 17° against 29°, not half' },
   Thibaud_Nexus5_Dist_Texting: { maeDeg: 20, coverage: 0.45, why: 'long bends whose returns the judge does not believe: 19.5° against 29°, not half' },
 };
 
-describe('tyrex walks (subset): every path against motion capture', () => {
+describe('tyrex walks (subset)', () => {
   it('the subset is all there: 15 walks, each with its calibration', () => {
     expect(walks.length).toBe(15);
     for (const w of walks) expect(w.calibration).not.toBeNull();
@@ -52,43 +54,45 @@ describe('tyrex walks (subset): every path against motion capture', () => {
   for (const { entry, trace, calibration } of walks) {
     const limit = TARGET_MAE_DEG[categoryOf(entry)];
     const short = SHORT[entry.walk];
-    it(`${entry.walk} (${categoryOf(entry)}): fused beats the plain compass${short?.fusedMaeDeg ? '' : ` and ${limit}°`}; without a gyroscope within 1° of it; the stated accuracy honest`, () => {
-      const s = scoreWalk(entry, trace, calibration, model);
-      const line = (name: string, x: typeof s.fused) => `${name} ${x.maeDeg.toFixed(2)}° (${x.missing} of ${x.n} without a heading), covered ${(x.coverage * 100).toFixed(0)}%, stated median ${x.medianStatedDeg.toFixed(1)}° vs p68 error ${x.errorP68Deg.toFixed(1)}°, flagged ${(x.flaggedShare * 100).toFixed(0)}%`;
-      console.log(`${entry.walk}: ${line('fused', s.fused)}; ${line('no gyroscope', s.noGyro)}; plain ${s.plain.maeDeg.toFixed(2)}°; the phone's own ${entry.phoneOwnMaeDeg}°, best published ${entry.bestPublishedMaeDeg}°${short ? ` — short: ${short.why}` : ''}`);
-      // With a gyroscope there is a heading all the time, but for the odd moment when the
-      // reference direction points almost straight down (an upright phone lowered: its camera's
-      // heading means nothing then) and the stated accuracy passes 90°.
-      expect(s.fused.missing / s.fused.n).toBeLessThan(0.002);
-      expect(s.fused.maeDeg).toBeLessThan(s.plain.maeDeg);
-      expect(s.fused.maeDeg).toBeLessThanOrEqual(short?.fusedMaeDeg ?? limit);
-      // Without a gyroscope: no worse than the plain compass on the readings it gives a heading for,
-      // and it gives one for every reading of a clean walk (a heading is withheld only where the
-      // field is bent too far to follow).
-      expect(s.noGyro.maeDeg).toBeLessThanOrEqual(s.plain.maeDeg + 1);
-      if (!entry.disturbed) expect(s.noGyro.missing / s.noGyro.n).toBeLessThan(0.01);
-      expect(s.fused.coverage).toBeGreaterThanOrEqual(short?.fusedCoverage ?? 0.68);
-      // Without a gyroscope, of the headings it shows (where it shows none, nothing misleads).
-      expect(s.noGyro.coverageShown).toBeGreaterThanOrEqual(short?.noGyroCoverageShown ?? 0.68);
-      // Clean walks are not flagged as disturbed most of the time (a selection that admits
-      // readings at some headings only pulls the heading off).
-      if (!entry.disturbed) expect(s.fused.flaggedShare).toBeLessThan(0.1);
-    });
-  }
-});
+    const shortPlatform = SHORT_PLATFORM[entry.walk];
 
-describe('tyrex walks (subset): the default paths, the platform\'s orientation with the gyroscope beside it', () => {
-  for (const { entry, trace, calibration } of walks) {
-    const short = SHORT_PLATFORM[entry.walk];
-    it(`${entry.walk}: with the gyroscope no worse than the platform alone${entry.disturbed ? ' and on a disturbed walk half its error' : ''}; the ± honest`, () => {
-      const s = scoreWalk(entry, trace, calibration, model);
-      const alone = s.platformAlone!, fused = s.platformFused!;
-      console.log(`${entry.walk}: platform alone ${alone.maeDeg.toFixed(2)}°, with the gyroscope ${fused.maeDeg.toFixed(2)}° (${fused.missing} of ${fused.n} without a heading), covered ${(fused.coverage * 100).toFixed(0)}%, flagged ${(fused.flaggedShare * 100).toFixed(0)}%${short ? ` — short: ${short.why}` : ''}`);
-      expect(fused.missing / fused.n).toBeLessThan(0.01);
-      const target = entry.disturbed ? alone.maeDeg / 2 : alone.maeDeg + 0.3;
-      expect(fused.maeDeg).toBeLessThanOrEqual(short?.maeDeg ?? target);
-      expect(fused.coverage).toBeGreaterThanOrEqual(short?.coverage ?? 0.68);
-      if (!entry.disturbed) expect(fused.flaggedShare).toBeLessThan(0.1);
+    describe(`${entry.walk} (${categoryOf(entry)}), against motion capture`, () => {
+      // Every path of the walk replayed once (the engine, without a gyroscope, the plain compass,
+      // the platform alone and with the gyroscope); the tests below each assert on these figures.
+      let s: WalkScores;
+      beforeAll(() => { s = scoreWalk(entry, trace, calibration, model); }, 300_000);
+
+      it(`fused beats the plain compass${short?.fusedMaeDeg ? '' : ` and ${limit}°`}; without a gyroscope within 1° of it; the stated accuracy honest`, () => {
+        const line = (name: string, x: typeof s.fused) => `${name} ${x.maeDeg.toFixed(2)}° (${x.missing} of ${x.n} without a heading), covered ${(x.coverage * 100).toFixed(1)}%, stated median ${x.medianStatedDeg.toFixed(1)}° vs p68 error ${x.errorP68Deg.toFixed(1)}°, flagged ${(x.flaggedShare * 100).toFixed(0)}%`;
+        console.log(`${entry.walk}: ${line('fused', s.fused)}; ${line('no gyroscope', s.noGyro)}, of those shown covered ${(s.noGyro.coverageShown * 100).toFixed(1)}%; plain ${s.plain.maeDeg.toFixed(2)}°; the phone's own ${entry.phoneOwnMaeDeg}°, best published ${entry.bestPublishedMaeDeg}°${short ? ` — short: ${short.why}` : ''}`);
+        // With a gyroscope there is a heading all the time, but for the odd moment when the
+        // reference direction points almost straight down (an upright phone lowered: its camera's
+        // heading means nothing then) and the stated accuracy passes 90°.
+        expect(s.fused.missing / s.fused.n).toBeLessThan(0.002);
+        expect(s.fused.maeDeg).toBeLessThan(s.plain.maeDeg);
+        expect(s.fused.maeDeg).toBeLessThanOrEqual(short?.fusedMaeDeg ?? limit);
+        // Without a gyroscope: no worse than the plain compass on the readings it gives a heading for,
+        // and it gives one for every reading of a clean walk (a heading is withheld only where the
+        // field is bent too far to follow).
+        expect(s.noGyro.maeDeg).toBeLessThanOrEqual(s.plain.maeDeg + 1);
+        if (!entry.disturbed) expect(s.noGyro.missing / s.noGyro.n).toBeLessThan(0.01);
+        expect(s.fused.coverage).toBeGreaterThanOrEqual(short?.fusedCoverage ?? 0.68);
+        // Without a gyroscope, of the headings it shows (where it shows none, nothing misleads).
+        expect(s.noGyro.coverageShown).toBeGreaterThanOrEqual(short?.noGyroCoverageShown ?? 0.68);
+        // Clean walks are not flagged as disturbed most of the time (a selection that admits
+        // readings at some headings only pulls the heading off).
+        if (!entry.disturbed) expect(s.fused.flaggedShare).toBeLessThan(0.1);
+      });
+
+      it(`the default path (the platform's orientation with the gyroscope beside it): no worse than the platform alone${entry.disturbed ? ' and on a disturbed walk half its error' : ''}; the ± honest`, () => {
+        const alone = s.platformAlone!, fused = s.platformFused!;
+        console.log(`${entry.walk}: platform alone ${alone.maeDeg.toFixed(2)}°, with the gyroscope ${fused.maeDeg.toFixed(2)}° (${fused.missing} of ${fused.n} without a heading), covered ${(fused.coverage * 100).toFixed(1)}%, flagged ${(fused.flaggedShare * 100).toFixed(0)}%${shortPlatform ? ` — short: ${shortPlatform.why}` : ''}`);
+        expect(fused.missing / fused.n).toBeLessThan(0.01);
+        const target = entry.disturbed ? alone.maeDeg / 2 : alone.maeDeg + 0.3;
+        expect(fused.maeDeg).toBeLessThanOrEqual(shortPlatform?.maeDeg ?? target);
+        expect(fused.coverage).toBeGreaterThanOrEqual(shortPlatform?.coverage ?? 0.68);
+        if (!entry.disturbed) expect(fused.flaggedShare).toBeLessThan(0.1);
+      });
     });
   }
 });

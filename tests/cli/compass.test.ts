@@ -1,349 +1,343 @@
-/** The `compass` command as other tools call it (cli-contract.md): JSON on stdout, exit codes. */
-import { spawnSync } from 'node:child_process';
-import { mkdtempSync, writeFileSync, readFileSync } from 'node:fs';
+/**
+ * The `compass` command as other tools call it (../shared/cli-contract.md): the keys of its JSON
+ * on stdout, human messages on stderr, exit 0 / 2, one line naming the file and what is wrong,
+ * and what each option changes. Every run is started once, all at once, before the tests look at
+ * them. How good the headings and fits are is checked in-process (tests/traces/: recorded.test.ts
+ * for the calibration runs, the walks and the report's scoring; walks.test.ts for the platform's
+ * orientation path; synthetic.test.ts for the reference direction; tests/core/course.test.ts for
+ * the GNSS course).
+ */
+import { spawn } from 'node:child_process';
+import { mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
-import { join } from 'node:path';
+import { isAbsolute, join } from 'node:path';
 import { gunzipSync, gzipSync } from 'node:zlib';
-import { describe, expect, it } from 'vitest';
+import { beforeAll, describe, expect, it } from 'vitest';
 
 const ROOT = new URL('../../', import.meta.url).pathname;
-
-/** The command's output: one JSON object a line. */
-const jsonLines = (stdout: string) => stdout.trim().split('\n').map((l) => JSON.parse(l));
-/** A gzipped trace of the project, parsed. */
-const readGzTrace = (path: string) => JSON.parse(gunzipSync(readFileSync(join(ROOT, path))).toString('utf8'));
-
-/**
- * MAE of replay lines against a trace's truth (the row in force at a line's time: rows hold until
- * the next), from 5 s after the first truth; a missing heading is an infinite error, and counted.
- */
-function maeAgainstTruth(lines: Array<{ t: number; heading: number | null }>, truth: Array<[number, number | null]>): { mae: number; missing: number } {
-  let i = 0, sum = 0, n = 0, missing = 0;
-  for (const l of lines) {
-    while (i + 1 < truth.length && truth[i + 1][0] <= l.t) i++;
-    if (l.t < truth[0][0] + 5000 || truth[i][1] === null) continue;
-    if (l.heading === null) missing++;
-    sum += l.heading === null ? Infinity : Math.abs(((((l.heading - truth[i][1]!) % 360) + 540) % 360) - 180);
-    n++;
-  }
-  return { mae: sum / n, missing };
-}
-
-/** The command as other tools call it: the package's `bin` (bin/compass.mjs), in a fresh process. */
-function compass(...args: string[]) {
-  const r = spawnSync(process.execPath, ['bin/compass.mjs', ...args], { cwd: ROOT, encoding: 'utf8', maxBuffer: 256 * 1024 * 1024 });
-  return { code: r.status, stdout: r.stdout, stderr: r.stderr };
-}
-
 const tmp = mkdtempSync(join(tmpdir(), 'compass-cli-'));
 const SYN = 'tests/traces/synthetic/espoo-flat-chrome.trace.json';
+const UPRIGHT = 'tests/traces/synthetic/espoo-upright-camera-chrome.trace.json';
+const CAL_RUN = 'tests/traces/tyrex/nexus5_magcal_d1.trace.json.gz';
+const REPLAY_KEYS = ['t', 'heading', 'magneticHeading', 'declination', 'axis', 'calibration', 'accuracyDeg', 'disturbed', 'source'];
+const CALIBRATION_KEYS = ['solver', 'offset', 'softIron', 'fieldStrength', 'fitErrorPercent', 'samplesUsed', 'coverage'];
+
+interface Run { code: number | null; stdout: string; stderr: string }
+type Line = { t: number; heading: number | null; magneticHeading: number | null; declination: number | null; axis: string; calibration: string; source: string } & Record<string, unknown>;
+
+/** The command's output: one JSON object a line. */
+const jsonLines = (stdout: string): Line[] => stdout.trim().split('\n').map((l) => JSON.parse(l));
+const readJson = (path: string) => {
+  const bytes = readFileSync(isAbsolute(path) ? path : join(ROOT, path));
+  return JSON.parse((path.endsWith('.gz') ? gunzipSync(bytes) : bytes).toString('utf8'));
+};
+const write = (name: string, text: string | Buffer) => { const f = join(tmp, name); writeFileSync(f, text); return f; };
+
+/** The command as other tools call it: the package's `bin` (bin/compass.mjs), in a fresh process. */
+function compass(args: readonly string[]): Promise<Run> {
+  return new Promise((resolve, reject) => {
+    const p = spawn(process.execPath, ['bin/compass.mjs', ...args], { cwd: ROOT });
+    const out: Buffer[] = [], err: Buffer[] = [];
+    p.stdout.on('data', (b: Buffer) => out.push(b));
+    p.stderr.on('data', (b: Buffer) => err.push(b));
+    p.on('error', reject);
+    p.on('close', (code) => resolve({ code, stdout: Buffer.concat(out).toString('utf8'), stderr: Buffer.concat(err).toString('utf8') }));
+  });
+}
+
+/** Runs every command line of `runs`, a few at a time (two cores: more only queue). */
+async function runAll<K extends string>(runs: Record<K, readonly string[]>, atOnce = 3): Promise<Record<K, Run>> {
+  const names = Object.keys(runs) as K[];
+  const done = {} as Record<K, Run>;
+  let next = 0;
+  const worker = async () => { while (next < names.length) { const k = names[next++]; done[k] = await compass(runs[k]); } };
+  await Promise.all(Array.from({ length: atOnce }, worker));
+  return done;
+}
+
+/** The first 20 s of every stream of a trace, and of its truth: the options' effect, cheaply. */
+function firstSeconds(path: string, name: string): string {
+  const j = readJson(path);
+  for (const k of Object.keys(j)) if (Array.isArray(j[k])) j[k] = j[k].filter((row: number[]) => row[0] < 20_000);
+  if (j.truth) j.truth.heading = j.truth.heading.filter((row: number[]) => row[0] < 20_000);
+  return write(name, JSON.stringify(j));
+}
+
+/** The synthetic flat trace with GNSS fixes at driving speed (20 m/s on a course of 135°). */
+function driving(): string {
+  const j = readJson(SYN);
+  const t0 = j.magnetometer[0][0], t1 = j.magnetometer[j.magnetometer.length - 1][0];
+  j.geolocation = [];
+  for (let t = t0; t <= t1; t += 1000) j.geolocation.push([t, j.location.lat, j.location.lon, 5, 20, 135]);
+  return write('drive.trace.json', JSON.stringify(j));
+}
+
+let r: Record<string, Run>;
+let calibrationText: string;
+
+beforeAll(async () => {
+  // First alone: it brings the command's bundle up to date (once, not in every process), and its
+  // output is the calibration the replays below start from.
+  const calibrated = await compass(['calibrate', CAL_RUN]);
+  calibrationText = calibrated.stdout;
+  const cal = write('cal.json', calibrationText);
+  const walk = firstSeconds('tests/traces/tyrex/Jakob_iPhone4S_Dist_AR.trace.json.gz', 'walk.trace.json');
+  const noLocation = (() => { const j = readJson(SYN); delete j.location; return write('noloc.trace.json', JSON.stringify(j)); })();
+  const badRow = (() => { const j = readJson(SYN); j.accelerometer[7] = [1, 2]; return write('row.trace.json', JSON.stringify(j)); })();
+  const handful = (() => { const j = readJson(CAL_RUN); j.magnetometer = j.magnetometer.slice(0, 20); return write('handful.trace.json', JSON.stringify(j)); })();
+  const drive = driving();
+  const report = mkdtempSync(join(tmpdir(), 'compass-report-'));
+  writeFileSync(join(report, 'index.json'), JSON.stringify({ traces: [{ file: 'flat.trace.json' }, { file: 'upright.trace.json', axis: 'camera' }] }));
+  writeFileSync(join(report, 'flat.trace.json'), readFileSync(join(ROOT, SYN)));
+  writeFileSync(join(report, 'upright.trace.json'), readFileSync(join(ROOT, UPRIGHT)));
+  r = {
+    calibrate: calibrated,
+    ...await runAll({
+      declination: ['declination', '--lat', '42.283', '--lon', '-71.35', '--alt-km', '1', '--date', '2028-07-04'],
+      declinationOutOfRange: ['declination', '--lat', '45', '--lon', '5', '--date', '2030-01-01'],
+      points: ['declination', '--points', write('points.json', JSON.stringify([{ lat: 60, lon: 25, altKm: 0, date: '2026-01-01' }, { lat: -34, lon: 18, date: '2027-06-01' }, { lat: 45, lon: 5, date: '2030-01-01' }]))],
+      latOutside: ['declination', '--lat', '95', '--lon', '0'],
+      latNotNumber: ['declination', '--lat', 'abc', '--lon', '0'],
+      lonMissing: ['declination', '--lat', '10'],
+      dateBad: ['declination', '--lat', '10', '--lon', '0', '--date', 'yesterday'],
+      pointsBad: ['declination', '--points', write('bad-points.json', JSON.stringify([{ lat: 10, lon: 10 }, { lat: 'x', lon: 0 }]))],
+      flat: ['replay', SYN],
+      gzipped: ['replay', write('a.trace.json.gz', gzipSync(readFileSync(join(ROOT, SYN))))],
+      upright: ['replay', UPRIGHT],
+      uprightForced: ['replay', UPRIGHT, '--axis', 'screen-up'],
+      noLocation: ['replay', noLocation],
+      vehicle: ['replay', drive, '--vehicle'],
+      notVehicle: ['replay', drive],
+      walk: ['replay', walk, '--calibration', cal],
+      walkNoGyro: ['replay', walk, '--calibration', cal, '--no-gyro'],
+      orientation: ['replay', walk, '--source', 'orientation', '--axis', 'camera'],
+      orientationNoGyro: ['replay', walk, '--source', 'orientation', '--axis', 'camera', '--no-gyro'],
+      orientationMissing: ['replay', SYN, '--source', 'orientation'],
+      sourceUnknown: ['replay', SYN, '--source', 'compass'],
+      fixedCalibration: ['replay', SYN, '--calibration', cal, '--no-calibration'],
+      missingFile: ['replay', join(tmp, 'nope.trace.json')],
+      badJson: ['replay', write('bad.trace.json', '{"format":')],
+      badRow: ['replay', badRow],
+      deep: ['replay', write('deep.trace.json', '['.repeat(200_000) + ']'.repeat(200_000))],
+      hugeRow: ['replay', write('huge-row.trace.json', JSON.stringify({ format: 'compass-trace', version: 1, meta: { recordedAt: '2026-01-01T00:00:00Z' }, magnetometer: [new Array(1_000_000).fill(1)], accelerometer: [] }))],
+      wrongTypes: ['replay', write('types.trace.json', JSON.stringify({ format: 'compass-trace', version: 1, meta: { recordedAt: 42 }, magnetometer: 'lots', accelerometer: {} }))],
+      calTooBig: ['replay', SYN, '--calibration', write('big-cal.json', ' '.repeat(100_000))],
+      calSolver: ['replay', SYN, '--calibration', write('cal-solver.json', '{"solver": "5"}')],
+      calList: ['replay', SYN, '--calibration', write('cal-list.json', '[1,2]')],
+      calJson: ['replay', SYN, '--calibration', write('cal-json.json', '{')],
+      calAsymmetric: ['replay', SYN, '--calibration', write('cal-asym.json', JSON.stringify({ ...JSON.parse(calibrationText), softIron: [[1, 0.5, 0], [0, 1, 0], [0, 0, 1]] }))],
+      subcommandUnknown: ['fly'],
+      optionUnknown: ['replay', SYN, '--bogus'],
+      axisUnknown: ['replay', SYN, '--axis', 'sideways'],
+      calibrateFlat: ['calibrate', SYN],
+      calibrateHandful: ['calibrate', handful],
+      reportJson: ['report', report, '--json'],
+      reportTable: ['report', report],
+      plot: ['plot', 'tests/traces/tyrex/nexus5_ar_nodist.trace.json.gz', '--out', join(tmp, 'walk.svg')],
+      plotMissing: ['plot', join(tmp, 'nope.trace.json')],
+    }),
+  };
+}, 600_000);
+
+/** Bad input: exit 2, nothing on stdout, the reason on stderr in at most two lines. */
+function refused(run: Run, message: RegExp): void {
+  expect(run.code).toBe(2);
+  expect(run.stdout).toBe('');
+  expect(run.stderr).toMatch(message);
+  expect(run.stderr.trim().split('\n').length).toBeLessThanOrEqual(2);
+}
 
 describe('compass declination', () => {
-  it('answers for a place and date with the contract keys', () => {
-    const r = compass('declination', '--lat', '42.283', '--lon', '-71.35', '--alt-km', '1', '--date', '2028-07-04');
-    expect(r.code).toBe(0);
-    const o = JSON.parse(r.stdout);
+  it('answers for a place and date with the contract keys, and nothing on stderr', () => {
+    expect(r.declination.code).toBe(0);
+    const o = JSON.parse(r.declination.stdout);
     expect(Object.keys(o)).toEqual(['model', 'validFrom', 'validUntil', 'declination', 'inclination', 'totalIntensityNt', 'horizontalIntensityNt']);
     expect(o).toMatchObject({ model: 'WMM2025', validFrom: '2025-01-01', validUntil: '2030-01-01' });
     expect(o.declination).toBeCloseTo(-13.6891, 3);
+    expect(r.declination.stderr).toBe('');
   });
 
-  it('out of range still answers, flagged, and says so on stderr', () => {
-    const r = compass('declination', '--lat', '45', '--lon', '5', '--date', '2030-01-01');
-    expect(r.code).toBe(0);
-    expect(JSON.parse(r.stdout).outOfRange).toBe(true);
-    expect(r.stderr).toMatch(/outside WMM2025/);
+  it('out of range (validUntil is exclusive) still answers, flagged, and says so on stderr', () => {
+    expect(r.declinationOutOfRange.code).toBe(0);
+    expect(JSON.parse(r.declinationOutOfRange.stdout).outOfRange).toBe(true);
+    expect(r.declinationOutOfRange.stderr).toMatch(/outside WMM2025/);
   });
 
-  it('--points: a list in input order', () => {
-    const f = join(tmp, 'points.json');
-    writeFileSync(f, JSON.stringify([{ lat: 60, lon: 25, altKm: 0, date: '2026-01-01' }, { lat: -34, lon: 18, date: '2027-06-01' }]));
-    const r = compass('declination', '--points', f);
-    expect(r.code).toBe(0);
-    const list = JSON.parse(r.stdout);
-    expect(list).toHaveLength(2);
+  it('--points: a list in input order, the one out of range flagged and named on stderr', () => {
+    expect(r.points.code).toBe(0);
+    const list = JSON.parse(r.points.stdout);
+    expect(list).toHaveLength(3);
     expect(list[0].declination).toBeGreaterThan(5);
     expect(list[1].declination).toBeLessThan(-20);
+    expect(list.map((p: { outOfRange?: boolean }) => p.outOfRange === true)).toEqual([false, false, true]);
+    expect(r.points.stderr).toMatch(/point 2 is outside/);
   });
 
   it.each([
-    [['--lat', '95', '--lon', '0'], /latitude/],
-    [['--lat', 'abc', '--lon', '0'], /--lat must be a number/],
-    [['--lat', '10'], /--lat and --lon/],
-    [['--lat', '10', '--lon', '0', '--date', 'yesterday'], /--date/],
-  ])('bad input %j exits 2 with one line', (args, msg) => {
-    const r = compass('declination', ...(args as string[]));
-    expect(r.code).toBe(2);
-    expect(r.stdout).toBe('');
-    expect(r.stderr).toMatch(msg);
+    ['latOutside', /latitude/],
+    ['latNotNumber', /--lat must be a number/],
+    ['lonMissing', /--lat and --lon/],
+    ['dateBad', /--date/],
+  ])('bad input (%s) exits 2 with one line', (name, message) => {
+    refused(r[name], message);
   });
 
   it('a bad points file exits 2 naming the file and point', () => {
-    const f = join(tmp, 'bad-points.json');
-    writeFileSync(f, JSON.stringify([{ lat: 10, lon: 10 }, { lat: 'x', lon: 0 }]));
-    const r = compass('declination', '--points', f);
-    expect(r.code).toBe(2);
-    expect(r.stderr).toContain(`${f}: point 1: lat`);
+    refused(r.pointsBad, new RegExp(`${join(tmp, 'bad-points.json').replace(/[.*+?^${}()|[\]\\]/g, '\\$&')}: point 1: lat`));
   });
 });
 
 describe('compass replay', () => {
-  it('writes one JSON line per magnetometer reading with the contract keys', () => {
-    const r = compass('replay', SYN);
-    expect(r.code).toBe(0);
-    const lines = r.stdout.trim().split('\n').map((l) => JSON.parse(l));
-    const trace = JSON.parse(readFileSync(join(ROOT, SYN), 'utf8'));
-    expect(lines).toHaveLength(trace.magnetometer.length);
-    expect(Object.keys(lines[0])).toEqual(['t', 'heading', 'magneticHeading', 'declination', 'axis', 'calibration', 'accuracyDeg', 'disturbed', 'source']);
+  it('writes one JSON line per magnetometer reading with the contract keys; the true heading is the magnetic one plus the declination; the summary on stderr', () => {
+    expect(r.flat.code).toBe(0);
+    const lines = jsonLines(r.flat.stdout);
+    expect(lines).toHaveLength(readJson(SYN).magnetometer.length);
+    for (const l of [lines[0], lines[lines.length - 1]]) expect(Object.keys(l)).toEqual(REPLAY_KEYS);
     const last = lines[lines.length - 1];
-    expect(last.axis).toBe('screen-up');
     expect(last.source).toBe('magnetometer');
     expect(last.calibration).toBe('none');
-    expect(Math.abs(((last.heading - last.magneticHeading - last.declination + 540) % 360) - 180)).toBeLessThan(0.01);
+    expect(Math.abs(((last.heading! - last.magneticHeading! - last.declination! + 540) % 360) - 180)).toBeLessThan(0.01);
     // A phone that only lies flat gives the background calibration nothing to fit.
-    expect(r.stderr).toMatch(/calibration at the end: none/);
+    expect(r.flat.stderr).toMatch(/calibration at the end: none/);
   });
 
-  it('--no-gyro leaves the gyroscope out: on a recorded walk, against its motion-capture truth, the fused lines are the closer ones, one line per magnetometer reading either way', () => {
-    const walk = 'tests/traces/tyrex/nexus5_texting_nodist.trace.json.gz';
-    const cal = join(tmp, 'd1.json');
-    const c = compass('calibrate', 'tests/traces/tyrex/nexus5_magcal_d1.trace.json.gz');
-    expect(c.code).toBe(0);
-    writeFileSync(cal, c.stdout);
-    const a = compass('replay', walk, '--calibration', cal), b = compass('replay', walk, '--calibration', cal, '--no-gyro');
-    expect(a.code).toBe(0);
-    expect(b.code).toBe(0);
-    const la = jsonLines(a.stdout), lb = jsonLines(b.stdout);
-    const trace = readGzTrace(walk);
-    expect(la.length).toBe(trace.magnetometer.length);
-    expect(lb.length).toBe(trace.magnetometer.length);
-    const fusedScore = maeAgainstTruth(la, trace.truth.heading), plainScore = maeAgainstTruth(lb, trace.truth.heading);
-    expect(fusedScore.missing).toBe(0);
-    expect(plainScore.missing).toBe(0);
-    const fused = fusedScore.mae, plain = plainScore.mae;
-    console.log(`replay with the d1 calibration: MAE ${fused.toFixed(2)}° fused, ${plain.toFixed(2)}° with --no-gyro`);
-    expect(fused).toBeLessThan(2.5);
-    expect(plain).toBeLessThan(6);
-    expect(fused).toBeLessThan(plain);
+  it('reads gzipped traces: the same output as the plain file', () => {
+    expect(r.gzipped.code).toBe(0);
+    expect(r.gzipped.stdout).toBe(r.flat.stdout);
   });
 
-  it('--source orientation: one line per orientation row, calibration "none", source "orientation"; with the gyroscope fused a disturbed walk is closer to the truth than the platform alone; a trace without the stream exits 2', () => {
-    const walk = 'tests/traces/tyrex/Jakob_iPhone4S_Dist_AR.trace.json.gz';
-    const a = compass('replay', walk, '--source', 'orientation', '--axis', 'camera'), b = compass('replay', walk, '--source', 'orientation', '--axis', 'camera', '--no-gyro');
-    expect(a.code).toBe(0);
-    expect(b.code).toBe(0);
-    const la = jsonLines(a.stdout), lb = jsonLines(b.stdout);
-    const trace = readGzTrace(walk);
-    expect(la.length).toBe(trace.orientation.length);
-    expect(lb.length).toBe(trace.orientation.length);
-    for (const l of [la[la.length - 1], lb[lb.length - 1]]) {
-      expect(Object.keys(l)).toEqual(['t', 'heading', 'magneticHeading', 'declination', 'axis', 'calibration', 'accuracyDeg', 'disturbed', 'source']);
-      expect(l.calibration).toBe('none');
-      expect(l.source).toBe('orientation');
-    }
-    const fused = maeAgainstTruth(la, trace.truth.heading).mae, alone = maeAgainstTruth(lb, trace.truth.heading).mae;
-    console.log(`--source orientation on ${walk}: MAE ${fused.toFixed(2)}° with the gyroscope, ${alone.toFixed(2)}° the platform alone (the phone's own compass on the set's scoring: 25.7°)`);
-    expect(alone).toBeGreaterThan(20);
-    expect(fused).toBeLessThan(alone / 2);
-    expect(a.stderr).toMatch(/with the gyroscope fused/);
-    const none = compass('replay', SYN, '--source', 'orientation');
-    expect(none.code).toBe(2);
-    expect(none.stderr).toMatch(/orientation stream/);
-    expect(compass('replay', SYN, '--source', 'compass').code).toBe(2);
+  it('--axis: auto names the direction it picked (screen-up flat, camera upright); a forced one is used on every line; an unknown one exits 2', () => {
+    const axes = (run: Run) => new Set(jsonLines(run.stdout).map((l) => l.axis));
+    expect(axes(r.flat)).toEqual(new Set(['screen-up']));
+    expect(axes(r.upright)).toEqual(new Set(['camera']));
+    expect(r.uprightForced.code).toBe(0);
+    expect(axes(r.uprightForced)).toEqual(new Set(['screen-up']));
+    refused(r.axisUnknown, /--axis must be auto, screen-up or camera/);
   });
 
-  it('--vehicle: with geolocation rows at driving speed the lines switch to source "gnss" and the course; without it they stay "magnetometer"', () => {
-    const j = JSON.parse(readFileSync(join(ROOT, SYN), 'utf8'));
-    const t0 = j.magnetometer[0][0], t1 = j.magnetometer[j.magnetometer.length - 1][0];
-    j.geolocation = [];
-    for (let t = t0; t <= t1; t += 1000) j.geolocation.push([t, j.location.lat, j.location.lon, 5, 20, 135]);
-    const f = join(tmp, 'drive.trace.json');
-    writeFileSync(f, JSON.stringify(j));
-    const v = compass('replay', f, '--vehicle').stdout.trim().split('\n').map((l) => JSON.parse(l));
-    const last = v[v.length - 1];
-    expect(last.source).toBe('gnss');
-    expect(last.heading).toBe(135);
-    const plain = compass('replay', f).stdout.trim().split('\n').map((l) => JSON.parse(l));
-    expect(plain.every((l: { source: string }) => l.source === 'magnetometer')).toBe(true);
-  });
-
-  it('reads gzipped traces', () => {
-    const f = join(tmp, 'a.trace.json.gz');
-    writeFileSync(f, gzipSync(readFileSync(join(ROOT, SYN))));
-    const a = compass('replay', f);
-    const b = compass('replay', SYN);
-    expect(a.code).toBe(0);
-    expect(a.stdout).toBe(b.stdout);
-  });
-
-  it('--axis forces the reference direction; auto picks screen-up flat and camera upright', () => {
-    const up = 'tests/traces/synthetic/espoo-upright-camera-chrome.trace.json';
-    const axes = (out: string) => new Set(out.trim().split('\n').map((l) => JSON.parse(l).axis));
-    expect(axes(compass('replay', SYN).stdout)).toEqual(new Set(['screen-up']));
-    expect(axes(compass('replay', up).stdout)).toEqual(new Set(['camera']));
-    expect(compass('replay', up, '--axis', 'camera').stdout).toBe(compass('replay', up).stdout);
-    const forced = compass('replay', up, '--axis', 'screen-up');
-    expect(axes(forced.stdout)).toEqual(new Set(['screen-up']));
-    // Held at 82° (top edge leaning away from the user) the top edge's shadow points where the
-    // camera looks, so the forced heading agrees roughly; only past vertical would it flip.
-    const last = JSON.parse(forced.stdout.trim().split('\n').pop()!);
-    const cam = JSON.parse(compass('replay', up).stdout.trim().split('\n').pop()!);
-    expect(Math.abs(((last.heading - cam.heading + 540) % 360) - 180)).toBeLessThan(10);
-  });
-
-  it('a trace without location gives magnetic headings only', () => {
-    const j = JSON.parse(readFileSync(join(ROOT, SYN), 'utf8'));
-    delete j.location;
-    const f = join(tmp, 'noloc.trace.json');
-    writeFileSync(f, JSON.stringify(j));
-    const r = compass('replay', f);
-    expect(r.code).toBe(0);
-    const last = JSON.parse(r.stdout.trim().split('\n').pop()!);
+  it('a trace without location gives magnetic headings only, and says why on stderr', () => {
+    expect(r.noLocation.code).toBe(0);
+    const last = jsonLines(r.noLocation.stdout).pop()!;
     expect(last.heading).toBeNull();
     expect(last.declination).toBeNull();
     expect(typeof last.magneticHeading).toBe('number');
-    expect(r.stderr).toMatch(/no location/);
+    expect(r.noLocation.stderr).toMatch(/no location/);
+  });
+
+  it('--vehicle: with geolocation rows at driving speed the lines switch to source "gnss" and the course; without it they stay "magnetometer"', () => {
+    expect(r.vehicle.code).toBe(0);
+    const last = jsonLines(r.vehicle.stdout).pop()!;
+    expect(last.source).toBe('gnss');
+    expect(last.heading).toBe(135);
+    expect(jsonLines(r.notVehicle.stdout).every((l) => l.source === 'magnetometer')).toBe(true);
+  });
+
+  it('--calibration starts from a saved calibration, --no-calibration keeps it fixed (and says so); --no-gyro leaves the gyroscope out, one line per magnetometer reading either way', () => {
+    const walk = readJson(join(tmp, 'walk.trace.json'));
+    for (const run of [r.walk, r.walkNoGyro]) {
+      expect(run.code).toBe(0);
+      expect(jsonLines(run.stdout)).toHaveLength(walk.magnetometer.length);
+    }
+    expect(jsonLines(r.walk.stdout)[0].calibration).toBe('good');
+    // The gyroscope changes the headings (how much closer they are is measured in-process).
+    expect(r.walkNoGyro.stdout).not.toBe(r.walk.stdout);
+    expect(r.fixedCalibration.code).toBe(0);
+    expect(jsonLines(r.fixedCalibration.stdout)[0].calibration).toBe('good');
+    expect(r.fixedCalibration.stderr).toMatch(/background calibration off/);
+  });
+
+  it('--source orientation: one line per orientation row, calibration "none", source "orientation", the gyroscope fused unless --no-gyro; a trace without the stream, or another source, exits 2', () => {
+    const rows = readJson(join(tmp, 'walk.trace.json')).orientation.length;
+    for (const run of [r.orientation, r.orientationNoGyro]) {
+      expect(run.code).toBe(0);
+      const lines = jsonLines(run.stdout);
+      expect(lines).toHaveLength(rows);
+      for (const l of [lines[0], lines[lines.length - 1]]) {
+        expect(Object.keys(l)).toEqual(REPLAY_KEYS);
+        expect(l.calibration).toBe('none');
+        expect(l.source).toBe('orientation');
+      }
+    }
+    expect(r.orientation.stderr).toMatch(/with the gyroscope fused/);
+    expect(r.orientationNoGyro.stderr).toMatch(/orientation alone/);
+    expect(r.orientationNoGyro.stdout).not.toBe(r.orientation.stdout);
+    refused(r.orientationMissing, /orientation stream/);
+    refused(r.sourceUnknown, /--source must be raw or orientation/);
   });
 
   it.each([
-    ['missing file', () => join(tmp, 'nope.trace.json'), /nope\.trace\.json: cannot read/],
-    ['bad JSON', () => { const f = join(tmp, 'bad.trace.json'); writeFileSync(f, '{"format":'); return f; }, /bad\.trace\.json: not valid JSON/],
-    ['bad row', () => {
-      const j = JSON.parse(readFileSync(join(ROOT, SYN), 'utf8'));
-      j.accelerometer[7] = [1, 2];
-      const f = join(tmp, 'row.trace.json'); writeFileSync(f, JSON.stringify(j)); return f;
-    }, /row\.trace\.json: accelerometer row 7: expected 4 values, got 2/],
-  ])('%s exits 2 naming the file', (_n, make, msg) => {
-    const r = compass('replay', make());
-    expect(r.code).toBe(2);
-    expect(r.stdout).toBe('');
-    expect(r.stderr).toMatch(msg);
-    expect(r.stderr.trim().split('\n').length).toBeLessThanOrEqual(2);
+    ['missingFile', /nope\.trace\.json: cannot read/],
+    ['badJson', /bad\.trace\.json: not valid JSON/],
+    ['badRow', /row\.trace\.json: accelerometer row 7: expected 4 values, got 2/],
+    ['deep', /deep\.trace\.json: (not valid JSON|a trace must be a JSON object)/],
+    ['hugeRow', /huge-row\.trace\.json: magnetometer row 0: expected 4 values/],
+    ['wrongTypes', /types\.trace\.json: meta\.recordedAt/],
+  ])('a bad trace (%s) exits 2 naming the file', (name, message) => {
+    refused(r[name], message);
   });
 
-  it('hostile files are refused quickly with a message: deep nesting, a huge row, wrong types, an oversized calibration', () => {
-    const deep = join(tmp, 'deep.trace.json');
-    writeFileSync(deep, '['.repeat(200_000) + ']'.repeat(200_000));
-    const huge = join(tmp, 'huge-row.trace.json');
-    writeFileSync(huge, JSON.stringify({ format: 'compass-trace', version: 1, meta: { recordedAt: '2026-01-01T00:00:00Z' }, magnetometer: [new Array(1_000_000).fill(1)], accelerometer: [] }));
-    const types = join(tmp, 'types.trace.json');
-    writeFileSync(types, JSON.stringify({ format: 'compass-trace', version: 1, meta: { recordedAt: 42 }, magnetometer: 'lots', accelerometer: {} }));
-    const bigCal = join(tmp, 'big-cal.json');
-    writeFileSync(bigCal, ' '.repeat(100_000));
-    for (const [args, msg] of [
-      [['replay', deep], /deep\.trace\.json: (not valid JSON|a trace must be a JSON object)/],
-      [['replay', huge], /huge-row\.trace\.json: magnetometer row 0: expected 4 values/],
-      [['replay', types], /types\.trace\.json: meta\.recordedAt/],
-      [['replay', SYN, '--calibration', bigCal], /too large for a calibration/],
-    ] as const) {
-      const t0 = Date.now();
-      const r = compass(...args);
-      expect(r.code).toBe(2);
-      expect(r.stderr).toMatch(msg);
-      expect(Date.now() - t0).toBeLessThan(10_000);
-    }
+  it.each([
+    ['calTooBig', /too large for a calibration/],
+    ['calSolver', /solver must be/],
+    ['calList', /must be a JSON object/],
+    ['calJson', /not valid JSON/],
+    ['calAsymmetric', /symmetric/],
+  ])('a bad calibration file (%s) exits 2 with the reason', (name, message) => {
+    refused(r[name], message);
   });
 
   it('an unknown subcommand or option exits 2', () => {
-    expect(compass('fly').code).toBe(2);
-    expect(compass('replay', SYN, '--bogus').code).toBe(2);
-    expect(compass('replay', SYN, '--axis', 'sideways').code).toBe(2);
+    // (An unknown subcommand is followed by the usage.)
+    expect(r.subcommandUnknown.code).toBe(2);
+    expect(r.subcommandUnknown.stdout).toBe('');
+    expect(r.subcommandUnknown.stderr).toMatch(/unknown subcommand "fly"\nusage: compass/);
+    expect(r.optionUnknown.code).toBe(2);
+    expect(r.optionUnknown.stdout).toBe('');
+    expect(r.optionUnknown.stderr).toMatch(/bogus/);
   });
 });
 
 describe('compass calibrate', () => {
-  const KEYS = ['solver', 'offset', 'softIron', 'fieldStrength', 'fitErrorPercent', 'samplesUsed', 'coverage'];
-
-  it("Nexus 5 calibration run (d1): the centre within 1 µT of Android's own hard-iron estimate (58.0, −73.8, 412.4) µT", () => {
-    const r = compass('calibrate', 'tests/traces/tyrex/nexus5_magcal_d1.trace.json.gz');
-    expect(r.code).toBe(0);
-    const o = JSON.parse(r.stdout);
-    expect(Object.keys(o)).toEqual(KEYS);
+  it('writes one object with the contract keys (the fit itself is checked in tests/traces/recorded.test.ts)', () => {
+    expect(r.calibrate.code).toBe(0);
+    expect(r.calibrate.stdout.trim().split('\n')).toHaveLength(1);
+    const o = JSON.parse(r.calibrate.stdout);
+    expect(Object.keys(o)).toEqual(CALIBRATION_KEYS);
     expect(['4', '7', '10']).toContain(o.solver);
-    const d = Math.hypot(o.offset[0] - 58.0, o.offset[1] + 73.8, o.offset[2] - 412.4);
-    console.log(`Nexus 5 d1: ${o.solver}-parameter, centre (${o.offset.join(', ')}) µT, ${d.toFixed(2)} µT from Android's; |B| ${o.fieldStrength} µT; fit error ${o.fitErrorPercent}%; ${o.samplesUsed} samples, coverage ${o.coverage}`);
-    expect(d).toBeLessThan(1);
-    // Grenoble, 2016: WMM2015 gives 47.06 µT.
-    expect(Math.abs(o.fieldStrength - 47.06) / 47.06).toBeLessThan(0.03);
-  });
-
-  it('HMC5883L full sphere (gauss, ~20% gain mismatch): comes out spherical', () => {
-    const file = 'tests/traces/sunsided/hmc5883l_full_sphere.trace.json.gz';
-    const r = compass('calibrate', file);
-    expect(r.code).toBe(0);
-    const o = JSON.parse(r.stdout);
-    expect(o.solver).toBe('10');
-    const trace = JSON.parse(gunzipSync(readFileSync(join(ROOT, file))).toString('utf8'));
-    const radii = (cal: (v: number[]) => number[]) => {
-      const n = trace.magnetometer.map((row: number[]) => Math.hypot(...cal(row.slice(1))));
-      const mean = n.reduce((a: number, b: number) => a + b, 0) / n.length;
-      return Math.sqrt(n.reduce((a: number, b: number) => a + (b - mean) ** 2, 0) / n.length) / mean;
-    };
-    const w = o.softIron as number[][];
-    const calibrated = (v: number[]) => {
-      const x = [v[0] - o.offset[0], v[1] - o.offset[1], v[2] - o.offset[2]];
-      return w.map((row) => row[0] * x[0] + row[1] * x[1] + row[2] * x[2]);
-    };
-    const rawSpread = radii((v) => v), calSpread = radii(calibrated);
-    console.log(`HMC5883L: |B| spread ${(rawSpread * 100).toFixed(1)}% raw, ${(calSpread * 100).toFixed(2)}% calibrated`);
-    expect(rawSpread).toBeGreaterThan(0.05);
-    expect(calSpread).toBeLessThan(0.01);
+    expect(o.offset).toHaveLength(3);
+    expect(o.softIron.map((row: number[]) => row.length)).toEqual([3, 3, 3]);
+    expect(o.coverage).toBeGreaterThanOrEqual(0);
+    expect(o.coverage).toBeLessThanOrEqual(1);
+    expect(r.calibrate.stderr).toMatch(/-parameter fit on \d+ samples/);
   });
 
   it('degenerate data exits 2 with the reason: a phone that only lay flat, a handful of readings', () => {
-    const flat = compass('calibrate', SYN);
-    expect(flat.code).toBe(2);
-    expect(flat.stdout).toBe('');
-    expect(flat.stderr).toMatch(/cannot calibrate: .*(not diverse|too few)/);
-    const j = JSON.parse(gunzipSync(readFileSync(join(ROOT, 'tests/traces/tyrex/nexus5_magcal_d1.trace.json.gz'))).toString('utf8'));
-    j.magnetometer = j.magnetometer.slice(0, 20);
-    const f = join(tmp, 'handful.trace.json');
-    writeFileSync(f, JSON.stringify(j));
-    const few = compass('calibrate', f);
-    expect(few.code).toBe(2);
-    expect(few.stderr).toMatch(/too few samples/);
-  });
-
-  it('replay --calibration starts from a saved calibration; a bad file exits 2; --no-calibration keeps it fixed', () => {
-    const cal = compass('calibrate', 'tests/traces/tyrex/nexus5_magcal_d1.trace.json.gz');
-    const f = join(tmp, 'cal.json');
-    writeFileSync(f, cal.stdout);
-    const withCal = compass('replay', SYN, '--calibration', f, '--no-calibration');
-    expect(withCal.code).toBe(0);
-    expect(JSON.parse(withCal.stdout.trim().split('\n')[0]).calibration).toBe('good');
-    expect(withCal.stderr).toMatch(/background calibration off/);
-    for (const [text, msg] of [['{"solver": "5"}', /solver must be/], ['[1,2]', /must be a JSON object/], ['{', /not valid JSON/],
-      [JSON.stringify({ ...JSON.parse(cal.stdout), softIron: [[1, 0.5, 0], [0, 1, 0], [0, 0, 1]] }), /symmetric/]] as const) {
-      const bad = join(tmp, 'bad-cal.json');
-      writeFileSync(bad, text);
-      const r = compass('replay', SYN, '--calibration', bad);
-      expect(r.code).toBe(2);
-      expect(r.stderr).toMatch(msg);
-    }
+    refused(r.calibrateFlat, /cannot calibrate: .*(not diverse|too few)/);
+    refused(r.calibrateHandful, /too few samples/);
   });
 });
 
 describe('compass report and plot', () => {
-  it('report: every trace in tests/traces/index.json with the figures the tests assert', () => {
-    const r = compass('report', '--json');
-    expect(r.code).toBe(0);
-    const rows = JSON.parse(r.stdout) as Array<{ trace: string; maeFusedDeg: number | null; maeNoGyroDeg: number | null }>;
-    const index = JSON.parse(readFileSync(join(ROOT, 'tests/traces/index.json'), 'utf8')).traces;
-    expect(rows.map((x) => x.trace)).toEqual(index.map((x: { file: string }) => x.file));
-    const flat = rows.find((x) => x.trace.includes('texting_nodist'))!;
-    expect(flat.maeFusedDeg!).toBeLessThanOrEqual(2.5);
-    expect(flat.maeNoGyroDeg!).toBeLessThanOrEqual(6);
-    const md = compass('report');
-    expect(md.stdout).toMatch(/^\| trace \| heading MAE, gyroscope fused/);
+  it('report DIR: a row per trace of DIR/index.json, in its order, as JSON with --json and as a table without', () => {
+    expect(r.reportJson.code).toBe(0);
+    const rows = JSON.parse(r.reportJson.stdout) as Array<{ trace: string; truth: boolean; maeFusedDeg: number | null; maeNoGyroDeg: number | null }>;
+    expect(rows.map((x) => x.trace)).toEqual(['flat.trace.json', 'upright.trace.json']);
+    // Synthetic traces carry their truth but no gyroscope: a figure without it, none fused.
+    for (const row of rows) {
+      expect(row.truth).toBe(true);
+      expect(row.maeFusedDeg).toBeNull();
+      expect(typeof row.maeNoGyroDeg).toBe('number');
+    }
+    expect(r.reportTable.code).toBe(0);
+    expect(r.reportTable.stdout).toMatch(/^\| trace \| heading MAE, gyroscope fused/);
   });
 
-  it('plot: an SVG with the heading (truth and peer too), field strength, dip and the samples before and after calibration', () => {
-    const out = join(tmp, 'walk.svg');
-    const r = compass('plot', 'tests/traces/tyrex/nexus5_ar_nodist.trace.json.gz', '--out', out);
-    expect(r.code).toBe(0);
-    const svg = readFileSync(out, 'utf8');
+  it('plot: an SVG with the heading (truth and peer too), field strength, dip and the samples before and after calibration; a missing file exits 2', () => {
+    expect(r.plot.code).toBe(0);
+    const svg = readFileSync(join(tmp, 'walk.svg'), 'utf8');
     expect(svg.startsWith('<svg')).toBe(true);
     for (const t of ['Heading', 'truth', 'x-io Fusion (peer)', 'Field strength', 'Dip angle', 'Magnetometer samples, raw', 'Calibrated (10-parameter fit']) expect(svg).toContain(t);
-    expect(compass('plot', join(tmp, 'nope.trace.json')).code).toBe(2);
+    expect(r.plotMissing.code).toBe(2);
+    expect(r.plotMissing.stderr).toMatch(/nope\.trace\.json/);
   });
 });

@@ -6,6 +6,7 @@
 import { describe, expect, it } from 'vitest';
 import { nodeMagneticModel } from '../../src/cli/node-model';
 import { truthAt } from '../../src/core/trace';
+import { scoreTrace } from '../../src/cli/report';
 import { accuracyFigures, calibrationFrom, diffDeg, loadPeers, loadTrace, maeAfter, replayRows } from '../helpers/recorded';
 
 const TYREX = 'tests/traces/tyrex';
@@ -46,8 +47,24 @@ describe('Nexus 5 walks against motion capture (mean absolute error after the fi
       expect(fused.missing).toBe(0);
       expect(fused.mae).toBeLessThanOrEqual(w.fused);
       expect(plain.mae).toBeLessThanOrEqual(w.noGyro);
+      // The gyroscope earns its place: the fused headings are the closer ones.
+      expect(fused.mae).toBeLessThan(plain.mae);
     });
   }
+
+  it('`compass report` scores the flat walk as these tests do (the README\'s table is its output): the same figures, within the same bounds', () => {
+    const trace = loadTrace(`${TYREX}/nexus5_texting_nodist.trace.json.gz`);
+    const calibration = calibrationFrom(`${TYREX}/nexus5_magcal_d1.trace.json.gz`);
+    const axis = trace.truth!.axis === 'camera' ? 'camera' : 'screen-up';
+    const reported = { fused: scoreTrace(trace, calibration, axis, false), plain: scoreTrace(trace, calibration, axis, true) };
+    const here = { fused: maeAfter(replayRows(trace, { calibration })), plain: maeAfter(replayRows(trace, { calibration, noGyro: true })) };
+    console.log(`report's scoring of the flat walk: fused ${reported.fused.mae.toFixed(3)}°, no gyro ${reported.plain.mae.toFixed(3)}°; the tests': ${here.fused.mae.toFixed(3)}°, ${here.plain.mae.toFixed(3)}°`);
+    expect(reported.fused.mae).toBeCloseTo(here.fused.mae, 9);
+    expect(reported.plain.mae).toBeCloseTo(here.plain.mae, 9);
+    expect(reported.fused.missing).toBe(0);
+    expect(reported.fused.mae).toBeLessThanOrEqual(2.5);
+    expect(reported.plain.mae).toBeLessThanOrEqual(6);
+  });
 
   it('disturbed walk (calibrated on its own day, d2): ≤ 15° with the gyroscope riding through the disturbances, and better than without it', () => {
     const trace = loadTrace(`${TYREX}/nexus5_texting_dist.trace.json.gz`);
@@ -157,5 +174,38 @@ describe('HMC5883L roll and tilt (calibrated with the full-sphere fit of the sam
     const held = plateaus.map(([name, lo, hi]) => [name, secondsWithin(lo, hi)] as const);
     console.log(`HMC5883L plateaus held: ${held.map(([n, s]) => `${n} ${s.toFixed(1)} s`).join(', ')} of ${((rows[rows.length - 1].tMs - rows[0].tMs) / 1000).toFixed(1)} s`);
     for (const [name, s] of held) expect(s).toBeGreaterThan(name === 'end' ? 1 : 2);
+  });
+});
+
+describe('calibration runs: the fit `compass calibrate` makes, against the phone\'s own and the board\'s physics', () => {
+  it("Nexus 5 calibration run (d1): the centre within 1 µT of Android's own hard-iron estimate (58.0, −73.8, 412.4) µT, |B| within 3% of the WMM's", () => {
+    const c = calibrationFrom(`${TYREX}/nexus5_magcal_d1.trace.json.gz`);
+    const d = Math.hypot(c.offsetUt[0] - 58.0, c.offsetUt[1] + 73.8, c.offsetUt[2] - 412.4);
+    console.log(`Nexus 5 d1: ${c.solver}-parameter, centre (${[...c.offsetUt].map((v) => v.toFixed(2)).join(', ')}) µT, ${d.toFixed(2)} µT from Android's; |B| ${c.fieldStrengthUt.toFixed(2)} µT; fit error ${c.fitErrorPercent.toFixed(2)}%; ${c.samplesUsed} samples, coverage ${c.coverage.toFixed(2)}`);
+    expect([4, 7, 10]).toContain(c.solver);
+    expect(d).toBeLessThan(1);
+    // Grenoble, 2016: WMM2015 gives 47.06 µT.
+    expect(Math.abs(c.fieldStrengthUt - 47.06) / 47.06).toBeLessThan(0.03);
+  });
+
+  it('HMC5883L full sphere (gauss, ~20% gain mismatch): the 10-parameter fit, and the samples come out on a sphere', () => {
+    const file = 'tests/traces/sunsided/hmc5883l_full_sphere.trace.json.gz';
+    const c = calibrationFrom(file);
+    expect(c.solver).toBe(10);
+    const trace = loadTrace(file);
+    const m = trace.magnetometer;
+    // The spread of |B| over every sample, as a share of its mean: a sphere has none.
+    const spread = (calibrate: (x: number, y: number, z: number) => number[]) => {
+      const r: number[] = [];
+      for (let i = 0; i < m.rows; i++) r.push(Math.hypot(...calibrate(m.values[i * m.width + 1], m.values[i * m.width + 2], m.values[i * m.width + 3])));
+      const mean = r.reduce((a, b) => a + b, 0) / r.length;
+      return Math.sqrt(r.reduce((a, b) => a + (b - mean) ** 2, 0) / r.length) / mean;
+    };
+    const w = c.softIron, v = c.offsetUt;
+    const raw = spread((x, y, z) => [x, y, z]);
+    const calibrated = spread((x, y, z) => [0, 3, 6].map((k) => w[k] * (x - v[0]) + w[k + 1] * (y - v[1]) + w[k + 2] * (z - v[2])));
+    console.log(`HMC5883L: |B| spread ${(raw * 100).toFixed(1)}% raw, ${(calibrated * 100).toFixed(2)}% calibrated`);
+    expect(raw).toBeGreaterThan(0.05);
+    expect(calibrated).toBeLessThan(0.01);
   });
 });

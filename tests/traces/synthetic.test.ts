@@ -45,3 +45,26 @@ describe('synthetic traces', () => {
     }
   });
 });
+
+describe('the reference direction (`compass replay --axis`)', () => {
+  const load = (name: string) => readTrace(JSON.parse(readFileSync(new URL(`./synthetic/${name}.trace.json`, import.meta.url), 'utf8')), name);
+  const headingDiff = (a: number, b: number) => Math.abs(((a - b + 540) % 360) - 180);
+
+  it('auto picks screen-up for a phone held flat and the camera for one held upright, on every reading; forcing the camera on the upright one changes nothing', () => {
+    expect(new Set(replayRows(load('espoo-flat-chrome')).map((r) => r.axis))).toEqual(new Set(['screen-up']));
+    const upright = load('espoo-upright-camera-chrome');
+    const auto = replayRows(upright);
+    expect(new Set(auto.map((r) => r.axis))).toEqual(new Set(['camera']));
+    expect(replayRows(upright, { axisMode: 'camera' })).toEqual(auto);
+  });
+
+  it('forced to screen-up on the upright phone: the top edge\'s heading, which at 82° (leaning away) points where the camera looks, so it agrees roughly', () => {
+    const upright = load('espoo-upright-camera-chrome');
+    const forced = replayRows(upright, { axisMode: 'screen-up' });
+    expect(new Set(forced.map((r) => r.axis))).toEqual(new Set(['screen-up']));
+    const cam = replayRows(upright).at(-1)!, top = forced.at(-1)!;
+    console.log(`upright at 82°: the camera's heading ${cam.headingDeg!.toFixed(1)}°, the top edge's ${top.headingDeg!.toFixed(1)}°`);
+    // Only past vertical would the top edge's shadow flip to the other side.
+    expect(headingDiff(top.headingDeg!, cam.headingDeg!)).toBeLessThan(10);
+  });
+});

@@ -75,6 +75,8 @@ export default defineConfig(({ command }) => ({
   test: {
     environment: 'node',
     testTimeout: 60_000,
+    // Every test must make an assertion (tests/setup.ts).
+    setupFiles: ['tests/setup.ts'],
     // vitest's default is one file at a time on two cores; the e2e files spend most of their time
     // waiting for the browser, so more files at once finish sooner (tests/README.md).
     maxWorkers: TEST_FILES_AT_ONCE,

@@ -7,8 +7,9 @@ import { join } from 'node:path';
 import { gzipSync } from 'node:zlib';
 import { chromium, type CDPSession, type Page } from 'playwright-core';
 import {
-  ALL_PERMISSIONS, CHROME, CHROME_ARGS, ROOT, feedUntil, flatQuaternion, flatReadings, haveChrome, near, openApp, push, type Readings, serveBuiltApp,
+  ALL_PERMISSIONS, CHROME, CHROME_ARGS, ROOT, feedUntil, flatQuaternion, flatReadings, haveChrome, near, openApp, push, type Readings,
 } from '../tests/helpers/browser-harness';
+import { serveBuiltApp } from '../tests/helpers/app-server';
 
 type Report = (name: string, value: string) => void;
 interface Metrics { latencyMs: number[]; toFrameMs: number[]; deliveryMs: number[]; pipelineMs: number[]; workPerFrameMs: number[]; firstHeadingMs: number | null }

@@ -48,7 +48,9 @@ describe.skipIf(!haveChrome)('the app in Chromium: calibration', () => {
       // this phone would read 268°), with no false alarm while it arrives.
       await page.reload();
       const seen: HeadingData[] = [];
-      for (const until = Date.now() + 2000; Date.now() < until;) {
+      // Two seconds of readings, and more until six headings have been drawn (a loaded machine
+      // draws fewer): every one of them is looked at.
+      for (const until = Date.now() + 2000, atMost = Date.now() + 20_000; (Date.now() < until || seen.length <= 5) && Date.now() < atMost;) {
         await push(cdp, { acc: [0, 0, 9.81], mag: [offset[0], 19 + offset[1], -46 + offset[2]] });
         await page.waitForTimeout(50);
         const x = await headingData(page);

@@ -7,7 +7,8 @@ import { mkdtempSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import type { TestProject } from 'vitest/node';
-import { CHROME, haveChrome, serveBuiltApp } from '../helpers/browser-harness';
+import { serveBuiltApp } from '../helpers/app-server';
+import { CHROME, haveChrome } from '../helpers/browser-harness';
 
 declare module 'vitest' {
   export interface ProvidedContext {

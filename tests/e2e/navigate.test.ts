@@ -8,7 +8,7 @@ import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import type { Browser, Page } from 'playwright-core';
 import { geodesicLeg } from '../../src/nav/geodesic';
 import { gridConvergenceDeg } from '../../src/nav/grid';
-import { feedFor, feedUntil, flatReadings, haveChrome, headingError, near, openApp } from '../helpers/browser-harness';
+import { feedFor, feedUntil, flatReadings, haveChrome, headingError, keepFeeding, near, openApp } from '../helpers/browser-harness';
 import { data, declinationAt, launchOnApp, shown } from '../helpers/e2e-app';
 
 const BERLIN = { latitude: 52.52, longitude: 13.405, accuracy: 8 };
@@ -48,9 +48,12 @@ describe.skipIf(!haveChrome)('navigating in Chromium', () => {
     expect(bearing.text).toMatch(/^Bearing 250° T · back 70° T · turn \d+° (left|right)/);
     expect(await page.getAttribute('#lock', 'aria-pressed')).toBe('true');
 
-    // Mils (NATO): the heading, the bearing and the dial's numbers.
+    // Mils (NATO): the heading, the bearing and the dial's numbers. The phone goes on sensing
+    // while the dialog is open.
     await page.click('#open-navigate');
+    const feeding = keepFeeding(page, cdp, flatReadings(20));
     await page.selectOption('#unit', 'mil-nato');
+    await expect.poll(async () => (await shown(page)).digits).toMatch(/ mil$/);
     let s = await shown(page);
     expect(Math.abs(s.value - ((20 + decl) * 6400) / 360)).toBeLessThan(10);
     expect(s.digits).toMatch(/^\d+ mil$/);
@@ -62,6 +65,7 @@ describe.skipIf(!haveChrome)('navigating in Chromium', () => {
     await page.selectOption('#north', 'grid');
     const gamma = gridConvergenceDeg(BERLIN.latitude, BERLIN.longitude)!;
     await expect.poll(async () => (await shown(page)).north).toBe('grid');
+    await feeding();
     await feedFor(page, cdp, flatReadings(20), 500);
     s = await shown(page);
     expect(headingError(s.value, 20 + decl - gamma)).toBeLessThan(0.5);

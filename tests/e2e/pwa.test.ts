@@ -8,7 +8,8 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { type Browser, chromium } from 'playwright-core';
-import { ALL_PERMISSIONS, CHROME, CHROME_ARGS, feedUntil, flatReadings, haveChrome, near, openApp, type SensorType, serveApp } from '../helpers/browser-harness';
+import { serveApp } from '../helpers/app-server';
+import { ALL_PERMISSIONS, CHROME, CHROME_ARGS, feedUntil, flatReadings, haveChrome, near, openApp, type SensorType } from '../helpers/browser-harness';
 import { launchOnApp, BERLIN, CAPE_TOWN, CAPE_TOWN_FIELD, declinationAt } from '../helpers/e2e-app';
 
 describe.skipIf(!haveChrome)('the app in Chromium: the PWA and its security', () => {

@@ -7,7 +7,7 @@
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import type { Browser } from 'playwright-core';
 import { skyAt } from '../../src/nav/sky';
-import { ALL_PERMISSIONS, feedFor, feedUntil, flatReadings, haveChrome, headingError, openApp, uprightReadings } from '../helpers/browser-harness';
+import { ALL_PERMISSIONS, feedFor, feedUntil, flatReadings, haveChrome, headingError, keepFeeding, openApp, uprightReadings } from '../helpers/browser-harness';
 import { data, launchOnApp, model, shown } from '../helpers/e2e-app';
 
 describe.skipIf(!haveChrome)('the sun check in Chromium', () => {
@@ -31,26 +31,33 @@ describe.skipIf(!haveChrome)('the sun check in Chromium', () => {
     const f = model.fieldAt(place!.latitude, place!.longitude, 0, now);
     const field = { horizontalUt: f.horizontalIntensityUt, downUt: f.downUt };
     const { context, page, cdp } = await openApp(browser, url, { geolocation: place, overrides: ['magnetometer', 'accelerometer'], permissions: [...ALL_PERMISSIONS, 'camera'] });
+    // The top edge physically at the sun (the phone goes on sensing while its user taps through
+    // the dialogs): the compass, with the declination 3° too far east, reads 3° east of it.
+    const sunAz = () => skyAt(Date.now(), place!.latitude, place!.longitude).sun.azimuthDeg;
+    const aim = () => flatReadings(sunAz() - f.declinationDeg, field);
+    let feeding = keepFeeding(page, cdp, aim());
     await page.click('#open-settings');
     await page.fill('#declination', (f.declinationDeg + 3).toFixed(2));
     await page.click('#save-declination');
     await page.keyboard.press('Escape');
-    // The top edge physically at the sun: the compass, with the declination 3° too far east, reads 3° east of it.
-    const sunAz = () => skyAt(Date.now(), place!.latitude, place!.longitude).sun.azimuthDeg;
-    const aim = () => flatReadings(sunAz() - f.declinationDeg, field);
+    await feeding();
     await feedUntil(page, cdp, aim(), (x) => x.trueHeading !== '' && headingError(Number(x.trueHeading), sunAz() + 3) < 0.5, 15_000);
+    feeding = keepFeeding(page, cdp, aim());
     await page.click('#open-navigate');
     await page.click('#open-sun-check');
     await expect.poll(() => page.textContent('#sun-now')).toMatch(/The sun is at \d+° T, \d+° above the horizon/);
+    await feeding();
     await feedFor(page, cdp, aim(), 1500);
     await page.click('#sight');
     const r = await data(page, 'sun-result');
     expect(r.text).toMatch(/^The compass reads \d+\.\d° east of the sun ± \d+\.\d° \(by the top edge\)/);
     expect(Math.abs(Number(r.offset) - -3)).toBeLessThanOrEqual(Number(r.uncertainty));
     // Through the camera: the view opens behind the crosshair; upright, the camera on the sun.
+    feeding = keepFeeding(page, cdp, aim());
     await page.click('#use-camera');
     await expect.poll(() => page.evaluate(() => (document.getElementById('sight-video') as HTMLVideoElement).videoWidth), { timeout: 10_000 }).toBeGreaterThan(0);
     expect(await page.isVisible('#sight-view')).toBe(true);
+    await feeding();
     const upright = () => uprightReadings(sunAz() - f.declinationDeg, field);
     await feedUntil(page, cdp, upright(), (x) => x.trueHeading !== '' && headingError(Number(x.trueHeading), sunAz() + 3) < 0.5, 15_000);
     await feedFor(page, cdp, upright(), 1500);
@@ -60,11 +67,13 @@ describe.skipIf(!haveChrome)('the sun check in Chromium', () => {
     expect(Math.abs(Number(viaCamera.offset) - -3)).toBeLessThanOrEqual(Number(viaCamera.uncertainty));
     expect(Number(viaCamera.uncertainty)).toBeLessThan(Number(r.uncertainty));
     await feedUntil(page, cdp, aim(), (x) => x.trueHeading !== '' && headingError(Number(x.trueHeading), sunAz() + 3) < 0.5, 15_000);
+    feeding = keepFeeding(page, cdp, aim());
     await page.click('#keep-correction');
     expect(await page.textContent('#correction-now')).toMatch(/corrected by −\d\.\d° ±\d\.\d°, measured just now/);
     await page.keyboard.press('Escape');
     // Closing the dialog stops the camera.
     await expect.poll(() => page.evaluate(() => (document.getElementById('sight-video') as HTMLVideoElement).srcObject === null && !(document.getElementById('sun-check') as HTMLDialogElement).open)).toBe(true);
+    await feeding();
     await feedFor(page, cdp, aim(), 500);
     const corrected = await shown(page);
     expect(headingError(corrected.value, sunAz())).toBeLessThan(0.5);

@@ -1,11 +1,10 @@
 /**
  * Driving the built app in headless Chromium (Debian's chromium + playwright-core) with
  * virtual sensors over CDP, as ../shared/research/browser.md describes. Shared by the
- * end-to-end tests (built once for all of them by tests/e2e/global-setup.ts) and `npm run bench`.
+ * end-to-end tests and `npm run bench`; the build they drive is made and served by app-server.ts.
  */
 import { existsSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
-import { build, preview, type PreviewServer } from 'vite';
 import type { Browser, BrowserContext, CDPSession, Page } from 'playwright-core';
 import { latticeOrientation } from '../../src/sim/tumble';
 
@@ -19,25 +18,6 @@ export const CHROME_ARGS = [
 export const ALL_PERMISSIONS = ['accelerometer', 'gyroscope', 'magnetometer', 'geolocation', 'screen-wake-lock'];
 
 export type SensorType = 'magnetometer' | 'accelerometer' | 'gyroscope' | 'absolute-orientation';
-
-/** Builds the app into `outDir` (an absolute path, or one relative to the project root). */
-export async function buildApp(outDir: string): Promise<void> {
-  // Plain HTTP: 127.0.0.1 is a secure context without TLS, and the browser needs no certificate.
-  process.env.COMPASS_HTTP = '1';
-  await build({ root: ROOT, logLevel: 'error', build: { outDir, emptyOutDir: true } });
-}
-
-/** Serves a build on 127.0.0.1 with the host's headers (public/_headers), on a free port. */
-export async function serveApp(outDir: string): Promise<{ url: string; server: PreviewServer }> {
-  const server = await preview({ root: ROOT, logLevel: 'error', build: { outDir }, preview: { port: 0, host: '127.0.0.1', strictPort: false, allowedHosts: ['compass.test'] } });
-  return { url: server.resolvedUrls!.local[0], server };
-}
-
-/** Builds the app into `outDir` and serves it. */
-export async function serveBuiltApp(outDir: string): Promise<{ url: string; server: PreviewServer }> {
-  await buildApp(outDir);
-  return serveApp(outDir);
-}
 
 export interface OpenOptions {
   overrides?: SensorType[];
@@ -60,7 +40,9 @@ export async function openApp(target: Browser | BrowserContext, url: string, o: 
   for (const script of o.init === undefined ? [] : [o.init].flat()) await page.addInitScript(script);
   const cdp = await context.newCDPSession(page);
   for (const type of o.overrides ?? []) await cdp.send('Emulation.setSensorOverrideEnabled', { enabled: true, type });
-  await page.goto(url + (o.path ?? ''));
+  // The app starts its sensors as its module runs, before DOMContentLoaded, and gives up on one
+  // that sends nothing for 3 s: the caller's first readings must not wait for the page's images.
+  await page.goto(url + (o.path ?? ''), { waitUntil: 'domcontentloaded' });
   return { context, page, cdp };
 }
 
@@ -109,7 +91,8 @@ export async function push(cdp: CDPSession, r: Readings): Promise<void> {
  */
 export async function feedUntil(page: Page, cdp: CDPSession, r: Readings, done: (d: HeadingData) => boolean, timeoutMs = 8000): Promise<HeadingData> {
   const until = Date.now() + timeoutMs;
-  let d = await headingData(page);
+  // Readings first: a page that has just started its sensors is waiting for them.
+  let d: HeadingData | null = null;
   while (Date.now() < until) {
     await push(cdp, r);
     await page.waitForTimeout(110);
@@ -117,6 +100,22 @@ export async function feedUntil(page: Page, cdp: CDPSession, r: Readings, done: 
     if (done(d)) return d;
   }
   throw new Error(`the page never got there; it shows ${JSON.stringify(d)}`);
+}
+
+/**
+ * Keeps pushing `r` in the background (every 110 ms), as a phone's sensors go on while its user
+ * taps through a dialog: the page blanks a heading whose sensor has been quiet for 2.5 s, and
+ * restarts the sensor. Returns the stop, which waits for the last push.
+ */
+export function keepFeeding(page: Page, cdp: CDPSession, r: Readings): () => Promise<void> {
+  let on = true;
+  const loop = (async () => {
+    while (on) {
+      await push(cdp, r).catch(() => {});
+      await page.waitForTimeout(110).catch(() => {});
+    }
+  })();
+  return async () => { on = false; await loop; };
 }
 
 export async function feedFor(page: Page, cdp: CDPSession, r: Readings, ms: number): Promise<void> {

@@ -105,12 +105,19 @@ describe('properties', () => {
       const samples = new Float64Array(pts.flat());
       for (const fitFn of [fit4, fit7, fit10]) {
         const r = fitFn(samples, pts.length);
-        if (r) { expect(r.offsetUt.every(Number.isFinite)).toBe(true); expect(Number.isFinite(r.fieldStrengthUt)).toBe(true); }
+        // A finite fit or none: nothing in between (random samples mostly support none).
+        expect(r === null || (r.offsetUt.every(Number.isFinite) && Number.isFinite(r.fieldStrengthUt))).toBe(true);
       }
       const c = new Calibrator();
       for (const [x, y, z] of pts) c.add(0, x, y, z, z, x, y);
       const r = c.solve(null);
-      if (!('reason' in r)) expect(r.offsetUt.every(Number.isFinite)).toBe(true);
+      // A finite calibration, or a refusal of a known kind that says why.
+      if ('reason' in r) {
+        expect(['too-few-samples', 'not-diverse', 'out-of-bounds']).toContain(r.reason);
+        expect(r.message).toMatch(/\w/);
+      } else {
+        expect(r.offsetUt.every(Number.isFinite)).toBe(true);
+      }
     }), { numRuns: RUNS });
   });
 

@@ -8,11 +8,11 @@
  * the GNSS course).
  */
 import { spawn } from 'node:child_process';
-import { mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
+import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { isAbsolute, join } from 'node:path';
 import { gunzipSync, gzipSync } from 'node:zlib';
-import { beforeAll, describe, expect, it } from 'vitest';
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 
 const ROOT = new URL('../../', import.meta.url).pathname;
 const tmp = mkdtempSync(join(tmpdir(), 'compass-cli-'));
@@ -74,6 +74,12 @@ function driving(): string {
 
 let r: Record<string, Run>;
 let calibrationText: string;
+let reportDir = '';
+
+afterAll(() => {
+  rmSync(tmp, { recursive: true, force: true });
+  if (reportDir) rmSync(reportDir, { recursive: true, force: true });
+});
 
 beforeAll(async () => {
   // First alone: it brings the command's bundle up to date (once, not in every process), and its
@@ -86,7 +92,7 @@ beforeAll(async () => {
   const badRow = (() => { const j = readJson(SYN); j.accelerometer[7] = [1, 2]; return write('row.trace.json', JSON.stringify(j)); })();
   const handful = (() => { const j = readJson(CAL_RUN); j.magnetometer = j.magnetometer.slice(0, 20); return write('handful.trace.json', JSON.stringify(j)); })();
   const drive = driving();
-  const report = mkdtempSync(join(tmpdir(), 'compass-report-'));
+  const report = reportDir = mkdtempSync(join(tmpdir(), 'compass-report-'));
   writeFileSync(join(report, 'index.json'), JSON.stringify({ traces: [{ file: 'flat.trace.json' }, { file: 'upright.trace.json', axis: 'camera' }] }));
   writeFileSync(join(report, 'flat.trace.json'), readFileSync(join(ROOT, SYN)));
   writeFileSync(join(report, 'upright.trace.json'), readFileSync(join(ROOT, UPRIGHT)));

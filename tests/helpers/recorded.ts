@@ -5,7 +5,7 @@ import { CompassEngine, type EngineSettings, type EngineState } from '../../src/
 import { replayTrace } from '../../src/core/replay';
 import { type Trace, readTrace, truthAt } from '../../src/core/trace';
 import { nodeMagneticModel } from '../../src/cli/node-model';
-import type { MagCalibration } from '../../src/core/calibration/model';
+import { type MagCalibration, copyCalibration } from '../../src/core/calibration/model';
 import { toCalibration } from '../../src/core/calibration/calibrator';
 
 export const ROOT = new URL('../../', import.meta.url).pathname;
@@ -15,13 +15,23 @@ export function loadTrace(path: string): Trace {
   return readTrace(JSON.parse((path.endsWith('.gz') ? gunzipSync(bytes) : bytes).toString('utf8')), path);
 }
 
-/** The calibration `compass calibrate` finds on a calibration run. */
+const fitted = new Map<string, MagCalibration>();
+
+/**
+ * The calibration `compass calibrate` finds on a calibration run. Fitted once per run and file
+ * (several tests start from the same run); each caller gets its own copy.
+ */
 export function calibrationFrom(path: string): MagCalibration {
-  const e = new CompassEngine({}, nodeMagneticModel());
-  replayTrace(loadTrace(path), e, () => {});
-  const r = e.calibrator!.solve(e.state.field ? e.state.field.totalIntensityUt : null);
-  if ('reason' in r) throw new Error(`${path}: ${r.message}`);
-  return toCalibration(r);
+  let c = fitted.get(path);
+  if (!c) {
+    const e = new CompassEngine({}, nodeMagneticModel());
+    replayTrace(loadTrace(path), e, () => {});
+    const r = e.calibrator!.solve(e.state.field ? e.state.field.totalIntensityUt : null);
+    if ('reason' in r) throw new Error(`${path}: ${r.message}`);
+    c = toCalibration(r);
+    fitted.set(path, c);
+  }
+  return copyCalibration(c);
 }
 
 export interface Row { tMs: number; headingDeg: number | null; magneticHeadingDeg: number | null; truthDeg: number | null; fieldUt: number; dipDeg: number; disturbed: boolean; accuracyDeg: number | null }

@@ -4,11 +4,10 @@
  * installed, except in CI, where it is required.
  */
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import type { PreviewServer } from 'vite';
-import { chromium, type Browser, type Page } from 'playwright-core';
-import { CHROME, CHROME_ARGS, feedUntil, flatReadings, haveChrome, headingData, near, openApp, serveBuiltApp } from '../../src/testing/browser-harness';
+import type { Browser, Page } from 'playwright-core';
+import { feedUntil, flatReadings, haveChrome, headingData, near, openApp } from '../helpers/browser-harness';
+import { launchOnApp } from '../helpers/e2e-app';
 
-if (process.env.CI && !haveChrome) throw new Error(`CI needs Chromium at ${CHROME} for the end-to-end tests (.ci/run installs it)`);
 
 /** The page's stored calibration record (idb-keyval's default store), read or replaced. */
 const storedRecord = (page: Page) => page.evaluate(() => new Promise<Record<string, unknown>>((resolve, reject) => {
@@ -32,18 +31,15 @@ const storeRecord = (page: Page, record: Record<string, unknown>) => page.evalua
 }), record);
 
 describe.skipIf(!haveChrome)('calibration import and storage in Chromium', () => {
-  let server: PreviewServer;
   let browser: Browser;
   let url: string;
 
   beforeAll(async () => {
-    ({ server, url } = await serveBuiltApp('dist-e2e-calibration-import'));
-    browser = await chromium.launch({ executablePath: CHROME, args: CHROME_ARGS });
+    ({ browser, url } = await launchOnApp());
   }, 180_000);
 
   afterAll(async () => {
     await browser?.close();
-    await server?.close();
   });
 
   it('Import refuses a singular soft iron with the reason and the heading stays the uncalibrated truth; a stored one is refused on load, and one without a device too', async () => {

@@ -4,17 +4,14 @@
  * where CDP cannot send them). The old heading must go within a second, and the line under the
  * rose must say why, in the words of ui/words.ts for the engine's reason.
  *
- * Skipped until the engine states these reasons (saturated-magnetometer,
- * magnetometer-not-a-number, time-backwards in NoHeadingReason, from the engine's own branch):
- * today it skips the readings and holds the old heading, which is what issue #20 reports. Remove
- * the `.skip` when that lands; run against today's engine, all three fail on "---".
+ * Run against the engine before it stated these reasons, all three failed as issue #20 reports:
+ * the readings were skipped and the old heading held.
  */
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import type { PreviewServer } from 'vite';
-import { chromium, type Browser } from 'playwright-core';
-import { CHROME, CHROME_ARGS, feedUntil, flatReadings, haveChrome, headingData, near, openApp, push, serveBuiltApp } from '../../src/testing/browser-harness';
+import type { Browser } from 'playwright-core';
+import { feedUntil, flatReadings, haveChrome, headingData, near, openApp, push } from '../helpers/browser-harness';
+import { launchOnApp } from '../helpers/e2e-app';
 
-if (process.env.CI && !haveChrome) throw new Error(`CI needs Chromium at ${CHROME} for the end-to-end tests (.ci/run installs it)`);
 
 /** While `__magBad` is 'nan', the Magnetometer reads NaN; while 'backwards', its timestamps run back 50 ms a reading. */
 function magnetometerThatMisbehaves(): void {
@@ -44,19 +41,16 @@ function magnetometerThatMisbehaves(): void {
   }
 }
 
-describe.skipIf(!haveChrome).skip('readings the engine refuses (Chromium; waits for the engine to state the reasons)', () => {
-  let server: PreviewServer;
+describe.skipIf(!haveChrome)('readings the engine refuses (Chromium)', () => {
   let browser: Browser;
   let url: string;
 
   beforeAll(async () => {
-    ({ server, url } = await serveBuiltApp('dist-e2e-refused'));
-    browser = await chromium.launch({ executablePath: CHROME, args: CHROME_ARGS });
+    ({ browser, url } = await launchOnApp());
   }, 120_000);
 
   afterAll(async () => {
     await browser?.close();
-    await server?.close();
   });
 
   /** Keeps pushing `r` for 1 s, then reads the page. */

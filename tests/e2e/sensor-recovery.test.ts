@@ -6,11 +6,10 @@
  * used again rather than left at "No compass sensor".
  */
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import type { PreviewServer } from 'vite';
-import { chromium, type Browser } from 'playwright-core';
-import { CHROME, CHROME_ARGS, feedFor, feedUntil, flatReadings, haveChrome, headingData, type HeadingData, near, openApp, push, serveBuiltApp } from '../../src/testing/browser-harness';
+import type { Browser } from 'playwright-core';
+import { feedFor, feedUntil, flatReadings, haveChrome, headingData, type HeadingData, near, openApp, push } from '../helpers/browser-harness';
+import { launchOnApp } from '../helpers/e2e-app';
 
-if (process.env.CI && !haveChrome) throw new Error(`CI needs Chromium at ${CHROME} for the end-to-end tests (.ci/run installs it)`);
 
 /** While `__magNull`, the Magnetometer reads null on every axis (its events still come). */
 function magnetometerThatReadsNull(): void {
@@ -44,18 +43,15 @@ function accelerometerThatReadsNaN(): void {
 }
 
 describe.skipIf(!haveChrome)('sensors that stop and come back (Chromium)', () => {
-  let server: PreviewServer;
   let browser: Browser;
   let url: string;
 
   beforeAll(async () => {
-    ({ server, url } = await serveBuiltApp('dist-e2e-sensors'));
-    browser = await chromium.launch({ executablePath: CHROME, args: CHROME_ARGS });
+    ({ browser, url } = await launchOnApp());
   }, 120_000);
 
   afterAll(async () => {
     await browser?.close();
-    await server?.close();
   });
 
   it('the magnetometer stops while the accelerometer goes on: the heading is blank whenever the page says "stopped", and is back with the readings', async () => {

@@ -7,12 +7,11 @@
  */
 import { readFileSync } from 'node:fs';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import type { PreviewServer } from 'vite';
-import { chromium, type Browser, type Page } from 'playwright-core';
+import type { Browser, Page } from 'playwright-core';
 import { readTrace } from '../../src/core/trace';
-import { CHROME, CHROME_ARGS, feedFor, feedUntil, flatReadings, haveChrome, headingData, near, openApp, serveBuiltApp } from '../../src/testing/browser-harness';
+import { feedFor, feedUntil, flatReadings, haveChrome, headingData, near, openApp } from '../helpers/browser-harness';
+import { launchOnApp } from '../helpers/e2e-app';
 
-if (process.env.CI && !haveChrome) throw new Error(`CI needs Chromium at ${CHROME} for the end-to-end tests (.ci/run installs it)`);
 
 /** A disk that fills: while `__diskFull`, every put is accepted and its transaction then aborts with QuotaExceededError. */
 function diskThatFills(): void {
@@ -54,18 +53,15 @@ const times = (values: Float64Array) => values.filter((_, k) => k % 4 === 0);
 const largestGap = (t: Float64Array) => t.reduce((g, v, i) => (i === 0 ? 0 : Math.max(g, v - t[i - 1])), 0);
 
 describe.skipIf(!haveChrome)('a recording when storage is full (Chromium)', () => {
-  let server: PreviewServer;
   let browser: Browser;
   let url: string;
 
   beforeAll(async () => {
-    ({ server, url } = await serveBuiltApp('dist-e2e-storage'));
-    browser = await chromium.launch({ executablePath: CHROME, args: CHROME_ARGS });
+    ({ browser, url } = await launchOnApp());
   }, 120_000);
 
   afterAll(async () => {
     await browser?.close();
-    await server?.close();
   });
 
   const open = () => openApp(browser, url, { overrides: ['magnetometer', 'accelerometer'], init: diskThatFills });

@@ -4,6 +4,7 @@
  * not understood is refused with a message saying what is accepted: never a guess.
  */
 import Mgrs, { Dms, Utm } from 'geodesy/mgrs.js';
+import { asciiMinus, cleanName } from './typed';
 
 export interface Place { latDeg: number; lonDeg: number; name: string | null; how: string }
 export type PlaceResult = { ok: true; place: Place } | { ok: false; message: string };
@@ -15,16 +16,32 @@ const inRange = (lat: number, lon: number) => Number.isFinite(lat) && Number.isF
 const done = (latDeg: number, lonDeg: number, how: string, name: string | null = null): PlaceResult =>
   inRange(latDeg, lonDeg) ? { ok: true, place: { latDeg, lonDeg, name, how } } : fail(`${latDeg}, ${lonDeg} is not on the Earth: latitude is −90 to 90, longitude −180 to 180.`);
 
-/** "60.17,24.94" or "60.17 24.94" (plain signed decimals, as links carry them). */
-function decimalPair(text: string): [number, number] | null {
-  const m = /^\s*([+-]?\d{1,3}(?:\.\d+)?)\s*[,;\s]\s*([+-]?\d{1,3}(?:\.\d+)?)\s*$/.exec(text);
-  return m ? [Number(m[1]), Number(m[2])] : null;
+const POINT_NUMBER = '([+-]?\\d{1,3}(?:\\.\\d+)?)';
+const COMMA_NUMBER = '([+-]?\\d{1,3}(?:,\\d+)?)';
+/** Words after the numbers are a name when they start with a letter (and are not a lone N, S, E or W). */
+const NAME = '(?:\\s+(\\p{L}.*))?';
+/** "60.17,24.94", "60.17 24.94", "60.17; 24.94", each with an optional name after it. */
+const POINT_PAIR = new RegExp(`^${POINT_NUMBER}\\s*[,;\\s]\\s*${POINT_NUMBER}${NAME}$`, 'u');
+/**
+ * Decimal commas: "59,3293 18,0686", "59,3293; 18,0686", "59,3293, 18,0686". The numbers are
+ * then parted by a space or a semicolon, never by a bare comma: "59,3293,18,0686" is refused.
+ */
+const COMMA_PAIR = new RegExp(`^${COMMA_NUMBER}\\s*(?:;|,\\s|\\s)\\s*${COMMA_NUMBER}${NAME}$`, 'u');
+
+/** Two plain signed decimals (as links carry them, or as typed), and a name after them if any. */
+function decimalPair(text: string): { latDeg: number; lonDeg: number; name: string | null } | null {
+  const t = text.trim();
+  const m = POINT_PAIR.exec(t) ?? COMMA_PAIR.exec(t);
+  if (!m) return null;
+  const name = m[3] === undefined ? null : m[3].trim();
+  if (name !== null && /^[NSEW]$/i.test(name)) return null;
+  return { latDeg: Number(m[1].replace(',', '.')), lonDeg: Number(m[2].replace(',', '.')), name: cleanName(name) };
 }
 
 function fromLink(url: URL): PlaceResult | null {
   const q = url.searchParams;
-  const name = q.get('name') ?? null;
-  const pair = (v: string | null) => (v === null ? null : decimalPair(v.replace(/~/g, ',')));
+  const name = cleanName(q.get('name'));
+  const pair = (v: string | null) => (v === null ? null : decimalPair(asciiMinus(v).replace(/~/g, ',')));
   const mlat = q.get('mlat'), mlon = q.get('mlon');
   if (mlat !== null && mlon !== null) return done(Number(mlat), Number(mlon), 'OpenStreetMap link', name);
   // Google's place data carries the place itself (!3d lat !4d lon), more exact than the view's centre.
@@ -32,11 +49,11 @@ function fromLink(url: URL): PlaceResult | null {
   if (data) return done(Number(data[1]), Number(data[2]), 'map link', name);
   for (const key of ['to', 'destination', 'daddr', 'q', 'query', 'll', 'coordinate', 'sll', 'cp', 'where']) {
     const p = pair(q.get(key));
-    if (p) return done(p[0], p[1], 'map link', name);
+    if (p) return done(p.latDeg, p.lonDeg, 'map link', name);
   }
   const hash = new URLSearchParams(url.hash.replace(/^#/, ''));
   const to = pair(hash.get('to'));
-  if (to) return done(to[0], to[1], 'compass link', hash.get('name'));
+  if (to) return done(to.latDeg, to.lonDeg, 'compass link', cleanName(hash.get('name')));
   const map = /(?:^|[#&])map=\d+(?:\.\d+)?\/(-?\d+(?:\.\d+)?)\/(-?\d+(?:\.\d+)?)/.exec(url.hash);
   if (map) return done(Number(map[1]), Number(map[2]), 'OpenStreetMap link', name);
   const at = /\/@(-?\d+(?:\.\d+)?),(-?\d+(?:\.\d+)?)/.exec(url.pathname);
@@ -51,7 +68,7 @@ function fromGeoUri(text: string): PlaceResult {
   const q = /(?:^|&)q=([^&]*)/.exec(query);
   if (q) {
     const m = /^\s*(-?\d+(?:\.\d+)?)\s*,\s*(-?\d+(?:\.\d+)?)\s*(?:\((.*)\))?/.exec(q[1]);
-    if (m) return done(Number(m[1]), Number(m[2]), 'geo: link', m[3] ?? null);
+    if (m) return done(Number(m[1]), Number(m[2]), 'geo: link', cleanName(m[3]));
   }
   const path = body.split(/[?;]/)[0];
   const crs = /;crs=([^;?]*)/i.exec(body);
@@ -106,6 +123,15 @@ function fromAngles(text: string): PlaceResult | null {
     if (parts.length === 2) { lat = parts[0]; lon = parts[1]; }
   }
   if (lat === null || lon === null) return null;
+  // A sign and a hemisphere letter together ("-33°51′S") contradict or repeat each other; and a
+  // minus anywhere but in front is no sign at all: refuse both rather than drop the sign.
+  for (const part of [lat, lon]) {
+    const p = part.trim();
+    if (/-/.test(p.slice(1))) return fail(`"${text}": a dash inside a number is not read; write degrees and minutes as 60°10′N.`);
+    if (/^[+-]/.test(p) && /[NSEW]/i.test(p)) return fail(`"${text}": give the sign either as a minus in front or as N, S, E or W, not both.`);
+    if (/[^\d.°′″\sNSEW+-]/i.test(p)) return null;
+  }
+  if (/[EW]/i.test(lat) || /[NS]/i.test(lon)) return fail(`"${text}": the latitude comes first (N or S), then the longitude (E or W).`);
   // Dms.parse wants the letter at the end.
   const norm = (s: string) => s.trim().replace(/^([NSEW])\s*(.*)$/i, '$2 $1');
   const la = Dms.parse(norm(lat)), lo = Dms.parse(norm(lon));
@@ -114,7 +140,8 @@ function fromAngles(text: string): PlaceResult | null {
 }
 
 export function parsePlace(input: string): PlaceResult {
-  const text = input.trim();
+  // Every minus and dash as "-", so "−33.86" is the south, never 33.86 read some other way.
+  const text = asciiMinus(input).trim();
   if (text === '') return fail(`Enter a place: ${PLACE_FORMATS}.`);
   if (text.length > 2000) return fail('That text is too long to be a position or a map link.');
   if (/^geo:/i.test(text)) return fromGeoUri(text);
@@ -124,6 +151,6 @@ export function parsePlace(input: string): PlaceResult {
     return fromLink(url) ?? fail(`No position in that link: it may point to a search or a place name rather than coordinates. Accepted: ${PLACE_FORMATS}.`);
   }
   const pair = decimalPair(text);
-  if (pair) return done(pair[0], pair[1], 'decimal degrees');
+  if (pair) return done(pair.latDeg, pair.lonDeg, 'decimal degrees', pair.name);
   return fromGrid(text) ?? fromAngles(text) ?? fail(`"${text}" is not a position. Accepted: ${PLACE_FORMATS}.`);
 }

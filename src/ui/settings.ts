@@ -1,13 +1,9 @@
 /** The position and declination dialog: parses what is typed, says what is wrong, hands on what is right. */
+import { parseTypedNumber } from '../nav/typed';
 import { byId } from '../page/dom';
 
-/** A number typed by hand: "60.17", "-33,9" (decimal comma), " 9.5 "; null when it is not one or out of range. */
-export function parseDegrees(text: string, min: number, max: number): number | null {
-  const t = text.trim().replace(',', '.').replace('−', '-').replace(/[°\s]/g, '');
-  if (!/^[+-]?(\d+(\.\d*)?|\.\d+)$/.test(t)) return null;
-  const v = Number(t);
-  return Number.isFinite(v) && v >= min && v <= max ? v : null;
-}
+/** A number typed by hand (see nav/typed.ts: every minus, a decimal comma, a trailing °). */
+export const parseDegrees = parseTypedNumber;
 
 export interface SettingsHandlers {
   setPosition(latDeg: number, lonDeg: number): void;

@@ -1,6 +1,6 @@
 /** Places as people paste them, and the compass's own links: each read right, or refused with a message. */
 import { describe, expect, it } from 'vitest';
-import { buildNavLink, parseNavLink } from '../../src/nav/link';
+import { buildNavLink, followNorth, parseNavLink } from '../../src/nav/link';
 import { parsePlace } from '../../src/nav/place';
 
 // Helsinki Cathedral: 60.170278°N 24.952222°E (60°10′13″N 24°57′08″E).
@@ -63,17 +63,18 @@ describe('parsePlace', () => {
 
 describe('compass links', () => {
   it('a link made by the app reads back as the same destination, name and bearing', () => {
-    const url = buildNavLink('https://compass.example/', { to: { latDeg: LAT, lonDeg: LON }, name: 'Cathedral steps', followDeg: 123.4, north: 'grid' });
+    const url = buildNavLink('https://compass.example/', { to: { latDeg: LAT, lonDeg: LON }, name: 'Cathedral steps', followDeg: 123.4, north: 'grid', unit: null });
     expect(url.startsWith('https://compass.example/#')).toBe(true);
     const r = parseNavLink(new URL(url).hash);
-    expect(r.ok && r.link).toEqual({ to: { latDeg: LAT, lonDeg: LON }, name: 'Cathedral steps', followDeg: 123.4, north: 'grid' });
+    expect(r.ok && r.link).toEqual({ to: { latDeg: LAT, lonDeg: LON }, name: 'Cathedral steps', followDeg: 123.4, north: 'grid', unit: null });
   });
 
   it('no link is no link; a bearing alone is a bearing in true north unless it says otherwise', () => {
     expect(parseNavLink('')).toEqual({ ok: true, link: null });
     expect(parseNavLink('#metrics')).toEqual({ ok: true, link: null });
     const r = parseNavLink('#follow=250');
-    expect(r.ok && r.link).toEqual({ to: null, name: null, followDeg: 250, north: 'true' });
+    expect(r.ok && r.link).toEqual({ to: null, name: null, followDeg: 250, north: null, unit: null });
+    expect(r.ok && r.link && followNorth(r.link)).toBe('true');
   });
 
   it('a damaged or partial link is refused whole, with a message, never a wrong target', () => {

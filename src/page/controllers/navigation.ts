@@ -227,7 +227,7 @@ export class NavigationController {
     if (!d) return null;
     const lock = this.rose.lockedBearing();
     const base = location.href.split('#')[0].split('?')[0];
-    return buildNavLink(base, { to: { latDeg: d.latDeg, lonDeg: d.lonDeg }, name: d.name, followDeg: lock?.north === 'true' ? lock.deg : null, north: lock ? 'true' : null });
+    return buildNavLink(base, { to: { latDeg: d.latDeg, lonDeg: d.lonDeg }, name: d.name, followDeg: lock?.north === 'true' ? lock.deg : null, north: lock ? 'true' : null, unit: null });
   }
 
   private async renderDialog(): Promise<void> {

@@ -21,15 +21,16 @@ import { StatusBoard } from './page/status-board';
 import { keepScreenOn } from './page/wake-lock';
 import { WorkerClient, type WorkerLike } from './page/worker-client';
 import { DiagnosticsView } from './ui/diagnostics-view';
-import { RoseView, buildTicks } from './ui/rose';
+import { HeaderStatus } from './ui/header-status';
+import { RoseView } from './ui/rose';
 
 const board = new StatusBoard($('status'));
 const rose = new RoseView({
-  dial: $('dial'), heading: $('heading'), digits: $('heading-digits'), cardinal: $('heading-cardinal'), north: $('heading-north'),
+  dial: $('dial'), ticks: $('ticks'), labels: $('labels'), heading: $('heading'), digits: $('heading-digits'), cardinal: $('heading-cardinal'), north: $('heading-north'),
   details: $('details'), warnings: $('warnings'), bearing: $('bearing'), bearingMark: $('bearing-mark'), spoken: $('spoken'),
   destinationMark: $('destination-mark'), sunMark: $('sun-mark'), moonMark: $('moon-mark'), level: $('level'), bubble: $('level-bubble'),
 }, matchMedia('(prefers-reduced-motion: reduce)').matches);
-buildTicks($('ticks'));
+const header = new HeaderStatus($('header-status'));
 const lockButton = $<HTMLButtonElement>('lock');
 const diagnosticsDialog = $<HTMLDialogElement>('diagnostics');
 const diagnostics = new DiagnosticsView($('diagnostics-canvas'), $('diagnostics-summary'));
@@ -48,6 +49,7 @@ const onWorkerMessage = metrics.timed((m: FromWorker) => {
     sensors.poseHint(m.state);
     expectedFieldUt = m.state.expectedFieldUt;
     const shown = rose.shown() !== null;
+    header.show(m.state, shown, sensors.failure);
     if (lockButton.getAttribute('aria-pressed') !== 'true') lockButton.disabled = !shown;
     if (shown) metrics.firstHeading();
     if (m.state.tMs !== lastAppliedTMs) { lastAppliedTMs = m.state.tMs; metrics.applied(m.state.tMs); }
@@ -99,6 +101,7 @@ function frame(nowMs: number): void {
   metrics.restarted(client.restarts);
   client.check();
   sensors.check(t0);
+  if (sensors.failure) header.show(rose.state(), false, sensors.failure);
   rose.frame(nowMs - lastFrameMs);
   if (diagnosticsDialog.open) diagnostics.draw(t0, expectedFieldUt);
   lastFrameMs = nowMs;

@@ -5,5 +5,5 @@
  */
 export { geodesicLeg } from './geodesic';
 export { gridConvergenceDeg, utmAt } from './grid';
-export { parsePlace } from './place';
+export { PLACE_FORMATS, parsePlace } from './place';
 export { generate as qrCode } from 'lean-qr';

@@ -44,6 +44,8 @@ export class SensorSupervisor {
   private hinting = false;
   /** The sources this browser offers, as last detected. */
   candidates: SourceId[] = [];
+  /** Why no source runs (the header says it), or null while one runs or is being started. */
+  failure: string | null = null;
 
   constructor(private readonly el: SupervisorElements, private readonly board: StatusBoard, private readonly hooks: SupervisorHooks) {
     document.addEventListener('visibilitychange', () => {
@@ -117,6 +119,7 @@ export class SensorSupervisor {
 
   private started(s: RunningSource): void {
     this.running = s;
+    this.failure = null;
     this.shownFused = null;
     this.lastReadingMs = performance.now();
     this.showFused(false);
@@ -132,7 +135,7 @@ export class SensorSupervisor {
     this.running = null;
     this.hooks.stale();
     const kind = f instanceof SourceFailure ? f.kind : 'unavailable';
-    this.el.source.textContent = kind === 'denied' ? 'Sensors not allowed' : kind === 'policy' ? 'Sensors blocked' : 'No compass sensor';
+    this.el.source.textContent = this.failure = kind === 'denied' ? 'Sensors not allowed' : kind === 'policy' ? 'Sensors blocked' : 'No compass sensor';
     this.board.say('sensor', f instanceof SourceFailure ? f.message : NO_SENSOR().message);
   }
 

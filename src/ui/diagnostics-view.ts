@@ -42,7 +42,14 @@ export class DiagnosticsView {
     series.forEach(([label, data, lo, hi, colour], k) => {
       const y0 = k * strip;
       g.strokeStyle = '#2a3240'; g.strokeRect(0.5, y0 + 0.5, w - 1, strip - 1);
+      // The scale: the strip's top and bottom values, and its middle as a faint line.
+      g.beginPath(); g.moveTo(0, y0 + strip / 2); g.lineTo(w, y0 + strip / 2); g.stroke();
       g.fillStyle = '#b8c4d2'; g.fillText(label, 6, y0 + 14);
+      g.textAlign = 'right';
+      g.fillText(String(hi), w - 6, y0 + 14);
+      g.fillText(String((lo + hi) / 2), w - 6, y0 + strip / 2 - 3);
+      g.fillText(String(lo), w - 6, y0 + strip - 5);
+      g.textAlign = 'left';
       if (k === 0 && expectedFieldUt) {
         // The field expected here (WMM): where |B| should sit.
         const ye = y0 + strip - ((expectedFieldUt - lo) / (hi - lo)) * strip;
@@ -61,6 +68,14 @@ export class DiagnosticsView {
       }
       g.stroke();
     });
+    // The time scale: a faint line every 10 s, named every 30 s.
+    g.strokeStyle = '#1b2330'; g.fillStyle = '#b8c4d2'; g.textAlign = 'center';
+    for (let sec = 10; sec < WINDOW_MS / 1000; sec += 10) {
+      const x = w - (sec * 1000 / WINDOW_MS) * w;
+      g.beginPath(); g.moveTo(x, 0); g.lineTo(x, h); g.stroke();
+      if (sec % 30 === 0) g.fillText(`−${sec} s`, x, h - 4);
+    }
+    g.textAlign = 'right'; g.fillText('now', w - 6, h - 18); g.textAlign = 'left';
     const last = (this.head - 1 + CAP) % CAP;
     this.summary.textContent = this.n === 0
       ? 'No field readings yet (this sensor does not report the field).'

@@ -1,44 +1,28 @@
 /**
- * The compass rose and its readout: DOM only. The one piece of arithmetic is easing the drawn
- * angle the short way round, and the bearing lock's offset.
+ * The compass rose and its readout: DOM only. One north and one unit everywhere: the dial turns
+ * so that its N is the north the digits are in, its numbers are in the digits' unit, every mark
+ * sits at its bearing in that north, and the spoken line says what is drawn. The arithmetic here
+ * is easing the drawn angle the short way round, and the bearing lock's offset.
  */
 import { cardinal16, wrap180, wrap360 } from '../core/angles';
 import type { DrawState } from '../protocol/messages';
-import { type AngleUnit, NORTH_NAME, NORTH_TAG, type NorthReference, backBearingDeg, formatAngle, formatSignedDeg as signed, formatTurn, inNorth, toUnit } from '../nav/units';
+import { ANGLE_UNITS, type AngleUnit, NORTH_NAME, NORTH_TAG, type NorthReference, backBearingDeg, formatAngle, formatSignedDeg as signed, formatTurn, inNorth, toUnit } from '../nav/units';
+import { Announcer, NO_HEADING } from './announcer';
+import { scaleLabels, scaleTicks } from './dial-scale';
 
 const SVG = 'http://www.w3.org/2000/svg';
-
-export function buildTicks(group: SVGGElement): void {
-  for (let d = 0; d < 360; d += 10) {
-    const major = d % 30 === 0;
-    const line = document.createElementNS(SVG, 'line');
-    line.setAttribute('class', major ? 'tick major' : 'tick');
-    line.setAttribute('x1', '0'); line.setAttribute('x2', '0');
-    line.setAttribute('y1', '-92'); line.setAttribute('y2', major ? '-80' : '-86');
-    line.setAttribute('transform', `rotate(${d})`);
-    group.appendChild(line);
-  }
-}
-
-/** The numbers round the dial every 30°, in the chosen unit, between the cardinal letters. */
-export function buildLabels(group: SVGGElement, unit: AngleUnit): void {
-  group.replaceChildren();
-  for (let d = 30; d < 360; d += 30) {
-    if (d % 90 === 0) continue;
-    const text = document.createElementNS(SVG, 'text');
-    const r = 68, a = (d * Math.PI) / 180;
-    text.setAttribute('class', 'num');
-    text.setAttribute('x', (r * Math.sin(a)).toFixed(1));
-    text.setAttribute('y', (-r * Math.cos(a) + 4).toFixed(1));
-    text.textContent = String(Math.round(toUnit(d, unit)));
-    group.appendChild(text);
-  }
-}
+/** Radii in the rose's viewBox: the ticks' band, the numbers' ring (inside the ticks, outside the letters). */
+const TICK_OUTER = 92, TICK_MAJOR = 80, TICK_MINOR = 86, LABEL_R = 67;
 
 const fmt = (v: number | null, digits = 2) => (v === null ? '' : v.toFixed(digits));
 
+/** How a unit is said: "200 degrees", "3739 mils", "222 gon". */
+const SPOKEN_UNIT: Record<AngleUnit, string> = { deg: 'degrees', 'mil-nato': 'mils', 'mil-6000': 'mils', 'mil-6300': 'streck', grad: 'gon' };
+
 export interface RoseElements {
   dial: SVGGElement;
+  ticks: SVGGElement;
+  labels: SVGGElement;
   heading: HTMLElement;
   digits: HTMLElement;
   cardinal: HTMLElement;
@@ -64,6 +48,8 @@ export interface ReadingView {
   /** A kept sun correction, added to every heading and named in the details; 0 for none. */
   correctionDeg: number;
   correctionNote: string | null;
+  /** The first location fix is still coming: a north that needs it is "waiting", not missing. */
+  positionPending: boolean;
 }
 
 /** Marks on the dial: true bearings, or null for none. */
@@ -72,19 +58,28 @@ export interface DialMarks { destinationDeg: number | null; sunDeg: number | nul
 /** A kept bearing, in the north it was taken in. */
 export interface LockedBearing { deg: number; north: 'true' | 'magnetic' }
 
+/** Text that turns with the dial but is kept upright: its position on the dial. */
+interface Upright { el: SVGElement; x: string; y: string }
+
 export class RoseView {
   private drawnDeg: number | null = null;
   private targetDeg: number | null = null;
-  private lastSpokenMs = -Infinity;
-  private lastSpokenText = '';
   private locked: LockedBearing | null = null;
   private last: DrawState | null = null;
   private stale = false;
   private detailsText = '';
-  private view: ReadingView = { unit: 'deg', north: 'true', convergenceDeg: null, correctionDeg: 0, correctionNote: null };
+  private view: ReadingView = { unit: 'deg', north: 'true', convergenceDeg: null, correctionDeg: 0, correctionNote: null, positionPending: false };
   private marks: DialMarks = { destinationDeg: null, sunDeg: null, moonDeg: null };
+  /** The north the dial's N points to now (the digits'); the marks are placed in it. */
+  private dialNorth: NorthReference | null = null;
+  private upright: Upright[] = [];
+  private builtUnit: AngleUnit | null = null;
+  readonly announcer: Announcer;
 
-  constructor(private readonly el: RoseElements, private readonly reducedMotion: boolean) {}
+  constructor(private readonly el: RoseElements, private readonly reducedMotion: boolean) {
+    this.announcer = new Announcer(el.spoken);
+    this.buildScale();
+  }
 
   /** The heading on screen now (a kept sun correction included), and in which north; null when none is shown. */
   shown(): LockedBearing | null {
@@ -117,8 +112,10 @@ export class RoseView {
   /** How numbers are shown; told on every state, drawn only when it changed. */
   setView(v: ReadingView): void {
     const o = this.view;
-    if (o.unit === v.unit && o.north === v.north && o.convergenceDeg === v.convergenceDeg && o.correctionDeg === v.correctionDeg && o.correctionNote === v.correctionNote) return;
+    if (o.unit === v.unit && o.north === v.north && o.convergenceDeg === v.convergenceDeg && o.correctionDeg === v.correctionDeg
+      && o.correctionNote === v.correctionNote && o.positionPending === v.positionPending) return;
     this.view = v;
+    this.buildScale();
     this.render();
   }
 
@@ -134,7 +131,7 @@ export class RoseView {
   private inView(b: LockedBearing, s: DrawState): { deg: number; north: NorthReference } {
     const want = this.view.north;
     if (b.north === 'magnetic') {
-      if (want === 'magnetic' || s.declinationDeg === null) return { deg: b.deg, north: 'magnetic' };
+      if (want === 'magnetic' || s.declinationDeg === null) return { deg: wrap360(b.deg), north: 'magnetic' };
       b = { deg: b.deg + s.declinationDeg, north: 'true' };
     }
     const d = inNorth(b.deg, want, s.declinationDeg, this.view.convergenceDeg);
@@ -147,6 +144,9 @@ export class RoseView {
     const v = s ? this.inView(b, s) : { deg: b.deg, north: b.north };
     return `${formatAngle(v.deg, this.view.unit)} ${NORTH_TAG[v.north]}`;
   }
+
+  /** The unit numbers are shown in. */
+  unit(): AngleUnit { return this.view.unit; }
 
   /** New state from the worker. */
   update(s: DrawState): void {
@@ -162,42 +162,84 @@ export class RoseView {
     this.render();
   }
 
+  /** Ticks and numbers in the unit, and the letters and numbers kept upright as the dial turns. */
+  private buildScale(): void {
+    const unit = this.view.unit;
+    if (unit === this.builtUnit) return;
+    this.builtUnit = unit;
+    const ticks = scaleTicks(unit).map((t) => {
+      const line = document.createElementNS(SVG, 'line');
+      line.setAttribute('class', t.major ? 'tick major' : 'tick');
+      line.setAttribute('x1', '0'); line.setAttribute('x2', '0');
+      line.setAttribute('y1', String(-TICK_OUTER)); line.setAttribute('y2', String(t.major ? -TICK_MAJOR : -TICK_MINOR));
+      line.setAttribute('transform', `rotate(${t.deg.toFixed(3)})`);
+      return line;
+    });
+    this.el.ticks.replaceChildren(...ticks);
+    const labels = scaleLabels(unit).map((l) => {
+      const text = document.createElementNS(SVG, 'text');
+      const a = (l.deg * Math.PI) / 180;
+      text.setAttribute('class', 'num');
+      text.setAttribute('x', (LABEL_R * Math.sin(a)).toFixed(2));
+      text.setAttribute('y', (-LABEL_R * Math.cos(a)).toFixed(2));
+      text.dataset.value = l.text;
+      text.textContent = l.text;
+      return text;
+    });
+    this.el.labels.replaceChildren(...labels);
+    const cards = [...this.el.dial.querySelectorAll<SVGTextElement>('text.card')];
+    this.upright = [...cards, ...labels].map((t) => ({ el: t, x: t.getAttribute('x') ?? '0', y: t.getAttribute('y') ?? '0' }));
+    if (this.drawnDeg !== null) this.turnDial(this.drawnDeg);
+  }
+
   private render(): void {
     const s = this.last;
     const el = this.el;
     const h = el.heading.dataset;
     const shown = this.shown();
-    this.targetDeg = shown?.deg ?? null;
+    const inView = shown && s ? this.inView(shown, s) : null;
+    // The dial turns by the number shown, so the value under the pointer is the digits'.
+    this.targetDeg = inView?.deg ?? null;
+    if (inView) this.dialNorth = inView.north;
     h.trueHeading = this.stale || !s ? '' : fmt(s.headingDeg);
     h.magneticHeading = this.stale || !s ? '' : fmt(s.magneticHeadingDeg);
     h.declination = s ? fmt(s.declinationDeg) : '';
     h.source = shown === null || !s ? 'none' : s.source;
     h.accuracy = shown === null || !s || s.accuracyDeg === null ? '' : fmt(s.accuracyDeg, 1);
     h.fused = String(shown !== null && !!s?.fused);
-    const inView = shown && s ? this.inView(shown, s) : null;
-    el.digits.textContent = inView === null ? '---' : formatAngle(inView.deg, this.view.unit);
+    const digits = inView === null ? '---' : formatAngle(inView.deg, this.view.unit);
+    el.digits.textContent = digits;
     h.shownNorth = inView?.north ?? '';
+    h.dialNorth = this.dialNorth ?? '';
     // The north the number is from, named beside it (T, M, G).
     el.north.textContent = inView === null ? '' : NORTH_TAG[inView.north];
     h.shown = inView === null ? '' : toUnit(inView.deg, this.view.unit).toFixed(2);
-    el.cardinal.textContent = shown === null ? '' : cardinal16(shown.deg);
+    // The cardinal point in the same north as the digits.
+    const cardinal = inView === null ? '' : cardinal16(inView.deg);
+    el.cardinal.textContent = cardinal;
     el.dial.classList.toggle('no-heading', shown === null);
     this.renderLevel(s);
     if (!s) return;
 
-    const northRef = inView?.north ?? (s.headingDeg !== null ? 'true' : 'magnetic');
+    // With no heading just now, the north the dial was last in.
+    const northRef = inView?.north ?? this.dialNorth ?? (s.declinationDeg !== null ? this.view.north : 'magnetic');
     const north = NORTH_NAME[northRef].replace(/^./, (c) => c.toUpperCase())
       + (northRef === 'grid' && this.view.convergenceDeg !== null ? ` (convergence ${signed(this.view.convergenceDeg)})` : '');
+    const pending = this.view.positionPending && s.declinationDeg === null;
     const decl = s.declinationDeg === null
-      ? 'declination unknown: no position'
+      ? (pending ? 'declination: waiting for the location' : 'declination unknown: no position')
       : `declination ${signed(s.declinationDeg)}${s.declinationSource === 'manual' ? ' (set by hand)' : ''}`;
     const parts = [north, decl];
-    if (shown !== null) parts.push(s.accuracyDeg === null ? 'accuracy not given by the phone' : `±${Math.max(1, Math.round(s.accuracyDeg))}°`);
+    // The ± is in the header; said here only when the phone gives none.
+    if (shown !== null && s.accuracyDeg === null) parts.push('accuracy not given by the phone');
     if (s.source === 'magnetometer') parts.push(`calibration ${s.calibration}`);
     else if (shown !== null && s.source !== 'gnss') parts.push(s.fused ? 'the phone\'s compass, checked against the gyroscope' : 'the phone\'s compass as it comes (no gyroscope)');
     if (s.declinationSource === 'wmm' && s.modelValidUntil) parts.push(`${s.modelName} until ${s.modelValidUntil.slice(0, 10)}`);
     if (this.view.correctionNote) parts.push(this.view.correctionNote);
-    if (this.view.north !== northRef) parts.push(this.view.north === 'grid' ? 'grid north needs a position inside UTM (80°S–84°N)' : `${NORTH_NAME[this.view.north]} needs a position`);
+    // The chosen north cannot be shown here (not: there is no heading just now).
+    const known = this.view.north === 'magnetic' ? s.declinationDeg !== null || s.headingDeg === null
+      : s.declinationDeg !== null && (this.view.north === 'true' || this.view.convergenceDeg !== null);
+    if (!known && !pending) parts.push(this.view.north === 'grid' && s.declinationDeg !== null ? 'grid north needs a position inside UTM (80°S–84°N)' : `${NORTH_NAME[this.view.north]} needs a position`);
     const details = parts.join(' · ');
     if (details !== this.detailsText) {
       // One unbreakable span per fact, so a narrow screen wraps between them, never inside a date.
@@ -211,17 +253,24 @@ export class RoseView {
     }
 
     const warn: string[] = [];
+    let warnKey = '';
     if (s.noHeadingReason === 'os-uncalibrated') warn.push('The phone’s compass needs calibrating: wave it in a figure eight.');
     else if (s.noHeadingReason === 'vertical-axis') warn.push('Tilt the phone a little: straight up or down has no heading.');
-    if (s.noHeadingReason === 'disturbed-field') warn.push(`No heading: ${interferenceWhy(s)} Move away from metal, magnets and electronics; if it stays, calibrate (◎).`);
-    else if (shown !== null && s.disturbed) warn.push(`Magnetic interference: ${interferenceWhy(s)} Move away from metal, magnets and electronics.`);
-    if (shown !== null && s.accuracyDeg !== null && s.accuracyDeg > 15 && !s.disturbed) warn.push(`Low accuracy (±${Math.round(s.accuracyDeg)}°).`);
+    if (s.noHeadingReason === 'disturbed-field') { warnKey = 'no-heading-disturbed'; warn.push(`No heading: ${interferenceWhy(s)} Move away from metal, magnets and electronics; if it stays, calibrate.`); }
+    else if (shown !== null && s.disturbed) { warnKey = 'disturbed'; warn.push(`Magnetic interference: ${interferenceWhy(s)} Move away from metal, magnets and electronics.`); }
+    if (shown !== null && s.accuracyDeg !== null && s.accuracyDeg > 15 && !s.disturbed) {
+      warn.push(`Low accuracy (±${Math.round(s.accuracyDeg)}°): ${s.source === 'magnetometer' && s.calibration !== 'good' ? 'calibrate (Calibrate, below), ' : 'wave the phone in a figure eight, '}away from metal and electronics.`);
+    }
     if (s.modelOutOfRange && s.declinationSource === 'wmm') warn.push(`The magnetic model ${s.modelName ?? ''} does not cover today: update the app.`);
-    el.warnings.textContent = warn.join(' ');
+    const warnings = warn.join(' ');
+    if (el.warnings.textContent !== warnings) el.warnings.textContent = warnings;
 
     this.renderBearing(s, shown);
     this.renderMarks();
-    this.speak(shown, north);
+    const spokenNorth = NORTH_NAME[northRef];
+    const reading = inView === null ? NO_HEADING : `${Math.round(toUnit(inView.deg, this.view.unit)) % ANGLE_UNITS[this.view.unit].perTurn} ${SPOKEN_UNIT[this.view.unit]}, ${cardinal}, ${spokenNorth}`;
+    this.announcer.setReading(reading, inView !== null, performance.now());
+    this.announcer.setLine('warning', warnKey, warnings);
   }
 
   /** The bubble of a level, while the phone is near flat: it floats to the high side. */
@@ -238,16 +287,18 @@ export class RoseView {
     this.el.level.classList.toggle('level-ok', s.tiltDeg < 1);
   }
 
-  /** Marks turn with the dial: their bearing from the dial's north (true, or magnetic without a position). */
-  private renderMarks(): void {
+  /** A true (or magnetic) bearing as an angle on the dial: in the dial's north; null when it cannot be put there. */
+  private onDial(b: LockedBearing): number | null {
     const s = this.last;
-    const onDial = (deg: number | null): number | null => {
-      if (deg === null || !s) return null;
-      if (s.headingDeg !== null) return deg;
-      return s.declinationDeg === null ? null : deg - s.declinationDeg;
-    };
+    if (!s || this.dialNorth === null) return null;
+    const v = this.inView(b, s);
+    return v.north === this.dialNorth ? v.deg : null;
+  }
+
+  /** Marks turn with the dial, each at its bearing in the dial's north. */
+  private renderMarks(): void {
     const place = (mark: SVGElement, deg: number | null) => {
-      const d = onDial(deg);
+      const d = deg === null ? null : this.onDial({ deg, north: 'true' });
       mark.setAttribute('visibility', d === null ? 'hidden' : 'visible');
       if (d !== null) mark.setAttribute('transform', `rotate(${d.toFixed(2)})`);
     };
@@ -260,9 +311,10 @@ export class RoseView {
     const el = this.el;
     const lock = this.locked;
     el.bearing.hidden = lock === null;
-    el.bearingMark.setAttribute('visibility', lock ? 'visible' : 'hidden');
-    if (!lock) { delete el.bearing.dataset.bearing; delete el.bearing.dataset.offBy; return; }
-    el.bearingMark.setAttribute('transform', `rotate(${lock.deg.toFixed(2)})`);
+    const at = lock ? this.onDial(lock) : null;
+    el.bearingMark.setAttribute('visibility', at === null ? 'hidden' : 'visible');
+    if (!lock) { delete el.bearing.dataset.bearing; delete el.bearing.dataset.offBy; this.announcer.setLine('turn', '', ''); return; }
+    if (at !== null) el.bearingMark.setAttribute('transform', `rotate(${at.toFixed(2)})`);
     el.bearing.dataset.bearing = fmt(lock.deg);
     // A lock taken in one north, read in the other: convert through the declination.
     let now = shown;
@@ -273,37 +325,36 @@ export class RoseView {
     if (!now || now.north !== lock.north) {
       el.bearing.dataset.offBy = '';
       el.bearing.textContent = said;
+      this.announcer.setLine('turn', '', '');
       return;
     }
     const off = wrap180(lock.deg - now.deg);
     el.bearing.dataset.offBy = off.toFixed(2);
-    const n = Math.round(Math.abs(off));
-    el.bearing.textContent = `${said} · ${n === 0 ? 'on course' : `turn ${formatTurn(off, this.view.unit)} ${off > 0 ? 'right' : 'left'}`}`;
-  }
-
-  /** aria-live at a calm rate: at most every 3 s, and only when what would be said changed. */
-  private speak(shown: LockedBearing | null, north: string): void {
-    const now = performance.now();
-    if (now - this.lastSpokenMs < 3000) return;
-    const text = shown === null ? 'No heading' : `${(Math.round(shown.deg / 5) * 5) % 360} degrees, ${cardinal16(shown.deg)}, ${north.toLowerCase()}`;
-    if (text === this.lastSpokenText) return;
-    this.lastSpokenMs = now;
-    this.lastSpokenText = text;
-    this.el.spoken.textContent = text;
+    const onCourse = Math.round(Math.abs(off)) === 0;
+    const text = `${said} · ${onCourse ? 'on course' : `turn ${formatTurn(off, this.view.unit)} ${off > 0 ? 'right' : 'left'}`}`;
+    el.bearing.textContent = text;
+    this.announcer.setLine('turn', onCourse ? 'on course' : off > 0 ? 'right' : 'left', text);
   }
 
   /** On every animation frame: turns the dial towards the target the short way. */
   frame(dtMs: number): void {
     if (this.targetDeg === null) return;
     if (this.drawnDeg === null || this.reducedMotion) {
+      if (this.drawnDeg === this.targetDeg) return;
       this.drawnDeg = this.targetDeg;
     } else {
       const d = wrap180(this.targetDeg - this.drawnDeg);
       if (Math.abs(d) < 0.01) return;
       this.drawnDeg += d * Math.min(1, dtMs / 80);
     }
-    // The dial turns against the heading so that its N points at north.
-    this.el.dial.setAttribute('transform', `rotate(${(-this.drawnDeg).toFixed(2)})`);
+    this.turnDial(this.drawnDeg);
+  }
+
+  /** The dial turns against the heading so that its N points at north; its letters and numbers turn back, to stay upright. */
+  private turnDial(deg: number): void {
+    const d = deg.toFixed(2);
+    this.el.dial.setAttribute('transform', `rotate(${(-deg).toFixed(2)})`);
+    for (const u of this.upright) u.el.setAttribute('transform', `rotate(${d} ${u.x} ${u.y})`);
   }
 }
 

@@ -33,7 +33,12 @@ export class CalibrationController {
       this.dialog.showModal();
     });
     this.dialog.addEventListener('close', () => client.send({ type: 'guided', on: false }));
-    byId<HTMLButtonElement>('calibration-reset').addEventListener('click', () => this.reset());
+    // Reset forgets a calibration that may have taken minutes of turning: it asks first.
+    const ask = byId<HTMLElement>('calibration-reset-ask');
+    byId<HTMLButtonElement>('calibration-reset').addEventListener('click', () => { ask.hidden = false; byId<HTMLButtonElement>('calibration-reset-cancel').focus(); });
+    byId<HTMLButtonElement>('calibration-reset-cancel').addEventListener('click', () => { ask.hidden = true; });
+    byId<HTMLButtonElement>('calibration-reset-confirm').addEventListener('click', () => { ask.hidden = true; this.reset(); });
+    this.dialog.addEventListener('close', () => { ask.hidden = true; });
     byId<HTMLButtonElement>('calibration-export').addEventListener('click', () => this.export());
     const input = byId<HTMLInputElement>('calibration-import');
     byId<HTMLButtonElement>('calibration-import-button').addEventListener('click', () => input.click());

@@ -2,14 +2,19 @@
  * Navigation: a destination (typed, pasted or from a link) with bearing, distance, how far to turn
  * and arrival; a bearing to follow; the unit and north numbers are shown in; the sun and the moon
  * on the dial; the sun check and its kept correction. What only these screens need (the geodesic,
- * the grid, the place reader, the QR code, the ephemeris) is loaded when first used.
+ * the grid, the place reader, the QR code, the ephemeris) is loaded when first used. A link's
+ * unit and north hold for that visit only, unless the user keeps them.
  */
 import type { DrawState } from '../../protocol/messages';
-import { buildNavLink, parseNavLink } from '../../nav/link';
+import { buildNavLink, followNorth, parseNavLink } from '../../nav/link';
+import { cleanName, parseTypedNumber } from '../../nav/typed';
 import { checkAgainstSun, type SightingAxis } from '../../nav/sun-check';
 import { wrap180 } from '../../core/angles';
-import { ANGLE_UNITS, type NorthReference, NORTH_NAME, backBearingDeg, formatDistance, formatSignedDeg as signed, formatTurn, fromNorth, fromUnit, isAngleUnit, isNorthReference } from '../../nav/units';
-import { type LockedBearing, type RoseView, buildLabels } from '../../ui/rose';
+import { MAX_CORRECTION_DEG } from '../../nav/sun-correction';
+import { ANGLE_UNITS, type AngleUnit, type NorthReference, NORTH_NAME, backBearingDeg, formatDistance, formatSignedDeg as signed, formatTurn, fromNorth, fromUnit, isAngleUnit, isNorthReference } from '../../nav/units';
+import { type LockedBearing, type RoseView } from '../../ui/rose';
+import { setFieldError } from '../../ui/field-error';
+import { withName } from '../../ui/bidi';
 import { byId } from '../dom';
 import { type Destination, type NavPrefs, loadNavPrefs, saveNavPrefs, withRecent } from '../nav-store';
 import type { StatusBoard } from '../status-board';
@@ -25,6 +30,14 @@ const MIN_ARRIVAL_M = 10;
 const SKY_EVERY_MS = 30_000;
 /** The headings a sighting averages: the second before the tap. */
 const SIGHTING_WINDOW_MS = 1000;
+/** Within this of the destination's bearing the line says "ahead" rather than a turn. */
+const AHEAD_DEG = 2.5;
+
+/** "59.32930° N, 18.06860° E": a place as it was read. */
+const latLon = (lat: number, lon: number) => `${Math.abs(lat).toFixed(5)}° ${lat < 0 ? 'S' : 'N'}, ${Math.abs(lon).toFixed(5)}° ${lon < 0 ? 'W' : 'E'}`;
+const UNIT_WORDS: Record<AngleUnit, string> = { deg: 'degrees', 'mil-nato': 'mils', 'mil-6000': 'mils', 'mil-6300': 'streck', grad: 'gon' };
+/** A unit named where the kind of mil matters: "mils (6400)". */
+const unitName = (u: AngleUnit) => (u.startsWith('mil-') ? `${UNIT_WORDS[u]} (${ANGLE_UNITS[u].perTurn})` : UNIT_WORDS[u]);
 
 const ago = (ms: number) => {
   const min = Math.round(ms / 60_000);
@@ -39,6 +52,8 @@ export interface NavigationHooks {
 export class NavigationController {
   private readonly storage = browserStorage();
   private prefs: NavPrefs;
+  /** A link's unit and north, for this visit only (until the user keeps them or chooses others). */
+  private visit: { unit: AngleUnit | null; north: NorthReference | null } = { unit: null, north: null };
   private lazy: Lazy | null = null;
   private lazyLoading: Promise<Lazy> | null = null;
   private sky: Sky | null = null;
@@ -48,13 +63,17 @@ export class NavigationController {
   private lastSighting: { offsetDeg: number; uncertaintyDeg: number } | null = null;
   /** A bearing to follow whose north is not known yet (see followBearing). */
   private pendingFollow: { deg: number; north: NorthReference } | null = null;
+  private lineKey = '';
   private readonly el = {
-    dialog: byId<HTMLDialogElement>('navigate'), place: byId<HTMLInputElement>('place'), name: byId<HTMLInputElement>('place-name'),
-    error: byId<HTMLElement>('place-error'), now: byId<HTMLElement>('destination-now'), clear: byId<HTMLButtonElement>('clear-destination'),
-    shareBox: byId<HTMLElement>('share-box'), share: byId<HTMLButtonElement>('share-link'), copy: byId<HTMLButtonElement>('copy-link'),
+    dialog: byId<HTMLDialogElement>('navigate'), form: byId<HTMLFormElement>('place-form'), place: byId<HTMLInputElement>('place'), name: byId<HTMLInputElement>('place-name'),
+    error: byId<HTMLElement>('place-error'), decoded: byId<HTMLElement>('place-decoded'), now: byId<HTMLElement>('destination-now'), clear: byId<HTMLButtonElement>('clear-destination'),
+    shareBox: byId<HTMLElement>('share-box'), share: byId<HTMLButtonElement>('share-link'), copy: byId<HTMLButtonElement>('copy-link'), shareNote: byId<HTMLElement>('share-note'),
     qr: byId<HTMLCanvasElement>('qr'), linkText: byId<HTMLElement>('link-text'), recentBox: byId<HTMLElement>('recent-box'), recent: byId<HTMLElement>('recent'),
     unit: byId<HTMLSelectElement>('unit'), north: byId<HTMLSelectElement>('north'), showSky: byId<HTMLInputElement>('show-sky'),
-    follow: byId<HTMLInputElement>('follow'), line: byId<HTMLElement>('destination'), labels: byId<SVGGElement>('labels'),
+    linkChoice: byId<HTMLElement>('link-choice'), linkChoiceText: byId<HTMLElement>('link-choice-text'),
+    followDialog: byId<HTMLDialogElement>('follow-dialog'), followForm: byId<HTMLFormElement>('follow-form'), follow: byId<HTMLInputElement>('follow'),
+    followLabel: byId<HTMLElement>('follow-label'), followError: byId<HTMLElement>('follow-error'),
+    line: byId<HTMLElement>('destination'), refused: byId<HTMLElement>('link-refused'), refusedText: byId<HTMLElement>('link-refused-text'),
     sunDialog: byId<HTMLDialogElement>('sun-check'), sunNow: byId<HTMLElement>('sun-now'), sunResult: byId<HTMLElement>('sun-result'),
     keep: byId<HTMLButtonElement>('keep-correction'), drop: byId<HTMLButtonElement>('drop-correction'), correctionNow: byId<HTMLElement>('correction-now'),
   };
@@ -64,14 +83,16 @@ export class NavigationController {
     this.prefs = loaded.prefs;
     if (loaded.problem) board.say('storage', loaded.problem);
     this.wire();
-    this.applyView();
-    buildLabels(this.el.labels, this.prefs.unit);
     this.openLink(location.hash || location.search);
     window.addEventListener('hashchange', () => this.openLink(location.hash));
-    if (this.prefs.destination || this.prefs.north === 'grid') void this.loadLazy();
+    if (this.prefs.destination || this.north() === 'grid') void this.loadLazy();
     if (this.prefs.showSky) void this.loadSky();
     position.listen(() => this.refresh());
+    this.applyView();
   }
+
+  private unit(): AngleUnit { return this.visit.unit ?? this.prefs.unit; }
+  private north(): NorthReference { return this.visit.north ?? this.prefs.north; }
 
   /** Each state from the worker. */
   show(st: DrawState): void {
@@ -126,23 +147,39 @@ export class NavigationController {
   private applyView(): void {
     const c = this.prefs.correction;
     this.rose.setView({
-      unit: this.prefs.unit, north: this.prefs.north, convergenceDeg: this.convergenceDeg(),
+      unit: this.unit(), north: this.north(), convergenceDeg: this.convergenceDeg(),
       correctionDeg: c?.offsetDeg ?? 0,
       correctionNote: c ? `sun-corrected ${signed(c.offsetDeg)} ±${c.uncertaintyDeg.toFixed(1)}° (${ago(Date.now() - c.takenMs)})` : null,
+      positionPending: this.position.waiting(),
     });
   }
 
   /** A true bearing as the user reads it now: "123° T", "2187 mil G". */
   private fmt(trueDeg: number): string { return this.rose.formatted({ deg: trueDeg, north: 'true' }); }
 
+  /** The destination line, rebuilt only when its words change; its kind (turn left, ahead, arrived) announced when that changes. */
+  private setLine(key: string, name: string, before: string, after: string): void {
+    const line = this.el.line;
+    const text = `${before}${name}${after}`;
+    if (line.textContent !== text) line.replaceChildren(...withName(before, name, after));
+    if (key !== this.lineKey) {
+      this.lineKey = key;
+      this.rose.announcer.setLine('destination', key === 'waiting' ? '' : key, text);
+    }
+  }
+
   private refresh(): void {
     if (this.pendingFollow) this.followBearing(this.pendingFollow.deg, this.pendingFollow.north);
     this.applyView();
     const here = this.here(), d = this.prefs.destination;
     let destinationDeg: number | null = null;
-    if (!d) { this.el.line.hidden = true; } else if (!here) {
+    const name = d?.name ?? 'the destination';
+    if (!d) {
+      this.el.line.hidden = true;
+      if (this.lineKey !== '') { this.lineKey = ''; this.rose.announcer.setLine('destination', '', ''); }
+    } else if (!here) {
       this.el.line.hidden = false;
-      this.el.line.textContent = `To ${d.name ?? 'the destination'}: waiting for your position…`;
+      this.setLine('waiting', name, 'To ', ': waiting for your position…');
     } else if (this.lazy) {
       const leg = this.lazy.geodesicLeg(here.latDeg, here.lonDeg, d.latDeg, d.lonDeg);
       destinationDeg = leg.initialBearingDeg;
@@ -154,23 +191,23 @@ export class NavigationController {
       line.dataset.arrived = String(arrived);
       line.dataset.distanceM = leg.distanceM.toFixed(1);
       line.dataset.bearingDeg = leg.initialBearingDeg.toFixed(2);
-      const name = d.name ?? 'the destination';
       if (arrived) {
-        line.textContent = `Arrived at ${name} (within ${Math.round(radiusM!)} m)`;
+        this.setLine('arrived', name, 'Arrived at ', ` (within ${Math.round(radiusM!)} m)`);
       } else {
         const shown = this.rose.shown();
         const st = this.rose.state();
-        let turn = '';
+        let turn = '', key = 'no-heading';
         if (shown && st) {
           const nowTrue = shown.north === 'true' ? shown.deg : st.declinationDeg === null ? null : shown.deg + st.declinationDeg;
           if (nowTrue !== null) {
             const off = wrap180(leg.initialBearingDeg - nowTrue);
             line.dataset.turnDeg = off.toFixed(2);
-            turn = Math.abs(off) < 2.5 ? ' · ahead' : ` · turn ${formatTurn(off, this.prefs.unit)} ${off > 0 ? 'right' : 'left'}`;
+            key = Math.abs(off) < AHEAD_DEG ? 'ahead' : off > 0 ? 'right' : 'left';
+            turn = key === 'ahead' ? ' · ahead' : ` · turn ${formatTurn(off, this.unit())} ${key}`;
           }
         }
         const from = this.position.position?.source === 'manual' ? ' (from the position entered by hand)' : '';
-        line.textContent = `To ${name}: ${formatDistance(leg.distanceM)} at ${this.fmt(leg.initialBearingDeg)}${turn} · back ${this.fmt(backBearingDeg(leg.initialBearingDeg))}${from}`;
+        this.setLine(key, name, 'To ', `: ${formatDistance(leg.distanceM)} at ${this.fmt(leg.initialBearingDeg)}${turn} · back ${this.fmt(backBearingDeg(leg.initialBearingDeg))}${from}`);
       }
     }
     // The sky, refreshed every half minute while shown.
@@ -187,20 +224,43 @@ export class NavigationController {
     if (d) this.prefs.recent = withRecent(this.prefs.recent, d);
     this.save();
     if (d) void this.loadLazy();
+    this.showRefused(null);
     void this.renderDialog();
     this.refresh();
+  }
+
+  /** A refused link is said where the destination would be, until the user has read it. */
+  private showRefused(message: string | null): void {
+    this.el.refused.hidden = message === null;
+    this.el.refusedText.textContent = message ?? '';
+    if (message) this.rose.announcer.setLine('link', message, message);
   }
 
   /** A link's destination and bearing; a bad link changes nothing and says why. */
   private openLink(text: string): void {
     const r = parseNavLink(text);
-    if (!r.ok) { this.board.say('app', r.message); return; }
+    if (!r.ok) { this.showRefused(r.message); return; }
     if (!r.link) return;
     const l = r.link;
-    if (l.north) { this.prefs.north = l.north; this.el.north.value = l.north; }
+    // The link's unit and north for this visit; the saved choice stays for the next.
+    this.visit = { unit: l.unit, north: l.north };
+    this.syncSelects();
+    if (l.north === 'grid') void this.loadLazy();
     if (l.to) this.setDestination({ latDeg: l.to.latDeg, lonDeg: l.to.lonDeg, name: l.name });
-    if (l.followDeg !== null) this.followBearing(l.followDeg, l.north ?? 'true');
-    this.board.say('app', null);
+    else this.showRefused(null);
+    if (l.followDeg !== null) this.followBearing(l.followDeg, followNorth(l));
+    this.applyView();
+  }
+
+  /** The settings' selects show what is in use, and say when it is the link's, for this visit. */
+  private syncSelects(): void {
+    const el = this.el;
+    el.unit.value = this.unit();
+    el.north.value = this.north();
+    const from = [this.visit.north && NORTH_NAME[this.visit.north], this.visit.unit && unitName(this.visit.unit)].filter(Boolean);
+    const differs = (this.visit.north !== null && this.visit.north !== this.prefs.north) || (this.visit.unit !== null && this.visit.unit !== this.prefs.unit);
+    el.linkChoice.hidden = !differs;
+    el.linkChoiceText.textContent = differs ? `${from.join(' and ').replace(/^./, (c) => c.toUpperCase())}: from the link you opened, for this visit only.` : '';
   }
 
   /**
@@ -221,7 +281,6 @@ export class NavigationController {
     return true;
   }
 
-
   private sharedLink(): string | null {
     const d = this.prefs.destination;
     if (!d) return null;
@@ -234,13 +293,13 @@ export class NavigationController {
     const d = this.prefs.destination;
     this.el.clear.hidden = !d;
     this.el.shareBox.hidden = !d;
-    this.el.now.textContent = d ? `Destination: ${d.name ? `${d.name}, ` : ''}${d.latDeg.toFixed(5)}°, ${d.lonDeg.toFixed(5)}°` : 'No destination.';
+    this.el.now.replaceChildren(...(d ? withName('Destination: ', d.name ?? 'unnamed', ` · ${latLon(d.latDeg, d.lonDeg)}`) : [document.createTextNode('No destination.')]));
     this.el.recentBox.hidden = this.prefs.recent.length === 0;
     this.el.recent.replaceChildren(...this.prefs.recent.map((r) => {
       const b = document.createElement('button');
       b.type = 'button';
       b.className = 'secondary';
-      b.textContent = `${r.name ?? 'Unnamed'} · ${r.latDeg.toFixed(4)}, ${r.lonDeg.toFixed(4)}`;
+      b.append(...withName('', r.name ?? 'Unnamed', ` · ${r.latDeg.toFixed(4)}, ${r.lonDeg.toFixed(4)}`));
       b.addEventListener('click', () => { this.setDestination(r); this.el.dialog.close(); });
       return b;
     }));
@@ -249,30 +308,50 @@ export class NavigationController {
     if (link) {
       this.el.linkText.textContent = link;
       const lazy = await this.loadLazy();
-      lazy.qrCode(link).toCanvas(this.el.qr);
+      // One canvas pixel per module, four modules of quiet zone; CSS draws it large enough to scan.
+      lazy.qrCode(link).toCanvas(this.el.qr, { pad: 4 });
     }
+  }
+
+  /** What the place box holds, read: shown under it as it is typed, so what is used is seen first. */
+  private decodePlace(): ReturnType<Lazy['parsePlace']> | null {
+    const el = this.el;
+    if (!this.lazy || el.place.value.trim() === '') { el.decoded.textContent = ''; return null; }
+    const r = this.lazy.parsePlace(el.place.value);
+    if (!r.ok) { el.decoded.textContent = ''; return r; }
+    const here = this.here();
+    const far = here ? ` · ${formatDistance(this.lazy.geodesicLeg(here.latDeg, here.lonDeg, r.place.latDeg, r.place.lonDeg).distanceM)}` : '';
+    const name = el.name.value.trim() || r.place.name;
+    const read = `${latLon(r.place.latDeg, r.place.lonDeg)}${far}`, how = ` (${r.place.how})`;
+    el.decoded.replaceChildren(...(name ? withName(`${read} · `, name, how) : [document.createTextNode(read + how)]));
+    return r;
   }
 
   private wire(): void {
     const el = this.el;
-    el.unit.value = this.prefs.unit;
-    el.north.value = this.prefs.north;
+    this.syncSelects();
     el.showSky.checked = this.prefs.showSky;
     byId<HTMLButtonElement>('open-navigate').addEventListener('click', () => {
-      el.error.textContent = '';
+      setFieldError(el.place, el.error, null);
+      el.shareNote.textContent = '';
       void this.renderDialog();
       el.dialog.showModal();
-      void this.loadLazy();
+      void this.loadLazy().then(() => this.decodePlace());
     });
-    byId<HTMLButtonElement>('go').addEventListener('click', async () => {
-      const lazy = await this.loadLazy();
-      const r = lazy.parsePlace(el.place.value);
-      if (!r.ok) { el.error.textContent = r.message; return; }
-      el.error.textContent = '';
-      const name = el.name.value.trim() || r.place.name;
-      this.setDestination({ latDeg: r.place.latDeg, lonDeg: r.place.lonDeg, name: name ? name.slice(0, 80) : null });
+    el.place.addEventListener('input', () => { setFieldError(el.place, el.error, null); this.decodePlace(); });
+    el.name.addEventListener('input', () => this.decodePlace());
+    // Enter in either box (the keyboard's Go) is "Go there".
+    el.form.addEventListener('submit', async (e) => {
+      e.preventDefault();
+      await this.loadLazy();
+      const r = this.decodePlace() ?? { ok: false as const, message: `Enter a place: ${this.lazy!.PLACE_FORMATS}.` };
+      if (!r.ok) { setFieldError(el.place, el.error, r.message); el.place.focus(); return; }
+      setFieldError(el.place, el.error, null);
+      const name = cleanName(el.name.value) ?? r.place.name;
+      this.setDestination({ latDeg: r.place.latDeg, lonDeg: r.place.lonDeg, name });
       el.place.value = '';
       el.name.value = '';
+      el.decoded.textContent = '';
       el.dialog.close();
     });
     el.clear.addEventListener('click', () => this.setDestination(null));
@@ -280,41 +359,59 @@ export class NavigationController {
       const url = this.sharedLink();
       if (!url) return;
       try { await navigator.share({ url, title: this.prefs.destination?.name ?? 'A destination for the compass' }); } catch (e) {
-        if ((e as Error).name !== 'AbortError') el.error.textContent = 'Sharing failed; copy the link instead.';
+        if ((e as Error).name !== 'AbortError') el.shareNote.textContent = 'Sharing failed; copy the link instead.';
       }
     });
     el.copy.addEventListener('click', async () => {
       const url = this.sharedLink();
       if (!url) return;
-      try { await navigator.clipboard.writeText(url); el.error.textContent = 'Link copied.'; } catch { el.error.textContent = 'Copying is not allowed here: select the link below and copy it.'; }
+      try { await navigator.clipboard.writeText(url); el.shareNote.textContent = 'Link copied.'; } catch { el.shareNote.textContent = 'Copying is not allowed here: select the link below and copy it.'; }
     });
+    byId<HTMLButtonElement>('link-refused-ok').addEventListener('click', () => this.showRefused(null));
     el.unit.addEventListener('change', () => {
       if (!isAngleUnit(el.unit.value)) return;
       this.prefs.unit = el.unit.value;
-      buildLabels(el.labels, this.prefs.unit);
-      this.save();
-      this.refresh();
+      this.visit.unit = null;
+      this.chosen();
     });
     el.north.addEventListener('change', () => {
       if (!isNorthReference(el.north.value)) return;
       this.prefs.north = el.north.value;
-      this.save();
+      this.visit.north = null;
       if (this.prefs.north === 'grid') void this.loadLazy();
-      this.refresh();
+      this.chosen();
+    });
+    byId<HTMLButtonElement>('keep-link-choice').addEventListener('click', () => {
+      this.prefs.unit = this.unit();
+      this.prefs.north = this.north();
+      this.visit = { unit: null, north: null };
+      this.chosen();
     });
     el.showSky.addEventListener('change', () => {
       this.prefs.showSky = el.showSky.checked;
       this.save();
       if (this.prefs.showSky) void this.loadSky(); else this.refresh();
     });
-    byId<HTMLButtonElement>('follow-go').addEventListener('click', () => {
-      const v = Number(el.follow.value.trim().replace(',', '.'));
-      const turn = ANGLE_UNITS[this.prefs.unit].perTurn;
-      if (el.follow.value.trim() === '' || !Number.isFinite(v) || v < 0 || v >= turn) {
-        el.error.textContent = `A bearing is a number from 0 to ${turn} in ${this.prefs.unit === 'deg' ? 'degrees' : 'the unit chosen below'}.`;
+    byId<HTMLButtonElement>('open-follow').addEventListener('click', () => {
+      const turn = ANGLE_UNITS[this.unit()].perTurn;
+      el.followLabel.textContent = `Bearing in ${unitName(this.unit())} from ${NORTH_NAME[this.north()]} (0 to ${turn})`;
+      el.follow.placeholder = this.unit() === 'deg' ? '245' : String(Math.round((245 * turn) / 360));
+      setFieldError(el.follow, el.followError, null);
+      el.followDialog.showModal();
+    });
+    el.follow.addEventListener('input', () => setFieldError(el.follow, el.followError, null));
+    // Enter (the keyboard's Go) is "Follow it".
+    el.followForm.addEventListener('submit', (e) => {
+      e.preventDefault();
+      const turn = ANGLE_UNITS[this.unit()].perTurn;
+      const v = parseTypedNumber(el.follow.value, 0, turn);
+      if (v === null) {
+        setFieldError(el.follow, el.followError, `A bearing is a number from 0 to ${turn} ${UNIT_WORDS[this.unit()]} (${turn} is north, as 0 is).`);
+        el.follow.focus();
         return;
       }
-      if (this.followBearing(fromUnit(v, this.prefs.unit), this.prefs.north)) el.dialog.close();
+      if (this.followBearing(fromUnit(v, this.unit()), this.north())) { el.follow.value = ''; el.followDialog.close(); }
+      else setFieldError(el.follow, el.followError, `A bearing from ${NORTH_NAME[this.north()]} needs ${this.north() === 'grid' ? 'a position inside UTM' : 'the declination, from a position'}: it is followed once there is one.`);
     });
     byId<HTMLButtonElement>('open-sun-check').addEventListener('click', () => { el.dialog.close(); void this.openSunCheck(); });
     byId<HTMLButtonElement>('sight').addEventListener('click', () => void this.sight());
@@ -333,6 +430,13 @@ export class NavigationController {
       this.applyView();
       this.renderCorrection();
     });
+  }
+
+  /** The user chose a unit or a north (or kept the link's): saved for later visits. */
+  private chosen(): void {
+    this.save();
+    this.syncSelects();
+    this.refresh();
   }
 
   private camera: MediaStream | null = null;
@@ -405,6 +509,8 @@ export class NavigationController {
     const off = -r.offsetDeg;
     const within = Math.abs(off) <= r.uncertaintyDeg;
     el.sunResult.textContent = `The compass reads ${Math.abs(off).toFixed(1)}° ${off > 0 ? 'east' : 'west'} of the sun ± ${r.uncertaintyDeg.toFixed(1)}° (${axis === 'camera' ? 'through the camera' : 'by the top edge'})${within ? ': within the sighting\'s uncertainty, so no correction is needed.' : '.'}`;
-    el.keep.hidden = false;
+    // Beyond what a correction may be (nav/sun-correction.ts), the compass needs calibrating: nothing to keep.
+    el.keep.hidden = Math.abs(r.offsetDeg) > MAX_CORRECTION_DEG || !(r.uncertaintyDeg > 0);
+    if (el.keep.hidden) el.sunResult.textContent += ` That is more than a correction should cover (±${MAX_CORRECTION_DEG}°): calibrate the compass.`;
   }
 }

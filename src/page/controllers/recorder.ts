@@ -106,6 +106,7 @@ export class RecorderController {
   private save(): void {
     if (!this.finishedBlob || !this.finishedHeader) return;
     saveFile(this.finishedBlob, fileName(this.finishedHeader));
+    byId<HTMLElement>('record-summary').textContent = `Saved as ${fileName(this.finishedHeader)} (${megabytes(this.finishedBlob.size)}). You can close this now.`;
     // Saved: the chunks are no longer needed (the file is in memory until the dialog closes).
     void discard(this.finishedHeader, this.store).catch(() => {});
   }

@@ -6,10 +6,12 @@
 
 /** The reading is said at most this often while it changes. */
 export const READING_EVERY_MS = 3000;
+export const NO_HEADING = 'No heading';
 
 export class Announcer {
   private lastReadingMs = -Infinity;
-  private reading = '';
+  /** Until the first state, there is no heading: a line said before it is said after these words. */
+  private reading = NO_HEADING;
   private said = '';
   private readonly topics = new Map<string, string>();
   private event: string | null = null;
@@ -23,7 +25,7 @@ export class Announcer {
    * drawn heading, nor a heading over none).
    */
   setReading(text: string, hasHeading: boolean, nowMs: number): void {
-    const had = this.reading !== '' && this.reading !== NO_HEADING;
+    const had = this.reading !== NO_HEADING;
     this.reading = text;
     if (text === this.currentReading()) return;
     const urgent = had !== hasHeading;
@@ -65,4 +67,3 @@ export class Announcer {
   }
 }
 
-export const NO_HEADING = 'No heading';

@@ -1,8 +1,9 @@
 /**
  * The status line: one message per topic, shown most important first, so that a later message
- * about storage never hides the one saying the sensors are refused.
+ * about storage never hides the one saying the sensors are refused. "settings" is what was found
+ * wrong in the kept settings on load: said once, and not cleared by a later save going well.
  */
-export const STATUS_TOPICS = ['sensor', 'position', 'calibration', 'storage', 'app'] as const;
+export const STATUS_TOPICS = ['sensor', 'position', 'calibration', 'storage', 'settings', 'app'] as const;
 export type StatusTopic = (typeof STATUS_TOPICS)[number];
 
 export class StatusBoard {

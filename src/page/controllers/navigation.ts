@@ -81,7 +81,7 @@ export class NavigationController {
   constructor(private readonly rose: RoseView, private readonly position: PositionController, private readonly board: StatusBoard, private readonly hooks: NavigationHooks) {
     const loaded = loadNavPrefs(this.storage);
     this.prefs = loaded.prefs;
-    if (loaded.problem) board.say('storage', loaded.problem);
+    if (loaded.problem) board.say('settings', loaded.problem);
     this.wire();
     this.openLink(location.hash || location.search);
     window.addEventListener('hashchange', () => this.openLink(location.hash));
@@ -309,7 +309,7 @@ export class NavigationController {
       this.el.linkText.textContent = link;
       const lazy = await this.loadLazy();
       // One canvas pixel per module, four modules of quiet zone; CSS draws it large enough to scan.
-      lazy.qrCode(link).toCanvas(this.el.qr, { pad: 4 });
+      lazy.qrCode(link).toCanvas(this.el.qr, { pad: 4, on: [0, 0, 0, 255], off: [255, 255, 255, 255] });
     }
   }
 

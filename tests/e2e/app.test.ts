@@ -358,7 +358,7 @@ describe('magnetometer + accelerometer (the full path)', () => {
       await page.click('#open-settings');
       await page.fill('#declination', 'east-ish');
       await page.click('#save-declination');
-      await expect.poll(() => page.textContent('#settings-error')).toMatch(/Enter the declination/);
+      await expect.poll(() => page.textContent('#declination-error')).toMatch(/Enter the declination/);
       await page.fill('#declination', '−7,5');
       await page.click('#save-declination');
       d = await feedUntil(page, cdp, flatReadings(100), (x) => x.declination !== '');
@@ -540,6 +540,7 @@ describe('magnetometer + accelerometer (the full path)', () => {
       // Reset: forgotten, here and in storage.
       await page.click('#open-calibration');
       await page.click('#calibration-reset');
+      await page.click('#calibration-reset-confirm');
       await page.keyboard.press('Escape');
       await expect.poll(async () => (await headingData(page)).status).toMatch(/Calibration reset/);
       await page.reload();

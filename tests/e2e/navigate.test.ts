@@ -1,7 +1,7 @@
 /**
  * Navigating with the built app in headless Chromium (virtual sensors, geolocation): a destination
  * from a link, back bearings and mils, grid north, a malformed link, the sun check, the browser
- * screen; and the README's screenshots at phone size, portrait and landscape.
+ * screen. (The README's screenshots are made by `npm run screenshots`, not by a test.)
  */
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import type { PreviewServer } from 'vite';
@@ -10,7 +10,7 @@ import { nodeMagneticModel } from '../../src/cli/node-model';
 import { geodesicLeg } from '../../src/nav/geodesic';
 import { gridConvergenceDeg } from '../../src/nav/grid';
 import { skyAt } from '../../src/nav/sky';
-import { ALL_PERMISSIONS, CHROME, CHROME_ARGS, feedFor, feedUntil, flatReadings, haveChrome, headingError, near, openApp, ROOT, serveBuiltApp, uprightReadings } from '../../src/testing/browser-harness';
+import { ALL_PERMISSIONS, CHROME, CHROME_ARGS, feedFor, feedUntil, flatReadings, haveChrome, headingError, near, openApp, serveBuiltApp, uprightReadings } from '../../src/testing/browser-harness';
 
 if (process.env.CI && !haveChrome) throw new Error(`CI needs Chromium at ${CHROME} for the end-to-end tests (.ci/run installs it)`);
 
@@ -65,14 +65,17 @@ describe.skipIf(!haveChrome)('navigating in Chromium', () => {
     expect(bearing.text).toMatch(/^Bearing 250° T · back 70° T · turn \d+° (left|right)/);
     expect(await page.getAttribute('#lock', 'aria-pressed')).toBe('true');
 
-    // Mils (NATO): the heading, the bearing and the dial's numbers.
-    await page.click('#open-navigate');
+    // Mils (NATO): the heading, the bearing and the dial's numbers (in the settings).
+    await page.click('#open-settings');
     await page.selectOption('#unit', 'mil-nato');
     let s = await shown(page);
     expect(Math.abs(s.value - ((20 + decl) * 6400) / 360)).toBeLessThan(10);
     expect(s.digits).toMatch(/^\d+ mil$/);
     expect((await data(page, 'bearing')).text).toMatch(/^Bearing 4444 mil T · back 1244 mil T/);
-    expect(await page.textContent('#labels')).toContain('533');
+    // The ring's numbers at round mils (every 500), not degrees turned into mils (533, 1067…).
+    const labels = await page.$$eval('#labels text', (t) => t.map((x) => x.textContent));
+    expect(labels).toContain('500');
+    expect(labels).not.toContain('533');
 
     // Grid north: the number moves by the convergence at the position (about −1.3° in Berlin, west of zone 33's meridian).
     await page.selectOption('#unit', 'deg');
@@ -112,7 +115,10 @@ describe.skipIf(!haveChrome)('navigating in Chromium', () => {
   it('a malformed or partial link is refused with a message, and no target appears', async () => {
     for (const [path, says] of [['#to=52.5163', /not a latitude,longitude pair/], ['#to=52.5,13.4&north=up', /not true, magnetic or grid/], ['#to=95,13', /not on the Earth/]] as const) {
       const { context, page, cdp } = await openApp(browser, url, { geolocation: BERLIN, overrides: ['magnetometer', 'accelerometer'], path });
-      await feedUntil(page, cdp, flatReadings(20), (x) => says.test(x.status), 10_000);
+      await feedUntil(page, cdp, flatReadings(20), (x) => x.trueHeading !== '', 10_000);
+      // Said where the destination would be.
+      expect((await data(page, 'link-refused')).text).toMatch(says);
+      expect((await data(page, 'link-refused')).hidden).toBe(false);
       expect((await data(page, 'destination')).hidden).toBe(true);
       expect(await markDeg(page, 'destination-mark')).toBeNull();
       await context.close();
@@ -191,6 +197,7 @@ describe.skipIf(!haveChrome)('navigating in Chromium', () => {
     // A new calibration: the correction no longer holds, and the page says so.
     await page.click('#open-calibration');
     await page.click('#calibration-reset');
+    await page.click('#calibration-reset-confirm');
     await expect.poll(() => page.textContent('#status')).toMatch(/sun correction was dropped/);
     expect(await page.textContent('#details')).not.toMatch(/sun-corrected/);
     await context.close();
@@ -208,20 +215,5 @@ describe.skipIf(!haveChrome)('navigating in Chromium', () => {
     expect(text).toMatch(/Permissions: magnetometer granted/);
     expect(text).toMatch(/Raw magnetometer: exposed/);
     await context.close();
-  }, 60_000);
-
-  it('screenshots at phone size, portrait and landscape, for the README', async () => {
-    for (const [name, viewport] of [['portrait', { width: 390, height: 844 }], ['landscape', { width: 844, height: 390 }]] as const) {
-      const context = await browser.newContext({ viewport, deviceScaleFactor: 2, permissions: ['accelerometer', 'gyroscope', 'magnetometer', 'geolocation'], geolocation: BERLIN });
-      const page = await context.newPage();
-      const cdp = await context.newCDPSession(page);
-      for (const type of ['magnetometer', 'accelerometer'] as const) await cdp.send('Emulation.setSensorOverrideEnabled', { enabled: true, type });
-      await page.goto(`${url}#to=${GATE.lat},${GATE.lon}&name=Brandenburg%20Gate`);
-      await feedUntil(page, cdp, flatReadings(300), (x) => x.trueHeading !== '');
-      await page.evaluate(() => { (document.getElementById('show-sky') as HTMLInputElement).click(); });
-      await feedFor(page, cdp, flatReadings(300), 1500);
-      await page.screenshot({ path: `${ROOT}tests/e2e/screenshots/${name}.png` });
-      await context.close();
-    }
   }, 60_000);
 });

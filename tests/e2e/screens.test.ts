@@ -80,6 +80,10 @@ describe.skipIf(!haveChrome)('the main screen in Chromium', () => {
   it('never scrolls at 360×640, 390×844 or 844×390 with the longest content; the buttons and the screens\' bar are fully on screen; the header is one line', async () => {
     const { context, page, cdp } = await newPhone(browser, VIEWPORTS.portrait);
     await longestScreen(page, cdp, url);
+    // Recording too: the Stop button carries its time and size.
+    await page.click('#record');
+    await page.click('#record-go');
+    await expect.poll(() => page.textContent('#record')).toMatch(/Stop · 0:0\d · \d\.\d\d MB/);
     for (const [name, viewport] of Object.entries(VIEWPORTS)) {
       await page.setViewportSize(viewport);
       await feedFor(page, cdp, onDesk(200), 600);
@@ -88,7 +92,11 @@ describe.skipIf(!haveChrome)('the main screen in Chromium', () => {
         const shown = (id: string) => getComputedStyle(document.getElementById(id)!).display !== 'none';
         return {
           scrollH: document.documentElement.scrollHeight, scrollW: document.documentElement.scrollWidth, innerH: innerHeight, innerW: innerWidth,
-          buttons: ['#lock', '#record', '#open-navigate', '#open-follow', '#open-calibration', '#open-diagnostics', '#open-settings', '#open-browser-info'].map((s) => ({ s, ...rect(s) })),
+          buttons: ['#lock', '#record', '#open-navigate', '#open-follow', '#open-calibration', '#open-diagnostics', '#open-settings', '#open-browser-info'].map((s) => {
+            const el = document.querySelector(s)!;
+            // Its words fit inside it (none cut off at its edge).
+            return { s, ...rect(s), clipped: el.scrollWidth > el.clientWidth + 1 || el.scrollHeight > el.clientHeight + 1 };
+          }),
           header: rect('#header-status'), headerLine: parseFloat(getComputedStyle(document.getElementById('header-status')!).lineHeight) || 20,
           rose: rect('#rose'), readout: rect('.readout'), actions: rect('.actions'),
           warnings: document.getElementById('warnings')!.textContent, lockText: document.getElementById('lock')!.textContent,
@@ -97,7 +105,8 @@ describe.skipIf(!haveChrome)('the main screen in Chromium', () => {
         };
       });
       const at = `${name} ${viewport.width}×${viewport.height}`;
-      expect(m.warnings, at).toMatch(/interference/i);
+      // The interference warning (held, or the heading withheld: without a gyroscope it may come to either).
+      expect(m.warnings, at).toMatch(/^(Magnetic interference|No heading): the field is \d+% stronger/);
       expect(m.lockText, at).toBe('Release bearing');
       expect(m.scrollH, `${at}: the document's height`).toBeLessThanOrEqual(m.innerH);
       expect(m.scrollW, `${at}: the document's width`).toBeLessThanOrEqual(m.innerW);
@@ -107,6 +116,7 @@ describe.skipIf(!haveChrome)('the main screen in Chromium', () => {
         expect(b.bottom, `${at} ${b.s}`).toBeLessThanOrEqual(m.innerH);
         expect(b.right, `${at} ${b.s}`).toBeLessThanOrEqual(m.innerW);
         expect(b.height, `${at} ${b.s} is a finger's size`).toBeGreaterThanOrEqual(44);
+        expect(b.clipped, `${at} ${b.s}'s words fit in it`).toBe(false);
       }
       // The reading is not under the buttons, and the rose is not under the reading.
       expect(m.readout.bottom, at).toBeLessThanOrEqual(m.actions.top + 0.5);

@@ -14,7 +14,7 @@ export const ANGLE_UNITS = {
   'mil-nato': { perTurn: 6400, label: ' mil', name: 'mils (NATO, 6400)', digits: 0 },
   'mil-6000': { perTurn: 6000, label: ' mil', name: 'mils (6000: Finland, former Warsaw Pact)', digits: 0 },
   'mil-6300': { perTurn: 6300, label: ' str', name: 'streck (Sweden, 6300)', digits: 0 },
-  grad: { perTurn: 400, label: ' gon', name: 'grads (400)', digits: 0 },
+  grad: { perTurn: 400, label: ' gon', name: 'gon (grads, 400)', digits: 0 },
 } as const;
 export type AngleUnit = keyof typeof ANGLE_UNITS;
 export const isAngleUnit = (x: unknown): x is AngleUnit => typeof x === 'string' && Object.hasOwn(ANGLE_UNITS, x);

@@ -58,8 +58,14 @@ export interface DialMarks { destinationDeg: number | null; sunDeg: number | nul
 /** A kept bearing, in the north it was taken in. */
 export interface LockedBearing { deg: number; north: 'true' | 'magnetic' }
 
-/** Text that turns with the dial but is kept upright: its position on the dial. */
-interface Upright { el: SVGElement; x: string; y: string }
+/** Text that turns with the dial but is kept upright: its rotation about its own position on the dial. */
+interface Upright { turn: SVGTransform; x: number; y: number }
+
+/** An element's one rotation, to be turned in place on every frame (no string, no allocation). */
+function rotation(el: SVGGraphicsElement, x = 0, y = 0): SVGTransform {
+  el.setAttribute('transform', `rotate(0 ${x} ${y})`);
+  return el.transform.baseVal.getItem(0);
+}
 
 export class RoseView {
   private drawnDeg: number | null = null;
@@ -73,6 +79,7 @@ export class RoseView {
   /** The north the dial's N points to now (the digits'); the marks are placed in it. */
   private dialNorth: NorthReference | null = null;
   private upright: Upright[] = [];
+  private dialTurn: SVGTransform | null = null;
   private builtUnit: AngleUnit | null = null;
   readonly announcer: Announcer;
 
@@ -188,7 +195,10 @@ export class RoseView {
     });
     this.el.labels.replaceChildren(...labels);
     const cards = [...this.el.dial.querySelectorAll<SVGTextElement>('text.card')];
-    this.upright = [...cards, ...labels].map((t) => ({ el: t, x: t.getAttribute('x') ?? '0', y: t.getAttribute('y') ?? '0' }));
+    this.upright = [...cards, ...labels].map((t) => {
+      const x = Number(t.getAttribute('x') ?? 0), y = Number(t.getAttribute('y') ?? 0);
+      return { turn: rotation(t, x, y), x, y };
+    });
     if (this.drawnDeg !== null) this.turnDial(this.drawnDeg);
   }
 
@@ -352,9 +362,9 @@ export class RoseView {
 
   /** The dial turns against the heading so that its N points at north; its letters and numbers turn back, to stay upright. */
   private turnDial(deg: number): void {
-    const d = deg.toFixed(2);
-    this.el.dial.setAttribute('transform', `rotate(${(-deg).toFixed(2)})`);
-    for (const u of this.upright) u.el.setAttribute('transform', `rotate(${d} ${u.x} ${u.y})`);
+    this.dialTurn ??= rotation(this.el.dial);
+    this.dialTurn.setRotate(-deg, 0, 0);
+    for (const u of this.upright) u.turn.setRotate(deg, u.x, u.y);
   }
 }
 

@@ -201,7 +201,9 @@ describe.skipIf(!haveChrome)('the main screen in Chromium', () => {
     const { context, page, cdp } = await newPhone(browser, VIEWPORTS.portrait);
     await page.goto(url);
     await feedUntil(page, cdp, flat(100), (x) => x.trueHeading !== '');
+    await feedFor(page, cdp, flat(100), 300);
     await page.click('#lock');
+    expect(await page.getAttribute('#lock', 'aria-pressed')).toBe('true');
     await page.evaluate(() => {
       const w = window as unknown as { said: string[] };
       w.said = [];

@@ -54,6 +54,8 @@ export class SensorSupervisor {
   private retryTimer: ReturnType<typeof setTimeout> | null = null;
   /** The sources this browser offers, as last detected. */
   candidates: SourceId[] = [];
+  /** Why no source runs (the header says it), or null while one runs or is being started. */
+  failure: string | null = null;
 
   constructor(
     private readonly el: SupervisorElements, private readonly board: StatusBoard, private readonly hooks: SupervisorHooks,
@@ -145,6 +147,7 @@ export class SensorSupervisor {
 
   private started(s: RunningSource): void {
     this.running = s;
+    this.failure = null;
     this.shownFused = null;
     this.lastReadingMs = performance.now();
     this.showFused(false);
@@ -164,11 +167,11 @@ export class SensorSupervisor {
     this.hooks.stale();
     const f = e instanceof SourceFailure ? e : NO_SENSOR();
     if (!worthRetrying(f) || !isSecureContext) {
-      this.el.source.textContent = f.kind === 'denied' ? 'Sensors not allowed' : 'Sensors blocked';
+      this.el.source.textContent = this.failure = f.kind === 'denied' ? 'Sensors not allowed' : 'Sensors blocked';
       this.board.say('sensor', f.message);
       return;
     }
-    this.el.source.textContent = this.hadSource ? 'Compass sensor lost' : 'No compass sensor';
+    this.el.source.textContent = this.failure = this.hadSource ? 'Compass sensor lost' : 'No compass sensor';
     this.board.say('sensor', this.hadSource ? SENSOR_LOST : f.message);
     this.retryLater();
   }

@@ -12,11 +12,11 @@ import { type Import, importsOf, sourceFiles } from './imports';
 const ROOT = fileURLToPath(new URL('../../', import.meta.url));
 
 /** Roughly lowest first (MAY_IMPORT is the order). `wmm` (NOAA's coefficients) and `tests` are only ever imported here, never checked as importers. */
-const LAYERS = ['core', 'protocol', 'nav', 'sim', 'eval', 'node', 'cli', 'worker', 'sensors', 'ui', 'page', 'main', 'testing', 'bench', 'scripts', 'bin', 'wmm', 'tests'] as const;
+const LAYERS = ['core', 'protocol', 'nav', 'sim', 'eval', 'node', 'cli', 'worker', 'sensors', 'ui', 'page', 'main', 'bench', 'scripts', 'bin', 'wmm', 'tests'] as const;
 type Layer = (typeof LAYERS)[number];
 
 /** The folders of src/ that are layers (src/main.ts and src/vite-env.d.ts are `main`). */
-const SRC_LAYERS: readonly Layer[] = ['core', 'protocol', 'nav', 'sim', 'eval', 'node', 'cli', 'worker', 'sensors', 'ui', 'page', 'testing'];
+const SRC_LAYERS: readonly Layer[] = ['core', 'protocol', 'nav', 'sim', 'eval', 'node', 'cli', 'worker', 'sensors', 'ui', 'page'];
 const TOP_LAYERS: readonly Layer[] = ['bench', 'scripts', 'bin', 'wmm', 'tests'];
 
 /** The layer of a path relative to the root; null for a file in no layer (which is itself a failure). */
@@ -42,9 +42,8 @@ const MAY_IMPORT: Record<Layer, readonly Layer[]> = {
   page: ['core', 'protocol', 'nav', 'sensors', 'ui'],
   main: ['core', 'protocol', 'nav', 'sensors', 'ui', 'page'],
   // The browser harness, until it moves to tests/helpers/.
-  testing: ['sim'],
-  bench: ['core', 'protocol', 'nav', 'sim', 'eval', 'node', 'cli', 'worker', 'testing', 'tests'],
-  scripts: ['core', 'protocol', 'nav', 'sim', 'eval', 'node', 'cli'],
+  bench: ['core', 'protocol', 'nav', 'sim', 'eval', 'node', 'cli', 'worker', 'tests'],
+  scripts: ['core', 'protocol', 'nav', 'sim', 'eval', 'node', 'cli', 'tests'],
   bin: [],
   wmm: [],
   tests: [],
@@ -80,7 +79,6 @@ const PACKAGES: Record<Layer, readonly string[]> = {
   ui: [],
   page: ['idb-keyval'],
   main: ['virtual:pwa-register'],
-  testing: ['node:*', 'vite', 'playwright-core'],
   bench: ['node:*', 'vite', 'playwright-core'],
   scripts: ['node:*', 'vite', 'playwright-core'],
   bin: ['node:*', 'vite'],

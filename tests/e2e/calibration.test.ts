@@ -68,6 +68,7 @@ describe.skipIf(!haveChrome)('the app in Chromium: calibration', () => {
       // Reset: forgotten, here and in storage.
       await page.click('#open-calibration');
       await page.click('#calibration-reset');
+      await page.click('#calibration-reset-confirm');
       await page.keyboard.press('Escape');
       await expect.poll(async () => (await headingData(page)).status).toMatch(/Calibration reset/);
       await page.reload();

@@ -1,7 +1,8 @@
 /**
  * Navigating with the built app in headless Chromium (virtual sensors, geolocation): a destination
  * from a link, back bearings and mils, grid north, arrival, a malformed link, a place typed as
- * MGRS, and the browser screen. The sun check is in sun-check.test.ts.
+ * MGRS, and the browser screen. The sun check is in sun-check.test.ts; the README's screenshots are
+ * made by `npm run screenshots`, not by a test.
  * Skipped where no Chromium is installed, except in CI, where it is required (global-setup.ts).
  */
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
@@ -48,9 +49,9 @@ describe.skipIf(!haveChrome)('navigating in Chromium', () => {
     expect(bearing.text).toMatch(/^Bearing 250° T · back 70° T · turn \d+° (left|right)/);
     expect(await page.getAttribute('#lock', 'aria-pressed')).toBe('true');
 
-    // Mils (NATO): the heading, the bearing and the dial's numbers. The phone goes on sensing
-    // while the dialog is open.
-    await page.click('#open-navigate');
+    // Mils (NATO, in the settings): the heading, the bearing and the dial's numbers. The phone goes
+    // on sensing while the dialog is open.
+    await page.click('#open-settings');
     const feeding = keepFeeding(page, cdp, flatReadings(20));
     await page.selectOption('#unit', 'mil-nato');
     await expect.poll(async () => (await shown(page)).digits).toMatch(/ mil$/);
@@ -58,7 +59,10 @@ describe.skipIf(!haveChrome)('navigating in Chromium', () => {
     expect(Math.abs(s.value - ((20 + decl) * 6400) / 360)).toBeLessThan(10);
     expect(s.digits).toMatch(/^\d+ mil$/);
     expect((await data(page, 'bearing')).text).toMatch(/^Bearing 4444 mil T · back 1244 mil T/);
-    expect(await page.textContent('#labels')).toContain('533');
+    // The ring's numbers at round mils (every 500), not degrees turned into mils (533, 1067…).
+    const labels = await page.$$eval('#labels text', (t) => t.map((x) => x.textContent));
+    expect(labels).toContain('500');
+    expect(labels).not.toContain('533');
 
     // Grid north: the number moves by the convergence at the position (about −1.3° in Berlin, west of zone 33's meridian).
     await page.selectOption('#unit', 'deg');
@@ -99,7 +103,10 @@ describe.skipIf(!haveChrome)('navigating in Chromium', () => {
   it('a malformed or partial link is refused with a message, and no target appears', async () => {
     for (const [path, says] of [['#to=52.5163', /not a latitude,longitude pair/], ['#to=52.5,13.4&north=up', /not true, magnetic or grid/], ['#to=95,13', /not on the Earth/]] as const) {
       const { context, page, cdp } = await openApp(browser, url, { geolocation: BERLIN, overrides: ['magnetometer', 'accelerometer'], path });
-      await feedUntil(page, cdp, flatReadings(20), (x) => says.test(x.status), 10_000);
+      await feedUntil(page, cdp, flatReadings(20), (x) => x.trueHeading !== '', 10_000);
+      // Said where the destination would be.
+      expect((await data(page, 'link-refused')).text).toMatch(says);
+      expect((await data(page, 'link-refused')).hidden).toBe(false);
       expect((await data(page, 'destination')).hidden).toBe(true);
       expect(await markDeg(page, 'destination-mark')).toBeNull();
       await context.close();

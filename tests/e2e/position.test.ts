@@ -44,7 +44,7 @@ describe.skipIf(!haveChrome)('the app in Chromium: position, declination and the
       await page.click('#open-settings');
       await page.fill('#declination', 'east-ish');
       await page.click('#save-declination');
-      await expect.poll(() => page.textContent('#settings-error')).toMatch(/Enter the declination/);
+      await expect.poll(() => page.textContent('#declination-error')).toMatch(/Enter the declination/);
       await page.fill('#declination', '−7,5');
       await page.click('#save-declination');
       d = await feedUntil(page, cdp, flatReadings(100), (x) => x.declination !== '');

@@ -81,6 +81,7 @@ describe.skipIf(!haveChrome)('the sun check in Chromium', () => {
     // A new calibration: the correction no longer holds, and the page says so.
     await page.click('#open-calibration');
     await page.click('#calibration-reset');
+    await page.click('#calibration-reset-confirm');
     await expect.poll(() => page.textContent('#status')).toMatch(/sun correction was dropped/);
     expect(await page.textContent('#details')).not.toMatch(/sun-corrected/);
     await context.close();

@@ -165,6 +165,7 @@ export class RecorderController {
     const f = this.finished;
     if (!f) return;
     saveFile(f.blob, fileName(f.header));
+    byId<HTMLElement>('record-summary').textContent = `Saved as ${fileName(f.header)} (${megabytes(f.blob.size)}). You can close this now.`;
     // Saved: the chunks are no longer needed (the file is in memory until the dialog closes).
     void this.forget(f);
   }

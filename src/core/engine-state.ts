@@ -41,7 +41,7 @@ export type NoHeadingReason =
    * the compass started, or (without a gyroscope) it is bent too far to follow after the hold.
    */
   | 'disturbed-field'
-  /** The magnetometer has been reading more than it can (saturated) for a second or more. */
+  /** The magnetometer has been reading more than it can (saturated), for half a second or five readings. */
   | 'saturated-magnetometer'
   /** The magnetometer has been reading exact zeros. */
   | 'zero-magnetometer'

@@ -30,7 +30,7 @@ import { feedCalibration, keepFromCalibration, useCalibration } from './parts/ca
 import { useGyroAttitude } from './parts/heading-correction';
 import { type EngineParts, createEngineParts } from './parts/parts';
 import { restartClocks } from './parts/reading-clocks';
-import { accelInG, clearRefused, noteAccelSize, noteRefused, refusalReason } from './parts/refusals';
+import { accelInG, clearRefused, noteAccelSize, noteRefused, refusalReason, refusedRunLasted } from './parts/refusals';
 import { withholdHeading } from './parts/reference-heading';
 import { refreshDeclination, refreshTrueHeading } from './parts/true-north';
 import { fieldFusedHeading, fieldFusionReady } from './paths/field-fused';
@@ -73,6 +73,7 @@ export class CompassEngine {
     p.state.diagnostics.discounted.accelerometer = gr.discounted;
     tiltFromAccelerometer(p, tMs, x, y, z);
     p.clocks.accelTMs = tMs;
+    this.endRefusedRun(tMs);
     return true;
   }
 
@@ -84,6 +85,7 @@ export class CompassEngine {
     if (tMs < p.clocks.gyroTMs) this.clockReset();
     p.clocks.gyroTMs = tMs;
     if (this.settings.gyroFusion) turnWithGyroscope(p, tMs, x, y, z);
+    this.endRefusedRun(tMs);
     return true;
   }
 
@@ -226,6 +228,12 @@ export class CompassEngine {
     if (!updateCourse(this.p.course, tMs, speedMps, courseDeg)) return this.skip('position', 'bad-position');
     refreshTrueHeading(this.p);
     return true;
+  }
+
+  /** A refused magnetometer reading followed by silence: by the other streams' clock, the heading goes too. */
+  private endRefusedRun(tMs: number): void {
+    const p = this.p, r = p.refusals;
+    if (r.reason !== null && this.state.magneticHeadingDeg !== null && this.state.source === 'magnetometer' && refusedRunLasted(r, tMs)) withholdHeading(p, r.reason);
   }
 
   /** A stream's clock went back far: start every stream's clock and the filters afresh. */

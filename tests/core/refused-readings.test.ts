@@ -114,3 +114,21 @@ describe('refused readings never leave a heading standing', () => {
     expect(out.slice(out.indexOf(named[0])).every((r) => r.heading === null)).toBe(true);
   });
 });
+
+describe('a refused reading followed by silence', () => {
+  it('a magnetometer that sends one saturated reading and then nothing new (the Generic Sensor API reports only changes) loses its heading by the accelerometer\'s clock', () => {
+    const e = new CompassEngine({ backgroundCalibration: false, axisMode: 'screen-up', gyroFusion: false });
+    let tAccel = 0;
+    for (let i = 0; i < 20; i++) {
+      const t = 100 + i * 100;
+      for (; tAccel <= t; tAccel += 1000 / 60) e.accelerometer(tAccel, 0, 0, 9.81);
+      e.magnetometer(t, ...flatField(30));
+    }
+    expect(e.state.magneticHeadingDeg).not.toBeNull();
+    e.magnetometer(2100, 3000, 4000, 0);
+    // Only the accelerometer from now on, for 0.6 s.
+    for (; tAccel <= 2700; tAccel += 1000 / 60) e.accelerometer(tAccel, 0, 0, 9.81);
+    expect(e.state.magneticHeadingDeg).toBeNull();
+    expect(e.state.noHeadingReason).toBe('saturated-magnetometer');
+  });
+});

@@ -23,17 +23,23 @@ export interface RefusalSettings {
   gaussRatio: [number, number];
   /** The field expected where no model answers: the middle of the Earth's range, µT. */
   typicalFieldUt: number;
-  /** |a| between these multiples of g, held, is an accelerometer reporting in g. */
+  /** |a| between these multiples of g, held, is an accelerometer reporting in g ... */
   accelInGRatio: [number, number];
+  /** ... held for this many readings and this long, both (a swing passes through 1/9.81 g for a moment), ms. */
+  accelInGReadings: number;
+  accelInGMs: number;
 }
 
 export const defaultRefusalSettings: Readonly<RefusalSettings> = {
-  blankAfterMs: 1000,
-  blankAfterReadings: 10,
+  // Half a second, or five readings (Chrome's magnetometer at 10 Hz): said well within a second.
+  blankAfterMs: 500,
+  blankAfterReadings: 5,
   nanoteslaRatio: [200, 5000],
   gaussRatio: [0.002, 0.05],
   typicalFieldUt: 45,
   accelInGRatio: [0.06, 0.16],
+  accelInGReadings: 10,
+  accelInGMs: 1000,
 };
 
 export interface Refusals {
@@ -42,7 +48,7 @@ export interface Refusals {
   count: number;
   sinceTMs: number;
   reason: NoHeadingReason | null;
-  /** Accelerometer readings in a row whose size says "g": how many, since when. */
+  /** Accelerometer readings in a row whose size says "g": how many, since when (judged over a second and ten readings). */
   accelInG: number;
   accelInGSinceTMs: number;
 }
@@ -76,6 +82,15 @@ export function noteRefused(r: Refusals, tMs: number, reason: NoHeadingReason): 
   return r.count >= r.settings.blankAfterReadings || spanMs >= r.settings.blankAfterMs;
 }
 
+/**
+ * Whether a run of refused readings has lasted long enough by another stream's clock (`tMs`): a
+ * sensor whose readings stop changing sends no more of them (the Generic Sensor API reports a
+ * reading only when it changes), so one refused reading and silence must end the heading too.
+ */
+export function refusedRunLasted(r: Refusals, tMs: number): boolean {
+  return r.count > 0 && Number.isFinite(r.sinceTMs) && tMs - r.sinceTMs >= r.settings.blankAfterMs;
+}
+
 /** A magnetometer reading was used: the run of refusals is over. */
 export function clearRefused(r: Refusals): void {
   r.count = 0;
@@ -98,5 +113,5 @@ export function noteAccelSize(r: Refusals, tMs: number, normMs2: number): boolea
  * size for a moment (at 200 Hz ten readings are only 50 ms).
  */
 export function accelInG(r: Refusals, tMs: number): boolean {
-  return r.accelInG >= r.settings.blankAfterReadings && tMs - r.accelInGSinceTMs >= r.settings.blankAfterMs;
+  return r.accelInG >= r.settings.accelInGReadings && tMs - r.accelInGSinceTMs >= r.settings.accelInGMs;
 }

@@ -127,10 +127,12 @@ describe.skipIf(!haveChrome)('the app in Chromium: the other sources', () => {
           // iOS fires both events at 60 Hz: the compass heading (set by the test) and a still gyroscope.
           (window as unknown as { compass: number }).compass = 120;
           setInterval(() => {
+            // (The gyroscope first: on a loaded machine the timer can stall for longer than the
+            // engine's 250 ms gyroscope age, and the heading reading after it must find it fresh.)
+            window.dispatchEvent(new DeviceMotionEvent('devicemotion', { rotationRate: { alpha: 0.001, beta: 0, gamma: 0 }, interval: 16 }));
             const ev = new DeviceOrientationEvent('deviceorientation', { alpha: 0, beta: 5, gamma: -3, absolute: false });
             Object.defineProperties(ev, { webkitCompassHeading: { value: (window as unknown as { compass: number }).compass }, webkitCompassAccuracy: { value: 10 } });
             window.dispatchEvent(ev);
-            window.dispatchEvent(new DeviceMotionEvent('devicemotion', { rotationRate: { alpha: 0.001, beta: 0, gamma: 0 }, interval: 16 }));
           }, 16);
         }],
       });

@@ -79,9 +79,12 @@ export interface Readings { acc?: readonly number[]; mag?: readonly number[]; gy
  */
 export async function push(cdp: CDPSession, r: Readings): Promise<void> {
   const xyz = (v: readonly number[], noise = 0) => ({ xyz: { x: v[0] + noise * (Math.random() * 2 - 1), y: v[1] + noise * (Math.random() * 2 - 1), z: v[2] + noise * (Math.random() * 2 - 1) } });
+  // The gyroscope first, so that it is fresh (within the engine's 250 ms) at the heading reading
+  // that follows however slowly a loaded machine runs this loop, as a phone's 60 Hz one always is;
+  // with a phone's noise, so that every push is a new reading (a sensor reports only changes).
+  if (r.gyro) await cdp.send('Emulation.setSensorOverrideReadings', { type: 'gyroscope', reading: xyz(r.gyro, 1e-6) });
   if (r.acc) await cdp.send('Emulation.setSensorOverrideReadings', { type: 'accelerometer', reading: xyz(r.acc) });
   if (r.mag) await cdp.send('Emulation.setSensorOverrideReadings', { type: 'magnetometer', reading: xyz(r.mag, 0.03) });
-  if (r.gyro) await cdp.send('Emulation.setSensorOverrideReadings', { type: 'gyroscope', reading: xyz(r.gyro) });
   if (r.quat) await cdp.send('Emulation.setSensorOverrideReadings', { type: 'absolute-orientation', reading: { quaternion: r.quat } });
 }
 

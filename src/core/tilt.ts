@@ -99,14 +99,20 @@ export function tiltHeadingVector(
   let ey = mz * ax - mx * az;
   let ez = mx * ay - my * ax;
   const eNorm = Math.sqrt(ex * ex + ey * ey + ez * ez);
-  if (!(eNorm > settings.minCrossShare * out.fieldUt)) return invalid(out);
+  pointingFrame(frame, axis, screenAngleDeg);
+  const fx = frame[0], fy = frame[1], fz = frame[2];
+  if (!(eNorm > settings.minCrossShare * out.fieldUt)) {
+    // The direction's horizontal share does not need the field (|f|² − (f·â)²): with it known, a
+    // field along gravity is told apart from a direction pointing at the sky.
+    const fa = fx * ax + fy * ay + fz * az;
+    out.horizontalShare = Math.sqrt(Math.max(0, 1 - fa * fa));
+    return invalid(out);
+  }
   ex /= eNorm; ey /= eNorm; ez /= eNorm;
   // north = â × east (unit, since â ⟂ east)
   const nx = ay * ez - az * ey;
   const ny = az * ex - ax * ez;
   const nz = ax * ey - ay * ex;
-  pointingFrame(frame, axis, screenAngleDeg);
-  const fx = frame[0], fy = frame[1], fz = frame[2];
   const fe = fx * ex + fy * ey + fz * ez;
   const fn = fx * nx + fy * ny + fz * nz;
   out.horizontalShare = Math.sqrt(fe * fe + fn * fn);

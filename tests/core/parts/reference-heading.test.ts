@@ -70,11 +70,10 @@ describe('reference heading: the direction chosen from the tilt, and its heading
     expect(p.state.noHeadingReason).toBe('field-parallel-to-gravity');
   });
 
-  // A bug: tilt.ts returns `valid = false` for a field along gravity before it computes the
+  // Was a bug: tilt.ts returned `valid = false` for a field along gravity before it computed the
   // reference direction's horizontal share, and the reason is chosen from that share, so the
-  // first reading at the pole (a fresh TiltResult, share 0) blames the vertical axis of a level
-  // phone. The reason depends on the previous reading's share. (Reported to the lead.)
-  it.fails('the first reading at the magnetic pole blames the field, not the (level) reference direction', () => {
+  // first reading at the pole (a fresh TiltResult, share 0) blamed the vertical axis of a level phone.
+  it('the first reading at the magnetic pole blames the field, not the (level) reference direction', () => {
     const p = partsWith();
     headingIn(p, attitude(30, 0, 0), 0, false, worldField(0, 89.9, 55));
     expect(p.state.noHeadingReason).toBe('field-parallel-to-gravity');

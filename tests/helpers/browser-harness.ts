@@ -77,6 +77,13 @@ export interface Readings { acc?: readonly number[]; mag?: readonly number[]; gy
  * Pushes one set of readings. The magnetometer gets ±0.03 µT of noise, as a real one has (the
  * app takes bit-identical readings for seconds as a frozen sensor).
  */
+function jitterQuat(q: { x: number; y: number; z: number; w: number }): { x: number; y: number; z: number; w: number } {
+  const j = () => (Math.random() * 2 - 1) * 1e-7;
+  const x = q.x + j(), y = q.y + j(), z = q.z + j(), w = q.w + j();
+  const n = Math.hypot(x, y, z, w);
+  return { x: x / n, y: y / n, z: z / n, w: w / n };
+}
+
 export async function push(cdp: CDPSession, r: Readings): Promise<void> {
   const xyz = (v: readonly number[], noise = 0) => ({ xyz: { x: v[0] + noise * (Math.random() * 2 - 1), y: v[1] + noise * (Math.random() * 2 - 1), z: v[2] + noise * (Math.random() * 2 - 1) } });
   // The gyroscope first, so that it is fresh (within the engine's 250 ms) at the heading reading
@@ -85,7 +92,9 @@ export async function push(cdp: CDPSession, r: Readings): Promise<void> {
   if (r.gyro) await cdp.send('Emulation.setSensorOverrideReadings', { type: 'gyroscope', reading: xyz(r.gyro, 1e-6) });
   if (r.acc) await cdp.send('Emulation.setSensorOverrideReadings', { type: 'accelerometer', reading: xyz(r.acc) });
   if (r.mag) await cdp.send('Emulation.setSensorOverrideReadings', { type: 'magnetometer', reading: xyz(r.mag, 0.03) });
-  if (r.quat) await cdp.send('Emulation.setSensorOverrideReadings', { type: 'absolute-orientation', reading: { quaternion: r.quat } });
+  // A real orientation sensor's readings differ in their last digits (a sensor reports only
+  // changes, and one that reports nothing looks stopped): 1e-7 of a unit quaternion.
+  if (r.quat) await cdp.send('Emulation.setSensorOverrideReadings', { type: 'absolute-orientation', reading: { quaternion: jitterQuat(r.quat) } });
 }
 
 /**

@@ -8,6 +8,7 @@ import { isFileSystemError, fileProblem, printable } from '../node/bad-input';
 import { unitProblems } from '../core';
 import { parseCliArgs, plainDecimal } from './args';
 import { StdoutWriter } from './stdout-writer';
+import { writeReplayLine } from './replay-line';
 
 import { BadInput, loadCalibrationFile, loadJsonFile, loadTraceFile } from '../node/trace-file';
 import { cmdReport } from './report';
@@ -23,26 +24,6 @@ const USAGE = `usage: compass <subcommand> [options]
   plot FILE [--out FILE.svg] [--calibration CAL.json]
   declination --lat DEG --lon DEG [--alt-km KM] [--date ISO-8601] [--extrapolate]
   declination --points FILE [--extrapolate]`;
-
-function num(v: number | null, digits: number): string {
-  if (v === null || !Number.isFinite(v)) return 'null';
-  const f = 10 ** digits;
-  return String(Math.round(v * f) / f);
-}
-
-/** The contract's name for where a heading came from: the raw field, the platform's orientation, or the GNSS course. */
-function sourceName(s: EngineState): string {
-  return s.source === 'gnss' ? 'gnss' : s.source === 'magnetometer' || s.source === 'none' ? 'magnetometer' : 'orientation';
-}
-
-/**
- * One JSON line per heading reading (magnetometer, or orientation with `--source orientation`),
- * in the contract's key order; built by hand for speed. The orientation path uses no
- * magnetometer calibration: `calibration` is "none" there.
- */
-export function replayLine(s: EngineState, orientation = false, tMs = s.tMs): string {
-  return `{"t":${num(tMs, 3)},"heading":${num(s.headingDeg, 3)},"magneticHeading":${num(s.magneticHeadingDeg, 3)},"declination":${num(s.declinationDeg, 3)},"axis":"${s.axis}","calibration":"${orientation ? 'none' : s.calibration}","accuracyDeg":${num(s.accuracyDeg, 2)},"disturbed":${s.disturbed},"source":"${orientation && s.source !== 'gnss' ? 'orientation' : sourceName(s)}"}\n`;
-}
 
 function cmdReplay(args: string[], out: StdoutWriter): void {
   const { values, positionals } = parseCliArgs(args, { axis: 'string', calibration: 'string', 'no-calibration': 'boolean', 'no-gyro': 'boolean', vehicle: 'boolean', source: 'string' });
@@ -60,7 +41,7 @@ function cmdReplay(args: string[], out: StdoutWriter): void {
   if (!trace.location && !trace.geolocation) process.stderr.write('compass: the trace has no location, so only magnetic headings are given\n');
   const engine = new CompassEngine({ axisMode: axis, backgroundCalibration: background, courseMode: values.vehicle === true ? 'vehicle' : 'offer' }, nodeMagneticModel());
   if (start) engine.setCalibration(start);
-  replayTrace(trace, engine, (state, _used, rowTMs) => out.write(replayLine(state, orientation, rowTMs)), { noGyro: values['no-gyro'] === true, source });
+  replayTrace(trace, engine, (state, _used, rowTMs) => writeReplayLine(out, state, orientation, rowTMs), { noGyro: values['no-gyro'] === true, source });
   if (engine.state.field?.outOfRange) process.stderr.write(`compass: the date is outside ${engine.state.field.model}'s validity; declination is extrapolated\n`);
   const c = engine.calibration;
   if (orientation) process.stderr.write(`compass: the platform's orientation${values['no-gyro'] === true || !trace.gyroscope ? ' alone' : ' with the gyroscope fused'}; no magnetometer calibration on this path\n`);

@@ -8,49 +8,64 @@ import type { EngineState } from '../core';
 import { MAX_DECIMAL_BYTES, writeRoundedDecimal } from './json-decimal';
 import type { StdoutWriter } from './stdout-writer';
 
-const ascii = (text: string) => Uint8Array.from(text, (c) => c.charCodeAt(0));
-const T = ascii('{"t":');
-const HEADING = ascii(',"heading":');
-const MAGNETIC_HEADING = ascii(',"magneticHeading":');
-const DECLINATION = ascii(',"declination":');
-const AXIS = ascii(',"axis":"');
-const CALIBRATION = ascii('","calibration":"');
-const ACCURACY = ascii('","accuracyDeg":');
-const DISTURBED = ascii(',"disturbed":true,"source":"');
-const UNDISTURBED = ascii(',"disturbed":false,"source":"');
-const END = ascii('"}\n');
+/** Bytes written often, kept as 4-byte little-endian words and the bytes left over: four bytes a store instead of one. */
+interface Piece { bytes: Uint8Array; words: Uint32Array }
 
-/** The longest name (axis, calibration, source) written byte by byte; a longer one, never seen, takes the slow way. */
+function piece(text: string): Piece {
+  const bytes = Uint8Array.from(text, (c) => c.charCodeAt(0));
+  const words = new Uint32Array(bytes.length >> 2);
+  const view = new DataView(bytes.buffer);
+  for (let k = 0; k < words.length; k++) words[k] = view.getUint32(4 * k, true);
+  return { bytes, words };
+}
+
+const T = piece('{"t":');
+const HEADING = piece(',"heading":');
+const MAGNETIC_HEADING = piece(',"magneticHeading":');
+const DECLINATION = piece(',"declination":');
+const AXIS = piece(',"axis":"');
+const CALIBRATION = piece('","calibration":"');
+const ACCURACY = piece('","accuracyDeg":');
+const DISTURBED = piece(',"disturbed":true,"source":"');
+const UNDISTURBED = piece(',"disturbed":false,"source":"');
+const END = piece('"}\n');
+
+/** A name (axis, calibration, source) longer than this takes the slow way; the longest is 12. */
 const MAX_NAME = 16;
-const MAX_LINE_BYTES = T.length + HEADING.length + MAGNETIC_HEADING.length + DECLINATION.length + AXIS.length + CALIBRATION.length
-  + ACCURACY.length + UNDISTURBED.length + END.length + 5 * MAX_DECIMAL_BYTES + 3 * MAX_NAME;
+const MAX_LINE_BYTES = [T, HEADING, MAGNETIC_HEADING, DECLINATION, AXIS, CALIBRATION, ACCURACY, UNDISTURBED, END].reduce((n, p) => n + p.bytes.length, 0)
+  + 5 * MAX_DECIMAL_BYTES + 3 * MAX_NAME;
+
+/** The names seen so far as pieces, or null for one that needs JSON's escapes (never seen: the slow way writes it). */
+const names = new Map<string, Piece | null>();
+
+function namePiece(name: string): Piece | null {
+  let p = names.get(name);
+  if (p === undefined) {
+    let plain = name.length <= MAX_NAME;
+    for (let i = 0; i < name.length; i++) {
+      const c = name.charCodeAt(i);
+      if (c < 0x20 || c >= 0x80 || c === 0x22 || c === 0x5c) plain = false;
+    }
+    p = plain ? piece(name) : null;
+    names.set(name, p);
+  }
+  return p;
+}
+
+function copy(view: DataView, buf: Uint8Array, pos: number, p: Piece): number {
+  const words = p.words, bytes = p.bytes;
+  let k = 0;
+  for (; k < words.length; k++) view.setUint32(pos + 4 * k, words[k], true);
+  pos += 4 * k;
+  for (let i = 4 * k; i < bytes.length; i++) buf[pos++] = bytes[i];
+  return pos;
+}
 
 /** The contract's name for where a heading came from: the raw field, the platform's orientation, or the GNSS course. */
 function sourceName(s: EngineState, orientation: boolean): string {
   if (s.source === 'gnss') return 'gnss';
   if (orientation) return 'orientation';
   return s.source === 'magnetometer' || s.source === 'none' ? 'magnetometer' : 'orientation';
-}
-
-function copy(buf: Uint8Array, pos: number, b: Uint8Array): number {
-  for (let i = 0; i < b.length; i++) buf[pos++] = b[i];
-  return pos;
-}
-
-/** An ASCII name of at most MAX_NAME units (checked by `plainName` first). */
-function copyName(buf: Uint8Array, pos: number, name: string): number {
-  for (let i = 0; i < name.length; i++) buf[pos++] = name.charCodeAt(i);
-  return pos;
-}
-
-/** Whether a name needs nothing but copying its units: ASCII, short, and nothing JSON would escape. */
-function plainName(name: string): boolean {
-  if (name.length > MAX_NAME) return false;
-  for (let i = 0; i < name.length; i++) {
-    const c = name.charCodeAt(i);
-    if (c < 0x20 || c >= 0x80 || c === 0x22 || c === 0x5c) return false;
-  }
-  return true;
 }
 
 /** Rounded as the line rounds it, in JavaScript's own text (the slow way, for names that are not plain). */
@@ -69,27 +84,28 @@ function num(v: number | null, digits: number): string {
 export function writeReplayLine(out: StdoutWriter, s: EngineState, orientation: boolean, tMs = s.tMs): void {
   const calibration = orientation ? 'none' : s.calibration;
   const source = sourceName(s, orientation);
-  if (!plainName(s.axis) || !plainName(calibration) || !plainName(source)) {
+  const axisName = namePiece(s.axis), calibrationName = namePiece(calibration), sourceNamed = namePiece(source);
+  if (!axisName || !calibrationName || !sourceNamed) {
     out.write(`{"t":${num(tMs, 3)},"heading":${num(s.headingDeg, 3)},"magneticHeading":${num(s.magneticHeadingDeg, 3)},"declination":${num(s.declinationDeg, 3)},"axis":${JSON.stringify(s.axis)},"calibration":${JSON.stringify(calibration)},"accuracyDeg":${num(s.accuracyDeg, 2)},"disturbed":${s.disturbed},"source":${JSON.stringify(source)}}\n`);
     return;
   }
-  const buf = out.room(MAX_LINE_BYTES);
+  const buf = out.room(MAX_LINE_BYTES), view = out.view;
   let pos = out.pos;
-  pos = copy(buf, pos, T);
+  pos = copy(view, buf, pos, T);
   pos = writeRoundedDecimal(buf, pos, tMs, 3);
-  pos = copy(buf, pos, HEADING);
+  pos = copy(view, buf, pos, HEADING);
   pos = s.headingDeg === null ? writeRoundedDecimal(buf, pos, NaN, 3) : writeRoundedDecimal(buf, pos, s.headingDeg, 3);
-  pos = copy(buf, pos, MAGNETIC_HEADING);
+  pos = copy(view, buf, pos, MAGNETIC_HEADING);
   pos = s.magneticHeadingDeg === null ? writeRoundedDecimal(buf, pos, NaN, 3) : writeRoundedDecimal(buf, pos, s.magneticHeadingDeg, 3);
-  pos = copy(buf, pos, DECLINATION);
+  pos = copy(view, buf, pos, DECLINATION);
   pos = s.declinationDeg === null ? writeRoundedDecimal(buf, pos, NaN, 3) : writeRoundedDecimal(buf, pos, s.declinationDeg, 3);
-  pos = copy(buf, pos, AXIS);
-  pos = copyName(buf, pos, s.axis);
-  pos = copy(buf, pos, CALIBRATION);
-  pos = copyName(buf, pos, calibration);
-  pos = copy(buf, pos, ACCURACY);
+  pos = copy(view, buf, pos, AXIS);
+  pos = copy(view, buf, pos, axisName);
+  pos = copy(view, buf, pos, CALIBRATION);
+  pos = copy(view, buf, pos, calibrationName);
+  pos = copy(view, buf, pos, ACCURACY);
   pos = s.accuracyDeg === null ? writeRoundedDecimal(buf, pos, NaN, 2) : writeRoundedDecimal(buf, pos, s.accuracyDeg, 2);
-  pos = copy(buf, pos, s.disturbed ? DISTURBED : UNDISTURBED);
-  pos = copyName(buf, pos, source);
-  out.pos = copy(buf, pos, END);
+  pos = copy(view, buf, pos, s.disturbed ? DISTURBED : UNDISTURBED);
+  pos = copy(view, buf, pos, sourceNamed);
+  out.pos = copy(view, buf, pos, END);
 }

@@ -1,7 +1,7 @@
 /**
  * Buffered, synchronous stdout: bytes gathered in one 64 KiB buffer and written when it is full,
  * instead of a string per line joined and converted. Text goes in with `write` (UTF-8); the
- * replay's lines are written as bytes straight into the buffer (`room`, then `pos`).
+ * replay's lines are written as bytes straight into the buffer (`room`, then `pos`; `view` for words).
  */
 import { writeSync } from 'node:fs';
 
@@ -11,6 +11,8 @@ const MAX_UTF8_PER_UNIT = 3;
 
 export class StdoutWriter {
   private readonly buf = Buffer.allocUnsafe(CAPACITY);
+  /** The same bytes, for writing four at a time. */
+  readonly view = new DataView(this.buf.buffer, this.buf.byteOffset, CAPACITY);
   /** Where the bytes go: stdout, or a file a test reads back. */
   private readonly fd: number;
   /** Where the next byte goes in the buffer `room` returns; whoever writes there moves it on. */

@@ -104,7 +104,7 @@ function throughFile(fill: (out: StdoutWriter) => void): string {
 }
 
 describe('the replay line', () => {
-  it("is JSON.stringify's text of the contract's object: headings, none, disturbed, each source, the orientation path", () => {
+  it("is JSON.stringify's text of the contract's object: headings, none, disturbed, each source, the orientation path, odd names", () => {
     const states: Array<[EngineState, boolean]> = [];
     const u = rng(7);
     for (let i = 0; i < 2000; i++) {
@@ -119,6 +119,12 @@ describe('the replay line', () => {
       s.disturbed = u() < 0.3;
       s.source = (['magnetometer', 'none', 'gnss', 'absolute-orientation', 'webkit'] as const)[i % 5];
       states.push([s, u() < 0.3]);
+    }
+    // Names the engine never gives (its types say so), which JSON must escape or which are long: written as JSON.stringify writes them all the same.
+    for (const odd of ['a"b', 'back\\slash', 'tab\there', 'Ωmega', 'a-name-longer-than-sixteen-units']) {
+      const s = createEngineState();
+      (s as { axis: string }).axis = odd;
+      states.push([s, false]);
     }
     const text = throughFile((out) => { for (const [s, o] of states) writeReplayLine(out, s, o); });
     expect(text).toBe(states.map(([s, o]) => contractLine(s, o)).join(''));

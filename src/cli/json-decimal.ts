@@ -58,12 +58,16 @@ export function writeRoundedDecimal(buf: Uint8Array, pos: number, v: number, dig
   if (!(Math.abs(r) < EXACT_LIMIT)) return writeAsciiAt(buf, pos, String(r / scale));
   if (r === 0) { buf[pos] = ZERO; return pos + 1; } // −0 too: JSON has no negative zero
   if (r < 0) { buf[pos++] = MINUS; r = -r; }
-  let frac = r % scale;
-  pos = writeDigits(buf, pos, (r - frac) / scale, 1);
+  // Whole part and decimals by a division, not `%` (a floating-point remainder is a slow library
+  // call): r / 10^d is within 10^-d of the next whole number at worst, more than its rounding
+  // error below 2^50, so the floor is exact; the decimals, below 10^6, are then 32-bit integers.
+  const whole = Math.floor(r / scale);
+  let frac = (r - whole * scale) | 0;
+  pos = writeDigits(buf, pos, whole, 1);
   if (frac === 0) return pos;
   // The decimals without their trailing zeros (0.250 is printed 0.25).
   let width = digits;
-  while (frac % 10 === 0) { frac /= 10; width--; }
+  while (frac % 10 === 0) { frac = (frac / 10) | 0; width--; }
   buf[pos++] = DOT;
   return writeDigits(buf, pos, frac, width);
 }

@@ -6,6 +6,8 @@
  */
 import { EVERY_STEP, RESTART_AFTER_1S, type StepRule, lowPassGain, restartAfter } from './low-pass';
 
+import { norm3 } from './norm3';
+
 /** Standard gravity, m/s² (the CGPM's 9.80665, the unit of the W3C sensors' "g"). */
 export const G = 9.80665;
 
@@ -112,7 +114,7 @@ export function updateGravity(s: GravityState, tMs: number, x: number, y: number
     const a = notGravity ? 0 : lowPassGain(dtS, st.timeConstantS, EVERY_STEP);
     g[0] += a * (x - g[0]); g[1] += a * (y - g[1]); g[2] += a * (z - g[2]);
     // A new pose (the direction moved, |a| did not): follow it rather than average it in.
-    const pn = Math.hypot(p[0], p[1], p[2]);
+    const pn = norm3(p[0], p[1], p[2]);
     const cos = norm > 0 && pn > 0 ? (x * p[0] + y * p[1] + z * p[2]) / (norm * pn) : 1;
     s.lagRad = Math.acos(Math.max(-1, Math.min(1, cos)));
     // (Not while the phone is being shaken: a walker's sway passes through |a| = g twice a step.)

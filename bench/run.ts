@@ -11,6 +11,7 @@ import { nodeMagneticModel } from '../src/node/node-model';
 import { createWorkerState, handle } from '../src/worker/handle';
 import { READING_STRIDE, ReadingKind } from '../src/protocol/messages';
 import { browserFigures } from './browser';
+import { allocationFigures } from './allocation';
 import { randomDistortion, tumble } from '../src/sim/tumble';
 import { attitude, headingError, readings, rng, worldField } from '../src/sim/scenario';
 import { holdScenarios, makeHoldTrace } from '../src/sim/hold-scenarios';
@@ -150,6 +151,9 @@ for (const background of [true, false]) {
   });
   report('engine, default path: one platform orientation + one gyroscope reading, ns', ns.toFixed(0));
 }
+
+// --- the engine's per-reading path: bytes allocated (heap growth + what collections freed) over 1 M steps ---
+sink += allocationFigures(report, model, mags, accs);
 
 // --- declination lookup ---
 {

@@ -15,8 +15,21 @@ type Report = (name: string, value: string) => void;
 const READINGS = 1_000_000;
 const WARM_UP = 200_000;
 
-/** Bytes allocated while `run` runs, and the collections that ran meanwhile. */
+/**
+ * Bytes allocated while `run` runs, and the collections that ran meanwhile; the least of three
+ * runs, as the bench's other figures are the best of a few (a run that starts before the compiler
+ * has finished with its loop counts the boxes unoptimised code makes).
+ */
 function allocatedWhile(run: () => number): { bytes: number; collections: number; sink: number } {
+  let best = once(run);
+  for (let k = 0; k < 2; k++) {
+    const r = once(run);
+    best = r.bytes < best.bytes ? { ...r, sink: r.sink + best.sink } : { ...best, sink: r.sink + best.sink };
+  }
+  return best;
+}
+
+function once(run: () => number): { bytes: number; collections: number; sink: number } {
   const profiler = new GCProfiler();
   profiler.start();
   const before = getHeapStatistics().used_heap_size;
@@ -69,13 +82,27 @@ export function allocationFigures(report: Report, model: MagneticModel, mags: Fl
       return sink;
     }],
   ];
+  // The measure's floor: a loop of the same shape that allocates nothing should read 0 with no collection.
+  const scratch = new Float64Array(3);
+  const nothing = (n: number) => {
+    let sink = 0;
+    for (let i = 0; i < n; i++) { const m = mag(i); scratch[i % 3] = m[0] * 0.5; sink += Math.sqrt(scratch[0] * scratch[0] + scratch[1] * scratch[1]); }
+    return sink;
+  };
+  for (let k = 0; k < 5; k++) sinkAll += nothing(WARM_UP / 5);
+  const floor = allocatedWhile(() => nothing(READINGS));
+  sinkAll += floor.sink;
+  report(`engine allocation, the measure's floor (a loop that allocates nothing): bytes per step over ${READINGS / 1e6} M steps (garbage collections meanwhile)`, `${(floor.bytes / READINGS).toFixed(1)} (${floor.collections})`);
+
   // Background calibration off, and on for the tilt compass (where its sample gate runs on every reading).
   for (const [name, run, background] of [...paths.map(([n, r]) => [n, r, false] as const), [paths[0][0], paths[0][1], true] as const]) {
     {
       const e = new CompassEngine({ backgroundCalibration: background }, model);
       e.position(60.2, 24.6, 0, Date.UTC(2026, 0, 1));
-      sinkAll += run(e, WARM_UP, 0);
-      const r = allocatedWhile(() => run(e, READINGS, WARM_UP * 20));
+      // Several calls, so that the loop itself runs optimised (unoptimised code boxes every double it makes).
+      for (let k = 0; k < 5; k++) sinkAll += run(e, WARM_UP / 5, (k * WARM_UP * 20) / 5);
+      let t0 = WARM_UP * 20;
+      const r = allocatedWhile(() => { const sink = run(e, READINGS, t0); t0 += READINGS * 20; return sink; });
       sinkAll += r.sink;
       report(`engine allocation, ${name}${background ? ', background calibration on' : ''}: bytes allocated per step over ${READINGS / 1e6} M steps after warm-up (garbage collections meanwhile)`, `${(r.bytes / READINGS).toFixed(1)} (${r.collections})`);
     }

@@ -24,6 +24,7 @@ import type { CourseMode, EngineState, FusedSource, SkipCounts } from './engine-
 import { isScreenAngle } from './frames';
 import { G, resetGravity, updateGravity } from './gravity';
 import { resetHeadingFilter } from './heading-filter';
+import { norm3 } from './norm3';
 import { deviceOrientationQuaternion, quaternionUpNorth } from './orientation';
 import { tiltFromAccelerometer, turnWithGyroscope } from './parts/attitude-inputs';
 import { feedCalibration, keepFromCalibration, useCalibration } from './parts/calibration-feed';
@@ -171,14 +172,14 @@ export class CompassEngine {
   /** A field of the size the Earth's has in another unit (gauss: about a hundredth) is refused as such. */
   private unitCheck(x: number, y: number, z: number): SkipReason | null {
     const expectedUt = this.state.field ? this.state.field.totalIntensityUt : NaN;
-    return Math.hypot(x, y, z) < this.p.refusals.settings.gaussRatio[1] * (expectedUt > 0 ? expectedUt : this.p.refusals.settings.typicalFieldUt) ? 'out-of-range' : null;
+    return norm3(x, y, z) < this.p.refusals.settings.gaussRatio[1] * (expectedUt > 0 ? expectedUt : this.p.refusals.settings.typicalFieldUt) ? 'out-of-range' : null;
   }
 
   /** A refused magnetometer reading: counted, and once they run on, no heading with the reason (never the last one left standing). */
   private refuseMagnetometer(tMs: number, why: SkipReason, x: number, y: number, z: number): false {
     const p = this.p;
     this.skip('magnetometer', why);
-    const reason = refusalReason(p.refusals.settings, why, Math.hypot(x, y, z), this.state.field ? this.state.field.totalIntensityUt : NaN);
+    const reason = refusalReason(p.refusals.settings, why, norm3(x, y, z), this.state.field ? this.state.field.totalIntensityUt : NaN);
     if (noteRefused(p.refusals, tMs, reason)) withholdHeading(p, reason);
     return false;
   }

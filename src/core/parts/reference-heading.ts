@@ -8,6 +8,7 @@ import { wrap180 } from '../angles';
 import { updateAxisSelect } from '../axis-select';
 import type { HeadingSource, NoHeadingReason } from '../engine-state';
 import { resetHeadingFilter, updateHeadingFilter } from '../heading-filter';
+import { norm3 } from '../norm3';
 import type { TiltResult } from '../tilt';
 import type { HeadingSettings } from './heading-correction';
 import { defaultHeadingSettings } from './heading-correction';
@@ -62,7 +63,7 @@ function chooseAxis(p: EngineParts, out: TiltResult, m: Float64Array, a: Float64
     p.tiltFn(out, m, a, axis, st.screenAngleDeg, p.tiltSettings);
   }
   st.tiltDeg = out.tiltDeg;
-  const aNorm = Math.hypot(a[0], a[1], a[2]);
+  const aNorm = norm3(a[0], a[1], a[2]);
   if (aNorm > 0) { st.upDeviceX = a[0] / aNorm; st.upDeviceY = a[1] / aNorm; }
 }
 

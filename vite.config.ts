@@ -77,7 +77,9 @@ export default defineConfig(({ command }) => ({
     // engine and the magnetic model. Neither the core (pure by rule: its modules only define) nor
     // geomagnetism (CommonJS, so a bundler must assume the worst) does anything when loaded, so
     // what the page does not use is left out of its bundle (else about 8 kB of it).
-    rolldownOptions: { treeshake: { moduleSideEffects: (id: string) => (/[\\/](src[\\/]core|node_modules[\\/]geomagnetism)[\\/]/.test(id) ? false : undefined) } },
+    rolldownOptions: {
+      treeshake: { moduleSideEffects: (id: string) => (/[\\/](src[\\/]core|node_modules[\\/]geomagnetism)[\\/]/.test(id) ? false : undefined) },
+    },
   },
   test: {
     environment: 'node',

@@ -50,49 +50,67 @@ export function allocationFigures(report: Report, model: MagneticModel, mags: Fl
   let sinkAll = 0;
   const { mag, acc } = steadyReadings(mags, accs);
   const paths: Array<[string, (e: CompassEngine, n: number, t0: number) => number]> = [
-    ['tilt compass: one magnetometer + one accelerometer reading', (e, n, t0) => {
-      let sink = 0;
-      for (let i = 0, t = t0; i < n; i++, t += 20) {
-        const a = acc(i), m = mag(i);
-        e.accelerometer(t, a[0], a[1], a[2]);
-        e.magnetometer(t, m[0], m[1], m[2]);
-        sink += e.state.magneticHeadingDeg ?? 0;
-      }
-      return sink;
-    }],
-    ['gyroscope fused: one magnetometer + one accelerometer + one gyroscope reading', (e, n, t0) => {
-      let sink = 0;
-      for (let i = 0, t = t0; i < n; i++, t += 20) {
-        const a = acc(i), m = mag(i);
-        e.gyroscope(t, 0.001, -0.002, 0.01);
-        e.accelerometer(t, a[0], a[1], a[2]);
-        e.magnetometer(t, m[0], m[1], m[2]);
-        sink += e.state.magneticHeadingDeg ?? 0;
-      }
-      return sink;
-    }],
-    ['default path: one platform orientation + one gyroscope reading', (e, n, t0) => {
-      let sink = 0;
-      for (let i = 0, t = t0; i < n; i++, t += 16) {
-        const h = ((i >> 6) & 1023) * 0.006;
-        e.gyroscope(t, 0.001, -0.002, 0.003);
-        e.orientationQuaternion(t, 0, 0, Math.sin(-h / 2), Math.cos(-h / 2), 'absolute-orientation');
-        sink += e.state.magneticHeadingDeg ?? 0;
-      }
-      return sink;
-    }],
+    [
+      'tilt compass: one magnetometer + one accelerometer reading',
+      (e, n, t0) => {
+        let sink = 0;
+        for (let i = 0, t = t0; i < n; i++, t += 20) {
+          const a = acc(i),
+            m = mag(i);
+          e.accelerometer(t, a[0], a[1], a[2]);
+          e.magnetometer(t, m[0], m[1], m[2]);
+          sink += e.state.magneticHeadingDeg ?? 0;
+        }
+        return sink;
+      },
+    ],
+    [
+      'gyroscope fused: one magnetometer + one accelerometer + one gyroscope reading',
+      (e, n, t0) => {
+        let sink = 0;
+        for (let i = 0, t = t0; i < n; i++, t += 20) {
+          const a = acc(i),
+            m = mag(i);
+          e.gyroscope(t, 0.001, -0.002, 0.01);
+          e.accelerometer(t, a[0], a[1], a[2]);
+          e.magnetometer(t, m[0], m[1], m[2]);
+          sink += e.state.magneticHeadingDeg ?? 0;
+        }
+        return sink;
+      },
+    ],
+    [
+      'default path: one platform orientation + one gyroscope reading',
+      (e, n, t0) => {
+        let sink = 0;
+        for (let i = 0, t = t0; i < n; i++, t += 16) {
+          const h = ((i >> 6) & 1023) * 0.006;
+          e.gyroscope(t, 0.001, -0.002, 0.003);
+          e.orientationQuaternion(t, 0, 0, Math.sin(-h / 2), Math.cos(-h / 2), 'absolute-orientation');
+          sink += e.state.magneticHeadingDeg ?? 0;
+        }
+        return sink;
+      },
+    ],
   ];
   // The measure's floor: a loop of the same shape that allocates nothing should read 0 with no collection.
   const scratch = new Float64Array(3);
   const nothing = (n: number) => {
     let sink = 0;
-    for (let i = 0; i < n; i++) { const m = mag(i); scratch[i % 3] = m[0] * 0.5; sink += Math.sqrt(scratch[0] * scratch[0] + scratch[1] * scratch[1]); }
+    for (let i = 0; i < n; i++) {
+      const m = mag(i);
+      scratch[i % 3] = m[0] * 0.5;
+      sink += Math.sqrt(scratch[0] * scratch[0] + scratch[1] * scratch[1]);
+    }
     return sink;
   };
   for (let k = 0; k < 5; k++) sinkAll += nothing(WARM_UP / 5);
   const floor = allocatedWhile(() => nothing(READINGS));
   sinkAll += floor.sink;
-  report(`engine allocation, the measure's floor (a loop that allocates nothing): bytes per step over ${READINGS / 1e6} M steps (garbage collections meanwhile)`, `${(floor.bytes / READINGS).toFixed(1)} (${floor.collections})`);
+  report(
+    `engine allocation, the measure's floor (a loop that allocates nothing): bytes per step over ${READINGS / 1e6} M steps (garbage collections meanwhile)`,
+    `${(floor.bytes / READINGS).toFixed(1)} (${floor.collections})`,
+  );
 
   // Background calibration off, and on for the tilt compass (where its sample gate runs on every reading).
   for (const [name, run, background] of [...paths.map(([n, r]) => [n, r, false] as const), [paths[0][0], paths[0][1], true] as const]) {
@@ -102,9 +120,16 @@ export function allocationFigures(report: Report, model: MagneticModel, mags: Fl
       // Several calls, so that the loop itself runs optimised (unoptimised code boxes every double it makes).
       for (let k = 0; k < 5; k++) sinkAll += run(e, WARM_UP / 5, (k * WARM_UP * 20) / 5);
       let t0 = WARM_UP * 20;
-      const r = allocatedWhile(() => { const sink = run(e, READINGS, t0); t0 += READINGS * 20; return sink; });
+      const r = allocatedWhile(() => {
+        const sink = run(e, READINGS, t0);
+        t0 += READINGS * 20;
+        return sink;
+      });
       sinkAll += r.sink;
-      report(`engine allocation, ${name}${background ? ', background calibration on' : ''}: bytes allocated per step over ${READINGS / 1e6} M steps after warm-up (garbage collections meanwhile)`, `${(r.bytes / READINGS).toFixed(1)} (${r.collections})`);
+      report(
+        `engine allocation, ${name}${background ? ', background calibration on' : ''}: bytes allocated per step over ${READINGS / 1e6} M steps after warm-up (garbage collections meanwhile)`,
+        `${(r.bytes / READINGS).toFixed(1)} (${r.collections})`,
+      );
     }
   }
   return sinkAll;

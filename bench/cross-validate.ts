@@ -17,7 +17,19 @@ import { type WalkScores, TARGET_MAE_DEG, categoryOf, median, meetsTargets, scor
 import { ROOT, SHARED_WALKS, loadWalks } from '../src/node/walk-files';
 
 type Settings = Partial<EngineSettings>;
-interface Row { walk: string; user: string; fused: number; noGyro: number; plain: number; covFused: number; covNoGyro: number; padFused: number; padNoGyro: number; limit: number; meets: boolean }
+interface Row {
+  walk: string;
+  user: string;
+  fused: number;
+  noGyro: number;
+  plain: number;
+  covFused: number;
+  covNoGyro: number;
+  padFused: number;
+  padNoGyro: number;
+  limit: number;
+  meets: boolean;
+}
 
 function rowsFor(settings: Settings, dir: string): Row[] {
   const model = nodeMagneticModel();
@@ -25,10 +37,17 @@ function rowsFor(settings: Settings, dir: string): Row[] {
     const s: WalkScores = scoreWalk(entry, trace, calibration, model, settings);
     const m = meetsTargets(s);
     return {
-      walk: entry.walk, user: entry.user, fused: s.fused.maeDeg, noGyro: s.noGyro.maeDeg, plain: s.plain.maeDeg,
-      covFused: s.fused.coverage, covNoGyro: s.noGyro.coverage,
-      padFused: s.fused.medianStatedDeg / s.fused.errorP68Deg, padNoGyro: s.noGyro.medianStatedDeg / s.noGyro.errorP68Deg,
-      limit: TARGET_MAE_DEG[categoryOf(entry)], meets: m.fused && m.noGyro,
+      walk: entry.walk,
+      user: entry.user,
+      fused: s.fused.maeDeg,
+      noGyro: s.noGyro.maeDeg,
+      plain: s.plain.maeDeg,
+      covFused: s.fused.coverage,
+      covNoGyro: s.noGyro.coverage,
+      padFused: s.fused.medianStatedDeg / s.fused.errorP68Deg,
+      padNoGyro: s.noGyro.medianStatedDeg / s.noGyro.errorP68Deg,
+      limit: TARGET_MAE_DEG[categoryOf(entry)],
+      meets: m.fused && m.noGyro,
     };
   });
 }
@@ -62,31 +81,45 @@ async function main(): Promise<void> {
   const grid = JSON.parse(readFileSync(gridFile, 'utf8')) as Settings[];
   const results: Row[][] = new Array(grid.length);
   const half = Math.ceil(grid.length / 2);
-  await Promise.all([[0, half], [half, grid.length]].filter(([a, b]) => b > a).map(([a, b]) => new Promise<void>((resolve, reject) => {
-    const child = spawn(process.execPath, ['--import', 'tsx', new URL(import.meta.url).pathname, '--child', gridFile, String(a), String(b)], { stdio: ['ignore', 'pipe', 'inherit'] });
-    let buf = '';
-    child.stdout.on('data', (d) => {
-      buf += d;
-      let nl;
-      while ((nl = buf.indexOf('\n')) >= 0) {
-        const { i, rows } = JSON.parse(buf.slice(0, nl)) as { i: number; rows: Row[] };
-        results[i] = rows;
-        buf = buf.slice(nl + 1);
-        process.stderr.write(`cross-validate: candidate ${i + 1}/${grid.length}: ${objective(rows)[0]} walks meet every target\n`);
-      }
-    });
-    child.on('exit', (code) => (code === 0 ? resolve() : reject(new Error(`child exited ${code}`))));
-  })));
+  await Promise.all(
+    [
+      [0, half],
+      [half, grid.length],
+    ]
+      .filter(([a, b]) => b > a)
+      .map(
+        ([a, b]) =>
+          new Promise<void>((resolve, reject) => {
+            const child = spawn(process.execPath, ['--import', 'tsx', new URL(import.meta.url).pathname, '--child', gridFile, String(a), String(b)], {
+              stdio: ['ignore', 'pipe', 'inherit'],
+            });
+            let buf = '';
+            child.stdout.on('data', (d) => {
+              buf += d;
+              let nl;
+              while ((nl = buf.indexOf('\n')) >= 0) {
+                const { i, rows } = JSON.parse(buf.slice(0, nl)) as { i: number; rows: Row[] };
+                results[i] = rows;
+                buf = buf.slice(nl + 1);
+                process.stderr.write(`cross-validate: candidate ${i + 1}/${grid.length}: ${objective(rows)[0]} walks meet every target\n`);
+              }
+            });
+            child.on('exit', (code) => (code === 0 ? resolve() : reject(new Error(`child exited ${code}`))));
+          }),
+      ),
+  );
   const users = [...new Set(results[0].map((r) => r.user))].sort();
   const pick = (sel: (r: Row) => boolean) => {
     let best = 0;
     for (let i = 1; i < grid.length; i++) if (better(objective(results[i].filter(sel)), objective(results[best].filter(sel)))) best = i;
     return best;
   };
-  const summary = (rows: Row[]) => `${rows.filter((r) => r.meets).length}/${rows.length} meet every MAE target, fused MAE median ${median(rows.map((r) => r.fused)).toFixed(2)}°, fused coverage ≥68% on ${rows.filter((r) => r.covFused >= 0.68).length}`;
+  const summary = (rows: Row[]) =>
+    `${rows.filter((r) => r.meets).length}/${rows.length} meet every MAE target, fused MAE median ${median(rows.map((r) => r.fused)).toFixed(2)}°, fused coverage ≥68% on ${rows.filter((r) => r.covFused >= 0.68).length}`;
   for (const u of users) {
     const i = pick((r) => r.user !== u);
-    const train = results[i].filter((r) => r.user !== u), test = results[i].filter((r) => r.user === u);
+    const train = results[i].filter((r) => r.user !== u),
+      test = results[i].filter((r) => r.user === u);
     process.stdout.write(`held out ${u}: chose candidate ${i} ${JSON.stringify(grid[i])}\n  on the others: ${summary(train)}\n  on ${u}: ${summary(test)}\n`);
   }
   for (const u of users) process.stdout.write(`the defaults (candidate 0) on ${u}: ${summary(results[0].filter((r) => r.user === u))}\n`);
@@ -94,4 +127,7 @@ async function main(): Promise<void> {
   process.stdout.write(`on everyone: candidate ${all} ${JSON.stringify(grid[all])}: ${summary(results[all])}\n`);
 }
 
-main().catch((e) => { process.stderr.write(`cross-validate: ${(e as Error).message}\n`); process.exit(1); });
+main().catch((e) => {
+  process.stderr.write(`cross-validate: ${(e as Error).message}\n`);
+  process.exit(1);
+});

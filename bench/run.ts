@@ -6,7 +6,17 @@ import { spawnSync } from 'node:child_process';
 import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { CompassEngine, createHeadingFilter, updateHeadingFilter, type HeadingFilterKind, createTiltResult, tiltHeadingEuler, tiltHeadingVector, fit, Calibrator } from '../src/core';
+import {
+  CompassEngine,
+  createHeadingFilter,
+  updateHeadingFilter,
+  type HeadingFilterKind,
+  createTiltResult,
+  tiltHeadingEuler,
+  tiltHeadingVector,
+  fit,
+  Calibrator,
+} from '../src/core';
 import { nodeMagneticModel } from '../src/node/node-model';
 import { createWorkerState, handle } from '../src/worker/handle';
 import { READING_STRIDE, ReadingKind } from '../src/protocol/messages';
@@ -19,7 +29,10 @@ import { scoreHolds } from '../src/eval/hold-scoring';
 
 const model = nodeMagneticModel();
 const rows: Array<[string, string]> = [];
-const report = (name: string, value: string) => { rows.push([name, value]); process.stderr.write(`${name}: ${value}\n`); };
+const report = (name: string, value: string) => {
+  rows.push([name, value]);
+  process.stderr.write(`${name}: ${value}\n`);
+};
 
 function nsPer(n: number, fn: () => void, repeats = 5): number {
   let best = Infinity;
@@ -33,13 +46,15 @@ function nsPer(n: number, fn: () => void, repeats = 5): number {
 
 // Inputs: 1024 random attitudes at Espoo, as Float64Arrays (what the engine hands the tilt code).
 const N_IN = 1024;
-const mags: Float64Array[] = [], accs: Float64Array[] = [];
+const mags: Float64Array[] = [],
+  accs: Float64Array[] = [];
 {
   const r = rng(1);
   const field = worldField(9.6, 74.5, 52.3);
   for (let i = 0; i < N_IN; i++) {
     const rd = readings(attitude(r.uniform() * 360, r.uniform() * 120 - 60, r.uniform() * 120 - 60), field);
-    mags.push(Float64Array.from(rd.mag)); accs.push(Float64Array.from(rd.acc));
+    mags.push(Float64Array.from(rd.mag));
+    accs.push(Float64Array.from(rd.acc));
   }
 }
 
@@ -47,9 +62,15 @@ const mags: Float64Array[] = [], accs: Float64Array[] = [];
 const out = createTiltResult();
 const ITER = 2_000_000;
 let sink = 0;
-for (const [name, fn] of [['vector (m × a)', tiltHeadingVector], ['AN4248 Euler', tiltHeadingEuler]] as const) {
+for (const [name, fn] of [
+  ['vector (m × a)', tiltHeadingVector],
+  ['AN4248 Euler', tiltHeadingEuler],
+] as const) {
   const ns = nsPer(ITER, () => {
-    for (let i = 0; i < ITER; i++) { fn(out, mags[i & 1023], accs[i & 1023], 'screen-up', 0); sink += out.headingDeg; }
+    for (let i = 0; i < ITER; i++) {
+      fn(out, mags[i & 1023], accs[i & 1023], 'screen-up', 0);
+      sink += out.headingDeg;
+    }
   });
   report(`tilt ${name}, ns/reading`, ns.toFixed(1));
 }
@@ -61,7 +82,10 @@ for (const kind of ['an4248', 'adaptive'] as HeadingFilterKind[]) {
   const noise = Float64Array.from({ length: 4096 }, () => r.normal());
   let t = 0;
   const ns = nsPer(ITER, () => {
-    for (let i = 0; i < ITER; i++) { t += 20; sink += updateHeadingFilter(f, t, 100 + noise[i & 4095]); }
+    for (let i = 0; i < ITER; i++) {
+      t += 20;
+      sink += updateHeadingFilter(f, t, 100 + noise[i & 4095]);
+    }
   });
   report(`filter ${kind}, ns/reading`, ns.toFixed(1));
 }
@@ -69,10 +93,19 @@ for (const kind of ['an4248', 'adaptive'] as HeadingFilterKind[]) {
 // --- filters: quality (jitter at rest, time to settle within 2° after a 90° turn) ---
 // Heading noise per reading as the tilt compass gives it with 0.4 µT magnetometer noise:
 // 1.1° at a 20 µT horizontal field (mid-latitudes), 3.2° at 7 µT (78°N).
-for (const [label, noiseDeg] of [['mid-latitude (1.1°/reading)', 1.1], ['78°N (3.2°/reading)', 3.2]] as const) {
-  for (const [rate, hz] of [['50 Hz', 50], ['Chrome 10 Hz', 10]] as const) {
+for (const [label, noiseDeg] of [
+  ['mid-latitude (1.1°/reading)', 1.1],
+  ['78°N (3.2°/reading)', 3.2],
+] as const) {
+  for (const [rate, hz] of [
+    ['50 Hz', 50],
+    ['Chrome 10 Hz', 10],
+  ] as const) {
     for (const kind of ['an4248', 'adaptive'] as HeadingFilterKind[]) {
-      let jitter2 = 0, jn = 0, settleSum = 0, settleN = 0;
+      let jitter2 = 0,
+        jn = 0,
+        settleSum = 0,
+        settleN = 0;
       for (let seed = 1; seed <= 40; seed++) {
         const f = createHeadingFilter({ kind });
         const r = rng(seed);
@@ -82,15 +115,26 @@ for (const [label, noiseDeg] of [['mid-latitude (1.1°/reading)', 1.1], ['78°N 
           // 6 s still at 0°, a 90° turn in 0.5 s, then still at 90°.
           const truth = t < 6000 ? 0 : t < 6500 ? (90 * (t - 6000)) / 500 : 90;
           const h = updateHeadingFilter(f, t, truth + noiseDeg * r.normal());
-          if (t >= 3000 && t < 6000) { jitter2 += headingError(h, 0) ** 2; jn++; }
+          if (t >= 3000 && t < 6000) {
+            jitter2 += headingError(h, 0) ** 2;
+            jn++;
+          }
           if (t >= 6500) {
-            if (headingError(h, 90) < 2) { if (settled < 0) settled = t - 6500; } else settled = -1;
+            if (headingError(h, 90) < 2) {
+              if (settled < 0) settled = t - 6500;
+            } else settled = -1;
           }
         }
-        if (settled >= 0) { settleSum += settled; settleN++; }
+        if (settled >= 0) {
+          settleSum += settled;
+          settleN++;
+        }
       }
       report(`filter ${kind}, ${label}, ${rate}: jitter at rest (RMS, 3-6 s still) °`, Math.sqrt(jitter2 / jn).toFixed(2));
-      report(`filter ${kind}, ${label}, ${rate}: settle within 2° after the turn ends, ms`, settleN === 40 ? (settleSum / settleN).toFixed(0) : `${settleN}/40 settled`);
+      report(
+        `filter ${kind}, ${label}, ${rate}: settle within 2° after the turn ends, ms`,
+        settleN === 40 ? (settleSum / settleN).toFixed(0) : `${settleN}/40 settled`,
+      );
     }
   }
 }
@@ -105,7 +149,8 @@ for (const background of [true, false]) {
   const ns = nsPer(n, () => {
     for (let i = 0; i < n; i++) {
       t += 20;
-      const a = accs[i & 1023], m = mags[i & 1023];
+      const a = accs[i & 1023],
+        m = mags[i & 1023];
       e.accelerometer(t, a[0], a[1], a[2]);
       e.magnetometer(t, m[0], m[1], m[2]);
       sink += e.state.magneticHeadingDeg ?? 0;
@@ -159,13 +204,21 @@ sink += allocationFigures(report, model, mags, accs);
 {
   const n = 2000;
   const r = rng(3);
-  const ns = nsPer(n, () => {
-    for (let i = 0; i < n; i++) sink += model.fieldAt(r.uniform() * 180 - 90, r.uniform() * 360 - 180, 0, Date.UTC(2026, 0, 1 + (i % 365))).declinationDeg;
-  }, 3);
+  const ns = nsPer(
+    n,
+    () => {
+      for (let i = 0; i < n; i++) sink += model.fieldAt(r.uniform() * 180 - 90, r.uniform() * 360 - 180, 0, Date.UTC(2026, 0, 1 + (i % 365))).declinationDeg;
+    },
+    3,
+  );
   report('declination lookup (WMM, new place and day), µs', (ns / 1000).toFixed(1));
-  const ns2 = nsPer(n, () => {
-    for (let i = 0; i < n; i++) sink += model.fieldAt(60 + i * 1e-5, 25, 0, Date.UTC(2026, 0, 1)).declinationDeg;
-  }, 3);
+  const ns2 = nsPer(
+    n,
+    () => {
+      for (let i = 0; i < n; i++) sink += model.fieldAt(60 + i * 1e-5, 25, 0, Date.UTC(2026, 0, 1)).declinationDeg;
+    },
+    3,
+  );
   report('declination lookup (WMM, new place, same day), µs', (ns2 / 1000).toFixed(1));
 }
 
@@ -176,14 +229,25 @@ sink += allocationFigures(report, model, mags, accs);
   const nMag = 400_000;
   const r = rng(4);
   const field = worldField(9.6, 74.5, 52.3);
-  const mag: number[][] = [], acc: number[][] = [];
+  const mag: number[][] = [],
+    acc: number[][] = [];
   for (let i = 0; i < nMag; i++) {
     const t = i * 20;
     const rd = readings(attitude((i / 50) % 360, 5 + r.normal(), -3 + r.normal()), field);
     mag.push([t, +(rd.mag[0] + 0.4 * r.normal()).toFixed(2), +(rd.mag[1] + 0.4 * r.normal()).toFixed(2), +(rd.mag[2] + 0.4 * r.normal()).toFixed(2)]);
-    acc.push([t, +(rd.acc[0]).toFixed(3), +(rd.acc[1]).toFixed(3), +(rd.acc[2]).toFixed(3)]);
+    acc.push([t, +rd.acc[0].toFixed(3), +rd.acc[1].toFixed(3), +rd.acc[2].toFixed(3)]);
   }
-  writeFileSync(file, JSON.stringify({ format: 'compass-trace', version: 1, meta: { recordedAt: '2026-06-01T00:00:00Z' }, location: { lat: 60.2, lon: 24.6, altKm: 0 }, magnetometer: mag, accelerometer: acc }));
+  writeFileSync(
+    file,
+    JSON.stringify({
+      format: 'compass-trace',
+      version: 1,
+      meta: { recordedAt: '2026-06-01T00:00:00Z' },
+      location: { lat: 60.2, lon: 24.6, altKm: 0 },
+      magnetometer: mag,
+      accelerometer: acc,
+    }),
+  );
   let best = Infinity;
   for (let k = 0; k < 3; k++) {
     const t0 = process.hrtime.bigint();
@@ -223,11 +287,20 @@ sink += allocationFigures(report, model, mags, accs);
     for (let i = 0; i < n; i++) {
       const kind = i === 0 ? ReadingKind.Magnetometer : i % 2 ? ReadingKind.Accelerometer : ReadingKind.Gyroscope;
       const v = kind === ReadingKind.Magnetometer ? rd.mag : kind === ReadingKind.Accelerometer ? rd.acc : [0.01, 0, 0];
-      buf[i * READING_STRIDE] = kind; buf[i * READING_STRIDE + 1] = (t += 4); buf[i * READING_STRIDE + 2] = v[0]; buf[i * READING_STRIDE + 3] = v[1]; buf[i * READING_STRIDE + 4] = v[2];
+      buf[i * READING_STRIDE] = kind;
+      buf[i * READING_STRIDE + 1] = t += 4;
+      buf[i * READING_STRIDE + 2] = v[0];
+      buf[i * READING_STRIDE + 3] = v[1];
+      buf[i * READING_STRIDE + 4] = v[2];
     }
   };
   const N = 20_000;
-  const ns = nsPer(N, () => { for (let k = 0; k < N; k++) { fill(); handle(ws, { type: 'readings', readings: buf, count: n }); } });
+  const ns = nsPer(N, () => {
+    for (let k = 0; k < N; k++) {
+      fill();
+      handle(ws, { type: 'readings', readings: buf, count: n });
+    }
+  });
   report('worker handle(), one batch of 9 readings with its state reply, µs', (ns / 1000).toFixed(2));
 }
 
@@ -238,15 +311,25 @@ sink += allocationFigures(report, model, mags, accs);
   for (const solver of [4, 7, 10] as const) {
     for (const n of [100, 1000, 10_000]) {
       const reps = Math.max(3, Math.round(20_000 / n));
-      const ns = nsPer(reps, () => { for (let k = 0; k < reps; k++) fit(solver, all, n); });
+      const ns = nsPer(reps, () => {
+        for (let k = 0; k < reps; k++) fit(solver, all, n);
+      });
       report(`calibration ${solver}-parameter fit, ${n} samples, ms`, (ns / 1e6).toFixed(3));
     }
   }
   const cal = new Calibrator();
-  const ns = nsPer(rows.length, () => { for (const r of rows) cal.add(r.tMs, r.raw[0], r.raw[1], r.raw[2], r.acc[0], r.acc[1], r.acc[2]); }, 3);
+  const ns = nsPer(
+    rows.length,
+    () => {
+      for (const r of rows) cal.add(r.tMs, r.raw[0], r.raw[1], r.raw[2], r.acc[0], r.acc[1], r.acc[2]);
+    },
+    3,
+  );
   report('calibration sample gate + buffer, per reading, ns', ns.toFixed(0));
   report(`calibration buffer: ${cal.buffer.capacity} samples in ${cal.buffer.bins} bins, bytes`, String(cal.buffer.bytes));
-  const solveNs = nsPer(10, () => { for (let k = 0; k < 10; k++) cal.solve(48); });
+  const solveNs = nsPer(10, () => {
+    for (let k = 0; k < 10; k++) cal.solve(48);
+  });
   report(`calibration background solve on the full buffer (${cal.buffer.size} samples, best solver with outlier refit), ms`, (solveNs / 1e6).toFixed(2));
 }
 
@@ -265,7 +348,10 @@ const holdTable: string[] = [];
     byPlace.get(place)![sc.kind] = `${r.rmsDeg.toFixed(2)}° (${ratio.toFixed(2)}×)`;
   }
   ratios.sort((a, b) => a - b);
-  report('holds: settled RMS over the physical floor, median / worst of the 40 without a gyroscope', `${ratios[ratios.length >> 1].toFixed(2)} / ${ratios[ratios.length - 1].toFixed(2)}`);
+  report(
+    'holds: settled RMS over the physical floor, median / worst of the 40 without a gyroscope',
+    `${ratios[ratios.length >> 1].toFixed(2)} / ${ratios[ratios.length - 1].toFixed(2)}`,
+  );
   holdTable.push(`| place | ${kinds.join(' | ')} |`, `|---|${kinds.map(() => '---').join('|')}|`);
   for (const [place, cells] of byPlace) holdTable.push(`| ${place} | ${kinds.map((k) => cells[k] ?? '—').join(' | ')} |`);
 }
@@ -273,5 +359,9 @@ const holdTable: string[] = [];
 await browserFigures(report);
 
 process.stdout.write('\n| figure | value |\n|---|---|\n' + rows.map(([a, b]) => `| ${a} | ${b} |`).join('\n') + '\n');
-process.stdout.write('\nHolds: settled RMS (from 1.5 s after each turn) and its ratio to the physical floor (an oracle that knows the iron and averages everything since the hold began):\n\n' + holdTable.join('\n') + '\n');
+process.stdout.write(
+  '\nHolds: settled RMS (from 1.5 s after each turn) and its ratio to the physical floor (an oracle that knows the iron and averages everything since the hold began):\n\n' +
+    holdTable.join('\n') +
+    '\n',
+);
 if (sink === 42) process.stdout.write('\n');

@@ -24,15 +24,29 @@ function newest(dir) {
   return t;
 }
 
-const sourcesMs = Math.max(newest(join(root, 'src', 'core')), newest(join(root, 'src', 'cli')), newest(join(root, 'src', 'node')), newest(join(root, 'src', 'eval')), newest(join(root, 'src', 'sim')), statSync(join(root, 'package.json')).mtimeMs);
+const sourcesMs = Math.max(
+  newest(join(root, 'src', 'core')),
+  newest(join(root, 'src', 'cli')),
+  newest(join(root, 'src', 'node')),
+  newest(join(root, 'src', 'eval')),
+  newest(join(root, 'src', 'sim')),
+  statSync(join(root, 'package.json')).mtimeMs,
+);
 if (!existsSync(bundle) || statSync(bundle).mtimeMs < sourcesMs) {
   // Built aside and moved into place, so that two calls at once never run half a bundle.
   const aside = join(root, 'node_modules', `.compass-cli-${process.pid}`);
   const { build } = await import('vite');
   await build({
-    configFile: false, root, logLevel: 'error',
+    configFile: false,
+    root,
+    logLevel: 'error',
     build: {
-      ssr: join(root, 'src', 'cli', 'compass.ts'), outDir: aside, emptyOutDir: true, target: 'node20', minify: false, copyPublicDir: false,
+      ssr: join(root, 'src', 'cli', 'compass.ts'),
+      outDir: aside,
+      emptyOutDir: true,
+      target: 'node20',
+      minify: false,
+      copyPublicDir: false,
       rollupOptions: { output: { format: 'es', entryFileNames: 'compass.mjs' } },
     },
   });

@@ -32,7 +32,9 @@ const browser = await chromium.launch({ executablePath: process.env.CHROME_BIN ?
 const page = await browser.newPage();
 for (const icon of icons) {
   await page.setViewportSize({ width: icon.size, height: icon.size });
-  await page.setContent(`<html><body style="margin:0;background:transparent">${drawing(icon.maskable).replace('<svg ', `<svg width="${icon.size}" height="${icon.size}" `)}</body></html>`);
+  await page.setContent(
+    `<html><body style="margin:0;background:transparent">${drawing(icon.maskable).replace('<svg ', `<svg width="${icon.size}" height="${icon.size}" `)}</body></html>`,
+  );
   writeFileSync(`public/icons/${icon.file}`, await page.screenshot({ omitBackground: true, type: 'png' }));
   console.log(`public/icons/${icon.file}`);
 }

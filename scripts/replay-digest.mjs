@@ -38,7 +38,11 @@ function hasOrientation(file) {
 
 function run(label, args) {
   let out;
-  try { out = digest(compass(args)); } catch (e) { out = `exit ${e.status} ${digest(e.stdout ?? '')}`; }
+  try {
+    out = digest(compass(args));
+  } catch (e) {
+    out = `exit ${e.status} ${digest(e.stdout ?? '')}`;
+  }
   console.log(`${out}  ${label}`);
 }
 
@@ -69,8 +73,12 @@ if (existsSync(shared)) {
     if (!existsSync(file)) continue;
     if (!cals.has(w.calibration)) {
       const calFile = join(tmp, `${w.calibration}.json`);
-      try { writeFileSync(calFile, compass(['calibrate', join(shared, `${w.calibration}.trace.json.gz`)])); cals.set(w.calibration, calFile); }
-      catch { cals.set(w.calibration, null); }
+      try {
+        writeFileSync(calFile, compass(['calibrate', join(shared, `${w.calibration}.trace.json.gz`)]));
+        cals.set(w.calibration, calFile);
+      } catch {
+        cals.set(w.calibration, null);
+      }
     }
     const cal = cals.get(w.calibration);
     const base = ['replay', file, '--axis', w.axis, ...(cal ? ['--calibration', cal] : [])];

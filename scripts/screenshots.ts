@@ -13,7 +13,10 @@ import { LONGEST_LINK, VIEWPORTS, flat, longestScreen, newPhone, onDesk } from '
 const OUT = join(ROOT, 'docs', 'screenshots');
 mkdirSync(OUT, { recursive: true });
 const { server, url } = await serveBuiltApp('dist-screenshots');
-const browser = await chromium.launch({ executablePath: CHROME, args: [...CHROME_ARGS, '--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream'] });
+const browser = await chromium.launch({
+  executablePath: CHROME,
+  args: [...CHROME_ARGS, '--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream'],
+});
 const written: string[] = [];
 const shot = async (page: Page, name: string) => {
   await page.screenshot({ path: join(OUT, `${name}.png`) });
@@ -44,8 +47,13 @@ try {
         await shot(page, file);
         await page.keyboard.press('Escape');
       };
-      await open('#open-navigate', 'where-to', async () => { await page.fill('#place', '59,3293 18,0686 Stockholm'); });
-      await open('#open-follow', 'follow-bearing', async () => { await page.fill('#follow', '6400,5'); await page.click('#follow-go'); });
+      await open('#open-navigate', 'where-to', async () => {
+        await page.fill('#place', '59,3293 18,0686 Stockholm');
+      });
+      await open('#open-follow', 'follow-bearing', async () => {
+        await page.fill('#follow', '6400,5');
+        await page.click('#follow-go');
+      });
       await open('#open-settings', 'settings');
       await open('#open-calibration', 'calibration');
       await open('#open-diagnostics', 'diagnostics');

@@ -25,11 +25,28 @@ import { HeaderStatus } from './ui/header-status';
 import { RoseView } from './ui/rose';
 
 const board = new StatusBoard($('status'));
-const rose = new RoseView({
-  dial: $('dial'), ticks: $('ticks'), labels: $('labels'), heading: $('heading'), digits: $('heading-digits'), cardinal: $('heading-cardinal'), north: $('heading-north'),
-  details: $('details'), warnings: $('warnings'), bearing: $('bearing'), bearingMark: $('bearing-mark'), spoken: $('spoken'),
-  destinationMark: $('destination-mark'), sunMark: $('sun-mark'), moonMark: $('moon-mark'), level: $('level'), bubble: $('level-bubble'),
-}, matchMedia('(prefers-reduced-motion: reduce)').matches);
+const rose = new RoseView(
+  {
+    dial: $('dial'),
+    ticks: $('ticks'),
+    labels: $('labels'),
+    heading: $('heading'),
+    digits: $('heading-digits'),
+    cardinal: $('heading-cardinal'),
+    north: $('heading-north'),
+    details: $('details'),
+    warnings: $('warnings'),
+    bearing: $('bearing'),
+    bearingMark: $('bearing-mark'),
+    spoken: $('spoken'),
+    destinationMark: $('destination-mark'),
+    sunMark: $('sun-mark'),
+    moonMark: $('moon-mark'),
+    level: $('level'),
+    bubble: $('level-bubble'),
+  },
+  matchMedia('(prefers-reduced-motion: reduce)').matches,
+);
 const header = new HeaderStatus($('header-status'));
 const lockButton = $<HTMLButtonElement>('lock');
 const diagnosticsDialog = $<HTMLDialogElement>('diagnostics');
@@ -52,7 +69,10 @@ const onWorkerMessage = metrics.timed((m: FromWorker) => {
     header.show(m.state, shown, sensors.failure);
     if (lockButton.getAttribute('aria-pressed') !== 'true') lockButton.disabled = !shown;
     if (shown) metrics.firstHeading();
-    if (m.state.tMs !== lastAppliedTMs) { lastAppliedTMs = m.state.tMs; metrics.applied(m.state.tMs); }
+    if (m.state.tMs !== lastAppliedTMs) {
+      lastAppliedTMs = m.state.tMs;
+      metrics.applied(m.state.tMs);
+    }
   } else if (m.type === 'calibration') {
     calibration.found(m.calibration);
     navigation.calibrationChanged();
@@ -68,10 +88,12 @@ const client = new WorkerClient(
 // ---- Readings, and the controllers that use them
 const readings = new ReadingBatcher((buf, count) => client.send({ type: 'readings', readings: buf, count }, [buf.buffer]));
 const push = metrics.timed(readings.push);
-const sensors = new SensorSupervisor(
-  { source: $('source'), flagTip: $('flag-tip'), start: $('start') }, board,
-  { sink: push, stale: () => rose.setStale(true), live: () => rose.setStale(false), started: (s) => recorder.sourceStarted(s) },
-);
+const sensors = new SensorSupervisor({ source: $('source'), flagTip: $('flag-tip'), start: $('start') }, board, {
+  sink: push,
+  stale: () => rose.setStale(true),
+  live: () => rose.setStale(false),
+  started: (s) => recorder.sourceStarted(s),
+});
 readings.listen(sensors.noteReading);
 const calibration = new CalibrationController(client, board, () => navigation.calibrationChanged());
 const course = new CourseController({ box: $('course'), text: $('course-text'), toggle: $('course-toggle') }, client);
@@ -82,7 +104,12 @@ function showLock(locked: boolean): void {
   lockButton.textContent = locked ? 'Release bearing' : 'Lock bearing';
   if (locked) lockButton.disabled = false;
 }
-const navigation = new NavigationController(rose, position, board, { lock: (b) => { rose.lockBearing(b); showLock(b !== null); } });
+const navigation = new NavigationController(rose, position, board, {
+  lock: (b) => {
+    rose.lockBearing(b);
+    showLock(b !== null);
+  },
+});
 new BrowserInfo(sensors, readings);
 
 const sendScreen = () => push(ReadingKind.Screen, performance.now(), screenAngleDeg(), 0, 0, 0);
@@ -92,7 +119,9 @@ else window.addEventListener('orientationchange', sendScreen);
 
 $<HTMLButtonElement>('open-diagnostics').addEventListener('click', () => diagnosticsDialog.showModal());
 lockButton.addEventListener('click', () => showLock(rose.toggleLock()));
-$<SVGElement>('rose').addEventListener('click', () => { if (!lockButton.disabled) lockButton.click(); });
+$<SVGElement>('rose').addEventListener('click', () => {
+  if (!lockButton.disabled) lockButton.click();
+});
 
 // ---- The frame loop: easing, and the watchdogs for a silent sensor and a hung worker.
 let lastFrameMs = performance.now();
@@ -113,11 +142,19 @@ requestAnimationFrame(frame);
 void Promise.race([calibration.storedRead, new Promise((resolve) => setTimeout(resolve, 1000))]).then(() => readings.open());
 sensors.start();
 position.watch();
-keepScreenOn((state) => { document.body.dataset.wakeLock = state; });
+keepScreenOn((state) => {
+  document.body.dataset.wakeLock = state;
+});
 
 const updateServiceWorker = registerSW({
   immediate: true,
-  onNeedRefresh() { $<HTMLElement>('update').hidden = false; },
-  onOfflineReady() { document.body.dataset.offlineReady = 'true'; },
+  onNeedRefresh() {
+    $<HTMLElement>('update').hidden = false;
+  },
+  onOfflineReady() {
+    document.body.dataset.offlineReady = 'true';
+  },
 });
-$<HTMLButtonElement>('reload').addEventListener('click', () => { void updateServiceWorker(true); });
+$<HTMLButtonElement>('reload').addEventListener('click', () => {
+  void updateServiceWorker(true);
+});

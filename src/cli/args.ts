@@ -4,7 +4,9 @@
  */
 import { InputError } from '../core';
 
-export interface ArgSpec { [name: string]: 'string' | 'boolean' }
+export interface ArgSpec {
+  [name: string]: 'string' | 'boolean';
+}
 
 export class ArgError extends InputError {}
 
@@ -13,8 +15,14 @@ export function parseCliArgs(args: string[], spec: ArgSpec): { values: Record<st
   const positionals: string[] = [];
   for (let i = 0; i < args.length; i++) {
     const a = args[i];
-    if (a === '--') { positionals.push(...args.slice(i + 1)); break; }
-    if (!a.startsWith('--')) { positionals.push(a); continue; }
+    if (a === '--') {
+      positionals.push(...args.slice(i + 1));
+      break;
+    }
+    if (!a.startsWith('--')) {
+      positionals.push(a);
+      continue;
+    }
     const eq = a.indexOf('=');
     const name = a.slice(2, eq < 0 ? undefined : eq);
     const kind = spec[name];
@@ -42,7 +50,8 @@ const PLAIN_DECIMAL = /^[+-]?(?:\d+(?:\.\d*)?|\.\d+)$/;
  * `0x10`, `1e300` and `  7 `, none of which anyone means as a coordinate.
  */
 export function plainDecimal(name: string, what: string, text: unknown, min: number, max: number): number {
-  if (typeof text !== 'string' || !PLAIN_DECIMAL.test(text)) throw new ArgError(`${name} must be a number written as a plain decimal (like -71.35), got ${JSON.stringify(text)}`);
+  if (typeof text !== 'string' || !PLAIN_DECIMAL.test(text))
+    throw new ArgError(`${name} must be a number written as a plain decimal (like -71.35), got ${JSON.stringify(text)}`);
   const v = Number(text);
   if (!(v >= min && v <= max)) throw new ArgError(`${name} must be ${what} in [${min}, ${max}], got ${text}`);
   return v;

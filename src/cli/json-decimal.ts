@@ -14,7 +14,9 @@
 
 /** Past this |r| the doubles near r / 10^d may be spaced wider than 10^-d: JavaScript prints those. */
 const EXACT_LIMIT = 2 ** 50;
-const MINUS = 0x2d, DOT = 0x2e, ZERO = 0x30;
+const MINUS = 0x2d,
+  DOT = 0x2e,
+  ZERO = 0x30;
 const POW10 = [1, 10, 100, 1000, 10_000, 100_000, 1_000_000];
 
 /** Room one number can take in the buffer, bytes (the longest JavaScript prints, `-1.2345678901234567e-100`, is 24). */
@@ -56,8 +58,14 @@ export function writeRoundedDecimal(buf: Uint8Array, pos: number, v: number, dig
   const scale = POW10[digits];
   let r = Math.round(v * scale);
   if (!(Math.abs(r) < EXACT_LIMIT)) return writeAsciiAt(buf, pos, String(r / scale));
-  if (r === 0) { buf[pos] = ZERO; return pos + 1; } // −0 too: JSON has no negative zero
-  if (r < 0) { buf[pos++] = MINUS; r = -r; }
+  if (r === 0) {
+    buf[pos] = ZERO;
+    return pos + 1;
+  } // −0 too: JSON has no negative zero
+  if (r < 0) {
+    buf[pos++] = MINUS;
+    r = -r;
+  }
   // Whole part and decimals by a division, not `%` (a floating-point remainder is a slow library
   // call): r / 10^d is within 10^-d of the next whole number at worst, more than its rounding
   // error below 2^50, so the floor is exact; the decimals, below 10^6, are then 32-bit integers.
@@ -67,7 +75,10 @@ export function writeRoundedDecimal(buf: Uint8Array, pos: number, v: number, dig
   if (frac === 0) return pos;
   // The decimals without their trailing zeros (0.250 is printed 0.25).
   let width = digits;
-  while (frac % 10 === 0) { frac = (frac / 10) | 0; width--; }
+  while (frac % 10 === 0) {
+    frac = (frac / 10) | 0;
+    width--;
+  }
   buf[pos++] = DOT;
   return writeDigits(buf, pos, frac, width);
 }

@@ -19,26 +19,44 @@ import { readCapped } from '../node/read-capped';
 
 type Series = { name: string; colour: string; points: Array<[number, number | null]>; dots?: boolean };
 
-const W = 1000, PAD = 48;
+const W = 1000,
+  PAD = 48;
 
 function lineChart(y0: number, h: number, title: string, unit: string, series: Series[], opts: { yMin?: number; yMax?: number; wrap?: boolean } = {}): string {
   const all = series.flatMap((s) => s.points.filter((p) => p[1] !== null) as Array<[number, number]>);
   if (all.length === 0) return '';
-  const tMin = Math.min(...all.map((p) => p[0])), tMax = Math.max(...all.map((p) => p[0]));
-  const vMin = opts.yMin ?? Math.min(...all.map((p) => p[1])), vMax = opts.yMax ?? Math.max(...all.map((p) => p[1]));
+  const tMin = Math.min(...all.map((p) => p[0])),
+    tMax = Math.max(...all.map((p) => p[0]));
+  const vMin = opts.yMin ?? Math.min(...all.map((p) => p[1])),
+    vMax = opts.yMax ?? Math.max(...all.map((p) => p[1]));
   const x = (t: number) => PAD + ((t - tMin) / Math.max(1, tMax - tMin)) * (W - 2 * PAD);
   const y = (v: number) => y0 + h - ((v - vMin) / Math.max(1e-9, vMax - vMin)) * h;
   let svg = `<text x="${PAD}" y="${y0 - 8}" class="t">${title}</text>`;
   svg += `<rect x="${PAD}" y="${y0}" width="${W - 2 * PAD}" height="${h}" class="frame"/>`;
   for (const v of [vMin, (vMin + vMax) / 2, vMax]) svg += `<text x="${PAD - 4}" y="${y(v) + 4}" class="ax" text-anchor="end">${v.toFixed(0)}${unit}</text>`;
-  for (let k = 0; k <= 5; k++) { const t = tMin + ((tMax - tMin) * k) / 5; svg += `<text x="${x(t)}" y="${y0 + h + 14}" class="ax" text-anchor="middle">${(t / 1000).toFixed(0)} s</text>`; }
+  for (let k = 0; k <= 5; k++) {
+    const t = tMin + ((tMax - tMin) * k) / 5;
+    svg += `<text x="${x(t)}" y="${y0 + h + 14}" class="ax" text-anchor="middle">${(t / 1000).toFixed(0)} s</text>`;
+  }
   series.forEach((s, i) => {
     svg += `<text x="${W - PAD - 160}" y="${y0 + 14 + 14 * i}" class="ax" fill="${s.colour}">— ${s.name}</text>`;
-    if (s.dots) { svg += s.points.filter((p) => p[1] !== null).map((p) => `<circle cx="${x(p[0]).toFixed(1)}" cy="${y(p[1]!).toFixed(1)}" r="1" fill="${s.colour}"/>`).join(''); return; }
-    let d = '', prev: number | null = null;
+    if (s.dots) {
+      svg += s.points
+        .filter((p) => p[1] !== null)
+        .map((p) => `<circle cx="${x(p[0]).toFixed(1)}" cy="${y(p[1]!).toFixed(1)}" r="1" fill="${s.colour}"/>`)
+        .join('');
+      return;
+    }
+    let d = '',
+      prev: number | null = null;
     for (const [t, v] of s.points) {
       // Break the line at gaps, and (for headings) where it wraps across 0/360.
-      if (v === null || (opts.wrap && prev !== null && Math.abs(v - prev) > 180)) { prev = v; if (v === null) continue; d += `M${x(t).toFixed(1)},${y(v).toFixed(1)}`; continue; }
+      if (v === null || (opts.wrap && prev !== null && Math.abs(v - prev) > 180)) {
+        prev = v;
+        if (v === null) continue;
+        d += `M${x(t).toFixed(1)},${y(v).toFixed(1)}`;
+        continue;
+      }
       d += `${d === '' || prev === null ? 'M' : 'L'}${x(t).toFixed(1)},${y(v).toFixed(1)}`;
       prev = v;
     }
@@ -51,21 +69,35 @@ function lineChart(y0: number, h: number, title: string, unit: string, series: S
 function sphereViews(y0: number, title: string, samples: Float64Array, n: number, radius: number | null): string {
   const size = 200;
   let svg = `<text x="${PAD}" y="${y0 - 8}" class="t">${title}</text>`;
-  let cx = 0, cy = 0, cz = 0;
+  let cx = 0,
+    cy = 0,
+    cz = 0;
   if (radius === null) {
-    for (let i = 0; i < n; i++) { cx += samples[3 * i]; cy += samples[3 * i + 1]; cz += samples[3 * i + 2]; }
-    cx /= n; cy /= n; cz /= n;
+    for (let i = 0; i < n; i++) {
+      cx += samples[3 * i];
+      cy += samples[3 * i + 1];
+      cz += samples[3 * i + 2];
+    }
+    cx /= n;
+    cy /= n;
+    cz /= n;
   }
   let r = radius ?? 0;
   for (let i = 0; i < n; i++) r = Math.max(r, Math.abs(samples[3 * i] - cx), Math.abs(samples[3 * i + 1] - cy), Math.abs(samples[3 * i + 2] - cz));
-  const views: Array<[string, number, number]> = [['x–y', 0, 1], ['x–z', 0, 2], ['y–z', 1, 2]];
+  const views: Array<[string, number, number]> = [
+    ['x–y', 0, 1],
+    ['x–z', 0, 2],
+    ['y–z', 1, 2],
+  ];
   const centre = [cx, cy, cz];
   views.forEach(([name, a, b], k) => {
-    const ox = PAD + k * (size + 40) + size / 2, oy = y0 + size / 2;
+    const ox = PAD + k * (size + 40) + size / 2,
+      oy = y0 + size / 2;
     const s = (size / 2 - 6) / r;
     svg += `<rect x="${ox - size / 2}" y="${y0}" width="${size}" height="${size}" class="frame"/><text x="${ox}" y="${y0 + size + 14}" class="ax" text-anchor="middle">${name} (µT, centre ${centre[a].toFixed(0)}, ${centre[b].toFixed(0)})</text>`;
     if (radius) svg += `<circle cx="${ox}" cy="${oy}" r="${(radius * s).toFixed(1)}" fill="none" stroke="#ffb000" stroke-width="1"/>`;
-    for (let i = 0; i < n; i++) svg += `<circle cx="${(ox + (samples[3 * i + a] - centre[a]) * s).toFixed(1)}" cy="${(oy - (samples[3 * i + b] - centre[b]) * s).toFixed(1)}" r="1.2" fill="#3d7dd8"/>`;
+    for (let i = 0; i < n; i++)
+      svg += `<circle cx="${(ox + (samples[3 * i + a] - centre[a]) * s).toFixed(1)}" cy="${(oy - (samples[3 * i + b] - centre[b]) * s).toFixed(1)}" r="1.2" fill="#3d7dd8"/>`;
   });
   return svg;
 }
@@ -85,7 +117,10 @@ export function plotSvg(file: string, calibrationFile?: string): string {
   if (!calibration && entry?.calibration) calibration = fitCalibration(loadTraceFile(join(dir, entry.calibration))).calibration;
   const e = new CompassEngine({ axisMode: entry?.axis ?? (trace.truth?.axis === 'camera' ? 'camera' : 'auto') }, nodeMagneticModel());
   if (calibration) e.setCalibration(calibration);
-  const ours: Array<[number, number | null]> = [], truth: Array<[number, number | null]> = [], field: Array<[number, number | null]> = [], dip: Array<[number, number | null]> = [];
+  const ours: Array<[number, number | null]> = [],
+    truth: Array<[number, number | null]> = [],
+    field: Array<[number, number | null]> = [],
+    dip: Array<[number, number | null]> = [];
   const cursor = { i: 0 };
   replayTrace(trace, e, (s) => {
     ours.push([s.tMs, s.headingDeg ?? s.magneticHeadingDeg]);
@@ -100,7 +135,10 @@ export function plotSvg(file: string, calibrationFile?: string): string {
     const peers = join(dir, entry.peers);
     let lines: string[];
     try {
-      lines = gunzipSync(readCapped(peers, 64 << 20, 'a peer file'), { maxOutputLength: 256 << 20 }).toString('utf8').trim().split('\n');
+      lines = gunzipSync(readCapped(peers, 64 << 20, 'a peer file'), { maxOutputLength: 256 << 20 })
+        .toString('utf8')
+        .trim()
+        .split('\n');
     } catch (e) {
       if (e instanceof BadInput) throw e;
       throw new BadInput(`${peers}: not a readable gzipped CSV (${(e as Error).message})`);
@@ -109,7 +147,10 @@ export function plotSvg(file: string, calibrationFile?: string): string {
     const col = head.indexOf(`imufusion_ahrs_heading_deg${entry.peerSuffix ?? ''}`);
     if (col > 0) {
       const pts: Array<[number, number | null]> = [];
-      for (let i = 1; i < lines.length; i += 4) { const v = lines[i].split(','); pts.push([Number(v[0]) * 1000, v[col] === '' ? null : (Number(v[col]) + decl + 360) % 360]); }
+      for (let i = 1; i < lines.length; i += 4) {
+        const v = lines[i].split(',');
+        pts.push([Number(v[0]) * 1000, v[col] === '' ? null : (Number(v[col]) + decl + 360) % 360]);
+      }
       heading.push({ name: 'x-io Fusion (peer)', colour: '#2a9d55', points: pts });
     }
   }
@@ -117,13 +158,19 @@ export function plotSvg(file: string, calibrationFile?: string): string {
   const m = trace.magnetometer;
   const step = Math.max(1, Math.floor(m.rows / 1500));
   const nS = Math.floor(m.rows / step);
-  const raw = new Float64Array(nS * 3), cal = new Float64Array(nS * 3), v = new Float64Array(3);
+  const raw = new Float64Array(nS * 3),
+    cal = new Float64Array(nS * 3),
+    v = new Float64Array(3);
   const used = calibration ?? e.calibration;
   for (let i = 0; i < nS; i++) {
     const o = i * step * 4;
-    raw[3 * i] = m.values[o + 1]; raw[3 * i + 1] = m.values[o + 2]; raw[3 * i + 2] = m.values[o + 3];
+    raw[3 * i] = m.values[o + 1];
+    raw[3 * i + 1] = m.values[o + 2];
+    raw[3 * i + 2] = m.values[o + 3];
     applyCalibration(v, [raw[3 * i], raw[3 * i + 1], raw[3 * i + 2]], used);
-    cal[3 * i] = v[0]; cal[3 * i + 1] = v[1]; cal[3 * i + 2] = v[2];
+    cal[3 * i] = v[0];
+    cal[3 * i + 1] = v[1];
+    cal[3 * i + 2] = v[2];
   }
   const H = 1540;
   return `<svg xmlns="http://www.w3.org/2000/svg" width="${W}" height="${H}" viewBox="0 0 ${W} ${H}" font-family="sans-serif">

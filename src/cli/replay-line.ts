@@ -9,7 +9,10 @@ import { MAX_DECIMAL_BYTES, writeRoundedDecimal } from './json-decimal';
 import type { StdoutWriter } from './stdout-writer';
 
 /** Bytes written often, kept as 4-byte little-endian words and the bytes left over: four bytes a store instead of one. */
-interface Piece { bytes: Uint8Array; words: Uint32Array }
+interface Piece {
+  bytes: Uint8Array;
+  words: Uint32Array;
+}
 
 function piece(text: string): Piece {
   const bytes = Uint8Array.from(text, (c) => c.charCodeAt(0));
@@ -32,8 +35,10 @@ const END = piece('"}\n');
 
 /** A name (axis, calibration, source) longer than this takes the slow way; the longest is 12. */
 const MAX_NAME = 16;
-const MAX_LINE_BYTES = [T, HEADING, MAGNETIC_HEADING, DECLINATION, AXIS, CALIBRATION, ACCURACY, UNDISTURBED, END].reduce((n, p) => n + p.bytes.length, 0)
-  + 5 * MAX_DECIMAL_BYTES + 3 * MAX_NAME;
+const MAX_LINE_BYTES =
+  [T, HEADING, MAGNETIC_HEADING, DECLINATION, AXIS, CALIBRATION, ACCURACY, UNDISTURBED, END].reduce((n, p) => n + p.bytes.length, 0) +
+  5 * MAX_DECIMAL_BYTES +
+  3 * MAX_NAME;
 
 /** The names seen so far as pieces, or null for one that needs JSON's escapes (never seen: the slow way writes it). */
 const names = new Map<string, Piece | null>();
@@ -53,7 +58,8 @@ function namePiece(name: string): Piece | null {
 }
 
 function copy(view: DataView, buf: Uint8Array, pos: number, p: Piece): number {
-  const words = p.words, bytes = p.bytes;
+  const words = p.words,
+    bytes = p.bytes;
   let k = 0;
   for (; k < words.length; k++) view.setUint32(pos + 4 * k, words[k], true);
   pos += 4 * k;
@@ -84,12 +90,17 @@ function num(v: number | null, digits: number): string {
 export function writeReplayLine(out: StdoutWriter, s: EngineState, orientation: boolean, tMs = s.tMs): void {
   const calibration = orientation ? 'none' : s.calibration;
   const source = sourceName(s, orientation);
-  const axisName = namePiece(s.axis), calibrationName = namePiece(calibration), sourceNamed = namePiece(source);
+  const axisName = namePiece(s.axis),
+    calibrationName = namePiece(calibration),
+    sourceNamed = namePiece(source);
   if (!axisName || !calibrationName || !sourceNamed) {
-    out.write(`{"t":${num(tMs, 3)},"heading":${num(s.headingDeg, 3)},"magneticHeading":${num(s.magneticHeadingDeg, 3)},"declination":${num(s.declinationDeg, 3)},"axis":${JSON.stringify(s.axis)},"calibration":${JSON.stringify(calibration)},"accuracyDeg":${num(s.accuracyDeg, 2)},"disturbed":${s.disturbed},"source":${JSON.stringify(source)}}\n`);
+    out.write(
+      `{"t":${num(tMs, 3)},"heading":${num(s.headingDeg, 3)},"magneticHeading":${num(s.magneticHeadingDeg, 3)},"declination":${num(s.declinationDeg, 3)},"axis":${JSON.stringify(s.axis)},"calibration":${JSON.stringify(calibration)},"accuracyDeg":${num(s.accuracyDeg, 2)},"disturbed":${s.disturbed},"source":${JSON.stringify(source)}}\n`,
+    );
     return;
   }
-  const buf = out.room(MAX_LINE_BYTES), view = out.view;
+  const buf = out.room(MAX_LINE_BYTES),
+    view = out.view;
   let pos = out.pos;
   pos = copy(view, buf, pos, T);
   pos = writeRoundedDecimal(buf, pos, tMs, 3);

@@ -26,7 +26,10 @@ export class StdoutWriter {
   write(text: string): void {
     if (text.length * MAX_UTF8_PER_UNIT > CAPACITY - this.pos) {
       this.flush();
-      if (text.length * MAX_UTF8_PER_UNIT > CAPACITY) { this.out(Buffer.from(text, 'utf8')); return; }
+      if (text.length * MAX_UTF8_PER_UNIT > CAPACITY) {
+        this.out(Buffer.from(text, 'utf8'));
+        return;
+      }
     }
     this.pos += this.buf.write(text, this.pos, 'utf8');
   }

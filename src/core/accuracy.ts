@@ -113,9 +113,28 @@ export interface AccuracyInputs {
 
 export function createAccuracyInputs(): AccuracyInputs {
   return {
-    tMs: 0, residualUt: 0, fieldUt: 0, horizontalFieldUt: 0, dipDeg: 0, localFieldUt: NaN, localDipDeg: NaN, modelFieldUt: NaN, modelDipDeg: NaN,
-    horizontalShare: 1, fused: false, headingSdDeg: 0, innovationDeg: 0, shakeTiltRad: 0, directionScatterRad: 0, filterNoiseDeg: 0,
-    localFieldSdUt: 0, localDipSdDeg: 0, bendDeg: 0, disturbed: false, heldS: 0, platformScatterDeg: NaN,
+    tMs: 0,
+    residualUt: 0,
+    fieldUt: 0,
+    horizontalFieldUt: 0,
+    dipDeg: 0,
+    localFieldUt: NaN,
+    localDipDeg: NaN,
+    modelFieldUt: NaN,
+    modelDipDeg: NaN,
+    horizontalShare: 1,
+    fused: false,
+    headingSdDeg: 0,
+    innovationDeg: 0,
+    shakeTiltRad: 0,
+    directionScatterRad: 0,
+    filterNoiseDeg: 0,
+    localFieldSdUt: 0,
+    localDipSdDeg: 0,
+    bendDeg: 0,
+    disturbed: false,
+    heldS: 0,
+    platformScatterDeg: NaN,
   };
 }
 
@@ -159,7 +178,7 @@ export function updateAccuracy(s: AccuracyState, x: AccuracyInputs): number {
   if (Number.isFinite(x.localDipDeg)) field2 += (a.mismatchShare * dipBendDeg(x.dipDeg, x.localDipDeg)) ** 2;
   if (Number.isFinite(x.modelFieldUt)) field2 += (a.modelMismatchShare * asinDeg(Math.abs(x.fieldUt - x.modelFieldUt), h)) ** 2;
   if (Number.isFinite(x.modelDipDeg)) field2 += (a.modelMismatchShare * dipBendDeg(x.dipDeg, x.modelDipDeg)) ** 2;
-  field2 += (a.scatterShare * asinDeg(x.localFieldSdUt, h)) ** 2 + (a.scatterShare * x.localDipSdDeg / Math.max(0.2, Math.cos(x.dipDeg * RAD_PER_DEG))) ** 2;
+  field2 += (a.scatterShare * asinDeg(x.localFieldSdUt, h)) ** 2 + ((a.scatterShare * x.localDipSdDeg) / Math.max(0.2, Math.cos(x.dipDeg * RAD_PER_DEG))) ** 2;
   // With a gyroscope a field known to be bent is not used at all: the heading carries what the
   // field was bent by when it was last used, not what it is bent by now.
   if (x.fused && x.disturbed) field2 = s.lastUsedField2;

@@ -33,10 +33,7 @@ export function clampUnit(v: number): number {
   return v > 1 ? 1 : v < -1 ? -1 : v;
 }
 
-const CARDINALS_16 = [
-  'N', 'NNE', 'NE', 'ENE', 'E', 'ESE', 'SE', 'SSE',
-  'S', 'SSW', 'SW', 'WSW', 'W', 'WNW', 'NW', 'NNW',
-] as const;
+const CARDINALS_16 = ['N', 'NNE', 'NE', 'ENE', 'E', 'ESE', 'SE', 'SSE', 'S', 'SSW', 'SW', 'WSW', 'W', 'WNW', 'NW', 'NNW'] as const;
 export type Cardinal16 = (typeof CARDINALS_16)[number];
 
 /** The 16-point compass name of a heading (each sector 22.5° wide, centred on its direction). */

@@ -94,9 +94,18 @@ export interface AttitudeState {
 export function createAttitude(settings: Partial<AttitudeSettings> = {}): AttitudeState {
   return {
     settings: { ...defaultAttitudeSettings, ...settings },
-    q: new Float64Array([0, 0, 0, 1]), ready: false, readySinceTMs: Infinity, biasRadS: new Float64Array(3),
-    P: new Float64Array(N * N), lastGyroTMs: -Infinity, biasLearnFromTMs: Infinity,
-    r: new Float64Array(9), ph: new Float64Array(N), k: new Float64Array(N), h: new Float64Array(N), v: new Float64Array(3),
+    q: new Float64Array([0, 0, 0, 1]),
+    ready: false,
+    readySinceTMs: Infinity,
+    biasRadS: new Float64Array(3),
+    P: new Float64Array(N * N),
+    lastGyroTMs: -Infinity,
+    biasLearnFromTMs: Infinity,
+    r: new Float64Array(9),
+    ph: new Float64Array(N),
+    k: new Float64Array(N),
+    h: new Float64Array(N),
+    v: new Float64Array(3),
   };
 }
 
@@ -109,8 +118,13 @@ export function resetAttitude(s: AttitudeState): void {
 
 /** Copies one filter's whole state into another (snapshots for re-processing). */
 export function copyAttitude(dst: AttitudeState, src: AttitudeState): void {
-  dst.q.set(src.q); dst.biasRadS.set(src.biasRadS); dst.P.set(src.P);
-  dst.ready = src.ready; dst.readySinceTMs = src.readySinceTMs; dst.lastGyroTMs = src.lastGyroTMs; dst.biasLearnFromTMs = src.biasLearnFromTMs;
+  dst.q.set(src.q);
+  dst.biasRadS.set(src.biasRadS);
+  dst.P.set(src.P);
+  dst.ready = src.ready;
+  dst.readySinceTMs = src.readySinceTMs;
+  dst.lastGyroTMs = src.lastGyroTMs;
+  dst.biasLearnFromTMs = src.biasLearnFromTMs;
 }
 
 /**
@@ -121,19 +135,34 @@ export function copyAttitude(dst: AttitudeState, src: AttitudeState): void {
 export function initAttitude(s: AttitudeState, tMs: number, ax: number, ay: number, az: number, mx: number, my: number, mz: number): boolean {
   const an = Math.sqrt(ax * ax + ay * ay + az * az);
   if (!(an > 0) || !Number.isFinite(an + mx + my + mz)) return false;
-  const ux = ax / an, uy = ay / an, uz = az / an;
-  let ex = my * uz - mz * uy, ey = mz * ux - mx * uz, ez = mx * uy - my * ux;
+  const ux = ax / an,
+    uy = ay / an,
+    uz = az / an;
+  let ex = my * uz - mz * uy,
+    ey = mz * ux - mx * uz,
+    ez = mx * uy - my * ux;
   const en = Math.sqrt(ex * ex + ey * ey + ez * ez);
   if (!(en > 1e-9)) return false;
-  ex /= en; ey /= en; ez /= en;
+  ex /= en;
+  ey /= en;
+  ez /= en;
   const r = s.r;
-  r[0] = ex; r[1] = ey; r[2] = ez;
-  r[3] = uy * ez - uz * ey; r[4] = uz * ex - ux * ez; r[5] = ux * ey - uy * ex;
-  r[6] = ux; r[7] = uy; r[8] = uz;
+  r[0] = ex;
+  r[1] = ey;
+  r[2] = ez;
+  r[3] = uy * ez - uz * ey;
+  r[4] = uz * ex - ux * ez;
+  r[5] = ux * ey - uy * ex;
+  r[6] = ux;
+  r[7] = uy;
+  r[8] = uz;
   quaternionFromAxes(s.q, r.subarray(0, 3), r.subarray(3, 6), r.subarray(6, 9));
-  const st = s.settings, P = s.P;
+  const st = s.settings,
+    P = s.P;
   // A restart (a gap, a clock reset) keeps what was learned of the bias: it is the same gyroscope.
-  const b0 = P[3 * N + 3], b1 = P[4 * N + 4], b2 = P[5 * N + 5];
+  const b0 = P[3 * N + 3],
+    b1 = P[4 * N + 4],
+    b2 = P[5 * N + 5];
   P.fill(0);
   P[0] = P[N + 1] = st.initialTiltSdRad ** 2;
   P[2 * N + 2] = st.initialHeadingSdRad ** 2;
@@ -154,23 +183,33 @@ export function gyroUpdate(s: AttitudeState, tMs: number, gx: number, gy: number
   s.lastGyroTMs = tMs;
   if (!s.ready || !(dtS > 0) || dtS > s.settings.maxGyroGapS) return;
   const b = s.biasRadS;
-  const wx = gx - b[0], wy = gy - b[1], wz = gz - b[2];
+  const wx = gx - b[0],
+    wy = gy - b[1],
+    wz = gz - b[2];
   turnByBodyRate(s.q, wx, wy, wz, dtS);
   // P ← F P Fᵀ + Q with F = [[I, −R·dt], [0, I]]: a bias error turns the attitude error.
-  const R = rotationMatrix(s.r, s.q), P = s.P;
+  const R = rotationMatrix(s.r, s.q),
+    P = s.P;
   for (let j = 0; j < N; j++) {
-    const a = P[3 * N + j], c = P[4 * N + j], d = P[5 * N + j];
+    const a = P[3 * N + j],
+      c = P[4 * N + j],
+      d = P[5 * N + j];
     for (let i = 0; i < 3; i++) P[i * N + j] -= dtS * (R[i * 3] * a + R[i * 3 + 1] * c + R[i * 3 + 2] * d);
   }
   for (let i = 0; i < N; i++) {
-    const a = P[i * N + 3], c = P[i * N + 4], d = P[i * N + 5];
+    const a = P[i * N + 3],
+      c = P[i * N + 4],
+      d = P[i * N + 5];
     for (let j = 0; j < 3; j++) P[i * N + j] -= dtS * (R[j * 3] * a + R[j * 3 + 1] * c + R[j * 3 + 2] * d);
   }
   const st = s.settings;
   const rateShare = st.gyroRateShare * Math.sqrt(wx * wx + wy * wy + wz * wz);
   const qTheta = (st.gyroNoiseRadPerSqrtS ** 2 + rateShare * rateShare) * dtS;
   const qBias = st.biasWalkRadSPerSqrtS ** 2 * dtS;
-  for (let i = 0; i < 3; i++) { P[i * N + i] += qTheta; P[(i + 3) * N + i + 3] += qBias; }
+  for (let i = 0; i < 3; i++) {
+    P[i * N + i] += qTheta;
+    P[(i + 3) * N + i + 3] += qBias;
+  }
 }
 
 const MASK_TILT = new Float64Array([1, 1, 1, 1, 1, 1]);
@@ -184,7 +223,10 @@ const MASK_HEADING_SETTLING = new Float64Array([0, 0, 1, 0, 0, 0]);
  * O(n²) form for one scalar: P ← P − k·phᵀ − ph·kᵀ + S·k·kᵀ.
  */
 function scalarUpdate(s: AttitudeState, y: number, r: number, mask: Float64Array): void {
-  const P = s.P, h = s.h, ph = s.ph, k = s.k;
+  const P = s.P,
+    h = s.h,
+    ph = s.ph,
+    k = s.k;
   let S = r;
   for (let i = 0; i < N; i++) {
     let acc = 0;
@@ -198,7 +240,8 @@ function scalarUpdate(s: AttitudeState, y: number, r: number, mask: Float64Array
     for (let j = 0; j < N; j++) P[i * N + j] += S * k[i] * k[j] - k[i] * ph[j] - ph[i] * k[j];
   }
   turnInWorld(s.q, k[0] * y, k[1] * y, k[2] * y);
-  const b = s.biasRadS, max = s.settings.maxBiasRadS;
+  const b = s.biasRadS,
+    max = s.settings.maxBiasRadS;
   for (let i = 0; i < 3; i++) b[i] = Math.max(-max, Math.min(max, b[i] + k[3 + i] * y));
 }
 
@@ -213,10 +256,13 @@ export function tiltUpdate(s: AttitudeState, tMs: number, ux: number, uy: number
   const mask = tMs >= s.biasLearnFromTMs ? MASK_TILT : MASK_TILT_SETTLING;
   const R = rotationMatrix(s.r, s.q);
   const wx = (R[0] * ux + R[1] * uy + R[2] * uz) / n;
-  const r = sigmaRad * sigmaRad, h = s.h;
-  h.fill(0); h[1] = -1;
+  const r = sigmaRad * sigmaRad,
+    h = s.h;
+  h.fill(0);
+  h[1] = -1;
   scalarUpdate(s, wx, r, mask);
-  h.fill(0); h[0] = 1;
+  h.fill(0);
+  h[0] = 1;
   // The first update turned the attitude; the second residual is read afresh.
   const R2 = rotationMatrix(s.r, s.q);
   scalarUpdate(s, (R2[3] * ux + R2[4] * uy + R2[5] * uz) / n, r, mask);
@@ -262,14 +308,17 @@ export function createHeadingInnovation(): HeadingInnovation {
 export function headingInnovation(s: AttitudeState, vx: number, vy: number, vz: number, out: HeadingInnovation): boolean {
   if (!s.ready || !Number.isFinite(vx + vy + vz)) return false;
   const R = rotationMatrix(s.r, s.q);
-  const wx = R[0] * vx + R[1] * vy + R[2] * vz, wy = R[3] * vx + R[4] * vy + R[5] * vz, wz = R[6] * vx + R[7] * vy + R[8] * vz;
+  const wx = R[0] * vx + R[1] * vy + R[2] * vz,
+    wy = R[3] * vx + R[4] * vy + R[5] * vz,
+    wz = R[6] * vx + R[7] * vy + R[8] * vz;
   const hz = Math.sqrt(wx * wx + wy * wy);
   if (!(hz > 1e-9)) return false;
   out.innovationRad = Math.atan2(wx, wy);
   out.tanDip = -wz / hz;
   out.horizontal = hz;
   out.vertical = wz;
-  const P = s.P, t = out.tanDip;
+  const P = s.P,
+    t = out.tanDip;
   out.predictedVarRad2 = P[2 * N + 2] + 2 * t * P[N + 2] + t * t * P[N + 1];
   return true;
 }
@@ -283,7 +332,9 @@ export function headingInnovation(s: AttitudeState, vx: number, vy: number, vz: 
 export function headingUpdate(s: AttitudeState, tMs: number, m: HeadingInnovation, sigmaRad: number, learnBias = true): void {
   if (!s.ready || !(sigmaRad > 0)) return;
   const h = s.h;
-  h.fill(0); h[1] = m.tanDip; h[2] = 1;
+  h.fill(0);
+  h[1] = m.tanDip;
+  h[2] = 1;
   const expected = Math.sqrt(m.predictedVarRad2 + sigmaRad * sigmaRad);
   const learn = learnBias && tMs >= s.biasLearnFromTMs && Math.abs(m.innovationRad) <= s.settings.biasInnovationSigmas * expected;
   scalarUpdate(s, m.innovationRad, sigmaRad * sigmaRad, learn ? MASK_HEADING : MASK_HEADING_SETTLING);
@@ -294,11 +345,15 @@ export function headingUpdate(s: AttitudeState, tMs: number, m: HeadingInnovatio
  * reset it); the settling that follows teaches the bias nothing.
  */
 export function loosenHeading(s: AttitudeState, tMs: number, sdRad: number): void {
-  const P = s.P, v = sdRad * sdRad;
+  const P = s.P,
+    v = sdRad * sdRad;
   s.biasLearnFromTMs = Math.max(s.biasLearnFromTMs, tMs + s.settings.biasSettleS * 1000);
   if (P[2 * N + 2] >= v) return;
   // Forget the heading's correlations with the rest: what is known of it is now nothing.
-  for (let i = 0; i < N; i++) { P[2 * N + i] = 0; P[i * N + 2] = 0; }
+  for (let i = 0; i < N; i++) {
+    P[2 * N + i] = 0;
+    P[i * N + 2] = 0;
+  }
   P[2 * N + 2] = v;
 }
 
@@ -319,12 +374,17 @@ export function tiltSdRad(s: AttitudeState): number {
  */
 export function zeroRateUpdate(s: AttitudeState, gx: number, gy: number, gz: number, sigmaRadS: number): void {
   if (!s.ready || !Number.isFinite(gx + gy + gz) || !(sigmaRadS > 0)) return;
-  const h = s.h, b = s.biasRadS, r = sigmaRadS * sigmaRadS;
-  h.fill(0); h[3] = 1;
+  const h = s.h,
+    b = s.biasRadS,
+    r = sigmaRadS * sigmaRadS;
+  h.fill(0);
+  h[3] = 1;
   scalarUpdate(s, gx - b[0], r, MASK_TILT);
-  h.fill(0); h[4] = 1;
+  h.fill(0);
+  h[4] = 1;
   scalarUpdate(s, gy - b[1], r, MASK_TILT);
-  h.fill(0); h[5] = 1;
+  h.fill(0);
+  h[5] = 1;
   scalarUpdate(s, gz - b[2], r, MASK_TILT);
 }
 

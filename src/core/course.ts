@@ -53,5 +53,5 @@ export function reliableCourseDeg(s: CourseState, tMs: number): number | null {
 
 /** The course's own error, degrees: a receiver's velocity is good to ~0.3 m/s, so the faster the better. */
 export function courseAccuracyDeg(speedMps: number): number {
-  return Math.max(1, (Math.atan2(0.3, Math.max(speedMps, 0.1)) * 180) / Math.PI * 2);
+  return Math.max(1, ((Math.atan2(0.3, Math.max(speedMps, 0.1)) * 180) / Math.PI) * 2);
 }

@@ -95,10 +95,14 @@ export function createMagneticModel(sets: readonly WmmCoefficients[]): MagneticM
     if (year >= newest.validUntilYear) return { coefficients: newest, outOfRange: true };
     if (year < oldest.validFromYear) return { coefficients: oldest, outOfRange: true };
     // In a gap between windows: the nearest one.
-    let best = sorted[0], bestGap = Infinity;
+    let best = sorted[0],
+      bestGap = Infinity;
     for (const s of sorted) {
       const gap = year < s.validFromYear ? s.validFromYear - year : year - s.validUntilYear;
-      if (gap < bestGap) { bestGap = gap; best = s; }
+      if (gap < bestGap) {
+        bestGap = gap;
+        best = s;
+      }
     }
     return { coefficients: best, outOfRange: true };
   }

@@ -31,7 +31,11 @@ export interface SkipCounts {
 }
 
 export type NoHeadingReason =
-  | 'no-magnetometer' | 'no-accelerometer' | 'stale-accelerometer' | 'vertical-axis' | 'field-parallel-to-gravity'
+  | 'no-magnetometer'
+  | 'no-accelerometer'
+  | 'stale-accelerometer'
+  | 'vertical-axis'
+  | 'field-parallel-to-gravity'
   /** iOS says its own compass is not calibrated (webkitCompassAccuracy < 0). */
   | 'os-uncalibrated'
   /** The magnetometer repeats one value exactly: it has stopped measuring. */

@@ -57,15 +57,22 @@ export class CompassEngine {
   }
 
   /** The calibration in use. */
-  get calibration(): MagCalibration { return this.p.feed.calibration; }
+  get calibration(): MagCalibration {
+    return this.p.feed.calibration;
+  }
   /** The background calibrator (null when turned off). */
-  get calibrator(): Calibrator | null { return this.p.feed.calibrator; }
+  get calibrator(): Calibrator | null {
+    return this.p.feed.calibrator;
+  }
   /** The gyroscope bias the fusion has learned, rad/s, device frame (a diagnostic: read, never write). */
-  get gyroBiasRadS(): Readonly<Float64Array> { return this.p.attitude.biasRadS; }
+  get gyroBiasRadS(): Readonly<Float64Array> {
+    return this.p.attitude.biasRadS;
+  }
 
   /** Accelerometer reading: specific force in m/s², device frame (flat and still: z ≈ +9.81). */
   accelerometer(tMs: number, x: number, y: number, z: number): boolean {
-    const p = this.p, gr = p.gravity;
+    const p = this.p,
+      gr = p.gravity;
     const why = checkVector(tMs, gr.lastTMs, x, y, z, p.readings.maxAccelMs2, p.readings.clockResetMs);
     if (why) return this.skip('accelerometer', why);
     if (tMs < gr.lastTMs) this.clockReset();
@@ -143,20 +150,18 @@ export class CompassEngine {
    * when gravity is known; returns whether it did.
    */
   magnetometer(tMs: number, x: number, y: number, z: number): boolean {
-    const p = this.p, st = this.state, gr = p.gravity, m = p.scratch.magUt;
-    const why = checkVector(tMs, p.clocks.magTMs, x, y, z, p.readings.maxFieldUt, p.readings.clockResetMs) ?? this.unitCheck(x, y, z);
-    if (why) return this.refuseMagnetometer(tMs, why, x, y, z);
-    clearRefused(p.refusals);
-    if (tMs < p.clocks.magTMs) this.clockReset();
-    p.clocks.magTMs = tMs;
-    if (isFrozen(p.frozen, tMs, x, y, z, p.readings.frozenAfterMs)) {
-      this.skip('magnetometer', 'frozen');
-      return withholdHeading(p, 'frozen-magnetometer');
-    }
-    st.tMs = tMs;
-    m[0] = x; m[1] = y; m[2] = z;
+    const p = this.p,
+      gr = p.gravity,
+      m = p.scratch.magUt;
+    if (!this.admitMagnetometer(tMs, x, y, z)) return false;
+    m[0] = x;
+    m[1] = y;
+    m[2] = z;
     applyCalibration(m, m, p.feed.calibration);
-    if (!gr.have) { feedCalibration(p, tMs, x, y, z); return withholdHeading(p, 'no-accelerometer'); }
+    if (!gr.have) {
+      feedCalibration(p, tMs, x, y, z);
+      return withholdHeading(p, 'no-accelerometer');
+    }
     if (tMs - gr.lastTMs > p.clocks.settings.maxGravityAgeMs) return withholdHeading(p, 'stale-accelerometer');
     if (accelInG(p.refusals, gr.lastTMs)) return withholdHeading(p, 'accelerometer-unit-error');
     const fuse = useGyroAttitude(p, tMs, 'magnetometer') && fieldFusionReady(p);
@@ -169,10 +174,28 @@ export class CompassEngine {
     return true;
   }
 
+  /** The magnetometer reading's edge: refused (counted, and a run of refusals said), frozen, or taken as this reading's time. */
+  private admitMagnetometer(tMs: number, x: number, y: number, z: number): boolean {
+    const p = this.p;
+    const why = checkVector(tMs, p.clocks.magTMs, x, y, z, p.readings.maxFieldUt, p.readings.clockResetMs) ?? this.unitCheck(x, y, z);
+    if (why) return this.refuseMagnetometer(tMs, why, x, y, z);
+    clearRefused(p.refusals);
+    if (tMs < p.clocks.magTMs) this.clockReset();
+    p.clocks.magTMs = tMs;
+    if (isFrozen(p.frozen, tMs, x, y, z, p.readings.frozenAfterMs)) {
+      this.skip('magnetometer', 'frozen');
+      return withholdHeading(p, 'frozen-magnetometer');
+    }
+    this.state.tMs = tMs;
+    return true;
+  }
+
   /** A field of the size the Earth's has in another unit (gauss: about a hundredth) is refused as such. */
   private unitCheck(x: number, y: number, z: number): SkipReason | null {
     const expectedUt = this.state.field ? this.state.field.totalIntensityUt : NaN;
-    return norm3(x, y, z) < this.p.refusals.settings.gaussRatio[1] * (expectedUt > 0 ? expectedUt : this.p.refusals.settings.typicalFieldUt) ? 'out-of-range' : null;
+    return norm3(x, y, z) < this.p.refusals.settings.gaussRatio[1] * (expectedUt > 0 ? expectedUt : this.p.refusals.settings.typicalFieldUt)
+      ? 'out-of-range'
+      : null;
   }
 
   /** A refused magnetometer reading: counted, and once they run on, no heading with the reason (never the last one left standing). */
@@ -198,7 +221,8 @@ export class CompassEngine {
 
   /** `deviceorientationabsolute` angles, degrees (W3C DeviceOrientation: Z-X'-Y'' device→ENU). */
   orientationAngles(tMs: number, alphaDeg: number, betaDeg: number, gammaDeg: number): boolean {
-    const v = this.p.scratch, q = v.quat;
+    const v = this.p.scratch,
+      q = v.quat;
     if (!Number.isFinite(tMs)) return this.skip('orientation', 'non-finite');
     if (tMs < this.p.clocks.orientationTMs) return this.skip('orientation', 'time-backwards');
     if (!deviceOrientationQuaternion(q, alphaDeg, betaDeg, gammaDeg)) return this.skip('orientation', 'non-finite');
@@ -233,8 +257,10 @@ export class CompassEngine {
 
   /** A refused magnetometer reading followed by silence: by the other streams' clock, the heading goes too. */
   private endRefusedRun(tMs: number): void {
-    const p = this.p, r = p.refusals;
-    if (r.reason !== null && this.state.magneticHeadingDeg !== null && this.state.source === 'magnetometer' && refusedRunLasted(r, tMs)) withholdHeading(p, r.reason);
+    const p = this.p,
+      r = p.refusals;
+    if (r.reason !== null && this.state.magneticHeadingDeg !== null && this.state.source === 'magnetometer' && refusedRunLasted(r, tMs))
+      withholdHeading(p, r.reason);
   }
 
   /** A stream's clock went back far: start every stream's clock and the filters afresh. */
@@ -256,7 +282,10 @@ export class CompassEngine {
   private skip(stream: keyof SkipCounts, reason: SkipReason): false {
     const d = this.state.diagnostics;
     d.skipped[stream]++;
-    if (d.lastSkip) { d.lastSkip.stream = stream; d.lastSkip.reason = reason; } else d.lastSkip = { stream, reason };
+    if (d.lastSkip) {
+      d.lastSkip.stream = stream;
+      d.lastSkip.reason = reason;
+    } else d.lastSkip = { stream, reason };
     return false;
   }
 }

@@ -48,18 +48,33 @@ function screenCos(angleDeg: ScreenAngleDeg): number {
  * @param out 9 numbers: forward xyz, right xyz, down xyz (device frame)
  */
 export function pointingFrame(out: Float64Array, axis: Axis, screenAngleDeg: ScreenAngleDeg): Float64Array {
-  const s = screenSin(screenAngleDeg), c = screenCos(screenAngleDeg);
+  const s = screenSin(screenAngleDeg),
+    c = screenCos(screenAngleDeg);
   // screen-up and screen-right in device coordinates
-  const upX = s, upY = c;
-  const rightX = c, rightY = -s;
+  const upX = s,
+    upY = c;
+  const rightX = c,
+    rightY = -s;
   if (axis === 'screen-up') {
-    out[0] = upX; out[1] = upY; out[2] = 0;
-    out[3] = rightX; out[4] = rightY; out[5] = 0;
-    out[6] = 0; out[7] = 0; out[8] = -1;
+    out[0] = upX;
+    out[1] = upY;
+    out[2] = 0;
+    out[3] = rightX;
+    out[4] = rightY;
+    out[5] = 0;
+    out[6] = 0;
+    out[7] = 0;
+    out[8] = -1;
   } else {
-    out[0] = 0; out[1] = 0; out[2] = -1;
-    out[3] = rightX; out[4] = rightY; out[5] = 0;
-    out[6] = -upX; out[7] = -upY; out[8] = 0;
+    out[0] = 0;
+    out[1] = 0;
+    out[2] = -1;
+    out[3] = rightX;
+    out[4] = rightY;
+    out[5] = 0;
+    out[6] = -upX;
+    out[7] = -upY;
+    out[8] = 0;
   }
   return out;
 }

@@ -13,7 +13,13 @@ declare module 'geomagnetism/lib/model.js' {
     secular_var_coeff_h: number[];
   }
   interface MagneticElements {
-    x: number; y: number; z: number; h: number; f: number; incl: number; decl: number;
+    x: number;
+    y: number;
+    z: number;
+    h: number;
+    f: number;
+    incl: number;
+    decl: number;
   }
   class Model {
     constructor(options: ModelOptions);

@@ -76,7 +76,20 @@ export interface GravityState {
 
 export function createGravity(settings: Partial<GravitySettings> = {}): GravityState {
   const merged = { ...defaultGravitySettings, ...settings };
-  return { settings: merged, gapRule: restartAfter(merged.maxGapS), g: new Float64Array(3), have: false, lastTMs: -Infinity, shakeVar: 0, discounted: 0, slowDirection: new Float64Array(3), scatterVar: 0, pose: new Float64Array(3), lagRad: 0, settleUntilTMs: -Infinity };
+  return {
+    settings: merged,
+    gapRule: restartAfter(merged.maxGapS),
+    g: new Float64Array(3),
+    have: false,
+    lastTMs: -Infinity,
+    shakeVar: 0,
+    discounted: 0,
+    slowDirection: new Float64Array(3),
+    scatterVar: 0,
+    pose: new Float64Array(3),
+    lagRad: 0,
+    settleUntilTMs: -Infinity,
+  };
 }
 
 export function resetGravity(s: GravityState): void {
@@ -86,7 +99,8 @@ export function resetGravity(s: GravityState): void {
 
 /** One accelerometer reading (m/s², specific force, device frame). Returns |a|. */
 export function updateGravity(s: GravityState, tMs: number, x: number, y: number, z: number): number {
-  const st = s.settings, g = s.g;
+  const st = s.settings,
+    g = s.g;
   const dtS = (tMs - s.lastTMs) / 1000;
   const norm = Math.sqrt(x * x + y * y + z * z);
   const dev = norm - G;
@@ -94,25 +108,41 @@ export function updateGravity(s: GravityState, tMs: number, x: number, y: number
   s.shakeVar += k * (dev * dev - s.shakeVar);
   if (norm > 0) {
     const d = s.slowDirection;
-    const ux = x / norm, uy = y / norm, uz = z / norm;
-    if (k === 1) { d[0] = ux; d[1] = uy; d[2] = uz; s.scatterVar = 0; }
-    else {
-      d[0] += k * (ux - d[0]); d[1] += k * (uy - d[1]); d[2] += k * (uz - d[2]);
-      const dx = ux - d[0], dy = uy - d[1], dz = uz - d[2];
+    const ux = x / norm,
+      uy = y / norm,
+      uz = z / norm;
+    if (k === 1) {
+      d[0] = ux;
+      d[1] = uy;
+      d[2] = uz;
+      s.scatterVar = 0;
+    } else {
+      d[0] += k * (ux - d[0]);
+      d[1] += k * (uy - d[1]);
+      d[2] += k * (uz - d[2]);
+      const dx = ux - d[0],
+        dy = uy - d[1],
+        dz = uz - d[2];
       s.scatterVar += k * (dx * dx + dy * dy + dz * dz - s.scatterVar);
     }
   }
   const p = s.pose;
   if (!s.have || st.timeConstantS <= 0 || dtS > st.maxGapS) {
-    g[0] = x; g[1] = y; g[2] = z;
-    p[0] = x; p[1] = y; p[2] = z;
+    g[0] = x;
+    g[1] = y;
+    g[2] = z;
+    p[0] = x;
+    p[1] = y;
+    p[2] = z;
     s.lagRad = 0;
     s.have = true;
   } else {
     const notGravity = norm < st.freeFallG * G || norm > st.shockG * G;
     if (notGravity) s.discounted++;
     const a = notGravity ? 0 : lowPassGain(dtS, st.timeConstantS, EVERY_STEP);
-    g[0] += a * (x - g[0]); g[1] += a * (y - g[1]); g[2] += a * (z - g[2]);
+    g[0] += a * (x - g[0]);
+    g[1] += a * (y - g[1]);
+    g[2] += a * (z - g[2]);
     // A new pose (the direction moved, |a| did not): follow it rather than average it in.
     const pn = norm3(p[0], p[1], p[2]);
     const cos = norm > 0 && pn > 0 ? (x * p[0] + y * p[1] + z * p[2]) / (norm * pn) : 1;
@@ -121,7 +151,9 @@ export function updateGravity(s: GravityState, tMs: number, x: number, y: number
     const turning = s.lagRad > st.followLagRad && Math.abs(dev) < st.followShare * G && Math.sqrt(s.shakeVar) < st.followShare * G;
     if (turning) s.settleUntilTMs = tMs + st.settleS * 1000;
     const ap = notGravity ? 0 : lowPassGain(dtS, turning ? st.followTimeConstantS : st.timeConstantS, EVERY_STEP);
-    p[0] += ap * (x - p[0]); p[1] += ap * (y - p[1]); p[2] += ap * (z - p[2]);
+    p[0] += ap * (x - p[0]);
+    p[1] += ap * (y - p[1]);
+    p[2] += ap * (z - p[2]);
   }
   s.lastTMs = tMs;
   return norm;
@@ -167,9 +199,16 @@ export function updateDirectionSpread(s: DirectionSpread, tMs: number, rx: numbe
   s.lastTMs = tMs;
   const k = lowPassGain(dtS, s.timeConstantS, RESTART_AFTER_1S);
   const m = s.mean;
-  if (k === 1) { m[0] = rx; m[1] = ry; s.variance = 0; return 0; }
-  const dx = rx - m[0], dy = ry - m[1];
-  m[0] += k * dx; m[1] += k * dy;
+  if (k === 1) {
+    m[0] = rx;
+    m[1] = ry;
+    s.variance = 0;
+    return 0;
+  }
+  const dx = rx - m[0],
+    dy = ry - m[1];
+  m[0] += k * dx;
+  m[1] += k * dy;
   s.variance += k * ((dx * dx + dy * dy) / 2 - s.variance);
   return Math.sqrt(s.variance);
 }

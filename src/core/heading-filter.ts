@@ -104,7 +104,20 @@ export interface HeadingFilterState {
 
 export function createHeadingFilter(settings: Partial<HeadingFilterSettings> = {}): HeadingFilterState {
   const s = { ...defaultHeadingFilterSettings, ...settings };
-  return { settings: s, started: false, lastTMs: 0, headingDeg: 0, fastDeg: 0, restS: 0, noiseVarDeg2: s.initialNoiseDeg ** 2, rateDegS: 0, intervalS: NaN, beyond: false, turning: false, rateVarDeg2S2: 0 };
+  return {
+    settings: s,
+    started: false,
+    lastTMs: 0,
+    headingDeg: 0,
+    fastDeg: 0,
+    restS: 0,
+    noiseVarDeg2: s.initialNoiseDeg ** 2,
+    rateDegS: 0,
+    intervalS: NaN,
+    beyond: false,
+    turning: false,
+    rateVarDeg2S2: 0,
+  };
 }
 
 /** Forgets the heading (not the measured noise): the next reading starts afresh. */

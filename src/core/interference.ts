@@ -123,8 +123,18 @@ export interface FieldReading {
 
 export function createFieldReading(): FieldReading {
   return {
-    tMs: 0, fieldUt: 0, dipDeg: 0, dipSlackDeg: 0, dipTrusted: false, modelFieldUt: NaN, modelDipDeg: NaN,
-    gyro: false, innovationSigmas: NaN, innovationDeg: NaN, headingSdDeg: NaN, verifiable: false,
+    tMs: 0,
+    fieldUt: 0,
+    dipDeg: 0,
+    dipSlackDeg: 0,
+    dipTrusted: false,
+    modelFieldUt: NaN,
+    modelDipDeg: NaN,
+    gyro: false,
+    innovationSigmas: NaN,
+    innovationDeg: NaN,
+    headingSdDeg: NaN,
+    verifiable: false,
   };
 }
 
@@ -192,9 +202,35 @@ export function createInterference(settings: Partial<InterferenceSettings> = {},
   return {
     settings: { ...defaultInterferenceSettings, ...settings },
     settingsWithoutGyro: { ...defaultInterferenceSettingsWithoutGyro, ...withoutGyro },
-    localFieldUt: NaN, localDipDeg: NaN, localReadings: 0, localSinceTMs: -Infinity, localDipKnown: false, localFieldVarUt2: 0, localDipVarDeg2: 0, averageFieldUt: NaN, lastReadingOffLocal: false, lastTMs: -Infinity,
-    disturbed: false, reason: null, steady: false, fieldDisturbed: false, fieldReason: null, onset: false, cleanSinceTMs: -Infinity, use: false, realign: false, lastBadTMs: -Infinity, sinceTMs: 0,
-    offSinceTMs: Infinity, offFieldUt: NaN, previousFieldUt: NaN, previousDipDeg: NaN, disagreeSinceTMs: Infinity, agreeSinceTMs: Infinity, verified: false, agreedOnce: false,
+    localFieldUt: NaN,
+    localDipDeg: NaN,
+    localReadings: 0,
+    localSinceTMs: -Infinity,
+    localDipKnown: false,
+    localFieldVarUt2: 0,
+    localDipVarDeg2: 0,
+    averageFieldUt: NaN,
+    lastReadingOffLocal: false,
+    lastTMs: -Infinity,
+    disturbed: false,
+    reason: null,
+    steady: false,
+    fieldDisturbed: false,
+    fieldReason: null,
+    onset: false,
+    cleanSinceTMs: -Infinity,
+    use: false,
+    realign: false,
+    lastBadTMs: -Infinity,
+    sinceTMs: 0,
+    offSinceTMs: Infinity,
+    offFieldUt: NaN,
+    previousFieldUt: NaN,
+    previousDipDeg: NaN,
+    disagreeSinceTMs: Infinity,
+    agreeSinceTMs: Infinity,
+    verified: false,
+    agreedOnce: false,
   };
 }
 
@@ -248,15 +284,22 @@ export function judgeInterference(s: InterferenceState, r: FieldReading): boolea
   }
   // A jump back to a field that looks like the local one (or the Earth's, before there is one)
   // from one that did not is a disturbance ending, not one beginning.
-  if (jumped && !reason && s.lastReadingOffLocal) { s.averageFieldUt = r.fieldUt; }
-  else if (jumped && !reason) reason = 'sudden-change';
+  if (jumped && !reason && s.lastReadingOffLocal) {
+    s.averageFieldUt = r.fieldUt;
+  } else if (jumped && !reason) reason = 'sudden-change';
   s.lastReadingOffLocal = offLocal || (reason !== null && reason !== 'sudden-change');
 
   // A field that comes back to the local field learned before the last new normal: that was a
   // disturbance taken for a place, and it has ended.
-  if (offLocal && s.previousFieldUt > 0 && Math.abs(r.fieldUt - s.previousFieldUt) <= (st.fieldShare / 2) * s.previousFieldUt
-    && (!Number.isFinite(s.previousDipDeg) || Math.abs(r.dipDeg - s.previousDipDeg) <= st.dipDeg / 2 + r.dipSlackDeg)) {
-    s.localFieldUt = s.previousFieldUt; s.localDipDeg = s.previousDipDeg; s.localDipKnown = Number.isFinite(s.previousDipDeg);
+  if (
+    offLocal &&
+    s.previousFieldUt > 0 &&
+    Math.abs(r.fieldUt - s.previousFieldUt) <= (st.fieldShare / 2) * s.previousFieldUt &&
+    (!Number.isFinite(s.previousDipDeg) || Math.abs(r.dipDeg - s.previousDipDeg) <= st.dipDeg / 2 + r.dipSlackDeg)
+  ) {
+    s.localFieldUt = s.previousFieldUt;
+    s.localDipDeg = s.previousDipDeg;
+    s.localDipKnown = Number.isFinite(s.previousDipDeg);
     s.previousFieldUt = NaN;
     s.offSinceTMs = Infinity;
     offLocal = false;
@@ -268,13 +311,18 @@ export function judgeInterference(s: InterferenceState, r: FieldReading): boolea
   // clearly nearer the model than the local field was: then the local field was the disturbance
   // (the app opened beside a magnet), it takes a moment, and the heading it gave has nothing to defend.
   const innovationBad = r.gyro && !(r.innovationSigmas <= st.newNormalInnovationSigmas);
-  const nearerModel = Number.isFinite(r.modelFieldUt)
-    && Math.abs(r.fieldUt - r.modelFieldUt) < 0.5 * Math.abs(s.localFieldUt - r.modelFieldUt)
-    && (!s.localDipKnown || !Number.isFinite(r.modelDipDeg) || Math.abs(r.dipDeg - r.modelDipDeg) <= Math.abs(s.localDipDeg - r.modelDipDeg) + st.dipDeg);
+  const nearerModel =
+    Number.isFinite(r.modelFieldUt) &&
+    Math.abs(r.fieldUt - r.modelFieldUt) < 0.5 * Math.abs(s.localFieldUt - r.modelFieldUt) &&
+    (!s.localDipKnown || !Number.isFinite(r.modelDipDeg) || Math.abs(r.dipDeg - r.modelDipDeg) <= Math.abs(s.localDipDeg - r.modelDipDeg) + st.dipDeg);
   if (offLocal && !jumped && (nearerModel || !innovationBad)) {
-    if (s.offSinceTMs === Infinity || Math.abs(r.fieldUt - s.offFieldUt) > st.jumpUt) { s.offSinceTMs = tMs; s.offFieldUt = r.fieldUt; }
+    if (s.offSinceTMs === Infinity || Math.abs(r.fieldUt - s.offFieldUt) > st.jumpUt) {
+      s.offSinceTMs = tMs;
+      s.offFieldUt = r.fieldUt;
+    }
     if (tMs - s.offSinceTMs >= (nearerModel ? st.clearAfterS : st.newNormalAfterS) * 1000) {
-      const prevField = s.localFieldUt, prevDip = s.localDipKnown ? s.localDipDeg : NaN;
+      const prevField = s.localFieldUt,
+        prevDip = s.localDipKnown ? s.localDipDeg : NaN;
       seed(s, r);
       s.previousFieldUt = nearerModel ? NaN : prevField;
       s.previousDipDeg = prevDip;
@@ -306,8 +354,11 @@ export function judgeInterference(s: InterferenceState, r: FieldReading): boolea
     s.cleanSinceTMs = tMs;
   }
   s.use = !s.fieldDisturbed && !innovationOnly;
-  s.steady = s.use && Number.isFinite(s.localFieldUt) && Math.abs(r.fieldUt - s.localFieldUt) <= (st.fieldShare / 3) * s.localFieldUt
-    && (!s.localDipKnown || Math.abs(r.dipDeg - s.localDipDeg) <= st.dipDeg / 3 + r.dipSlackDeg);
+  s.steady =
+    s.use &&
+    Number.isFinite(s.localFieldUt) &&
+    Math.abs(r.fieldUt - s.localFieldUt) <= (st.fieldShare / 3) * s.localFieldUt &&
+    (!s.localDipKnown || Math.abs(r.dipDeg - s.localDipDeg) <= st.dipDeg / 3 + r.dipSlackDeg);
   s.disturbed = s.fieldDisturbed || (innovationOnly && tMs - s.disagreeSinceTMs > st.clearAfterS * 500);
   s.reason = s.fieldDisturbed ? s.fieldReason : s.disturbed ? 'heading-innovation' : null;
   // Learning the local field: from readings trusted now, quickly at first (a running mean), then
@@ -319,8 +370,10 @@ export function judgeInterference(s: InterferenceState, r: FieldReading): boolea
     s.localFieldUt += k * dB;
     s.localFieldVarUt2 += k * (dB * dB - s.localFieldVarUt2);
     if (r.dipTrusted) {
-      if (!s.localDipKnown) { s.localDipDeg = r.dipDeg; s.localDipKnown = true; }
-      else {
+      if (!s.localDipKnown) {
+        s.localDipDeg = r.dipDeg;
+        s.localDipKnown = true;
+      } else {
         const dDip = r.dipDeg - s.localDipDeg;
         s.localDipDeg += k * dDip;
         s.localDipVarDeg2 += k * (dDip * dDip - s.localDipVarDeg2);
@@ -349,7 +402,11 @@ function judgeInnovation(s: InterferenceState, st: InterferenceSettings, r: Fiel
       if (s.disagreeSinceTMs === Infinity) s.disagreeSinceTMs = tMs;
       const waitS = s.verified ? st.realignVerifiedAfterS : s.agreedOnce ? st.realignAfterS : 0;
       if (tMs - s.disagreeSinceTMs < waitS * 1000) reason = 'heading-innovation';
-      else { s.realign = true; s.verified = false; s.disagreeSinceTMs = Infinity; }
+      else {
+        s.realign = true;
+        s.verified = false;
+        s.disagreeSinceTMs = Infinity;
+      }
     } else {
       s.disagreeSinceTMs = Infinity;
       s.agreedOnce = true;
@@ -385,7 +442,10 @@ const RELEARN_READINGS = 20;
 
 export function restartFieldHistory(s: InterferenceState, forget = false): void {
   s.averageFieldUt = NaN;
-  if (forget) { s.localFieldUt = NaN; s.localDipKnown = false; }
+  if (forget) {
+    s.localFieldUt = NaN;
+    s.localDipKnown = false;
+  }
   // The local field is kept but relearned, with the gates wide meanwhile: a new calibration
   // changes |B| by a few per cent, and forgetting it would let a disturbance seed it afresh.
   s.localReadings = Math.min(s.localReadings, RELEARN_READINGS);

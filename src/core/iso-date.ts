@@ -17,13 +17,18 @@ export function parseIsoDateMs(text: string): number | null {
   const m = ISO.exec(text);
   if (!m) return null;
   const [, ys, mos, ds, hs, mis, ss, frac, zone] = m;
-  const year = +ys, month = +mos, day = +ds;
-  const hour = hs === undefined ? 0 : +hs, minute = mis === undefined ? 0 : +mis, second = ss === undefined ? 0 : +ss;
+  const year = +ys,
+    month = +mos,
+    day = +ds;
+  const hour = hs === undefined ? 0 : +hs,
+    minute = mis === undefined ? 0 : +mis,
+    second = ss === undefined ? 0 : +ss;
   if (month < 1 || month > 12 || day < 1 || day > daysIn(year, month)) return null;
   if (hour > 23 || minute > 59 || second > 59) return null;
   let offsetMin = 0;
   if (zone !== undefined && zone !== 'Z') {
-    const oh = +zone.slice(1, 3), om = +zone.slice(-2);
+    const oh = +zone.slice(1, 3),
+      om = +zone.slice(-2);
     if (oh > 23 || om > 59) return null;
     offsetMin = (zone[0] === '-' ? -1 : 1) * (oh * 60 + om);
   }

@@ -23,7 +23,10 @@ export function quaternionUpNorth(outUp: Float64Array, outNorth: Float64Array, q
   const n2 = qx * qx + qy * qy + qz * qz + qw * qw;
   if (!(n2 > 0.81 && n2 < 1.21)) return false; // also rejects NaN
   const s = 1 / Math.sqrt(n2);
-  unit[0] = qx * s; unit[1] = qy * s; unit[2] = qz * s; unit[3] = qw * s;
+  unit[0] = qx * s;
+  unit[1] = qy * s;
+  unit[2] = qz * s;
+  unit[3] = qw * s;
   upNorthOfQuaternion(outUp, outNorth, unit);
   return true;
 }
@@ -37,11 +40,17 @@ const HALF_RAD_PER_DEG = Math.PI / 360;
  */
 export function deviceOrientationQuaternion(out: Float64Array, alphaDeg: number, betaDeg: number, gammaDeg: number): boolean {
   if (!Number.isFinite(alphaDeg) || !Number.isFinite(betaDeg) || !Number.isFinite(gammaDeg)) return false;
-  const ca = Math.cos(alphaDeg * HALF_RAD_PER_DEG), sa = Math.sin(alphaDeg * HALF_RAD_PER_DEG);
-  const cb = Math.cos(betaDeg * HALF_RAD_PER_DEG), sb = Math.sin(betaDeg * HALF_RAD_PER_DEG);
-  const cg = Math.cos(gammaDeg * HALF_RAD_PER_DEG), sg = Math.sin(gammaDeg * HALF_RAD_PER_DEG);
+  const ca = Math.cos(alphaDeg * HALF_RAD_PER_DEG),
+    sa = Math.sin(alphaDeg * HALF_RAD_PER_DEG);
+  const cb = Math.cos(betaDeg * HALF_RAD_PER_DEG),
+    sb = Math.sin(betaDeg * HALF_RAD_PER_DEG);
+  const cg = Math.cos(gammaDeg * HALF_RAD_PER_DEG),
+    sg = Math.sin(gammaDeg * HALF_RAD_PER_DEG);
   // qz(a) ⊗ qx(b) = [ca·sb, sa·sb, sa·cb, ca·cb]; then ⊗ qy(g) = [0, sg, 0, cg].
-  const x1 = ca * sb, y1 = sa * sb, z1 = sa * cb, w1 = ca * cb;
+  const x1 = ca * sb,
+    y1 = sa * sb,
+    z1 = sa * cb,
+    w1 = ca * cb;
   out[0] = x1 * cg - z1 * sg;
   out[1] = y1 * cg + w1 * sg;
   out[2] = z1 * cg + x1 * sg;
@@ -63,14 +72,22 @@ export function northOfTopHeading(outNorth: Float64Array, up: ArrayLike<number>,
   if (!Number.isFinite(headingOfTopDeg)) return false;
   // The top edge is device y; its horizontal part is y − (y·up)·up.
   const k = up[1];
-  const hx = -k * up[0], hy = 1 - k * up[1], hz = -k * up[2];
+  const hx = -k * up[0],
+    hy = 1 - k * up[1],
+    hz = -k * up[2];
   const n = Math.hypot(hx, hy, hz);
   if (!(n >= MIN_TOP_HORIZONTAL)) return false;
-  const tx = hx / n, ty = hy / n, tz = hz / n;
+  const tx = hx / n,
+    ty = hy / n,
+    tz = hz / n;
   // Heading h is clockwise seen from above, so north is the top edge turned counter-clockwise by h:
   // north = t·cos h + (up × t)·sin h.
-  const h = (headingOfTopDeg * Math.PI) / 180, c = Math.cos(h), sn = Math.sin(h);
-  const cx = up[1] * tz - up[2] * ty, cy = up[2] * tx - up[0] * tz, cz = up[0] * ty - up[1] * tx;
+  const h = (headingOfTopDeg * Math.PI) / 180,
+    c = Math.cos(h),
+    sn = Math.sin(h);
+  const cx = up[1] * tz - up[2] * ty,
+    cy = up[2] * tx - up[0] * tz,
+    cz = up[0] * ty - up[1] * tx;
   outNorth[0] = tx * c + cx * sn;
   outNorth[1] = ty * c + cy * sn;
   outNorth[2] = tz * c + cz * sn;

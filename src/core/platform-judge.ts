@@ -65,8 +65,18 @@ export interface PlatformJudgeState {
 export function createPlatformJudge(settings: Partial<PlatformJudgeSettings> = {}): PlatformJudgeState {
   return {
     settings: { ...defaultPlatformJudgeSettings, ...settings },
-    use: false, realign: false, onset: false, disturbed: false, lastOutTMs: -Infinity, sinceTMs: -Infinity,
-    disagreeSinceTMs: Infinity, agreeSinceTMs: Infinity, agreedOnce: false, agreedForMs: 0, verified: false, lastTMs: -Infinity,
+    use: false,
+    realign: false,
+    onset: false,
+    disturbed: false,
+    lastOutTMs: -Infinity,
+    sinceTMs: -Infinity,
+    disagreeSinceTMs: Infinity,
+    agreeSinceTMs: Infinity,
+    agreedOnce: false,
+    agreedForMs: 0,
+    verified: false,
+    lastTMs: -Infinity,
   };
 }
 
@@ -102,7 +112,11 @@ export function judgePlatform(s: PlatformJudgeState, tMs: number, innovationSigm
     if (s.disagreeSinceTMs === Infinity) s.disagreeSinceTMs = tMs;
     const waitMs = s.verified ? Infinity : Math.min(st.realignAfterS * 1000, s.agreedForMs);
     s.use = tMs - s.disagreeSinceTMs >= waitMs;
-    if (s.use) { s.realign = true; s.disagreeSinceTMs = Infinity; s.agreedForMs = 0; }
+    if (s.use) {
+      s.realign = true;
+      s.disagreeSinceTMs = Infinity;
+      s.agreedForMs = 0;
+    }
   }
   if (s.use && !s.realign && verifiable && innovationSigmas <= st.verifySigmas) {
     if (s.agreeSinceTMs === Infinity) s.agreeSinceTMs = tMs;
@@ -112,7 +126,10 @@ export function judgePlatform(s: PlatformJudgeState, tMs: number, innovationSigm
   }
   s.onset = false;
   if (!s.use) {
-    if (tMs - s.lastOutTMs > st.clearAfterS * 1000) { s.onset = true; s.sinceTMs = tMs; }
+    if (tMs - s.lastOutTMs > st.clearAfterS * 1000) {
+      s.onset = true;
+      s.sinceTMs = tMs;
+    }
     s.lastOutTMs = tMs;
   }
   s.disturbed = !s.use && tMs - s.sinceTMs >= 0.5 * st.clearAfterS * 1000;

@@ -15,9 +15,16 @@ const step = new Float64Array(4);
  * third row and north its second. `q` must be a unit quaternion.
  */
 export function upNorthOfQuaternion(outUp: Float64Array, outNorth: Float64Array, q: ArrayLike<number>): void {
-  const x = q[0], y = q[1], z = q[2], w = q[3];
-  outUp[0] = 2 * (x * z - w * y); outUp[1] = 2 * (y * z + w * x); outUp[2] = 1 - 2 * (x * x + y * y);
-  outNorth[0] = 2 * (x * y + w * z); outNorth[1] = 1 - 2 * (x * x + z * z); outNorth[2] = 2 * (y * z - w * x);
+  const x = q[0],
+    y = q[1],
+    z = q[2],
+    w = q[3];
+  outUp[0] = 2 * (x * z - w * y);
+  outUp[1] = 2 * (y * z + w * x);
+  outUp[2] = 1 - 2 * (x * x + y * y);
+  outNorth[0] = 2 * (x * y + w * z);
+  outNorth[1] = 1 - 2 * (x * x + z * z);
+  outNorth[2] = 2 * (y * z - w * x);
 }
 
 /**
@@ -26,9 +33,15 @@ export function upNorthOfQuaternion(outUp: Float64Array, outNorth: Float64Array,
  */
 export function quaternionFromAxes(out: Float64Array, east: ArrayLike<number>, north: ArrayLike<number>, up: ArrayLike<number>): Float64Array {
   const m = colMajor;
-  m[0] = east[0]; m[1] = north[0]; m[2] = up[0];
-  m[3] = east[1]; m[4] = north[1]; m[5] = up[1];
-  m[6] = east[2]; m[7] = north[2]; m[8] = up[2];
+  m[0] = east[0];
+  m[1] = north[0];
+  m[2] = up[0];
+  m[3] = east[1];
+  m[4] = north[1];
+  m[5] = up[1];
+  m[6] = east[2];
+  m[7] = north[2];
+  m[8] = up[2];
   quat.fromMat3(out, m);
   return quat.normalize(out, out) as Float64Array;
 }
@@ -39,7 +52,10 @@ export function turnByBodyRate(q: Float64Array, wx: number, wy: number, wz: numb
   const angle = rate * dtS;
   if (!(angle > 0)) return;
   const h = Math.sin(angle / 2) / rate;
-  step[0] = wx * h; step[1] = wy * h; step[2] = wz * h; step[3] = Math.cos(angle / 2);
+  step[0] = wx * h;
+  step[1] = wy * h;
+  step[2] = wz * h;
+  step[3] = Math.cos(angle / 2);
   quat.multiply(q, q, step);
   quat.normalize(q, q);
 }
@@ -49,16 +65,28 @@ export function turnInWorld(q: Float64Array, tx: number, ty: number, tz: number)
   const angle = Math.sqrt(tx * tx + ty * ty + tz * tz);
   if (!(angle > 0)) return;
   const h = Math.sin(angle / 2) / angle;
-  step[0] = tx * h; step[1] = ty * h; step[2] = tz * h; step[3] = Math.cos(angle / 2);
+  step[0] = tx * h;
+  step[1] = ty * h;
+  step[2] = tz * h;
+  step[3] = Math.cos(angle / 2);
   quat.multiply(q, step, q);
   quat.normalize(q, q);
 }
 
 /** Writes R(q), row-major (device → world), into out. */
 export function rotationMatrix(out: Float64Array, q: ArrayLike<number>): Float64Array {
-  const x = q[0], y = q[1], z = q[2], w = q[3];
-  out[0] = 1 - 2 * (y * y + z * z); out[1] = 2 * (x * y - w * z); out[2] = 2 * (x * z + w * y);
-  out[3] = 2 * (x * y + w * z); out[4] = 1 - 2 * (x * x + z * z); out[5] = 2 * (y * z - w * x);
-  out[6] = 2 * (x * z - w * y); out[7] = 2 * (y * z + w * x); out[8] = 1 - 2 * (x * x + y * y);
+  const x = q[0],
+    y = q[1],
+    z = q[2],
+    w = q[3];
+  out[0] = 1 - 2 * (y * y + z * z);
+  out[1] = 2 * (x * y - w * z);
+  out[2] = 2 * (x * z + w * y);
+  out[3] = 2 * (x * y + w * z);
+  out[4] = 1 - 2 * (x * x + z * z);
+  out[5] = 2 * (y * z - w * x);
+  out[6] = 2 * (x * z - w * y);
+  out[7] = 2 * (y * z + w * x);
+  out[8] = 1 - 2 * (x * x + y * y);
   return out;
 }

@@ -70,7 +70,9 @@ export function resetFrozenCheck(f: FrozenCheck): void {
 export function isFrozen(f: FrozenCheck, tMs: number, x: number, y: number, z: number, frozenAfterMs: number): boolean {
   const l = f.last;
   if (x === l[0] && y === l[1] && z === l[2]) return tMs - f.sameSinceTMs > frozenAfterMs;
-  l[0] = x; l[1] = y; l[2] = z;
+  l[0] = x;
+  l[1] = y;
+  l[2] = z;
   f.sameSinceTMs = tMs;
   return false;
 }

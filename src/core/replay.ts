@@ -48,22 +48,35 @@ export function replayTrace(
       const s = streams[k];
       if (!s || idx[k] >= s.rows) continue;
       const t = s.values[idx[k] * s.width];
-      if (t < bestT) { bestT = t; best = k; }
+      if (t < bestT) {
+        bestT = t;
+        best = k;
+      }
     }
     if (best < 0) return;
     const s = streams[best]!;
     const o = idx[best]++ * s.width;
     const v = s.values;
     switch (best) {
-      case 0: engine.screen(v[o], v[o + 1]); break;
+      case 0:
+        engine.screen(v[o], v[o + 1]);
+        break;
       case 1:
         engine.position(v[o + 1], v[o + 2], altKm, trace.recordedAtMs);
         engine.course(v[o], v[o + 4], v[o + 5]);
         break;
-      case 2: engine.gyroscope(v[o], v[o + 1], v[o + 2], v[o + 3]); break;
-      case 3: engine.accelerometer(v[o], v[o + 1], v[o + 2], v[o + 3]); break;
-      case 4: onHeading(engine.state, engine.magnetometer(v[o], v[o + 1], v[o + 2], v[o + 3]), v[o]); break;
-      case 5: onHeading(engine.state, engine.orientationQuaternion(v[o], v[o + 1], v[o + 2], v[o + 3], v[o + 4], 'absolute-orientation'), v[o]); break;
+      case 2:
+        engine.gyroscope(v[o], v[o + 1], v[o + 2], v[o + 3]);
+        break;
+      case 3:
+        engine.accelerometer(v[o], v[o + 1], v[o + 2], v[o + 3]);
+        break;
+      case 4:
+        onHeading(engine.state, engine.magnetometer(v[o], v[o + 1], v[o + 2], v[o + 3]), v[o]);
+        break;
+      case 5:
+        onHeading(engine.state, engine.orientationQuaternion(v[o], v[o + 1], v[o + 2], v[o + 3], v[o + 4], 'absolute-orientation'), v[o]);
+        break;
     }
   }
 }

@@ -27,7 +27,8 @@ export const defaultRewindSettings: Readonly<RewindSettings> = {
   capacity: 4096,
 };
 
-const GYRO = 1, TILT = 2;
+const GYRO = 1,
+  TILT = 2;
 /** kind, t, x, y, z, sigma */
 const STRIDE = 6;
 
@@ -49,9 +50,15 @@ export function createRewind(settings: Partial<RewindSettings> = {}, attitudeTem
   const s = { ...defaultRewindSettings, ...settings };
   const slots = Math.ceil(s.keepS / s.snapshotEveryS) + 2;
   return {
-    settings: s, inputs: new Float64Array(s.capacity * STRIDE), head: 0, count: 0,
-    snaps: Array.from({ length: slots }, () => createAttitude(attitudeTemplate.settings)), snapTMs: new Float64Array(slots).fill(-Infinity),
-    snapHead: 0, snapCount: 0, rewinds: 0,
+    settings: s,
+    inputs: new Float64Array(s.capacity * STRIDE),
+    head: 0,
+    count: 0,
+    snaps: Array.from({ length: slots }, () => createAttitude(attitudeTemplate.settings)),
+    snapTMs: new Float64Array(slots).fill(-Infinity),
+    snapHead: 0,
+    snapCount: 0,
+    rewinds: 0,
   };
 }
 
@@ -66,10 +73,18 @@ function push(r: RewindState, kind: number, tMs: number, x: number, y: number, z
   if (r.count === cap) r.head = (r.head + 1) % cap;
   else r.count++;
   const v = r.inputs;
-  v[at] = kind; v[at + 1] = tMs; v[at + 2] = x; v[at + 3] = y; v[at + 4] = z; v[at + 5] = sigma;
+  v[at] = kind;
+  v[at + 1] = tMs;
+  v[at + 2] = x;
+  v[at + 3] = y;
+  v[at + 4] = z;
+  v[at + 5] = sigma;
   // Drop what is older than the history kept.
   const keepMs = r.settings.keepS * 1000;
-  while (r.count > 0 && v[r.head * STRIDE + 1] < tMs - keepMs) { r.head = (r.head + 1) % cap; r.count--; }
+  while (r.count > 0 && v[r.head * STRIDE + 1] < tMs - keepMs) {
+    r.head = (r.head + 1) % cap;
+    r.count--;
+  }
 }
 
 export function noteGyro(r: RewindState, tMs: number, x: number, y: number, z: number): void {
@@ -100,15 +115,21 @@ export function snapshotAttitude(r: RewindState, att: AttitudeState, tMs: number
  * than the inputs kept, or none, leaves the attitude as it is.
  */
 export function rewindAttitude(r: RewindState, att: AttitudeState, toTMs: number): boolean {
-  const slots = r.snaps.length, cap = r.settings.capacity, v = r.inputs;
+  const slots = r.snaps.length,
+    cap = r.settings.capacity,
+    v = r.inputs;
   if (r.count === 0) return false;
   const oldestInputTMs = v[r.head * STRIDE + 1];
-  let pick = -1, kept = 0;
+  let pick = -1,
+    kept = 0;
   for (let i = 0; i < r.snapCount; i++) {
     const at = (r.snapHead + i) % slots;
     const t = r.snapTMs[at];
     if (t > toTMs) break;
-    if (t >= oldestInputTMs) { pick = at; kept = i + 1; }
+    if (t >= oldestInputTMs) {
+      pick = at;
+      kept = i + 1;
+    }
   }
   if (pick < 0) return false;
   const fromTMs = r.snapTMs[pick];

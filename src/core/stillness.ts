@@ -51,14 +51,26 @@ export interface StillnessState {
 
 export function createStillness(settings: Partial<StillnessSettings> = {}): StillnessState {
   return {
-    settings: { ...defaultStillnessSettings, ...settings }, gyroMean: new Float64Array(3), gyroVar: Infinity, lastGyroTMs: -Infinity,
-    accelMean: 0, accelVar: Infinity, lastAccelTMs: -Infinity, fieldLp: new Float64Array(3), fieldRef: new Float64Array(3),
-    fieldSinceTMs: Infinity, lastFieldTMs: -Infinity, stillSinceTMs: Infinity,
+    settings: { ...defaultStillnessSettings, ...settings },
+    gyroMean: new Float64Array(3),
+    gyroVar: Infinity,
+    lastGyroTMs: -Infinity,
+    accelMean: 0,
+    accelVar: Infinity,
+    lastAccelTMs: -Infinity,
+    fieldLp: new Float64Array(3),
+    fieldRef: new Float64Array(3),
+    fieldSinceTMs: Infinity,
+    lastFieldTMs: -Infinity,
+    stillSinceTMs: Infinity,
   };
 }
 
 export function resetStillness(s: StillnessState): void {
-  s.gyroVar = Infinity; s.accelVar = Infinity; s.fieldSinceTMs = Infinity; s.stillSinceTMs = Infinity;
+  s.gyroVar = Infinity;
+  s.accelVar = Infinity;
+  s.fieldSinceTMs = Infinity;
+  s.stillSinceTMs = Infinity;
   s.lastGyroTMs = s.lastAccelTMs = s.lastFieldTMs = -Infinity;
 }
 
@@ -69,9 +81,18 @@ function weight(s: StillnessState, dtS: number): number {
 export function noteGyroForStillness(s: StillnessState, tMs: number, x: number, y: number, z: number): void {
   const k = weight(s, (tMs - s.lastGyroTMs) / 1000);
   const m = s.gyroMean;
-  if (k === 1) { m[0] = x; m[1] = y; m[2] = z; s.gyroVar = Infinity; }
-  const dx = x - m[0], dy = y - m[1], dz = z - m[2];
-  m[0] += k * dx; m[1] += k * dy; m[2] += k * dz;
+  if (k === 1) {
+    m[0] = x;
+    m[1] = y;
+    m[2] = z;
+    s.gyroVar = Infinity;
+  }
+  const dx = x - m[0],
+    dy = y - m[1],
+    dz = z - m[2];
+  m[0] += k * dx;
+  m[1] += k * dy;
+  m[2] += k * dz;
   const d2 = (dx * dx + dy * dy + dz * dz) / 3;
   s.gyroVar = Number.isFinite(s.gyroVar) ? s.gyroVar + k * (d2 - s.gyroVar) : k < 1 ? d2 : Infinity;
   s.lastGyroTMs = tMs;
@@ -80,7 +101,10 @@ export function noteGyroForStillness(s: StillnessState, tMs: number, x: number, 
 export function noteAccelForStillness(s: StillnessState, tMs: number, x: number, y: number, z: number): void {
   const n = Math.sqrt(x * x + y * y + z * z);
   const k = weight(s, (tMs - s.lastAccelTMs) / 1000);
-  if (k === 1) { s.accelMean = n; s.accelVar = Infinity; }
+  if (k === 1) {
+    s.accelMean = n;
+    s.accelVar = Infinity;
+  }
   const d = n - s.accelMean;
   s.accelMean += k * d;
   s.accelVar = Number.isFinite(s.accelVar) ? s.accelVar + k * (d * d - s.accelVar) : k < 1 ? d * d : Infinity;
@@ -92,19 +116,33 @@ export function noteFieldForStillness(s: StillnessState, tMs: number, mx: number
   const un = Math.sqrt(ux * ux + uy * uy + uz * uz);
   if (!(un > 0)) return;
   const d = (mx * ux + my * uy + mz * uz) / (un * un);
-  let hx = mx - d * ux, hy = my - d * uy, hz = mz - d * uz;
+  let hx = mx - d * ux,
+    hy = my - d * uy,
+    hz = mz - d * uz;
   const hn = Math.sqrt(hx * hx + hy * hy + hz * hz);
   if (!(hn > 0)) return;
-  hx /= hn; hy /= hn; hz /= hn;
+  hx /= hn;
+  hy /= hn;
+  hz /= hn;
   const k = weight(s, (tMs - s.lastFieldTMs) / 1000);
   s.lastFieldTMs = tMs;
-  const lp = s.fieldLp, ref = s.fieldRef;
-  if (k === 1) { lp[0] = hx; lp[1] = hy; lp[2] = hz; }
-  else { lp[0] += k * (hx - lp[0]); lp[1] += k * (hy - lp[1]); lp[2] += k * (hz - lp[2]); }
+  const lp = s.fieldLp,
+    ref = s.fieldRef;
+  if (k === 1) {
+    lp[0] = hx;
+    lp[1] = hy;
+    lp[2] = hz;
+  } else {
+    lp[0] += k * (hx - lp[0]);
+    lp[1] += k * (hy - lp[1]);
+    lp[2] += k * (hz - lp[2]);
+  }
   const ln = Math.sqrt(lp[0] * lp[0] + lp[1] * lp[1] + lp[2] * lp[2]);
   const cos = (lp[0] * ref[0] + lp[1] * ref[1] + lp[2] * ref[2]) / (ln || 1);
   if (k === 1 || !(cos > Math.cos((s.settings.maxFieldTurnDeg * Math.PI) / 180))) {
-    ref[0] = lp[0] / (ln || 1); ref[1] = lp[1] / (ln || 1); ref[2] = lp[2] / (ln || 1);
+    ref[0] = lp[0] / (ln || 1);
+    ref[1] = lp[1] / (ln || 1);
+    ref[2] = lp[2] / (ln || 1);
     s.fieldSinceTMs = tMs;
   }
 }
@@ -114,7 +152,10 @@ export function isStill(s: StillnessState, tMs: number): boolean {
   const st = s.settings;
   const fresh = tMs - s.lastGyroTMs < 250 && tMs - s.lastAccelTMs < 250 && tMs - s.lastFieldTMs < 500;
   const quiet = fresh && s.gyroVar < st.maxGyroSdRadS ** 2 && s.accelVar < st.maxAccelSdMs2 ** 2 && tMs - s.fieldSinceTMs >= st.forS * 1000;
-  if (!quiet) { s.stillSinceTMs = Infinity; return false; }
+  if (!quiet) {
+    s.stillSinceTMs = Infinity;
+    return false;
+  }
   if (s.stillSinceTMs === Infinity) s.stillSinceTMs = tMs;
   return tMs - s.stillSinceTMs >= st.forS * 1000;
 }

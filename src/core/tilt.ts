@@ -62,13 +62,20 @@ function invalid(out: TiltResult): TiltResult {
 
 /** Fills the parts of the result that both formulations share; returns |a|, or 0 when degenerate. */
 function fillCommon(out: TiltResult, magUt: ArrayLike<number>, accMs2: ArrayLike<number>): number {
-  const mx = magUt[0], my = magUt[1], mz = magUt[2];
-  const ax = accMs2[0], ay = accMs2[1], az = accMs2[2];
+  const mx = magUt[0],
+    my = magUt[1],
+    mz = magUt[2];
+  const ax = accMs2[0],
+    ay = accMs2[1],
+    az = accMs2[2];
   const aNorm = Math.sqrt(ax * ax + ay * ay + az * az);
   const mNorm = Math.sqrt(mx * mx + my * my + mz * mz);
   out.fieldUt = Number.isFinite(mNorm) ? mNorm : 0;
   if (!(aNorm > 0) || !(mNorm > 0) || !Number.isFinite(aNorm) || !Number.isFinite(mNorm)) {
-    out.tiltDeg = 0; out.dipDeg = 0; out.horizontalFieldUt = 0; out.horizontalShare = 0;
+    out.tiltDeg = 0;
+    out.dipDeg = 0;
+    out.horizontalFieldUt = 0;
+    out.horizontalShare = 0;
     return 0;
   }
   out.tiltDeg = Math.acos(clampUnit(az / aNorm)) * DEG_PER_RAD;
@@ -92,15 +99,21 @@ export function tiltHeadingVector(
 ): TiltResult {
   const aNorm = fillCommon(out, magUt, accMs2);
   if (aNorm === 0) return invalid(out);
-  const mx = magUt[0], my = magUt[1], mz = magUt[2];
-  const ax = accMs2[0] / aNorm, ay = accMs2[1] / aNorm, az = accMs2[2] / aNorm;
+  const mx = magUt[0],
+    my = magUt[1],
+    mz = magUt[2];
+  const ax = accMs2[0] / aNorm,
+    ay = accMs2[1] / aNorm,
+    az = accMs2[2] / aNorm;
   // east = m × â
   let ex = my * az - mz * ay;
   let ey = mz * ax - mx * az;
   let ez = mx * ay - my * ax;
   const eNorm = Math.sqrt(ex * ex + ey * ey + ez * ez);
   pointingFrame(frame, axis, screenAngleDeg);
-  const fx = frame[0], fy = frame[1], fz = frame[2];
+  const fx = frame[0],
+    fy = frame[1],
+    fz = frame[2];
   if (!(eNorm > settings.minCrossShare * out.fieldUt)) {
     // The direction's horizontal share does not need the field (|f|² − (f·â)²): with it known, a
     // field along gravity is told apart from a direction pointing at the sky.
@@ -108,7 +121,9 @@ export function tiltHeadingVector(
     out.horizontalShare = Math.sqrt(Math.max(0, 1 - fa * fa));
     return invalid(out);
   }
-  ex /= eNorm; ey /= eNorm; ez /= eNorm;
+  ex /= eNorm;
+  ey /= eNorm;
+  ez /= eNorm;
   // north = â × east (unit, since â ⟂ east)
   const nx = ay * ez - az * ey;
   const ny = az * ex - ax * ez;
@@ -134,8 +149,12 @@ export function tiltHeadingEuler(
   const aNorm = fillCommon(out, magUt, accMs2);
   if (aNorm === 0) return invalid(out);
   pointingFrame(frame, axis, screenAngleDeg);
-  const mx = magUt[0], my = magUt[1], mz = magUt[2];
-  const ax = accMs2[0], ay = accMs2[1], az = accMs2[2];
+  const mx = magUt[0],
+    my = magUt[1],
+    mz = magUt[2];
+  const ax = accMs2[0],
+    ay = accMs2[1],
+    az = accMs2[2];
   // AN4248 wants G pointing at the Earth in a NED body frame (x forward, y right, z down):
   // gravity is −a, so G = −(a·forward, a·right, a·down); B = (m·forward, m·right, m·down).
   const gx = -(ax * frame[0] + ay * frame[1] + az * frame[2]);
@@ -149,9 +168,11 @@ export function tiltHeadingEuler(
   // Roll is undefined when the forward axis is vertical: AN4248's dead angle.
   if (!(out.horizontalShare >= settings.minHorizontalShare)) return invalid(out);
   const phi = Math.atan2(gy, gz); // eq. 13
-  const sinPhi = Math.sin(phi), cosPhi = Math.cos(phi);
+  const sinPhi = Math.sin(phi),
+    cosPhi = Math.cos(phi);
   const theta = Math.atan(-gx / (gy * sinPhi + gz * cosPhi)); // eq. 15; denominator = gyz > 0
-  const sinTheta = Math.sin(theta), cosTheta = Math.cos(theta);
+  const sinTheta = Math.sin(theta),
+    cosTheta = Math.cos(theta);
   const bfx = bx * cosTheta + by * sinTheta * sinPhi + bz * sinTheta * cosPhi; // eq. 19
   const bfy = bz * sinPhi - by * cosPhi;
   if (!(Math.sqrt(bfx * bfx + bfy * bfy) > settings.minCrossShare * out.fieldUt)) return invalid(out);

@@ -16,7 +16,13 @@ export const MAX_TRACE_DEPTH = 64;
  */
 export const MAX_TRACE_CONTAINERS = 2 * MAX_TRACE_ROWS + 100_000;
 
-const QUOTE = 0x22, BACKSLASH = 0x5c, OPEN_ARRAY = 0x5b, CLOSE_ARRAY = 0x5d, OPEN_OBJECT = 0x7b, CLOSE_OBJECT = 0x7d, COMMA = 0x2c;
+const QUOTE = 0x22,
+  BACKSLASH = 0x5c,
+  OPEN_ARRAY = 0x5b,
+  CLOSE_ARRAY = 0x5d,
+  OPEN_OBJECT = 0x7b,
+  CLOSE_OBJECT = 0x7d,
+  COMMA = 0x2c;
 /** 1 for the characters the scan acts on, by char code. */
 const STRUCTURAL = new Uint8Array(128);
 for (const c of [QUOTE, OPEN_ARRAY, CLOSE_ARRAY, OPEN_OBJECT, CLOSE_OBJECT, COMMA]) STRUCTURAL[c] = 1;
@@ -34,7 +40,10 @@ export function scanTraceText(text: string, file: string): void {
   if (n <= SCAN_FROM_CHARS) return;
   const commas = new Float64Array(MAX_TRACE_DEPTH + 1);
   const isArray = new Uint8Array(MAX_TRACE_DEPTH + 1);
-  let depth = 0, containers = 0, lastKey = '', streamKey = '';
+  let depth = 0,
+    containers = 0,
+    lastKey = '',
+    streamKey = '';
   for (let i = 0; i < n; i++) {
     const c = text.charCodeAt(i);
     // Digits, signs, points and blanks are most of a trace: one look-up and on.
@@ -53,7 +62,8 @@ export function scanTraceText(text: string, file: string): void {
       i = j;
     } else if (c === OPEN_ARRAY || c === OPEN_OBJECT) {
       if (++depth > MAX_TRACE_DEPTH) throw new TraceError(`${file}: nested more than ${MAX_TRACE_DEPTH} deep; a trace nests four deep`);
-      if (++containers > MAX_TRACE_CONTAINERS) throw new TraceError(`${file}: more than ${MAX_TRACE_CONTAINERS} arrays and objects; a trace may hold ${MAX_TRACE_ROWS} rows a stream`);
+      if (++containers > MAX_TRACE_CONTAINERS)
+        throw new TraceError(`${file}: more than ${MAX_TRACE_CONTAINERS} arrays and objects; a trace may hold ${MAX_TRACE_ROWS} rows a stream`);
       isArray[depth] = c === OPEN_ARRAY ? 1 : 0;
       commas[depth] = 0;
       if (depth === 2) streamKey = lastKey;

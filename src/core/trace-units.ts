@@ -36,8 +36,10 @@ export function unitProblems(trace: Trace): string[] {
   const out: string[] = [];
   const [lo, hi] = EARTH_FIELD_UT;
   const b = medianNorm(trace.magnetometer);
-  if (b > RAW_FIELD_UT[1]) out.push(`the magnetometer reads ${fmt(b)} (median), ~1000× the Earth's ${lo}–${hi} µT and beyond what a phone's sensor reaches: likely nT, not µT`);
-  else if (b < RAW_FIELD_UT[0] && b > RAW_FIELD_UT[0] / 1000) out.push(`the magnetometer reads ${fmt(b)} (median), ~0.01× the Earth's ${lo}–${hi} µT: likely gauss, not µT`);
+  if (b > RAW_FIELD_UT[1])
+    out.push(`the magnetometer reads ${fmt(b)} (median), ~1000× the Earth's ${lo}–${hi} µT and beyond what a phone's sensor reaches: likely nT, not µT`);
+  else if (b < RAW_FIELD_UT[0] && b > RAW_FIELD_UT[0] / 1000)
+    out.push(`the magnetometer reads ${fmt(b)} (median), ~0.01× the Earth's ${lo}–${hi} µT: likely gauss, not µT`);
   const a = medianNorm(trace.accelerometer);
   // A phone held or carried reads ~1 g on average; 0.7–1.4 m/s² is no phone's reading in m/s² with gravity in.
   if (a >= 0.7 && a <= 1.4) out.push(`the accelerometer reads ${fmt(a)} (median), ~1/9.81 of gravity's ${GRAVITY.toFixed(2)} m/s²: likely g, not m/s²`);

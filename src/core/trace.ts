@@ -20,10 +20,19 @@ export interface TraceMeta {
   [key: string]: unknown;
 }
 
-export interface TraceLocation { lat: number; lon: number; altKm: number; accuracyM?: number }
+export interface TraceLocation {
+  lat: number;
+  lon: number;
+  altKm: number;
+  accuracyM?: number;
+}
 
 /** A stream as rows of equal width, flat: row i is values[i*width .. i*width+width). */
-export interface TraceStream { width: number; rows: number; values: Float64Array }
+export interface TraceStream {
+  width: number;
+  rows: number;
+  values: Float64Array;
+}
 
 export interface Trace {
   meta: TraceMeta;
@@ -65,7 +74,10 @@ function isObject(v: unknown): v is Record<string, unknown> {
 }
 
 function readStream(
-  file: string, name: string, raw: unknown, width: number,
+  file: string,
+  name: string,
+  raw: unknown,
+  width: number,
   opts: { nullableFrom?: number; rowCheck?: (row: number[], i: number) => string | null } = {},
 ): TraceStream {
   const where = `${file}: ${name}`;
@@ -107,7 +119,8 @@ export function readTrace(json: unknown, file: string): Trace {
   const recordedAtMs = parseIsoDateMs(recordedAt);
   if (recordedAtMs === null) throw new TraceError(`${file}: meta.recordedAt is not an ISO 8601 date of a real day: ${quoted(recordedAt)}`);
   const year = new Date(recordedAtMs).getUTCFullYear();
-  if (year < RECORDED_YEARS[0] || year >= RECORDED_YEARS[1]) throw new TraceError(`${file}: meta.recordedAt must be a date from ${RECORDED_YEARS[0]} to ${RECORDED_YEARS[1] - 1}, got ${recordedAt}`);
+  if (year < RECORDED_YEARS[0] || year >= RECORDED_YEARS[1])
+    throw new TraceError(`${file}: meta.recordedAt must be a date from ${RECORDED_YEARS[0]} to ${RECORDED_YEARS[1] - 1}, got ${recordedAt}`);
   if (!('magnetometer' in json)) throw new TraceError(`${file}: magnetometer is required`);
   if (!('accelerometer' in json)) throw new TraceError(`${file}: accelerometer is required`);
 
@@ -119,7 +132,10 @@ export function readTrace(json: unknown, file: string): Trace {
     const altKm = l.altKm ?? 0;
     if (typeof lat !== 'number' || !Number.isFinite(lat) || lat < -90 || lat > 90) throw new TraceError(`${file}: location.lat must be a number in [-90, 90]`);
     if (typeof lon !== 'number' || !Number.isFinite(lon)) throw new TraceError(`${file}: location.lon must be a finite number`);
-    if (typeof altKm !== 'number' || !(altKm >= ALT_KM_RANGE[0] && altKm <= ALT_KM_RANGE[1])) throw new TraceError(`${file}: location.altKm must be a number of km in [${ALT_KM_RANGE[0]}, ${ALT_KM_RANGE[1]}] (the magnetic model's heights), got ${quoted(altKm)}`);
+    if (typeof altKm !== 'number' || !(altKm >= ALT_KM_RANGE[0] && altKm <= ALT_KM_RANGE[1]))
+      throw new TraceError(
+        `${file}: location.altKm must be a number of km in [${ALT_KM_RANGE[0]}, ${ALT_KM_RANGE[1]}] (the magnetic model's heights), got ${quoted(altKm)}`,
+      );
     location = { lat, lon, altKm };
     if (typeof l.accuracyM === 'number') location.accuracyM = l.accuracyM;
   }
@@ -127,20 +143,29 @@ export function readTrace(json: unknown, file: string): Trace {
   const magnetometer = readStream(file, 'magnetometer', json.magnetometer, 4);
   const accelerometer = readStream(file, 'accelerometer', json.accelerometer, 4);
   const gyroscope = json.gyroscope === undefined ? null : readStream(file, 'gyroscope', json.gyroscope, 4);
-  const orientation = json.orientation === undefined ? null : readStream(file, 'orientation', json.orientation, 5, {
-    // A rotation is a unit quaternion; one far from unit length is not a rounding error but a wrong stream.
-    rowCheck: (row) => {
-      const n = Math.hypot(row[1], row[2], row[3], row[4]);
-      return Math.abs(n - 1) > 0.01 ? `the quaternion must have unit length, got ${n.toFixed(4)}` : null;
-    },
-  });
-  const screen = json.screen === undefined ? null : readStream(file, 'screen', json.screen, 2, {
-    rowCheck: (row) => ([0, 90, 180, 270].includes(row[1]) ? null : `screen angle must be 0, 90, 180 or 270, got ${row[1]}`),
-  });
-  const geolocation = json.geolocation === undefined ? null : readStream(file, 'geolocation', json.geolocation, 6, {
-    nullableFrom: 4,
-    rowCheck: (row) => (row[1] < -90 || row[1] > 90 ? `latitude must be in [-90, 90], got ${row[1]}` : null),
-  });
+  const orientation =
+    json.orientation === undefined
+      ? null
+      : readStream(file, 'orientation', json.orientation, 5, {
+          // A rotation is a unit quaternion; one far from unit length is not a rounding error but a wrong stream.
+          rowCheck: (row) => {
+            const n = Math.hypot(row[1], row[2], row[3], row[4]);
+            return Math.abs(n - 1) > 0.01 ? `the quaternion must have unit length, got ${n.toFixed(4)}` : null;
+          },
+        });
+  const screen =
+    json.screen === undefined
+      ? null
+      : readStream(file, 'screen', json.screen, 2, {
+          rowCheck: (row) => ([0, 90, 180, 270].includes(row[1]) ? null : `screen angle must be 0, 90, 180 or 270, got ${row[1]}`),
+        });
+  const geolocation =
+    json.geolocation === undefined
+      ? null
+      : readStream(file, 'geolocation', json.geolocation, 6, {
+          nullableFrom: 4,
+          rowCheck: (row) => (row[1] < -90 || row[1] > 90 ? `latitude must be in [-90, 90], got ${row[1]}` : null),
+        });
 
   let truth: Trace['truth'] = null;
   if (json.truth !== undefined) {
@@ -157,7 +182,8 @@ export function readTrace(json: unknown, file: string): Trace {
       const row = t.heading[i];
       if (!Array.isArray(row) || row.length !== 2) throw new TraceError(`${file}: truth.heading row ${i}: expected [t, headingDeg]`);
       const [tt, h] = row;
-      if (typeof tt !== 'number' || !(Math.abs(tt) <= MAX_ABS_T_MS)) throw new TraceError(`${file}: truth.heading row ${i}: t must be a number within ±${MAX_ABS_T_MS} ms`);
+      if (typeof tt !== 'number' || !(Math.abs(tt) <= MAX_ABS_T_MS))
+        throw new TraceError(`${file}: truth.heading row ${i}: t must be a number within ±${MAX_ABS_T_MS} ms`);
       if (tt < lastT) throw new TraceError(`${file}: truth.heading row ${i}: t goes backwards`);
       if (h !== null && (typeof h !== 'number' || !Number.isFinite(h) || h < 0 || h >= 360)) {
         throw new TraceError(`${file}: truth.heading row ${i}: heading must be null or a number in [0, 360), got ${quoted(h)}`);

@@ -40,7 +40,10 @@ export function parseCof(text: string, validYears = 5): WmmCoefficients {
   for (let i = 1; i < lines.length; i++) {
     const line = lines[i].trim();
     if (line === '') continue;
-    if (/^9{6,}/.test(line)) { ended = true; break; }
+    if (/^9{6,}/.test(line)) {
+      ended = true;
+      break;
+    }
     const f = line.split(/\s+/).map(Number);
     if (f.length !== 6 || f.some((v) => !Number.isFinite(v))) {
       throw new WmmParseError(`COF line ${i + 1}: expected "n m g h dg dh", got "${line}"`);
@@ -54,11 +57,16 @@ export function parseCof(text: string, validYears = 5): WmmCoefficients {
   }
   if (!ended) throw new WmmParseError('COF: missing the closing line of 9s');
   const size = (nMax * (nMax + 1)) / 2 + nMax + 1;
-  const g = new Array<number>(size).fill(0), h = new Array<number>(size).fill(0);
-  const dg = new Array<number>(size).fill(0), dh = new Array<number>(size).fill(0);
+  const g = new Array<number>(size).fill(0),
+    h = new Array<number>(size).fill(0);
+  const dg = new Array<number>(size).fill(0),
+    dh = new Array<number>(size).fill(0);
   for (const [n, m, gv, hv, dgv, dhv] of rows) {
     const i = (n * (n + 1)) / 2 + m;
-    g[i] = gv; h[i] = hv; dg[i] = dgv; dh[i] = dhv;
+    g[i] = gv;
+    h[i] = hv;
+    dg[i] = dgv;
+    dh[i] = dhv;
   }
   if (rows.length !== (nMax * (nMax + 3)) / 2) {
     throw new WmmParseError(`COF: expected ${(nMax * (nMax + 3)) / 2} coefficient rows for degree ${nMax}, got ${rows.length}`);

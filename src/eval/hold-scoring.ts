@@ -11,13 +11,25 @@ import { headingErrorDeg } from './score';
 /** How long after a turn a hold counts as settled, ms. */
 export const SETTLE_MS = 1500;
 
-export interface HoldScore { hold: number; n: number; rmsDeg: number; maxDeg: number; oracleRmsDeg: number; oracleMaxDeg: number; missing: number }
+export interface HoldScore {
+  hold: number;
+  n: number;
+  rmsDeg: number;
+  maxDeg: number;
+  oracleRmsDeg: number;
+  oracleMaxDeg: number;
+  missing: number;
+}
 
 export interface ScenarioScore {
   name: string;
   holds: HoldScore[];
   /** Over every settled reading of every hold. */
-  rmsDeg: number; maxDeg: number; oracleRmsDeg: number; oracleMaxDeg: number; missing: number;
+  rmsDeg: number;
+  maxDeg: number;
+  oracleRmsDeg: number;
+  oracleMaxDeg: number;
+  missing: number;
 }
 
 export function scoreHolds(s: HoldScenario, h: HoldTrace, model: MagneticModel, settings: Partial<EngineSettings> = {}): ScenarioScore {
@@ -26,25 +38,49 @@ export function scoreHolds(s: HoldScenario, h: HoldTrace, model: MagneticModel, 
   const oracle = oracleHeadings({ mag: h.clean, accelerometer: h.accelerometer, windows: h.windows, declinationDeg: decl });
   const engine = new CompassEngine({ axisMode: 'screen-up', ...settings }, model);
   const shown: Array<number | null> = [];
-  replayTrace(trace, engine, (st) => { shown.push(st.headingDeg); });
+  replayTrace(trace, engine, (st) => {
+    shown.push(st.headingDeg);
+  });
   const holds: HoldScore[] = [];
-  let n = 0, sum2 = 0, max = 0, osum2 = 0, omax = 0, missing = 0;
+  let n = 0,
+    sum2 = 0,
+    max = 0,
+    osum2 = 0,
+    omax = 0,
+    missing = 0;
   h.windows.forEach((w, k) => {
     // With a magnet there the field is not the Earth's: that hold is the engine's to flag, not to
     // settle. The first hold is the start (no turn before it), except after a tumble.
     if (s.magnet && s.magnet.hold === k) return;
     if (k === 0 && s.tumbleS === 0) return;
-    let hn = 0, hs = 0, hm = 0, os = 0, om = 0, hmiss = 0;
+    let hn = 0,
+      hs = 0,
+      hm = 0,
+      os = 0,
+      om = 0,
+      hmiss = 0;
     for (let i = 0; i < h.clean.length; i++) {
       const c = h.clean[i];
       if (c.tMs < w.startMs + SETTLE_MS || c.tMs >= w.endMs) continue;
       const e = headingErrorDeg(shown[i], c.truthDeg);
       const o = headingErrorDeg(oracle[i], c.truthDeg);
-      if (!Number.isFinite(e)) { hmiss++; continue; }
-      hn++; hs += e * e; hm = Math.max(hm, e); os += o * o; om = Math.max(om, o);
+      if (!Number.isFinite(e)) {
+        hmiss++;
+        continue;
+      }
+      hn++;
+      hs += e * e;
+      hm = Math.max(hm, e);
+      os += o * o;
+      om = Math.max(om, o);
     }
     holds.push({ hold: k, n: hn, rmsDeg: Math.sqrt(hs / hn), maxDeg: hm, oracleRmsDeg: Math.sqrt(os / hn), oracleMaxDeg: om, missing: hmiss });
-    n += hn; sum2 += hs; max = Math.max(max, hm); osum2 += os; omax = Math.max(omax, om); missing += hmiss;
+    n += hn;
+    sum2 += hs;
+    max = Math.max(max, hm);
+    osum2 += os;
+    omax = Math.max(omax, om);
+    missing += hmiss;
   });
   return { name: s.name, holds, rmsDeg: Math.sqrt(sum2 / n), maxDeg: max, oracleRmsDeg: Math.sqrt(osum2 / n), oracleMaxDeg: omax, missing };
 }

@@ -21,7 +21,8 @@ export function oracleHeadings(x: OracleInput): Float64Array {
   const out = new Float64Array(x.mag.length).fill(NaN);
   let a = 0;
   for (const w of x.windows) {
-    const m = [0, 0, 0], g = [0, 0, 0];
+    const m = [0, 0, 0],
+      g = [0, 0, 0];
     while (a < x.accelerometer.length && x.accelerometer[a][0] < w.startMs) a++;
     let ai = a;
     for (let i = 0; i < x.mag.length; i++) {
@@ -29,9 +30,13 @@ export function oracleHeadings(x: OracleInput): Float64Array {
       if (r.tMs < w.startMs || r.tMs >= w.endMs) continue;
       while (ai < x.accelerometer.length && x.accelerometer[ai][0] <= r.tMs) {
         const row = x.accelerometer[ai++];
-        g[0] += row[1]; g[1] += row[2]; g[2] += row[3];
+        g[0] += row[1];
+        g[1] += row[2];
+        g[2] += row[3];
       }
-      m[0] += r.mag[0]; m[1] += r.mag[1]; m[2] += r.mag[2];
+      m[0] += r.mag[0];
+      m[1] += r.mag[1];
+      m[2] += r.mag[2];
       out[i] = topHeadingDeg(m, g, x.declinationDeg);
     }
   }

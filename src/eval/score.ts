@@ -8,7 +8,7 @@
 
 /** Signed shortest arc a − b in (−180, 180]; non-finite input gives NaN (callers decide). */
 export function signedErrorDeg(a: number, b: number): number {
-  const d = (((a - b) % 360) + 540) % 360 - 180;
+  const d = ((((a - b) % 360) + 540) % 360) - 180;
   return d === -180 ? 180 : d;
 }
 
@@ -55,7 +55,12 @@ function median(sorted: number[]): number {
  * time order; rows without truth are left out of everything but `flaggedShare`.
  */
 export function scoreRows(rows: readonly ScoredRow[], fromMs: number): Score {
-  let sum = 0, given = 0, n = 0, missing = 0, covered = 0, flagged = 0;
+  let sum = 0,
+    given = 0,
+    n = 0,
+    missing = 0,
+    covered = 0,
+    flagged = 0;
   const errs: number[] = [];
   const stated: number[] = [];
   for (const r of rows) {
@@ -64,7 +69,10 @@ export function scoreRows(rows: readonly ScoredRow[], fromMs: number): Score {
     n++;
     const e = headingErrorDeg(r.headingDeg, r.truthDeg);
     errs.push(e);
-    if (!Number.isFinite(e)) { missing++; continue; }
+    if (!Number.isFinite(e)) {
+      missing++;
+      continue;
+    }
     sum += e;
     given++;
     if (r.accuracyDeg !== null && Number.isFinite(r.accuracyDeg)) {

@@ -37,7 +37,11 @@ export function categoryOf(w: WalkEntry): Category {
 
 /** The fused MAE each category must meet (issue #11's targets). */
 export const TARGET_MAE_DEG: Readonly<Record<Category, number>> = {
-  'clean texting': 3.5, 'clean AR': 5, running: 10, 'disturbed texting': 15, 'disturbed AR': 15,
+  'clean texting': 3.5,
+  'clean AR': 5,
+  running: 10,
+  'disturbed texting': 15,
+  'disturbed AR': 15,
 };
 
 export interface WalkScores {
@@ -51,19 +55,43 @@ export interface WalkScores {
 }
 
 /** The rows a replay gives, for scoring: one per magnetometer reading. */
-export function engineRows(trace: Trace, calibration: MagCalibration | null, settings: Partial<EngineSettings>, model: MagneticModel, noGyro: boolean, source: 'raw' | 'orientation' = 'raw'): ScoredRow[] {
+export function engineRows(
+  trace: Trace,
+  calibration: MagCalibration | null,
+  settings: Partial<EngineSettings>,
+  model: MagneticModel,
+  noGyro: boolean,
+  source: 'raw' | 'orientation' = 'raw',
+): ScoredRow[] {
   const e = new CompassEngine(settings, model);
   if (calibration) e.setCalibration(calibration);
   const rows: ScoredRow[] = [];
   const cursor = { i: 0 };
-  replayTrace(trace, e, (s) => {
-    rows.push({ tMs: s.tMs, headingDeg: s.headingDeg, truthDeg: trace.truth ? truthAt(trace.truth, s.tMs, cursor) : null, accuracyDeg: s.accuracyDeg, disturbed: s.disturbed });
-  }, { noGyro, source });
+  replayTrace(
+    trace,
+    e,
+    (s) => {
+      rows.push({
+        tMs: s.tMs,
+        headingDeg: s.headingDeg,
+        truthDeg: trace.truth ? truthAt(trace.truth, s.tMs, cursor) : null,
+        accuracyDeg: s.accuracyDeg,
+        disturbed: s.disturbed,
+      });
+    },
+    { noGyro, source },
+  );
   return rows;
 }
 
 /** Scores one walk on the fused path, without the gyroscope, and the plain compass. */
-export function scoreWalk(entry: WalkEntry, trace: Trace, calibration: MagCalibration | null, model: MagneticModel, settings: Partial<EngineSettings> = {}): WalkScores {
+export function scoreWalk(
+  entry: WalkEntry,
+  trace: Trace,
+  calibration: MagCalibration | null,
+  model: MagneticModel,
+  settings: Partial<EngineSettings> = {},
+): WalkScores {
   if (!trace.truth || !trace.location) throw new Error(`${entry.walk}: a walk needs a truth and a location`);
   const fromMs = firstTruthMs(trace.truth.heading) + 5000;
   const s = { axisMode: entry.axis, ...settings };
@@ -74,9 +102,16 @@ export function scoreWalk(entry: WalkEntry, trace: Trace, calibration: MagCalibr
   const decl = model.fieldAt(trace.location.lat, trace.location.lon, trace.location.altKm, trace.recordedAtMs).declinationDeg;
   const cursor = { i: 0 };
   const truth = trace.truth;
-  const plain = scoreRows(plainCompassRows(trace, calibration, entry.axis, decl).map((r) => ({
-    tMs: r.tMs, headingDeg: r.headingDeg, truthDeg: truthAt(truth, r.tMs, cursor), accuracyDeg: null, disturbed: false,
-  })), fromMs);
+  const plain = scoreRows(
+    plainCompassRows(trace, calibration, entry.axis, decl).map((r) => ({
+      tMs: r.tMs,
+      headingDeg: r.headingDeg,
+      truthDeg: truthAt(truth, r.tMs, cursor),
+      accuracyDeg: null,
+      disturbed: false,
+    })),
+    fromMs,
+  );
   return { entry, fused, noGyro, plain, platformAlone, platformFused };
 }
 

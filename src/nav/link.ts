@@ -33,21 +33,31 @@ export function parseNavLink(hashOrSearch: string): NavLinkResult {
   const raw = hashOrSearch.replace(/^[#?]/, '');
   if (raw === '') return { ok: true, link: null };
   let params: URLSearchParams;
-  try { params = new URLSearchParams(raw); } catch { return { ok: false, message: 'This link is damaged: its address cannot be read.' }; }
+  try {
+    params = new URLSearchParams(raw);
+  } catch {
+    return { ok: false, message: 'This link is damaged: its address cannot be read.' };
+  }
   const keys = [...params.keys()].filter((k) => !APP_SWITCHES.has(k));
   if (keys.length === 0) return { ok: true, link: null };
   // A mistyped key (#too=…) is named, never silently ignored.
   const unknown = [...new Set(keys.filter((k) => !KEYS.has(k)))];
   if (unknown.length) {
     const names = unknown.map((k) => `"${cleanName(k)?.slice(0, 20) ?? '?'}"`).join(', ');
-    return { ok: false, message: `This link has ${unknown.length === 1 ? 'a part' : 'parts'} the compass does not know (${names}; it knows to, name, follow, north and unit); it was not used. Ask for a new link.` };
+    return {
+      ok: false,
+      message: `This link has ${unknown.length === 1 ? 'a part' : 'parts'} the compass does not know (${names}; it knows to, name, follow, north and unit); it was not used. Ask for a new link.`,
+    };
   }
   const link: NavLink = { to: null, name: null, followDeg: null, north: null, unit: null };
   const to = params.get('to');
   if (to !== null) {
     const parts = to.split(',');
     if (parts.length !== 2 || !parts.every((p) => NUMBER.test(p.trim()))) {
-      return { ok: false, message: `This link's destination "${to}" is not a latitude,longitude pair in degrees (for example 60.1699,24.9384); it was not used.` };
+      return {
+        ok: false,
+        message: `This link's destination "${to}" is not a latitude,longitude pair in degrees (for example 60.1699,24.9384); it was not used.`,
+      };
     }
     const [lat, lon] = parts.map(Number);
     if (Math.abs(lat) > 90 || Math.abs(lon) > 180) return { ok: false, message: `This link's destination ${lat},${lon} is not on the Earth; it was not used.` };
@@ -58,7 +68,8 @@ export function parseNavLink(hashOrSearch: string): NavLinkResult {
   if (name !== null) link.name = cleanName(name);
   const follow = params.get('follow');
   if (follow !== null) {
-    if (!NUMBER.test(follow) || !(Number(follow) >= 0 && Number(follow) <= 360)) return { ok: false, message: `This link's bearing "${follow}" is not a number of degrees from 0 to 360; it was not used.` };
+    if (!NUMBER.test(follow) || !(Number(follow) >= 0 && Number(follow) <= 360))
+      return { ok: false, message: `This link's bearing "${follow}" is not a number of degrees from 0 to 360; it was not used.` };
     link.followDeg = Number(follow) % 360;
   }
   const north = params.get('north');

@@ -6,15 +6,23 @@
 import Mgrs, { Dms, Utm } from 'geodesy/mgrs.js';
 import { asciiMinus, cleanName } from './typed';
 
-export interface Place { latDeg: number; lonDeg: number; name: string | null; how: string }
+export interface Place {
+  latDeg: number;
+  lonDeg: number;
+  name: string | null;
+  how: string;
+}
 export type PlaceResult = { ok: true; place: Place } | { ok: false; message: string };
 
-export const PLACE_FORMATS = 'decimal degrees (60.1699, 24.9384), degrees and minutes (60°10.2′N 24°56.3′E), UTM (35V 385597 6672109), MGRS (35VLG8559772109), a geo: link or a link from a map';
+export const PLACE_FORMATS =
+  'decimal degrees (60.1699, 24.9384), degrees and minutes (60°10.2′N 24°56.3′E), UTM (35V 385597 6672109), MGRS (35VLG8559772109), a geo: link or a link from a map';
 
 const fail = (message: string): PlaceResult => ({ ok: false, message });
 const inRange = (lat: number, lon: number) => Number.isFinite(lat) && Number.isFinite(lon) && Math.abs(lat) <= 90 && Math.abs(lon) <= 180;
 const done = (latDeg: number, lonDeg: number, how: string, name: string | null = null): PlaceResult =>
-  inRange(latDeg, lonDeg) ? { ok: true, place: { latDeg, lonDeg, name, how } } : fail(`${latDeg}, ${lonDeg} is not on the Earth: latitude is −90 to 90, longitude −180 to 180.`);
+  inRange(latDeg, lonDeg)
+    ? { ok: true, place: { latDeg, lonDeg, name, how } }
+    : fail(`${latDeg}, ${lonDeg} is not on the Earth: latitude is −90 to 90, longitude −180 to 180.`);
 
 const POINT_NUMBER = '([+-]?\\d{1,3}(?:\\.\\d+)?)';
 const COMMA_NUMBER = '([+-]?\\d{1,3}(?:,\\d+)?)';
@@ -42,7 +50,8 @@ function fromLink(url: URL): PlaceResult | null {
   const q = url.searchParams;
   const name = cleanName(q.get('name'));
   const pair = (v: string | null) => (v === null ? null : decimalPair(asciiMinus(v).replace(/~/g, ',')));
-  const mlat = q.get('mlat'), mlon = q.get('mlon');
+  const mlat = q.get('mlat'),
+    mlon = q.get('mlon');
   if (mlat !== null && mlon !== null) return done(Number(mlat), Number(mlon), 'OpenStreetMap link', name);
   // Google's place data carries the place itself (!3d lat !4d lon), more exact than the view's centre.
   const data = /!3d(-?\d+(?:\.\d+)?)!4d(-?\d+(?:\.\d+)?)/.exec(url.href);
@@ -87,7 +96,9 @@ function fromGrid(text: string): PlaceResult | null {
       if (digits.length % 2 !== 0 || digits.length > 10) return fail(`${text}: an MGRS reference has as many easting digits as northing digits (1 to 5 each).`);
       const head = /^(\d{1,2}) ?([A-Z]) ?([A-Z]{2})/.exec(t)!;
       const half = digits.length / 2;
-      const ll = Mgrs.parse(`${head[1]}${head[2]} ${head[3]} ${digits.slice(0, half).padEnd(5, '0')} ${digits.slice(half).padEnd(5, '0')}`).toUtm().toLatLon();
+      const ll = Mgrs.parse(`${head[1]}${head[2]} ${head[3]} ${digits.slice(0, half).padEnd(5, '0')} ${digits.slice(half).padEnd(5, '0')}`)
+        .toUtm()
+        .toLatLon();
       return done(ll.lat, ll.lon, 'MGRS');
     } catch (e) {
       return fail(`${text}: not a valid MGRS reference (${(e as Error).message}).`);
@@ -95,18 +106,33 @@ function fromGrid(text: string): PlaceResult | null {
   }
   const u = /^(\d{1,2}) ?([A-Z])? (\d+(?:\.\d+)?) ?M?E? (\d+(?:\.\d+)?) ?M?N?$/.exec(t);
   if (!u) return null;
-  const zone = Number(u[1]), letter = u[2] ?? 'N', e = Number(u[3]), n = Number(u[4]);
+  const zone = Number(u[1]),
+    letter = u[2] ?? 'N',
+    e = Number(u[3]),
+    n = Number(u[4]);
   if (zone < 1 || zone > 60) return fail(`${text}: a UTM zone is 1 to 60.`);
   if (!/^[C-HJ-NP-X]$/.test(letter)) return fail(`${text}: "${letter}" is neither a hemisphere (N, S) nor a latitude band (C to X).`);
   // One letter is a hemisphere (N/S) or a latitude band (C–X). N reads the same either way; S is
   // the band 32–40°N when the northing, read in the north, lands there, else the south.
-  const read = (h: 'N' | 'S') => { try { return new Utm(zone, h, e, n).toLatLon(); } catch { return null; } };
+  const read = (h: 'N' | 'S') => {
+    try {
+      return new Utm(zone, h, e, n).toLatLon();
+    } catch {
+      return null;
+    }
+  };
   const band = letter >= 'N' ? 'N' : 'S';
   let ll = read(band);
   let how = `UTM zone ${zone}${letter}`;
   if (letter === 'S') {
     const north = read('N');
-    if (north && north.lat >= 32 && north.lat < 40) { ll = north; how += ' (latitude band S, north)'; } else { ll = read('S'); how += ' (southern hemisphere)'; }
+    if (north && north.lat >= 32 && north.lat < 40) {
+      ll = north;
+      how += ' (latitude band S, north)';
+    } else {
+      ll = read('S');
+      how += ' (southern hemisphere)';
+    }
   }
   if (!ll) return fail(`${text}: easting ${e} m, northing ${n} m is not inside UTM zone ${zone}.`);
   return done(ll.lat, ll.lon, how);
@@ -115,12 +141,22 @@ function fromGrid(text: string): PlaceResult | null {
 /** Two angles with N/S and E/W, in any of the usual spellings (degrees, minutes, seconds). */
 function fromAngles(text: string): PlaceResult | null {
   const t = text.trim().replace(/[’']/g, '′').replace(/["”]/g, '″').replace(/º/g, '°');
-  let lat: string | null = null, lon: string | null = null;
+  let lat: string | null = null,
+    lon: string | null = null;
   const suffix = /^(.+?[NS])\s*[,;]?\s*(.+?[EW])$/i.exec(t);
   const prefix = /^([NS].+?)\s*[,;]?\s*([EW].+)$/i.exec(t);
-  if (suffix) { lat = suffix[1]; lon = suffix[2]; } else if (prefix) { lat = prefix[1]; lon = prefix[2]; } else {
+  if (suffix) {
+    lat = suffix[1];
+    lon = suffix[2];
+  } else if (prefix) {
+    lat = prefix[1];
+    lon = prefix[2];
+  } else {
     const parts = t.split(/\s*[,;]\s*/);
-    if (parts.length === 2) { lat = parts[0]; lon = parts[1]; }
+    if (parts.length === 2) {
+      lat = parts[0];
+      lon = parts[1];
+    }
   }
   if (lat === null || lon === null) return null;
   // A sign and a hemisphere letter together ("-33°51′S") contradict or repeat each other; and a
@@ -134,7 +170,8 @@ function fromAngles(text: string): PlaceResult | null {
   if (/[EW]/i.test(lat) || /[NS]/i.test(lon)) return fail(`"${text}": the latitude comes first (N or S), then the longitude (E or W).`);
   // Dms.parse wants the letter at the end.
   const norm = (s: string) => s.trim().replace(/^([NSEW])\s*(.*)$/i, '$2 $1');
-  const la = Dms.parse(norm(lat)), lo = Dms.parse(norm(lon));
+  const la = Dms.parse(norm(lat)),
+    lo = Dms.parse(norm(lon));
   if (!Number.isFinite(la) || !Number.isFinite(lo)) return fail(`"${text}" is not a position. Accepted: ${PLACE_FORMATS}.`);
   return done(la, lo, /[°′″\s]\d/.test(t) ? 'degrees, minutes, seconds' : 'decimal degrees');
 }
@@ -147,7 +184,11 @@ export function parsePlace(input: string): PlaceResult {
   if (/^geo:/i.test(text)) return fromGeoUri(text);
   if (/^https?:\/\//i.test(text)) {
     let url: URL;
-    try { url = new URL(text); } catch { return fail('That link is not a valid URL.'); }
+    try {
+      url = new URL(text);
+    } catch {
+      return fail('That link is not a valid URL.');
+    }
     return fromLink(url) ?? fail(`No position in that link: it may point to a search or a place name rather than coordinates. Accepted: ${PLACE_FORMATS}.`);
   }
   const pair = decimalPair(text);

@@ -5,8 +5,14 @@
  */
 import { Body, Equator, Horizon, Illumination, Observer } from 'astronomy-engine';
 
-export interface SkyPosition { azimuthDeg: number; altitudeDeg: number }
-export interface Sky { sun: SkyPosition; moon: SkyPosition & { illuminatedFraction: number } }
+export interface SkyPosition {
+  azimuthDeg: number;
+  altitudeDeg: number;
+}
+export interface Sky {
+  sun: SkyPosition;
+  moon: SkyPosition & { illuminatedFraction: number };
+}
 
 function position(body: Body, when: Date, obs: Observer): SkyPosition {
   const eq = Equator(body, when, obs, true, true);
@@ -15,6 +21,7 @@ function position(body: Body, when: Date, obs: Observer): SkyPosition {
 }
 
 export function skyAt(epochMs: number, latDeg: number, lonDeg: number, heightM = 0): Sky {
-  const when = new Date(epochMs), obs = new Observer(latDeg, lonDeg, heightM);
+  const when = new Date(epochMs),
+    obs = new Observer(latDeg, lonDeg, heightM);
   return { sun: position(Body.Sun, when, obs), moon: { ...position(Body.Moon, when, obs), illuminatedFraction: Illumination(Body.Moon, when).phase_fraction } };
 }

@@ -33,9 +33,7 @@ export interface Sighting {
 /** At least this many headings make a sighting (about half a second of a 10 Hz compass). */
 export const MIN_SIGHTING_HEADINGS = 5;
 
-export type SunCheck =
-  | { ok: true; offsetDeg: number; uncertaintyDeg: number; sightingSdDeg: number }
-  | { ok: false; message: string };
+export type SunCheck = { ok: true; offsetDeg: number; uncertaintyDeg: number; sightingSdDeg: number } | { ok: false; message: string };
 
 /**
  * How far the compass is off: the correction to add to its heading (positive: the compass reads
@@ -43,23 +41,34 @@ export type SunCheck =
  */
 export function checkAgainstSun(s: Sighting): SunCheck {
   const hs = s.headingsDeg;
-  if (hs.length === 0 || hs.some((h) => h === null || !Number.isFinite(h))) return { ok: false, message: 'The compass shows no heading now: there is nothing to check.' };
+  if (hs.length === 0 || hs.some((h) => h === null || !Number.isFinite(h)))
+    return { ok: false, message: 'The compass shows no heading now: there is nothing to check.' };
   if (hs.length < MIN_SIGHTING_HEADINGS) return { ok: false, message: 'Hold the phone on the sun a moment longer, then tap.' };
-  if (!(s.sun.altitudeDeg >= MIN_SUN_ALTITUDE_DEG)) return { ok: false, message: s.sun.altitudeDeg < 0 ? 'The sun is below the horizon here now.' : 'The sun is too low to aim at reliably.' };
+  if (!(s.sun.altitudeDeg >= MIN_SUN_ALTITUDE_DEG))
+    return { ok: false, message: s.sun.altitudeDeg < 0 ? 'The sun is below the horizon here now.' : 'The sun is too low to aim at reliably.' };
   if (s.sun.altitudeDeg > MAX_SUN_ALTITUDE_DEG[s.axis]) {
-    return { ok: false, message: s.axis === 'top-edge'
-      ? `The sun is ${Math.round(s.sun.altitudeDeg)}° high: too high to aim at with the top edge. Hold the phone upright and use the camera.`
-      : `The sun is ${Math.round(s.sun.altitudeDeg)}° high: too high to tell its direction well. Try in the morning or the evening.` };
+    return {
+      ok: false,
+      message:
+        s.axis === 'top-edge'
+          ? `The sun is ${Math.round(s.sun.altitudeDeg)}° high: too high to aim at with the top edge. Hold the phone upright and use the camera.`
+          : `The sun is ${Math.round(s.sun.altitudeDeg)}° high: too high to tell its direction well. Try in the morning or the evening.`,
+    };
   }
   // The circular mean of the headings, and their scatter about it: the compass's own noise during
   // the sighting. (Its stated ± is not added: that covers the very error being measured.)
-  let sx = 0, sy = 0;
-  for (const h of hs as number[]) { sx += Math.sin((h * Math.PI) / 180); sy += Math.cos((h * Math.PI) / 180); }
+  let sx = 0,
+    sy = 0;
+  for (const h of hs as number[]) {
+    sx += Math.sin((h * Math.PI) / 180);
+    sy += Math.cos((h * Math.PI) / 180);
+  }
   const meanDeg = (Math.atan2(sx, sy) * 180) / Math.PI;
   let v = 0;
   for (const h of hs as number[]) v += wrap180(h - meanDeg) ** 2;
   const scatterDeg = Math.sqrt(v / (hs.length - 1));
-  if (scatterDeg > 5) return { ok: false, message: `The heading moved ${Math.round(scatterDeg)}° during the sighting: hold the phone still on the sun, then tap.` };
+  if (scatterDeg > 5)
+    return { ok: false, message: `The heading moved ${Math.round(scatterDeg)}° during the sighting: hold the phone still on the sun, then tap.` };
   const sightingSdDeg = SIGHTING_SD_DEG[s.axis] / Math.cos((s.sun.altitudeDeg * Math.PI) / 180);
   return { ok: true, offsetDeg: wrap180(s.sun.azimuthDeg - meanDeg), uncertaintyDeg: Math.hypot(sightingSdDeg, scatterDeg), sightingSdDeg };
 }

@@ -7,8 +7,15 @@ export class BadInput extends InputError {}
 export function fileProblem(file: string, e: unknown, doing = 'cannot read'): BadInput {
   const err = e as NodeJS.ErrnoException;
   const words: Record<string, string> = {
-    ENOENT: 'no such file or directory', EACCES: 'permission denied', EISDIR: 'is a directory', ENOTDIR: 'a part of the path is not a directory',
-    EPERM: 'not permitted', ENOSPC: 'no space left on the device', EROFS: 'read-only file system', EMFILE: 'too many open files', EIO: 'input/output error',
+    ENOENT: 'no such file or directory',
+    EACCES: 'permission denied',
+    EISDIR: 'is a directory',
+    ENOTDIR: 'a part of the path is not a directory',
+    EPERM: 'not permitted',
+    ENOSPC: 'no space left on the device',
+    EROFS: 'read-only file system',
+    EMFILE: 'too many open files',
+    EIO: 'input/output error',
   };
   const code = typeof err?.code === 'string' ? err.code : '';
   return new BadInput(`${file}: ${doing} (${words[code] ? `${words[code]}, ${code}` : code || String(err?.message ?? e)})`);

@@ -30,12 +30,14 @@ export function readCapped(file: string, maxBytes: number, what: string, firstLo
     if (st.isDirectory()) throw new BadInput(`${file}: is a directory, not ${what}`);
     if (st.isFile() && st.size > maxBytes) throw new BadInput(`${file}: ${sizeText(st.size)} is too large for ${what} (at most ${sizeText(maxBytes)})`);
     const chunks: Buffer[] = [];
-    let total = 0, looked = false;
+    let total = 0,
+      looked = false;
     // A regular file is read in one piece of its size (plus one byte, to see it did not grow).
     const chunkBytes = st.isFile() ? Math.min(st.size + 1, maxBytes + 1) : Math.min(1 << 20, maxBytes + 1);
     for (;;) {
       const buf = Buffer.allocUnsafe(chunkBytes);
-      let filled = 0, n = 0;
+      let filled = 0,
+        n = 0;
       do {
         try {
           n = readSync(fd, buf, filled, buf.length - filled, null);
@@ -44,7 +46,10 @@ export function readCapped(file: string, maxBytes: number, what: string, firstLo
         }
         filled += n;
       } while (n > 0 && filled < buf.length);
-      if (filled > 0) { chunks.push(filled === buf.length ? buf : buf.subarray(0, filled)); total += filled; }
+      if (filled > 0) {
+        chunks.push(filled === buf.length ? buf : buf.subarray(0, filled));
+        total += filled;
+      }
       if (!looked && firstLook && (total >= 16 || n === 0)) {
         looked = true;
         const why = firstLook(chunks.length === 1 ? chunks[0] : Buffer.concat(chunks));

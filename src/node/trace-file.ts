@@ -42,7 +42,8 @@ function decompress(file: string, bytes: Buffer): Buffer {
     throw new BadInput(`${file}: not valid gzip (${printable(err.message)}; data after the end of the compressed trace is refused too)`);
   }
   // zlib stops quietly at bytes that follow the gzip data (padding, a second file): refused, not ignored.
-  if (out.engine.bytesWritten < bytes.length) throw new BadInput(`${file}: ${sizeText(bytes.length - out.engine.bytesWritten)} of other data after the end of the gzip data`);
+  if (out.engine.bytesWritten < bytes.length)
+    throw new BadInput(`${file}: ${sizeText(bytes.length - out.engine.bytesWritten)} of other data after the end of the gzip data`);
   if (isGzip(out.buffer)) throw new BadInput(`${file}: is gzipped twice; decompress it once (gunzip) and read that`);
   return out.buffer;
 }

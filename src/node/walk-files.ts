@@ -21,7 +21,11 @@ export function readManifest(): WalkEntry[] {
   return (JSON.parse(readFileSync(MANIFEST, 'utf8')) as { walks: WalkEntry[] }).walks;
 }
 
-export interface LoadedWalk { entry: WalkEntry; trace: Trace; calibration: MagCalibration | null }
+export interface LoadedWalk {
+  entry: WalkEntry;
+  trace: Trace;
+  calibration: MagCalibration | null;
+}
 
 /** The walks of the manifest found in `dir`, with their calibrations (null where the run cannot be fitted). */
 export function loadWalks(dir: string, filter: (w: WalkEntry) => boolean = () => true): LoadedWalk[] {

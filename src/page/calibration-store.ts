@@ -51,7 +51,10 @@ export function readRecord(v: unknown, where: string, requireSameDevice: boolean
   // A record that does not name its device (an older or hand-made one) may come from any
   // phone: it is treated as from an unknown device, never let through unchecked.
   if (requireSameDevice && typeof o.device !== 'string') {
-    return { calibration: null, message: `${where} does not say which device it was made on, so it may be another phone's; it was ignored and the compass calibrates afresh.` };
+    return {
+      calibration: null,
+      message: `${where} does not say which device it was made on, so it may be another phone's; it was ignored and the compass calibrates afresh.`,
+    };
   }
   if (requireSameDevice && o.device !== deviceKey()) {
     return { calibration: null, message: `${where} was made on another device; it was ignored and the compass calibrates afresh.` };

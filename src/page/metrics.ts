@@ -32,7 +32,11 @@ export const metrics = {
   /** Wraps a handler to count its time as main-thread work. */
   timed<A extends unknown[]>(fn: (...a: A) => void): (...a: A) => void {
     if (!enabled) return fn;
-    return (...a: A) => { const t0 = performance.now(); fn(...a); workMs += performance.now() - t0; };
+    return (...a: A) => {
+      const t0 = performance.now();
+      fn(...a);
+      workMs += performance.now() - t0;
+    };
   },
   /** A reading that moves the heading reached the page's handler. */
   received(readingTMs: number): void {
@@ -62,5 +66,7 @@ export const metrics = {
   firstHeading(): void {
     if (enabled && m.firstHeadingMs === null) m.firstHeadingMs = performance.now();
   },
-  restarted(n: number): void { m.workerRestarts = n; },
+  restarted(n: number): void {
+    m.workerRestarts = n;
+  },
 };

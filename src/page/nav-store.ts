@@ -9,7 +9,11 @@ import { type AngleUnit, type NorthReference, isAngleUnit, isNorthReference } fr
 import { type StorageLike, finiteIn, saveJson } from './stored-settings';
 
 export type { SunCorrection };
-export interface Destination { latDeg: number; lonDeg: number; name: string | null }
+export interface Destination {
+  latDeg: number;
+  lonDeg: number;
+  name: string | null;
+}
 export interface NavPrefs {
   unit: AngleUnit;
   north: NorthReference;
@@ -25,8 +29,13 @@ export const defaultNavPrefs = (): NavPrefs => ({ unit: 'deg', north: 'true', sh
 
 export function validDestination(v: unknown): v is Destination {
   const d = v as Destination;
-  return typeof v === 'object' && v !== null && finiteIn(d.latDeg, -90, 90) && finiteIn(d.lonDeg, -180, 180)
-    && (d.name === null || (typeof d.name === 'string' && d.name.length <= MAX_NAME_LENGTH));
+  return (
+    typeof v === 'object' &&
+    v !== null &&
+    finiteIn(d.latDeg, -90, 90) &&
+    finiteIn(d.lonDeg, -180, 180) &&
+    (d.name === null || (typeof d.name === 'string' && d.name.length <= MAX_NAME_LENGTH))
+  );
 }
 /** A destination as kept: its name without bidi or other controls (an older version, or a hand-edited store, may hold them). */
 const cleaned = (d: Destination): Destination => ({ latDeg: d.latDeg, lonDeg: d.lonDeg, name: cleanName(d.name) });
@@ -43,15 +52,24 @@ export function loadNavPrefs(storage: StorageLike | null, nowMs = Date.now()): {
   const prefs = defaultNavPrefs();
   if (!storage) return { prefs, problem: null };
   let text: string | null;
-  try { text = storage.getItem(KEY); } catch { return { prefs, problem: 'The navigation settings saved on this phone could not be read (storage is blocked).' }; }
+  try {
+    text = storage.getItem(KEY);
+  } catch {
+    return { prefs, problem: 'The navigation settings saved on this phone could not be read (storage is blocked).' };
+  }
   if (text === null) return { prefs, problem: null };
   let v: Partial<Record<keyof NavPrefs, unknown>>;
-  try { v = JSON.parse(text); } catch { v = {}; }
+  try {
+    v = JSON.parse(text);
+  } catch {
+    v = {};
+  }
   let damaged = typeof v !== 'object' || v === null;
   if (damaged) v = {};
   const take = <K extends keyof NavPrefs>(k: K, ok: (x: unknown) => boolean) => {
     if (!(k in v)) return;
-    if (ok(v[k])) prefs[k] = v[k] as NavPrefs[K]; else damaged = true;
+    if (ok(v[k])) prefs[k] = v[k] as NavPrefs[K];
+    else damaged = true;
   };
   take('unit', isAngleUnit);
   take('north', isNorthReference);

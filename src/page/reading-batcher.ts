@@ -23,10 +23,15 @@ export class ReadingBatcher {
   constructor(private readonly send: SendReadings) {}
 
   /** Every reading, as it is pushed. */
-  listen(fn: ReadingSink): void { this.listeners.push(fn); }
+  listen(fn: ReadingSink): void {
+    this.listeners.push(fn);
+  }
 
   /** Lets readings go to the worker (those held so far go at once). */
-  open(): void { this.isOpen = true; this.flush(); }
+  open(): void {
+    this.isOpen = true;
+    this.flush();
+  }
 
   readonly push: ReadingSink = (kind: ReadingKind, tMs, a, b, c, d) => {
     if ((this.count + 1) * READING_STRIDE > this.batch.length) {
@@ -34,11 +39,20 @@ export class ReadingBatcher {
       bigger.set(this.batch);
       this.batch = bigger;
     }
-    const o = this.count * READING_STRIDE, buf = this.batch;
-    buf[o] = kind; buf[o + 1] = tMs; buf[o + 2] = a; buf[o + 3] = b; buf[o + 4] = c; buf[o + 5] = d;
+    const o = this.count * READING_STRIDE,
+      buf = this.batch;
+    buf[o] = kind;
+    buf[o + 1] = tMs;
+    buf[o + 2] = a;
+    buf[o + 3] = b;
+    buf[o + 4] = c;
+    buf[o + 5] = d;
     this.count++;
     for (const l of this.listeners) l(kind, tMs, a, b, c, d);
-    if (!this.queued) { this.queued = true; queueMicrotask(this.flushNow); }
+    if (!this.queued) {
+      this.queued = true;
+      queueMicrotask(this.flushNow);
+    }
   };
 
   private flush(): void {

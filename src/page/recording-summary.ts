@@ -12,7 +12,10 @@ import { count } from '../ui/words';
 export const fileSize = (bytes: number): string => (bytes < 1e6 ? `${Math.max(1, Math.round(bytes / 1e3))} kB` : `${(bytes / 1e6).toFixed(1)} MB`);
 
 /** The part of a recording that never reached storage (storage full, then the page closed), seconds of the recording. */
-export interface LostSpan { fromS: number; toS: number }
+export interface LostSpan {
+  fromS: number;
+  toS: number;
+}
 
 export interface SummaryContext {
   keepPosition: boolean;
@@ -24,15 +27,24 @@ export interface SummaryContext {
 }
 
 const PIECE: Record<StreamName, string> = {
-  magnetometer: 'magnetometer', accelerometer: 'accelerometer', gyroscope: 'gyroscope', orientation: 'orientation', screen: 'screen angle', geolocation: 'position',
+  magnetometer: 'magnetometer',
+  accelerometer: 'accelerometer',
+  gyroscope: 'gyroscope',
+  orientation: 'orientation',
+  screen: 'screen angle',
+  geolocation: 'position',
 };
 
 export function describeRecording(a: AssembledRecording, c: SummaryContext): string {
-  const held = Object.entries(a.streams).filter(([, s]) => s.rows > 0).map(([name, s]) => `${PIECE[name as StreamName]} ${s.rows}`);
+  const held = Object.entries(a.streams)
+    .filter(([, s]) => s.rows > 0)
+    .map(([name, s]) => `${PIECE[name as StreamName]} ${s.rows}`);
   const out: string[] = [];
-  out.push(held.length === 0
-    ? `It holds no readings (${fileSize(a.blob.size)}), ${c.keepPosition ? 'with' : 'without'} your position.`
-    : `It holds ${clock(a.seconds)} of readings (rows: ${held.join(', ')}), ${fileSize(a.blob.size)}, ${c.keepPosition ? 'with' : 'without'} your position.`);
+  out.push(
+    held.length === 0
+      ? `It holds no readings (${fileSize(a.blob.size)}), ${c.keepPosition ? 'with' : 'without'} your position.`
+      : `It holds ${clock(a.seconds)} of readings (rows: ${held.join(', ')}), ${fileSize(a.blob.size)}, ${c.keepPosition ? 'with' : 'without'} your position.`,
+  );
   const leftOut: string[] = [];
   for (const [name, s] of Object.entries(a.streams)) {
     const what = `${PIECE[name as StreamName]} readings`;
@@ -42,12 +54,17 @@ export function describeRecording(a: AssembledRecording, c: SummaryContext): str
   }
   if (leftOut.length) out.push(`Left out: ${leftOut.join('; ')}.`);
   if (a.storageUnreadable) out.push('Storage could not be read, so only the part not yet saved is in this file.');
-  if (c.onlyInMemoryS > 0) out.push(`Storage is still full: the last ${Math.ceil(c.onlyInMemoryS)} s are only in memory, so save the file now (they go to storage as soon as there is room).`);
+  if (c.onlyInMemoryS > 0)
+    out.push(
+      `Storage is still full: the last ${Math.ceil(c.onlyInMemoryS)} s are only in memory, so save the file now (they go to storage as soon as there is room).`,
+    );
   if (c.unfinished) {
     // The lost part runs from where what was saved ends to where the page last noted it.
-    out.push(c.lost && c.lost.toS > a.seconds
-      ? `It was not stopped, and ${clock(a.seconds)}–${clock(c.lost.toS)} never reached storage (it was full), so that part is lost.`
-      : `It was not stopped, so whatever came after ${clock(a.seconds)} was not saved.`);
+    out.push(
+      c.lost && c.lost.toS > a.seconds
+        ? `It was not stopped, and ${clock(a.seconds)}–${clock(c.lost.toS)} never reached storage (it was full), so that part is lost.`
+        : `It was not stopped, so whatever came after ${clock(a.seconds)} was not saved.`,
+    );
   }
   return out.join(' ');
 }

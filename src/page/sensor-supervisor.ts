@@ -29,7 +29,11 @@ export const POSE_HINT = 'Hold the phone flat, or upright to aim the camera.';
 /** Between flat and upright (tilt from flat, degrees): where the hint is worth showing. */
 const BETWEEN_POSES_DEG: [number, number] = [30, 60];
 
-export interface SupervisorElements { source: HTMLElement; flagTip: HTMLElement; start: HTMLButtonElement }
+export interface SupervisorElements {
+  source: HTMLElement;
+  flagTip: HTMLElement;
+  start: HTMLButtonElement;
+}
 export interface SupervisorHooks {
   /** The readings go here. */
   sink: ReadingSink;
@@ -58,7 +62,9 @@ export class SensorSupervisor {
   failure: string | null = null;
 
   constructor(
-    private readonly el: SupervisorElements, private readonly board: StatusBoard, private readonly hooks: SupervisorHooks,
+    private readonly el: SupervisorElements,
+    private readonly board: StatusBoard,
+    private readonly hooks: SupervisorHooks,
     private readonly detect: () => Candidate[] = detectCandidates,
   ) {
     document.addEventListener('visibilitychange', () => {
@@ -72,7 +78,12 @@ export class SensorSupervisor {
     if (kind === ReadingKind.Screen || kind === ReadingKind.Accelerometer || kind === ReadingKind.Gyroscope || kind === ReadingKind.Course) return;
     this.lastReadingMs = performance.now();
     metrics.received(tMs);
-    if (this.silent) { this.silent = false; this.board.say('sensor', null); this.hinting = false; this.hooks.live(); }
+    if (this.silent) {
+      this.silent = false;
+      this.board.say('sensor', null);
+      this.hinting = false;
+      this.hooks.live();
+    }
   };
 
   /** The hint about how to hold the phone, only when the pose calls for it: between flat and upright, or pointing at the sky. */
@@ -94,7 +105,10 @@ export class SensorSupervisor {
 
   start(): void {
     if (this.choosing || this.running) return;
-    if (this.retryTimer !== null) { clearTimeout(this.retryTimer); this.retryTimer = null; }
+    if (this.retryTimer !== null) {
+      clearTimeout(this.retryTimer);
+      this.retryTimer = null;
+    }
     this.lastRestartMs = performance.now();
     if (!isSecureContext) {
       this.failed(new SourceFailure('policy', 'The compass sensors need a secure connection: open this app at its https:// address.'));
@@ -102,13 +116,22 @@ export class SensorSupervisor {
     }
     const candidates = this.detect();
     this.candidates = candidates.map((c) => c.id);
-    if (candidates.length === 0) { this.failed(NO_SENSOR()); return; }
+    if (candidates.length === 0) {
+      this.failed(NO_SENSOR());
+      return;
+    }
     const hooks = { sink: this.hooks.sink, onFault: (f: SourceFailure) => this.fault(f) };
     const begin = () => {
       this.choosing = true;
       return chooseSource(candidates, hooks).then(
-        ({ source }) => { this.choosing = false; this.started(source); },
-        (f) => { this.choosing = false; this.failed(f); },
+        ({ source }) => {
+          this.choosing = false;
+          this.started(source);
+        },
+        (f) => {
+          this.choosing = false;
+          this.failed(f);
+        },
       );
     };
     if (needsTap(candidates) && !this.running) {
@@ -116,7 +139,11 @@ export class SensorSupervisor {
       const button = this.el.start;
       button.hidden = false;
       this.board.say('sensor', 'Tap “Start compass” to allow the compass.');
-      button.onclick = () => { button.hidden = true; this.board.say('sensor', 'Starting…'); void begin(); };
+      button.onclick = () => {
+        button.hidden = true;
+        this.board.say('sensor', 'Starting…');
+        void begin();
+      };
       return;
     }
     // A restart or a retry keeps what the line says (stopped, trying again) rather than flicker.
@@ -142,7 +169,13 @@ export class SensorSupervisor {
   /** The next try, later each time (retryDelayMs), unless one is already due. */
   private retryLater(): void {
     if (this.retryTimer !== null) return;
-    this.retryTimer = setTimeout(() => { this.retryTimer = null; this.start(); }, retryDelayMs(this.retryAttempt++));
+    this.retryTimer = setTimeout(
+      () => {
+        this.retryTimer = null;
+        this.start();
+      },
+      retryDelayMs(this.retryAttempt++),
+    );
   }
 
   private started(s: RunningSource): void {
@@ -180,7 +213,10 @@ export class SensorSupervisor {
     this.running?.stop();
     this.running = null;
     this.hooks.stale();
-    if (!worthRetrying(f)) { this.failed(f); return; }
+    if (!worthRetrying(f)) {
+      this.failed(f);
+      return;
+    }
     this.board.say('sensor', `${f.message} Trying again…`);
     this.retryLater();
   }

@@ -12,7 +12,10 @@ export class StatusBoard {
 
   /** Sets the topic's message, or clears it with null. */
   say(topic: StatusTopic, text: string | null): void {
-    if (text) this.lines.set(topic, text); else this.lines.delete(topic);
-    this.el.textContent = STATUS_TOPICS.map((t) => this.lines.get(t)).filter(Boolean).join(' ');
+    if (text) this.lines.set(topic, text);
+    else this.lines.delete(topic);
+    this.el.textContent = STATUS_TOPICS.map((t) => this.lines.get(t))
+      .filter(Boolean)
+      .join(' ');
   }
 }

@@ -29,9 +29,15 @@ export const finiteIn = (v: unknown, lo: number, hi: number): v is number => typ
 
 export function validPosition(v: unknown): v is StoredPosition {
   const p = v as StoredPosition;
-  return typeof v === 'object' && v !== null
-    && finiteIn(p.latDeg, -90, 90) && finiteIn(p.lonDeg, -180, 180) && finiteIn(p.altKm, -12, 100)
-    && finiteIn(p.fixMs, 0, 8.64e15) && (p.source === 'gps' || p.source === 'manual');
+  return (
+    typeof v === 'object' &&
+    v !== null &&
+    finiteIn(p.latDeg, -90, 90) &&
+    finiteIn(p.lonDeg, -180, 180) &&
+    finiteIn(p.altKm, -12, 100) &&
+    finiteIn(p.fixMs, 0, 8.64e15) &&
+    (p.source === 'gps' || p.source === 'manual')
+  );
 }
 
 function load<T>(storage: StorageLike | null, key: string, what: string, valid: (v: unknown) => v is T): LoadResult<T> {
@@ -46,8 +52,14 @@ function load<T>(storage: StorageLike | null, key: string, what: string, valid: 
   try {
     const v: unknown = JSON.parse(text);
     if (valid(v)) return { value: v, problem: null };
-  } catch { /* falls through */ }
-  try { storage.removeItem(key); } catch { /* nothing more to do */ }
+  } catch {
+    /* falls through */
+  }
+  try {
+    storage.removeItem(key);
+  } catch {
+    /* nothing more to do */
+  }
   return { value: null, problem: `The ${what} saved on this phone was damaged and has been ignored.` };
 }
 

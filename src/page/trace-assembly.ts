@@ -5,7 +5,16 @@
  * goes into the file, and one that is not (damaged, unreadable, out of order) is left out and
  * counted, so the file is always valid JSON that says what it holds and what it lacks.
  */
-import { CURRENT_KEY, type ChunkStore, type RecordingHeader, STREAMS, type StreamName, type TraceRecorder, type UnsavedChunk, headerKey } from './trace-recording';
+import {
+  CURRENT_KEY,
+  type ChunkStore,
+  type RecordingHeader,
+  STREAMS,
+  type StreamName,
+  type TraceRecorder,
+  type UnsavedChunk,
+  headerKey,
+} from './trace-recording';
 
 /** A chunk index above this is not one the recorder made (a chunk a second is 11 days of recording). */
 export const MAX_CHUNK_INDEX = 1_000_000;
@@ -47,7 +56,11 @@ const emptySummary = (): StreamSummary => ({ rows: 0, firstT: Infinity, lastT: -
 function checkChunk(stream: StreamName, chunk: unknown, afterT: number): { rows: number; firstT: number; lastT: number } | null {
   if (typeof chunk !== 'string' || chunk.length === 0) return null;
   let rows: unknown;
-  try { rows = JSON.parse(`[${chunk}]`); } catch { return null; }
+  try {
+    rows = JSON.parse(`[${chunk}]`);
+  } catch {
+    return null;
+  }
   if (!Array.isArray(rows) || rows.length === 0) return null;
   const len = ROW_LENGTH[stream];
   let prev = afterT;
@@ -71,7 +84,11 @@ async function storedChunks(id: string, store: ChunkStore): Promise<{ indexes: R
   const prefix = `rec.${id}.`;
   let stray = 0;
   let keys: IDBValidKey[];
-  try { keys = await store.keys(); } catch { return { indexes, stray, unreadable: true }; }
+  try {
+    keys = await store.keys();
+  } catch {
+    return { indexes, stray, unreadable: true };
+  }
   for (const k of keys) {
     if (typeof k !== 'string' || !k.startsWith(prefix)) continue;
     const rest = k.slice(prefix.length);
@@ -79,7 +96,10 @@ async function storedChunks(id: string, store: ChunkStore): Promise<{ indexes: R
     const m = /^([a-z]+)\.(\d{1,7})$/.exec(rest);
     const s = m?.[1] as StreamName | undefined;
     const i = m ? Number(m[2]) : NaN;
-    if (!s || !STREAMS.includes(s) || !(i <= MAX_CHUNK_INDEX)) { stray++; continue; }
+    if (!s || !STREAMS.includes(s) || !(i <= MAX_CHUNK_INDEX)) {
+      stray++;
+      continue;
+    }
     indexes[s].push(i);
   }
   for (const s of STREAMS) indexes[s].sort((a, b) => a - b);
@@ -92,8 +112,11 @@ export async function assemble(header: RecordingHeader, store: ChunkStore, inMem
   const memory = new Map<string, string>();
   for (const c of inMemory) memory.set(`${c.stream}.${c.index}`, c.text);
   const meta = {
-    recordedAt: header.startedAtIso, device: header.device, userAgent: header.userAgent,
-    source: 'recorded in the app', notes: `t in ms from the start of the recording; ${header.keepPosition ? 'with' : 'without'} the position`,
+    recordedAt: header.startedAtIso,
+    device: header.device,
+    userAgent: header.userAgent,
+    source: 'recorded in the app',
+    notes: `t in ms from the start of the recording; ${header.keepPosition ? 'with' : 'without'} the position`,
   };
   const parts: BlobPart[] = [`{"format":"compass-trace","version":1,"meta":${JSON.stringify(meta)}`];
   if (header.keepPosition && header.location) parts.push(`,"location":${JSON.stringify(header.location)}`);
@@ -114,10 +137,18 @@ export async function assemble(header: RecordingHeader, store: ChunkStore, inMem
       let chunk: unknown = memory.get(`${s}.${i}`);
       if (chunk !== undefined) fromMemory++;
       else {
-        try { chunk = await store.get(`rec.${header.id}.${s}.${i}`); } catch { sum.unreadable++; continue; }
+        try {
+          chunk = await store.get(`rec.${header.id}.${s}.${i}`);
+        } catch {
+          sum.unreadable++;
+          continue;
+        }
       }
       const ok = checkChunk(s, chunk, sum.lastT);
-      if (!ok) { sum.damaged++; continue; }
+      if (!ok) {
+        sum.damaged++;
+        continue;
+      }
       // A comma only between chunks kept, so a chunk left out never leaves `[,` behind.
       parts.push(kept > 0 ? ',' : '', chunk as string);
       kept++;
@@ -164,14 +195,29 @@ export async function unfinished(store: ChunkStore): Promise<{ header: Recording
   const id = await store.get(CURRENT_KEY);
   if (id === undefined) return { header: null, problem: null };
   const h = typeof id === 'string' && /^[\w-]{1,40}$/.test(id) ? await store.get(headerKey(id)) : undefined;
-  if (typeof id === 'string' && isObject(h) && h.id === id && typeof h.startedAtIso === 'string' && Number.isFinite(Date.parse(h.startedAtIso)) && finite(h.t0Ms) && typeof h.keepPosition === 'boolean') {
+  if (
+    typeof id === 'string' &&
+    isObject(h) &&
+    h.id === id &&
+    typeof h.startedAtIso === 'string' &&
+    Number.isFinite(Date.parse(h.startedAtIso)) &&
+    finite(h.t0Ms) &&
+    typeof h.keepPosition === 'boolean'
+  ) {
     const l = h.location;
-    const location = isObject(l) && finite(l.lat) && finite(l.lon) && finite(l.altKm) && finite(l.accuracyM) && Math.abs(l.lat) <= 90 && Math.abs(l.lon) <= 180
-      ? { lat: l.lat, lon: l.lon, altKm: l.altKm, accuracyM: l.accuracyM } : null;
+    const location =
+      isObject(l) && finite(l.lat) && finite(l.lon) && finite(l.altKm) && finite(l.accuracyM) && Math.abs(l.lat) <= 90 && Math.abs(l.lon) <= 180
+        ? { lat: l.lat, lon: l.lon, altKm: l.altKm, accuracyM: l.accuracyM }
+        : null;
     return {
       header: {
-        id, startedAtIso: h.startedAtIso, t0Ms: h.t0Ms, keepPosition: h.keepPosition, location,
-        device: typeof h.device === 'string' ? h.device : '', userAgent: typeof h.userAgent === 'string' ? h.userAgent : '',
+        id,
+        startedAtIso: h.startedAtIso,
+        t0Ms: h.t0Ms,
+        keepPosition: h.keepPosition,
+        location,
+        device: typeof h.device === 'string' ? h.device : '',
+        userAgent: typeof h.userAgent === 'string' ? h.userAgent : '',
       },
     };
   }

@@ -39,7 +39,11 @@ export const chunkKey = (id: string, s: StreamName, index: number) => `rec.${id}
 export const CURRENT_KEY = 'rec.current';
 
 /** A chunk not yet in storage: kept here until the store has taken it. */
-export interface UnsavedChunk { stream: StreamName; index: number; text: string }
+export interface UnsavedChunk {
+  stream: StreamName;
+  index: number;
+  text: string;
+}
 
 interface Write {
   key: string;
@@ -75,9 +79,13 @@ export const MAX_UNSAVED_BYTES = 32e6;
 const r3 = (v: number) => Math.round(v * 1000) / 1000;
 const r5 = (v: number) => Math.round(v * 1e5) / 1e5;
 const finite3 = (a: number, b: number, c: number) => Number.isFinite(a) && Number.isFinite(b) && Number.isFinite(c);
-const errorName = (e: unknown) => (e && typeof e === 'object' && typeof (e as { name?: unknown }).name === 'string' ? (e as { name: string }).name : 'an unknown error');
+const errorName = (e: unknown) =>
+  e && typeof e === 'object' && typeof (e as { name?: unknown }).name === 'string' ? (e as { name: string }).name : 'an unknown error';
 
-export interface RecorderOptions { retryDelaysMs?: readonly number[]; maxUnsavedBytes?: number }
+export interface RecorderOptions {
+  retryDelaysMs?: readonly number[];
+  maxUnsavedBytes?: number;
+}
 
 export class TraceRecorder {
   private readonly pending: Record<StreamName, string[]> = { magnetometer: [], accelerometer: [], gyroscope: [], orientation: [], screen: [], geolocation: [] };
@@ -102,7 +110,11 @@ export class TraceRecorder {
   private readonly retryDelaysMs: readonly number[];
   private readonly maxUnsavedBytes: number;
 
-  constructor(readonly header: RecordingHeader, private readonly store: ChunkStore, o: RecorderOptions = {}) {
+  constructor(
+    readonly header: RecordingHeader,
+    private readonly store: ChunkStore,
+    o: RecorderOptions = {},
+  ) {
     this.retryDelaysMs = o.retryDelaysMs ?? RETRY_DELAYS_MS;
     this.maxUnsavedBytes = o.maxUnsavedBytes ?? MAX_UNSAVED_BYTES;
     // The header first: a recording is found again through it.
@@ -121,7 +133,10 @@ export class TraceRecorder {
   private row(stream: StreamName, tMs: number, text: string): void {
     const t = r3(tMs - this.header.t0Ms);
     // The format wants t non-decreasing within a stream; a reading out of order is dropped.
-    if (!(t >= this.lastT[stream]) || this.queuedBytes + this.pendingBytes > this.maxUnsavedBytes) { this.dropped++; return; }
+    if (!(t >= this.lastT[stream]) || this.queuedBytes + this.pendingBytes > this.maxUnsavedBytes) {
+      this.dropped++;
+      return;
+    }
     this.lastT[stream] = t;
     if (this.pending[stream].length === 0) this.pendingFirstT[stream] = t;
     this.pending[stream].push(`[${t},${text}]`);
@@ -140,18 +155,29 @@ export class TraceRecorder {
    * the format, so that reading is left out and counted.
    */
   reading(kind: ReadingKind, tMs: number, a: number, b: number, c: number, d = 0): void {
-    if (!Number.isFinite(tMs)) { this.dropped++; return; }
+    if (!Number.isFinite(tMs)) {
+      this.dropped++;
+      return;
+    }
     switch (kind) {
       case ReadingKind.Magnetometer:
       case ReadingKind.Accelerometer:
-        if (!finite3(a, b, c)) { this.dropped++; return; }
+        if (!finite3(a, b, c)) {
+          this.dropped++;
+          return;
+        }
         this.row(kind === ReadingKind.Magnetometer ? 'magnetometer' : 'accelerometer', tMs, `${r3(a)},${r3(b)},${r3(c)}`);
         break;
       case ReadingKind.Gyroscope:
-        if (!finite3(a, b, c)) { this.dropped++; return; }
+        if (!finite3(a, b, c)) {
+          this.dropped++;
+          return;
+        }
         this.row('gyroscope', tMs, `${r5(a)},${r5(b)},${r5(c)}`);
         break;
-      case ReadingKind.AbsoluteOrientation: this.quaternionRow(tMs, a, b, c, d); break;
+      case ReadingKind.AbsoluteOrientation:
+        this.quaternionRow(tMs, a, b, c, d);
+        break;
       case ReadingKind.DeviceOrientationAbsolute:
         if (deviceOrientationQuaternion(this.quat, a, b, c)) this.quaternionRow(tMs, this.quat[0], this.quat[1], this.quat[2], this.quat[3]);
         break;
@@ -159,24 +185,31 @@ export class TraceRecorder {
         if (a === 0 || a === 90 || a === 180 || a === 270) this.row('screen', tMs, `${a}`);
         else this.dropped++;
         break;
-      default: break;
+      default:
+        break;
     }
   }
 
   private quaternionRow(tMs: number, x: number, y: number, z: number, w: number): void {
     // The format wants a unit quaternion: one that is not is not a rotation, and is left out.
     const n = Math.hypot(x, y, z, w);
-    if (!(Math.abs(n - 1) < 0.01)) { this.dropped++; return; }
+    if (!(Math.abs(n - 1) < 0.01)) {
+      this.dropped++;
+      return;
+    }
     // q and −q are the same rotation: written with w ≥ 0, so that the same attitude reads the same.
     const sign = w < 0 ? -1 : 1;
-    const q = (v: number) => Math.round((sign * v / n) * 1e6) / 1e6;
+    const q = (v: number) => Math.round(((sign * v) / n) * 1e6) / 1e6;
     this.row('orientation', tMs, `${q(x)},${q(y)},${q(z)},${q(w)}`);
   }
 
   /** A position fix; kept only when the user chose to keep the position. */
   position(tMs: number, lat: number, lon: number, accuracyM: number, speedMps: number | null, courseDeg: number | null): void {
     if (!this.header.keepPosition) return;
-    if (!Number.isFinite(tMs) || !finite3(lat, lon, accuracyM)) { this.dropped++; return; }
+    if (!Number.isFinite(tMs) || !finite3(lat, lon, accuracyM)) {
+      this.dropped++;
+      return;
+    }
     const n = (v: number | null) => (v === null || !Number.isFinite(v) ? 'null' : String(r3(v)));
     this.row('geolocation', tMs, `${lat.toFixed(7)},${lon.toFixed(7)},${r3(accuracyM)},${n(speedMps)},${n(courseDeg)}`);
   }
@@ -186,10 +219,13 @@ export class TraceRecorder {
     for (const w of this.queue) oldest = Math.min(oldest, w.firstT);
     for (const s of STREAMS) oldest = Math.min(oldest, this.pendingFirstT[s]);
     return {
-      seconds: this.lastTMs / 1000, bytes: this.bytes, rows: this.rows,
+      seconds: this.lastTMs / 1000,
+      bytes: this.bytes,
+      rows: this.rows,
       unsavedSeconds: oldest === Infinity ? 0 : Math.max(0, this.lastTMs - oldest) / 1000,
       unsavedBytes: this.queuedBytes + this.pendingBytes,
-      storageError: this.storageError, droppedRows: this.dropped,
+      storageError: this.storageError,
+      droppedRows: this.dropped,
     };
   }
 
@@ -206,7 +242,9 @@ export class TraceRecorder {
    */
   flush(): Promise<void> {
     this.cut();
-    const drained = new Promise<void>((resolve) => { this.drainWaiters.push(resolve); });
+    const drained = new Promise<void>((resolve) => {
+      this.drainWaiters.push(resolve);
+    });
     this.pump();
     this.settle();
     return drained;
@@ -218,7 +256,10 @@ export class TraceRecorder {
    */
   async writeNow(): Promise<void> {
     this.cut();
-    if (this.retryTimer !== null) { clearTimeout(this.retryTimer); this.retryTimer = null; }
+    if (this.retryTimer !== null) {
+      clearTimeout(this.retryTimer);
+      this.retryTimer = null;
+    }
     this.pump();
     await this.writing;
   }
@@ -226,7 +267,10 @@ export class TraceRecorder {
   /** Stops writing for good (the recording was saved elsewhere or discarded); waits for a write under way. */
   async close(): Promise<void> {
     this.closed = true;
-    if (this.retryTimer !== null) { clearTimeout(this.retryTimer); this.retryTimer = null; }
+    if (this.retryTimer !== null) {
+      clearTimeout(this.retryTimer);
+      this.retryTimer = null;
+    }
     await this.writing;
     this.settle();
   }
@@ -237,7 +281,13 @@ export class TraceRecorder {
       if (rows.length === 0) continue;
       const index = this.chunkCount[s]++;
       const text = rows.join(',');
-      this.enqueue({ key: chunkKey(this.header.id, s, index), value: text, chunk: { stream: s, index, text }, firstT: this.pendingFirstT[s], bytes: text.length });
+      this.enqueue({
+        key: chunkKey(this.header.id, s, index),
+        value: text,
+        chunk: { stream: s, index, text },
+        firstT: this.pendingFirstT[s],
+        bytes: text.length,
+      });
       this.pending[s] = [];
       this.pendingFirstT[s] = Infinity;
     }
@@ -253,7 +303,11 @@ export class TraceRecorder {
   private pump(): void {
     if (this.writing || this.retryTimer !== null || this.closed || this.queue.length === 0) return;
     // Rows queued while the last write was under way are picked up by the next pump.
-    this.writing = this.writeQueue().finally(() => { this.writing = null; this.pump(); this.settle(); });
+    this.writing = this.writeQueue().finally(() => {
+      this.writing = null;
+      this.pump();
+      this.settle();
+    });
   }
 
   private async writeQueue(): Promise<void> {
@@ -270,7 +324,10 @@ export class TraceRecorder {
       this.storageError = errorName(e);
       if (this.closed) return;
       const delay = this.retryDelaysMs[Math.min(this.attempt++, this.retryDelaysMs.length - 1)];
-      this.retryTimer = setTimeout(() => { this.retryTimer = null; this.pump(); }, delay);
+      this.retryTimer = setTimeout(() => {
+        this.retryTimer = null;
+        this.pump();
+      }, delay);
     }
   }
 

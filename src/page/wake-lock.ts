@@ -9,7 +9,10 @@ export type WakeLockState = 'on' | 'off' | 'unsupported';
 
 export function keepScreenOn(onChange: (state: WakeLockState) => void): void {
   const api = (navigator as Navigator & { wakeLock?: WakeLockApi }).wakeLock;
-  if (!api) { onChange('unsupported'); return; }
+  if (!api) {
+    onChange('unsupported');
+    return;
+  }
   let sentinel: Sentinel | null = null;
   const acquire = async () => {
     if (document.visibilityState !== 'visible' || (sentinel && !sentinel.released)) return;
@@ -22,6 +25,8 @@ export function keepScreenOn(onChange: (state: WakeLockState) => void): void {
       onChange('off');
     }
   };
-  document.addEventListener('visibilitychange', () => { void acquire(); });
+  document.addEventListener('visibilitychange', () => {
+    void acquire();
+  });
   void acquire();
 }

@@ -81,7 +81,10 @@ export class WorkerClient {
       this.onMessage(m);
     };
     // An uncaught error inside the worker (or a failed load) ends it: start afresh.
-    w.onerror = (ev) => { ev.preventDefault?.(); this.restart(); };
+    w.onerror = (ev) => {
+      ev.preventDefault?.();
+      this.restart();
+    };
     w.postMessage({ type: 'hello', version: PROTOCOL_VERSION });
     for (const m of this.context.values()) w.postMessage(m);
     return w;

@@ -54,9 +54,30 @@ export type ToWorker =
 /** What the page draws: small and plain, once per batch; the engine's own fields, plus the model in use. */
 export type DrawState = Pick<
   EngineState,
-  | 'tMs' | 'headingDeg' | 'magneticHeadingDeg' | 'declinationDeg' | 'declinationSource' | 'axis'
-  | 'calibration' | 'accuracyDeg' | 'disturbed' | 'disturbedReason' | 'source' | 'fieldUt' | 'dipDeg' | 'localFieldUt' | 'localDipDeg' | 'tiltDeg' | 'upDeviceX' | 'upDeviceY' | 'screenAngleDeg' | 'fused' | 'noHeadingReason'
-  | 'gnssCourseDeg' | 'gnssSpeedMps' | 'courseDifferenceDeg'
+  | 'tMs'
+  | 'headingDeg'
+  | 'magneticHeadingDeg'
+  | 'declinationDeg'
+  | 'declinationSource'
+  | 'axis'
+  | 'calibration'
+  | 'accuracyDeg'
+  | 'disturbed'
+  | 'disturbedReason'
+  | 'source'
+  | 'fieldUt'
+  | 'dipDeg'
+  | 'localFieldUt'
+  | 'localDipDeg'
+  | 'tiltDeg'
+  | 'upDeviceX'
+  | 'upDeviceY'
+  | 'screenAngleDeg'
+  | 'fused'
+  | 'noHeadingReason'
+  | 'gnssCourseDeg'
+  | 'gnssSpeedMps'
+  | 'courseDifferenceDeg'
 > & {
   modelName: string | null;
   modelValidUntil: string | null;

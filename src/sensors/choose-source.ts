@@ -64,19 +64,33 @@ export async function chooseSource(candidates: Candidate[], hooks: SourceHooks):
       if (chosen === c.id) hooks.sink(...r);
       else last = r;
     };
-    const onFault = (f: SourceFailure) => { if (chosen === c.id) hooks.onFault(f); };
+    const onFault = (f: SourceFailure) => {
+      if (chosen === c.id) hooks.onFault(f);
+    };
     return c.start({ sink, onFault }).then(
-      (source) => ({ ok: true as const, source, replay: () => { if (last) hooks.sink(...last); } }),
+      (source) => ({
+        ok: true as const,
+        source,
+        replay: () => {
+          if (last) hooks.sink(...last);
+        },
+      }),
       (err: unknown) => ({ ok: false as const, failure: err instanceof SourceFailure ? err : new SourceFailure('unavailable', String(err)) }),
     );
   });
   const passedOver: SourceFailure[] = [];
   for (let i = 0; i < attempts.length; i++) {
     const a = await attempts[i];
-    if (!a.ok) { passedOver.push(a.failure); continue; }
+    if (!a.ok) {
+      passedOver.push(a.failure);
+      continue;
+    }
     chosen = candidates[i].id;
     a.replay(); // the reading that proved it works
-    for (const later of attempts.slice(i + 1)) void later.then((x) => { if (x.ok) x.source.stop(); });
+    for (const later of attempts.slice(i + 1))
+      void later.then((x) => {
+        if (x.ok) x.source.stop();
+      });
     return { source: a.source, passedOver };
   }
   throw mostActionable(passedOver);

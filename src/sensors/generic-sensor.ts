@@ -27,7 +27,9 @@ const RETRY_DELAY_MS = 500;
  * reading (the first included); `onFault` gets an error after the start succeeded.
  */
 export function startGenericSensor<S extends GenericSensor>(
-  name: string, label: string, frequencyHz: number,
+  name: string,
+  label: string,
+  frequencyHz: number,
   onReading: (sensor: S) => boolean,
   onFault: (f: SourceFailure) => void,
 ): Promise<S> {
@@ -57,11 +59,20 @@ export function startGenericSensor<S extends GenericSensor>(
       const err = (ev as Event & { error?: { name?: string } }).error;
       if (!started && !retried && err?.name === 'NotReadableError') {
         retried = true;
-        setTimeout(() => { try { sensor.start(); } catch { /* the error event reports it */ } }, RETRY_DELAY_MS);
+        setTimeout(() => {
+          try {
+            sensor.start();
+          } catch {
+            /* the error event reports it */
+          }
+        }, RETRY_DELAY_MS);
         return;
       }
       const failure = sensorFailure(label, err);
-      if (started) { onFault(failure); return; }
+      if (started) {
+        onFault(failure);
+        return;
+      }
       clearTimeout(timer);
       sensor.stop();
       reject(failure);
@@ -70,7 +81,11 @@ export function startGenericSensor<S extends GenericSensor>(
   });
 }
 
-interface XyzSensor extends GenericSensor { readonly x?: number | null; readonly y?: number | null; readonly z?: number | null }
+interface XyzSensor extends GenericSensor {
+  readonly x?: number | null;
+  readonly y?: number | null;
+  readonly z?: number | null;
+}
 
 /**
  * A Generic Sensor `Gyroscope` beside another source, when the browser has one (Chrome does by
@@ -81,12 +96,31 @@ export function startOptionalGyroscope(sink: (kind: ReadingKind, tMs: number, a:
   let gyro: XyzSensor | null = null;
   let stopped = false;
   if (sensorClass('Gyroscope')) {
-    startGenericSensor<XyzSensor>('Gyroscope', 'gyroscope', 60, (g) => {
-      const { x, y, z, timestamp } = g;
-      if (x == null || y == null || z == null || timestamp == null) return false;
-      sink(ReadingKind.Gyroscope, timestamp, x, y, z, 0);
-      return true;
-    }, () => { /* optional: the engine does without */ }).then((g) => { if (stopped) g.stop(); else gyro = g; }, () => { /* no gyroscope */ });
+    startGenericSensor<XyzSensor>(
+      'Gyroscope',
+      'gyroscope',
+      60,
+      (g) => {
+        const { x, y, z, timestamp } = g;
+        if (x == null || y == null || z == null || timestamp == null) return false;
+        sink(ReadingKind.Gyroscope, timestamp, x, y, z, 0);
+        return true;
+      },
+      () => {
+        /* optional: the engine does without */
+      },
+    ).then(
+      (g) => {
+        if (stopped) g.stop();
+        else gyro = g;
+      },
+      () => {
+        /* no gyroscope */
+      },
+    );
   }
-  return () => { stopped = true; gyro?.stop(); };
+  return () => {
+    stopped = true;
+    gyro?.stop();
+  };
 }

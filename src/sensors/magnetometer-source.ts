@@ -7,7 +7,11 @@ import { ReadingKind } from '../protocol/messages';
 import { type GenericSensor, sensorClass, startGenericSensor, startOptionalGyroscope } from './generic-sensor';
 import { type RunningSource, type SourceHooks, SourceFailure } from './source';
 
-interface XyzSensor extends GenericSensor { readonly x?: number | null; readonly y?: number | null; readonly z?: number | null }
+interface XyzSensor extends GenericSensor {
+  readonly x?: number | null;
+  readonly y?: number | null;
+  readonly z?: number | null;
+}
 
 export const magnetometerAvailable = () => sensorClass('Magnetometer') !== null && sensorClass('Accelerometer') !== null;
 
@@ -20,7 +24,9 @@ export async function startMagnetometerSource({ sink, onFault }: SourceHooks): P
     return true;
   };
   const sensors: XyzSensor[] = [];
-  const stop = () => { for (const s of sensors) s.stop(); };
+  const stop = () => {
+    for (const s of sensors) s.stop();
+  };
   try {
     // Both must read before this source counts as working; the gyroscope is a bonus.
     const [acc, mag] = await Promise.allSettled([
@@ -36,5 +42,11 @@ export async function startMagnetometerSource({ sink, onFault }: SourceHooks): P
     throw err;
   }
   const stopGyro = startOptionalGyroscope(sink);
-  return { id: 'magnetometer', stop: () => { stop(); stopGyro(); } };
+  return {
+    id: 'magnetometer',
+    stop: () => {
+      stop();
+      stopGyro();
+    },
+  };
 }

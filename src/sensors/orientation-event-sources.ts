@@ -12,7 +12,9 @@ interface WebkitOrientationEvent extends DeviceOrientationEvent {
   readonly webkitCompassHeading?: number | null;
   readonly webkitCompassAccuracy?: number | null;
 }
-interface PermissionApi { requestPermission?: (absolute?: boolean) => Promise<'granted' | 'denied'> }
+interface PermissionApi {
+  requestPermission?: (absolute?: boolean) => Promise<'granted' | 'denied'>;
+}
 
 const RAD_PER_DEG = Math.PI / 180;
 
@@ -41,14 +43,19 @@ export const webkitNeedsPermission = () =>
   typeof DeviceOrientationEvent !== 'undefined' && typeof (DeviceOrientationEvent as unknown as PermissionApi).requestPermission === 'function';
 
 /** Only WebKit on iOS declares `webkitCompassHeading` on the event's prototype. */
-export const webkitAvailable = () =>
-  typeof DeviceOrientationEvent !== 'undefined' && 'webkitCompassHeading' in DeviceOrientationEvent.prototype;
+export const webkitAvailable = () => typeof DeviceOrientationEvent !== 'undefined' && 'webkitCompassHeading' in DeviceOrientationEvent.prototype;
 
 /**
  * Listens to `type`; resolves at the first event `read` accepts. An event without values
  * (Chromium fires one with nulls when there is no sensor) is a failure, not a heading.
  */
-function listen(id: SourceId, type: string, label: string, read: (ev: WebkitOrientationEvent) => boolean | 'empty', { onFault }: SourceHooks): Promise<RunningSource> {
+function listen(
+  id: SourceId,
+  type: string,
+  label: string,
+  read: (ev: WebkitOrientationEvent) => boolean | 'empty',
+  { onFault }: SourceHooks,
+): Promise<RunningSource> {
   return new Promise((resolve, reject) => {
     let started = false;
     const stop = () => window.removeEventListener(type, handler);
@@ -61,7 +68,11 @@ function listen(id: SourceId, type: string, label: string, read: (ev: WebkitOrie
       const r = read(ev as WebkitOrientationEvent);
       if (r === 'empty') {
         if (started) onFault(new SourceFailure('unavailable', `The ${label} stopped giving values.`));
-        else { clearTimeout(timer); stop(); reject(new SourceFailure('unavailable', `This device has no ${label}.`)); }
+        else {
+          clearTimeout(timer);
+          stop();
+          reject(new SourceFailure('unavailable', `This device has no ${label}.`));
+        }
         return;
       }
       if (!r || started) return;
@@ -77,16 +88,31 @@ function listen(id: SourceId, type: string, label: string, read: (ev: WebkitOrie
 async function withMotion(started: Promise<RunningSource>, hooks: SourceHooks): Promise<RunningSource> {
   const source = await started;
   const stopMotion = listenMotion(hooks);
-  return { id: source.id, stop: () => { source.stop(); stopMotion(); } };
+  return {
+    id: source.id,
+    stop: () => {
+      source.stop();
+      stopMotion();
+    },
+  };
 }
 
 export function startAbsoluteEventSource(hooks: SourceHooks): Promise<RunningSource> {
   if (!absoluteEventAvailable()) return Promise.reject(new SourceFailure('unavailable', 'This browser has no deviceorientationabsolute event.'));
-  return withMotion(listen('deviceorientationabsolute', 'deviceorientationabsolute', 'device orientation sensor', (ev) => {
-    if (ev.alpha == null || ev.beta == null || ev.gamma == null) return 'empty';
-    hooks.sink(ReadingKind.DeviceOrientationAbsolute, ev.timeStamp, ev.alpha, ev.beta, ev.gamma, 0);
-    return true;
-  }, hooks), hooks);
+  return withMotion(
+    listen(
+      'deviceorientationabsolute',
+      'deviceorientationabsolute',
+      'device orientation sensor',
+      (ev) => {
+        if (ev.alpha == null || ev.beta == null || ev.gamma == null) return 'empty';
+        hooks.sink(ReadingKind.DeviceOrientationAbsolute, ev.timeStamp, ev.alpha, ev.beta, ev.gamma, 0);
+        return true;
+      },
+      hooks,
+    ),
+    hooks,
+  );
 }
 
 /** Must be called from a tap (user activation) when `webkitNeedsPermission()`. */
@@ -100,7 +126,10 @@ export async function startWebkitSource(hooks: SourceHooks): Promise<RunningSour
       throw new SourceFailure('denied', 'The compass needs a tap to start: tap "Start compass".');
     }
     if (answer !== 'granted') {
-      throw new SourceFailure('denied', 'Motion & orientation access was refused. Allow it in Settings › Safari › Motion & Orientation Access (or the app\'s website settings), then reload.');
+      throw new SourceFailure(
+        'denied',
+        "Motion & orientation access was refused. Allow it in Settings › Safari › Motion & Orientation Access (or the app's website settings), then reload.",
+      );
     }
     // The gyroscope (devicemotion) is asked for in the same tap; without it the compass still works.
     const motion = typeof DeviceMotionEvent !== 'undefined' ? (DeviceMotionEvent as unknown as PermissionApi).requestPermission : undefined;
@@ -108,12 +137,21 @@ export async function startWebkitSource(hooks: SourceHooks): Promise<RunningSour
   }
   // Events without webkitCompassHeading (another browser's relative ones) are not a compass:
   // they are ignored, and the timeout decides.
-  return withMotion(listen('webkit', 'deviceorientation', 'iOS compass', (ev) => {
-    const h = ev.webkitCompassHeading;
-    if (h == null || !Number.isFinite(h)) return false;
-    const acc = ev.webkitCompassAccuracy;
-    // beta and gamma are iOS's tilt, which the heading is measured in; NaN when missing.
-    hooks.sink(ReadingKind.WebkitCompass, ev.timeStamp, h, acc == null || !Number.isFinite(acc) ? -1 : acc, ev.beta ?? NaN, ev.gamma ?? NaN);
-    return true;
-  }, hooks), hooks);
+  return withMotion(
+    listen(
+      'webkit',
+      'deviceorientation',
+      'iOS compass',
+      (ev) => {
+        const h = ev.webkitCompassHeading;
+        if (h == null || !Number.isFinite(h)) return false;
+        const acc = ev.webkitCompassAccuracy;
+        // beta and gamma are iOS's tilt, which the heading is measured in; NaN when missing.
+        hooks.sink(ReadingKind.WebkitCompass, ev.timeStamp, h, acc == null || !Number.isFinite(acc) ? -1 : acc, ev.beta ?? NaN, ev.gamma ?? NaN);
+        return true;
+      },
+      hooks,
+    ),
+    hooks,
+  );
 }

@@ -16,7 +16,10 @@ export type FailureKind = 'denied' | 'policy' | 'unreadable' | 'unavailable' | '
 export const FAILURE_RANK: Record<FailureKind, number> = { denied: 0, policy: 1, unreadable: 2, 'no-readings': 3, unavailable: 4 };
 
 export class SourceFailure extends Error {
-  constructor(readonly kind: FailureKind, message: string) {
+  constructor(
+    readonly kind: FailureKind,
+    message: string,
+  ) {
     super(message);
   }
 }
@@ -43,9 +46,15 @@ export function sensorFailure(label: string, err: unknown): SourceFailure {
   const e = err as { name?: string; message?: string } | undefined;
   switch (e?.name) {
     case 'NotAllowedError':
-      return new SourceFailure('denied', `Permission to use the ${label} was refused. Allow motion sensors for this site in the browser's site settings, then reload.`);
+      return new SourceFailure(
+        'denied',
+        `Permission to use the ${label} was refused. Allow motion sensors for this site in the browser's site settings, then reload.`,
+      );
     case 'SecurityError':
-      return new SourceFailure('policy', `This page is not allowed to use the ${label} (blocked by the site's Permissions-Policy or an insecure connection). Open the app at its own HTTPS address.`);
+      return new SourceFailure(
+        'policy',
+        `This page is not allowed to use the ${label} (blocked by the site's Permissions-Policy or an insecure connection). Open the app at its own HTTPS address.`,
+      );
     case 'NotReadableError':
       return new SourceFailure('unreadable', `The ${label} could not be started. It may be missing, or another app may be using it.`);
     default:

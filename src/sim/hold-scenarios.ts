@@ -13,7 +13,12 @@ import { type FieldAtPoint } from '../core';
 import { type Distortion, randomDistortion } from './tumble';
 import { type M3, type V3, G, attitude, bodyRate, rng, toDevice, trueHeadingOf, worldField } from './scenario';
 
-export interface Place { label: string; lat: number; lon: number; altKm: number }
+export interface Place {
+  label: string;
+  lat: number;
+  lon: number;
+  altKm: number;
+}
 
 /** Eight places, from the equator to 78°N, both hemispheres. */
 export const HOLD_PLACES: Readonly<Record<string, Place>> = {
@@ -72,11 +77,19 @@ export function holdScenarios(): HoldScenario[] {
       }));
       const fast = kind === 'gyro';
       out.push({
-        name: `${key}-${kind}`, kind, place, recordedAt: '2026-06-01T12:00:00Z',
-        magHz: kind === 'steep' ? 50 : 10, accHz: kind === 'steep' ? 50 : 60, gyroHz: fast ? 60 : 0, jitterMs: kind === 'steep' ? 1 : 8,
+        name: `${key}-${kind}`,
+        kind,
+        place,
+        recordedAt: '2026-06-01T12:00:00Z',
+        magHz: kind === 'steep' ? 50 : 10,
+        accHz: kind === 'steep' ? 50 : 60,
+        gyroHz: fast ? 60 : 0,
+        jitterMs: kind === 'steep' ? 1 : 8,
         tumbleS: kind === 'tumble' ? 30 : 0,
         iron: kind === 'tumble' ? randomDistortion(seed, 20 + 40 * r.uniform(), 0.08, 0.04) : null,
-        holds, holdS: fast ? 3 : 4, turnS: fast ? 0.5 : 1,
+        holds,
+        holdS: fast ? 3 : 4,
+        turnS: fast ? 0.5 : 1,
         magnet: kind === 'magnet' ? { hold: 2, fieldUt: [12, -16, 18] } : null,
         gyro: { biasRadS: [0.0017, -0.0012, 0.0017], noiseRadS: 0.003, maxRadS: 35 },
         seed: seed++,
@@ -86,7 +99,10 @@ export function holdScenarios(): HoldScenario[] {
   return out;
 }
 
-export interface HoldWindow { startMs: number; endMs: number }
+export interface HoldWindow {
+  startMs: number;
+  endMs: number;
+}
 
 /** Where each hold begins (its turn finished) and ends, ms. */
 export function holdWindowsOf(s: HoldScenario): HoldWindow[] {
@@ -98,7 +114,7 @@ export function holdWindowsOf(s: HoldScenario): HoldWindow[] {
 }
 
 const ease = (u: number) => (u <= 0 ? 0 : u >= 1 ? 1 : 0.5 - 0.5 * Math.cos(Math.PI * u));
-const lerpAngle = (a: number, b: number, u: number) => a + ((((b - a) % 360) + 540) % 360 - 180) * u;
+const lerpAngle = (a: number, b: number, u: number) => a + (((((b - a) % 360) + 540) % 360) - 180) * u;
 
 export interface HoldTrace {
   /** Trace format v1, as JSON (readTrace it). */
@@ -120,21 +136,37 @@ export function makeHoldTrace(s: HoldScenario, fieldAt: (lat: number, lon: numbe
   const tumblePhase = [noise.uniform(), noise.uniform(), noise.uniform()].map((p) => p * 2 * Math.PI);
   // Hand tremor (as in synthetic-traces.ts), and with the gyroscope a slow sway on top.
   const tremor = (t: number) => ({
-    pitch: 0.5 * Math.sin(2 * Math.PI * 0.31 * t + phases[0]) + 0.15 * Math.sin(2 * Math.PI * 1.7 * t + phases[1]) + 0.05 * Math.sin(2 * Math.PI * 8.3 * t + phases[2]),
-    roll: 0.4 * Math.sin(2 * Math.PI * 0.23 * t + phases[3]) + 0.12 * Math.sin(2 * Math.PI * 2.1 * t + phases[4]) + 0.05 * Math.sin(2 * Math.PI * 9.1 * t + phases[5]),
-    yaw: 0.15 * Math.sin(2 * Math.PI * 0.17 * t + phases[6]) + 0.05 * Math.sin(2 * Math.PI * 1.3 * t + phases[7]) + 0.03 * Math.sin(2 * Math.PI * 7.7 * t + phases[8])
-      + (s.gyroHz > 0 ? 1.5 * Math.sin(2 * Math.PI * 0.11 * t + phases[0]) : 0),
+    pitch:
+      0.5 * Math.sin(2 * Math.PI * 0.31 * t + phases[0]) +
+      0.15 * Math.sin(2 * Math.PI * 1.7 * t + phases[1]) +
+      0.05 * Math.sin(2 * Math.PI * 8.3 * t + phases[2]),
+    roll:
+      0.4 * Math.sin(2 * Math.PI * 0.23 * t + phases[3]) +
+      0.12 * Math.sin(2 * Math.PI * 2.1 * t + phases[4]) +
+      0.05 * Math.sin(2 * Math.PI * 9.1 * t + phases[5]),
+    yaw:
+      0.15 * Math.sin(2 * Math.PI * 0.17 * t + phases[6]) +
+      0.05 * Math.sin(2 * Math.PI * 1.3 * t + phases[7]) +
+      0.03 * Math.sin(2 * Math.PI * 7.7 * t + phases[8]) +
+      (s.gyroHz > 0 ? 1.5 * Math.sin(2 * Math.PI * 0.11 * t + phases[0]) : 0),
   });
-  const tumbleAt = (t: number) => [360 * Math.sin(2 * Math.PI * t / 23 + tumblePhase[0]), 175 * Math.sin(2 * Math.PI * t / 11 + tumblePhase[1]), 175 * Math.sin(2 * Math.PI * t / 7.3 + tumblePhase[2])];
+  const tumbleAt = (t: number) => [
+    360 * Math.sin((2 * Math.PI * t) / 23 + tumblePhase[0]),
+    175 * Math.sin((2 * Math.PI * t) / 11 + tumblePhase[1]),
+    175 * Math.sin((2 * Math.PI * t) / 7.3 + tumblePhase[2]),
+  ];
   // The plan in yaw, pitch and roll: the tumble, then a turn into each hold (yaw is the top edge's heading).
   const plan = (tMs: number): [number, number, number] => {
     const t = (tMs - 1000) / 1000;
-    if (s.tumbleS > 0 && t < s.tumbleS) { const [y, p, r] = tumbleAt(Math.max(0, t)); return [y, p, r]; }
-    let prev: [number, number, number] = s.tumbleS > 0
-      ? tumbleAt(s.tumbleS) as [number, number, number]
-      : [s.holds[0].headingDeg, s.holds[0].pitchDeg, s.holds[0].rollDeg];
+    if (s.tumbleS > 0 && t < s.tumbleS) {
+      const [y, p, r] = tumbleAt(Math.max(0, t));
+      return [y, p, r];
+    }
+    let prev: [number, number, number] =
+      s.tumbleS > 0 ? (tumbleAt(s.tumbleS) as [number, number, number]) : [s.holds[0].headingDeg, s.holds[0].pitchDeg, s.holds[0].rollDeg];
     for (let i = 0; i < s.holds.length; i++) {
-      const h = s.holds[i], w = windows[i];
+      const h = s.holds[i],
+        w = windows[i];
       const target: [number, number, number] = [h.headingDeg, h.pitchDeg, h.rollDeg];
       if (tMs < w.startMs) {
         const u = ease((tMs - (w.startMs - s.turnS * 1000)) / (s.turnS * 1000));
@@ -146,7 +178,9 @@ export function makeHoldTrace(s: HoldScenario, fieldAt: (lat: number, lon: numbe
     return prev;
   };
   const rAt = (tS: number): M3 => {
-    const tMs = tS * 1000, [y, p, r] = plan(tMs), tr = tremor(tS);
+    const tMs = tS * 1000,
+      [y, p, r] = plan(tMs),
+      tr = tremor(tS);
     return attitude(y + tr.yaw, p + tr.pitch, r + tr.roll);
   };
   const magnetAt = (tMs: number): V3 => {
@@ -185,22 +219,35 @@ export function makeHoldTrace(s: HoldScenario, fieldAt: (lat: number, lon: numbe
     const a = toDevice(rAt(t / 1000), [0, 0, G]);
     return [r4(t), r4(a[0] + ACC_NOISE_MS2 * noise.normal()), r4(a[1] + ACC_NOISE_MS2 * noise.normal()), r4(a[2] + ACC_NOISE_MS2 * noise.normal())];
   });
-  const gyroscope = s.gyroHz > 0 ? times(s.gyroHz).map((t) => {
-    const w = bodyRate(rAt, t / 1000, 0.002);
-    const g = s.gyro;
-    const clip = (v: number) => Math.max(-g.maxRadS, Math.min(g.maxRadS, v));
-    return [r4(t), ...[0, 1, 2].map((i) => r6(clip(w[i] + g.biasRadS[i] + g.noiseRadS * noise.normal())))];
-  }) : undefined;
+  const gyroscope =
+    s.gyroHz > 0
+      ? times(s.gyroHz).map((t) => {
+          const w = bodyRate(rAt, t / 1000, 0.002);
+          const g = s.gyro;
+          const clip = (v: number) => Math.max(-g.maxRadS, Math.min(g.maxRadS, v));
+          return [r4(t), ...[0, 1, 2].map((i) => r6(clip(w[i] + g.biasRadS[i] + g.noiseRadS * noise.normal())))];
+        })
+      : undefined;
   const json: Record<string, unknown> = {
-    format: 'compass-trace', version: 1,
+    format: 'compass-trace',
+    version: 1,
     meta: {
-      recordedAt: s.recordedAt, device: 'synthetic', source: 'synthetic',
+      recordedAt: s.recordedAt,
+      device: 'synthetic',
+      source: 'synthetic',
       notes: `src/sim/hold-scenarios.ts "${s.name}": ${s.place.label}; ${s.kind}; magnetometer ${s.magHz} Hz, accelerometer ${s.accHz} Hz${s.gyroHz ? `, gyroscope ${s.gyroHz} Hz` : ''}, ±${s.jitterMs} ms; seed ${s.seed}`,
     },
     location: { lat: s.place.lat, lon: s.place.lon, altKm: s.place.altKm },
-    magnetometer, accelerometer,
+    magnetometer,
+    accelerometer,
     ...(gyroscope ? { gyroscope } : {}),
-    truth: { axis: 'screen-up', heading: clean.map((c) => { const h = r4(((c.truthDeg % 360) + 360) % 360); return [r4(c.tMs), h >= 360 ? 0 : h]; }) },
+    truth: {
+      axis: 'screen-up',
+      heading: clean.map((c) => {
+        const h = r4(((c.truthDeg % 360) + 360) % 360);
+        return [r4(c.tMs), h >= 360 ? 0 : h];
+      }),
+    },
   };
   return { json, windows, clean, accelerometer };
 }

@@ -28,10 +28,22 @@ function mul(a: M3, b: M3): M3 {
   for (let i = 0; i < 3; i++) for (let j = 0; j < 3; j++) for (let k = 0; k < 3; k++) o[i * 3 + j] += a[i * 3 + k] * b[k * 3 + j];
   return o;
 }
-const rotX = (d: number): M3 => { const c = Math.cos(rad(d)), s = Math.sin(rad(d)); return [1, 0, 0, 0, c, -s, 0, s, c]; };
-const rotY = (d: number): M3 => { const c = Math.cos(rad(d)), s = Math.sin(rad(d)); return [c, 0, s, 0, 1, 0, -s, 0, c]; };
+const rotX = (d: number): M3 => {
+  const c = Math.cos(rad(d)),
+    s = Math.sin(rad(d));
+  return [1, 0, 0, 0, c, -s, 0, s, c];
+};
+const rotY = (d: number): M3 => {
+  const c = Math.cos(rad(d)),
+    s = Math.sin(rad(d));
+  return [c, 0, s, 0, 1, 0, -s, 0, c];
+};
 /** A turn counter-clockwise seen from above by d degrees (the heading of anything it turns goes down by d). */
-export const rotZ = (d: number): M3 => { const c = Math.cos(rad(d)), s = Math.sin(rad(d)); return [c, -s, 0, s, c, 0, 0, 0, 1]; };
+export const rotZ = (d: number): M3 => {
+  const c = Math.cos(rad(d)),
+    s = Math.sin(rad(d));
+  return [c, -s, 0, s, c, 0, 0, 0, 1];
+};
 
 export function multiply(a: M3, b: M3): M3 {
   return mul(a, b);
@@ -109,7 +121,7 @@ export function magneticHeadingOf(r: M3, dirDevice: V3, declinationDeg: number):
  */
 export function headingError(a: number | null, b: number): number {
   if (a === null || !Number.isFinite(a)) return Infinity;
-  return Math.abs((((a - b) % 360) + 540) % 360 - 180);
+  return Math.abs(((((a - b) % 360) + 540) % 360) - 180);
 }
 
 /** Deterministic PRNG (mulberry32) and a normal deviate, for noise that repeats run to run. */
@@ -124,8 +136,13 @@ export function rng(seed: number): { uniform: () => number; normal: () => number
   };
   let spare: number | null = null;
   const normal = () => {
-    if (spare !== null) { const s = spare; spare = null; return s; }
-    let u = 0, v = 0;
+    if (spare !== null) {
+      const s = spare;
+      spare = null;
+      return s;
+    }
+    let u = 0,
+      v = 0;
     while (u === 0) u = uniform();
     v = uniform();
     const m = Math.sqrt(-2 * Math.log(u));
@@ -141,7 +158,8 @@ export function rng(seed: number): { uniform: () => number; normal: () => number
  * gyroscope reads.
  */
 export function bodyRate(rAt: (tS: number) => M3, tS: number, dtS: number): V3 {
-  const a = rAt(tS - dtS / 2), b = rAt(tS + dtS / 2);
+  const a = rAt(tS - dtS / 2),
+    b = rAt(tS + dtS / 2);
   const d = new Array(9).fill(0) as M3;
   for (let i = 0; i < 3; i++) for (let j = 0; j < 3; j++) for (let k = 0; k < 3; k++) d[i * 3 + j] += a[k * 3 + i] * b[k * 3 + j];
   return [(d[7] - d[5]) / (2 * dtS), (d[2] - d[6]) / (2 * dtS), (d[3] - d[1]) / (2 * dtS)];

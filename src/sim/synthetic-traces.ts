@@ -46,19 +46,47 @@ export function syntheticSpecs(): SyntheticSpec[] {
     for (const rate of ['50hz', 'chrome'] as const) {
       specs.push({
         name: `${key}-flat-${rate}`,
-        place, recordedAt: '2026-06-01T12:00:00Z',
-        magHz: rate === '50hz' ? 50 : 10, accHz: rate === '50hz' ? 50 : 60, jitterMs: rate === '50hz' ? 1 : 8,
-        hold: 'flat', screenAngleDeg: 0, headingsDeg: TURNS, holdS: 5, turnS: 1, seed: seed++,
+        place,
+        recordedAt: '2026-06-01T12:00:00Z',
+        magHz: rate === '50hz' ? 50 : 10,
+        accHz: rate === '50hz' ? 50 : 60,
+        jitterMs: rate === '50hz' ? 1 : 8,
+        hold: 'flat',
+        screenAngleDeg: 0,
+        headingsDeg: TURNS,
+        holdS: 5,
+        turnS: 1,
+        seed: seed++,
       });
     }
   }
   specs.push({
-    name: 'espoo-upright-camera-chrome', place: PLACES.espoo, recordedAt: '2026-06-01T12:00:00Z',
-    magHz: 10, accHz: 60, jitterMs: 8, hold: 'upright', screenAngleDeg: 0, headingsDeg: TURNS, holdS: 5, turnS: 1, seed: seed++,
+    name: 'espoo-upright-camera-chrome',
+    place: PLACES.espoo,
+    recordedAt: '2026-06-01T12:00:00Z',
+    magHz: 10,
+    accHz: 60,
+    jitterMs: 8,
+    hold: 'upright',
+    screenAngleDeg: 0,
+    headingsDeg: TURNS,
+    holdS: 5,
+    turnS: 1,
+    seed: seed++,
   });
   specs.push({
-    name: 'capetown-landscape-chrome', place: PLACES.capeTown, recordedAt: '2026-06-01T12:00:00Z',
-    magHz: 10, accHz: 60, jitterMs: 8, hold: 'flat', screenAngleDeg: 90, headingsDeg: TURNS, holdS: 5, turnS: 1, seed: seed++,
+    name: 'capetown-landscape-chrome',
+    place: PLACES.capeTown,
+    recordedAt: '2026-06-01T12:00:00Z',
+    magHz: 10,
+    accHz: 60,
+    jitterMs: 8,
+    hold: 'flat',
+    screenAngleDeg: 90,
+    headingsDeg: TURNS,
+    holdS: 5,
+    turnS: 1,
+    seed: seed++,
   });
   return specs;
 }
@@ -79,7 +107,10 @@ export function holdWindows(spec: SyntheticSpec): Array<{ startMs: number; endMs
   return out;
 }
 
-export function makeSyntheticTrace(spec: SyntheticSpec, fieldAt: (lat: number, lon: number, altKm: number, ms: number) => FieldAtPoint): Record<string, unknown> {
+export function makeSyntheticTrace(
+  spec: SyntheticSpec,
+  fieldAt: (lat: number, lon: number, altKm: number, ms: number) => FieldAtPoint,
+): Record<string, unknown> {
   const noise = rng(spec.seed);
   const f = fieldAt(spec.place.lat, spec.place.lon, spec.place.altKm, Date.parse(spec.recordedAt));
   const field = worldField(f.declinationDeg, f.inclinationDeg, f.totalIntensityUt);
@@ -96,9 +127,19 @@ export function makeSyntheticTrace(spec: SyntheticSpec, fieldAt: (lat: number, l
   const tremor = (tMs: number) => {
     const t = tMs / 1000;
     return {
-      pitch: 0.5 * Math.sin(2 * Math.PI * 0.31 * t + phases[0]) + 0.15 * Math.sin(2 * Math.PI * 1.7 * t + phases[1]) + 0.05 * Math.sin(2 * Math.PI * 8.3 * t + phases[2]),
-      roll: rollScale * (0.4 * Math.sin(2 * Math.PI * 0.23 * t + phases[3]) + 0.12 * Math.sin(2 * Math.PI * 2.1 * t + phases[4]) + 0.05 * Math.sin(2 * Math.PI * 9.1 * t + phases[5])),
-      yaw: 0.15 * Math.sin(2 * Math.PI * 0.17 * t + phases[6]) + 0.05 * Math.sin(2 * Math.PI * 1.3 * t + phases[7]) + 0.03 * Math.sin(2 * Math.PI * 7.7 * t + phases[8]),
+      pitch:
+        0.5 * Math.sin(2 * Math.PI * 0.31 * t + phases[0]) +
+        0.15 * Math.sin(2 * Math.PI * 1.7 * t + phases[1]) +
+        0.05 * Math.sin(2 * Math.PI * 8.3 * t + phases[2]),
+      roll:
+        rollScale *
+        (0.4 * Math.sin(2 * Math.PI * 0.23 * t + phases[3]) +
+          0.12 * Math.sin(2 * Math.PI * 2.1 * t + phases[4]) +
+          0.05 * Math.sin(2 * Math.PI * 9.1 * t + phases[5])),
+      yaw:
+        0.15 * Math.sin(2 * Math.PI * 0.17 * t + phases[6]) +
+        0.05 * Math.sin(2 * Math.PI * 1.3 * t + phases[7]) +
+        0.03 * Math.sin(2 * Math.PI * 7.7 * t + phases[8]),
     };
   };
   // The heading of the reference direction follows the plan; yaw of the device is set so the
@@ -110,7 +151,7 @@ export function makeSyntheticTrace(spec: SyntheticSpec, fieldAt: (lat: number, l
       if (tMs < next.startMs) {
         const from = holds[i].headingDeg;
         let d = next.headingDeg - from;
-        d = ((d % 360) + 540) % 360 - 180;
+        d = (((d % 360) + 540) % 360) - 180;
         return from + d * ease((tMs - holds[i].endMs) / (next.startMs - holds[i].endMs));
       }
     }

@@ -5,7 +5,10 @@
  */
 import { type M3, type V3, attitude, readings, rng, worldField } from './scenario';
 
-export interface Distortion { offsetUt: V3; softIron: M3 }
+export interface Distortion {
+  offsetUt: V3;
+  softIron: M3;
+}
 
 /** A random distortion: offset of `offsetUt` in a random direction, W = I + diagonal ±diag + symmetric off-diagonal ±off. */
 export function randomDistortion(seed: number, offsetUt: number, diag = 0.12, off = 0.06): Distortion {
@@ -14,18 +17,35 @@ export function randomDistortion(seed: number, offsetUt: number, diag = 0.12, of
   let d: V3 = [r.normal(), r.normal(), r.normal()];
   const n = Math.hypot(...d);
   d = d.map((x) => (x / n) * offsetUt) as V3;
-  const o1 = u() * off, o2 = u() * off, o3 = u() * off;
+  const o1 = u() * off,
+    o2 = u() * off,
+    o3 = u() * off;
   const w: M3 = [1 + u() * diag, o1, o2, o1, 1 + u() * diag, o3, o2, o3, 1 + u() * diag];
   return { offsetUt: d, softIron: w };
 }
 
-export interface TumbleRow { tMs: number; raw: V3; acc: V3 }
+export interface TumbleRow {
+  tMs: number;
+  raw: V3;
+  acc: V3;
+}
 
 /**
  * `seconds` of tumbling at `hz`: yaw, pitch and roll run through incommensurate cycles so the
  * device's axes sweep the whole sphere, then (optionally) a still hold.
  */
-export function tumble(opts: { seed: number; seconds: number; hz: number; fieldUt: number; inclinationDeg?: number; declinationDeg?: number; noiseUt?: number; distortion: Distortion; holdS?: number; holdAt?: [number, number, number] }): TumbleRow[] {
+export function tumble(opts: {
+  seed: number;
+  seconds: number;
+  hz: number;
+  fieldUt: number;
+  inclinationDeg?: number;
+  declinationDeg?: number;
+  noiseUt?: number;
+  distortion: Distortion;
+  holdS?: number;
+  holdAt?: [number, number, number];
+}): TumbleRow[] {
   const r = rng(opts.seed + 1000);
   const field = worldField(opts.declinationDeg ?? 0, opts.inclinationDeg ?? 60, opts.fieldUt);
   const noise = opts.noiseUt ?? 0.4;
@@ -35,9 +55,14 @@ export function tumble(opts: { seed: number; seconds: number; hz: number; fieldU
   const phase = [r.uniform(), r.uniform(), r.uniform()].map((p) => p * 2 * Math.PI);
   for (let k = 0; k * (1000 / opts.hz) <= total * 1000; k++) {
     const t = k / opts.hz;
-    const [yaw, pitch, roll] = t <= opts.seconds
-      ? [360 * Math.sin(2 * Math.PI * t / 23 + phase[0]), 175 * Math.sin(2 * Math.PI * t / 11 + phase[1]), 175 * Math.sin(2 * Math.PI * t / 7.3 + phase[2])]
-      : opts.holdAt ?? [0, 0, 0];
+    const [yaw, pitch, roll] =
+      t <= opts.seconds
+        ? [
+            360 * Math.sin((2 * Math.PI * t) / 23 + phase[0]),
+            175 * Math.sin((2 * Math.PI * t) / 11 + phase[1]),
+            175 * Math.sin((2 * Math.PI * t) / 7.3 + phase[2]),
+          ]
+        : (opts.holdAt ?? [0, 0, 0]);
     const a = attitude(yaw, pitch, roll);
     const { mag, acc } = readings(a, field);
     const raw: V3 = [0, 1, 2].map((i) => w[3 * i] * mag[0] + w[3 * i + 1] * mag[1] + w[3 * i + 2] * mag[2] + v[i] + noise * r.normal()) as V3;
@@ -46,7 +71,9 @@ export function tumble(opts: { seed: number; seconds: number; hz: number; fieldU
   return rows;
 }
 
-export function attitudeAt(yaw: number, pitch: number, roll: number): M3 { return attitude(yaw, pitch, roll); }
+export function attitudeAt(yaw: number, pitch: number, roll: number): M3 {
+  return attitude(yaw, pitch, roll);
+}
 
 /**
  * The i-th of n orientations spread over every attitude, as the world's up and north in device
@@ -54,7 +81,9 @@ export function attitudeAt(yaw: number, pitch: number, roll: number): M3 { retur
  * `i` may be fractional, for a lattice a little apart from the integer one.
  */
 export function latticeOrientation(i: number, n: number): { up: V3; north: V3 } {
-  const z = 1 - (2 * (i + 0.5)) / n, r = Math.sqrt(1 - z * z), phi = i * 2.399963;
+  const z = 1 - (2 * (i + 0.5)) / n,
+    r = Math.sqrt(1 - z * z),
+    phi = i * 2.399963;
   const up: V3 = [r * Math.cos(phi), r * Math.sin(phi), z];
   // Any unit vector perpendicular to up, then turned about up.
   const seed = Math.abs(up[0]) < 0.9 ? [1, 0, 0] : [0, 1, 0];

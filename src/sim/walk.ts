@@ -41,7 +41,12 @@ export interface WalkSpec {
 }
 
 /** A reading; `q` is the platform's quaternion [x, y, z, w] for kind 'orient'. */
-export interface WalkReading { kind: 'acc' | 'gyro' | 'mag' | 'orient'; tMs: number; v: V3; q?: [number, number, number, number] }
+export interface WalkReading {
+  kind: 'acc' | 'gyro' | 'mag' | 'orient';
+  tMs: number;
+  v: V3;
+  q?: [number, number, number, number];
+}
 export interface Walk {
   readings: WalkReading[];
   /** True heading of the reference direction (screen-up flat, camera upright) at a time, degrees. */
@@ -54,7 +59,7 @@ const rad = (d: number) => (d * Math.PI) / 180;
 function poseAt(spec: WalkSpec, tS: number, phase: number[]): { yaw: number; pitch: number; roll: number } {
   const turn = spec.turnDegS ?? 25;
   // The heading: a slow wander plus corners, always moving.
-  const yaw = 40 + turn * (8 * Math.sin(2 * Math.PI * tS / 47 + phase[0]) + 3 * Math.sin(2 * Math.PI * tS / 13 + phase[1])) + 0.3 * turn * tS;
+  const yaw = 40 + turn * (8 * Math.sin((2 * Math.PI * tS) / 47 + phase[0]) + 3 * Math.sin((2 * Math.PI * tS) / 13 + phase[1])) + 0.3 * turn * tS;
   const step = 2 * Math.PI * 1.8 * tS + phase[2];
   const basePitch = spec.hold === 'flat' ? 8 : 80;
   return { yaw, pitch: basePitch + 2.5 * Math.sin(step), roll: 3 * Math.sin(step / 2 + phase[3]) };
@@ -67,9 +72,13 @@ export function makeWalk(spec: WalkSpec): Walk {
   const out: WalkReading[] = [];
   const dtImu = 1 / spec.imuHz;
   const magEvery = Math.max(1, Math.round(spec.imuHz / spec.magHz));
-  const rAt = (tS: number): M3 => { const p = poseAt(spec, tS, phase); return attitude(p.yaw, p.pitch, p.roll); };
+  const rAt = (tS: number): M3 => {
+    const p = poseAt(spec, tS, phase);
+    return attitude(p.yaw, p.pitch, p.roll);
+  };
   for (let k = 0; k * dtImu <= spec.seconds; k++) {
-    const tS = k * dtImu, tMs = 1000 + tS * 1000;
+    const tS = k * dtImu,
+      tMs = 1000 + tS * 1000;
     const R = rAt(tS);
     const w = bodyRate(rAt, tS, dtImu);
     out.push({ kind: 'gyro', tMs, v: [0, 1, 2].map((i) => w[i] + spec.gyroBiasRadS[i] + spec.gyroNoiseRadS * r.normal()) as V3 });
@@ -96,7 +105,7 @@ export function makeWalk(spec: WalkSpec): Walk {
     truthAt: (tMs: number) => {
       const R = rAt((tMs - 1000) / 1000);
       const wv = [R[0] * ref[0] + R[1] * ref[1] + R[2] * ref[2], R[3] * ref[0] + R[4] * ref[1] + R[5] * ref[2]];
-      return (((Math.atan2(wv[0], wv[1]) * 180) / Math.PI) % 360 + 360) % 360;
+      return ((((Math.atan2(wv[0], wv[1]) * 180) / Math.PI) % 360) + 360) % 360;
     },
   };
 }
@@ -105,7 +114,9 @@ export function makeWalk(spec: WalkSpec): Walk {
 export function feedWalk(
   walk: Walk,
   sink: {
-    accelerometer(t: number, x: number, y: number, z: number): unknown; gyroscope(t: number, x: number, y: number, z: number): unknown; magnetometer(t: number, x: number, y: number, z: number): unknown;
+    accelerometer(t: number, x: number, y: number, z: number): unknown;
+    gyroscope(t: number, x: number, y: number, z: number): unknown;
+    magnetometer(t: number, x: number, y: number, z: number): unknown;
     orientationQuaternion?(t: number, x: number, y: number, z: number, w: number, source: 'absolute-orientation'): unknown;
   },
   onMag: (tMs: number) => void = () => {},
@@ -114,17 +125,34 @@ export function feedWalk(
   // The default paths: the platform's attitude and the gyroscope, as the app feeds them (no raw field).
   const platform = opts.source === 'platform';
   for (const rd of walk.readings) {
-    if (rd.kind === 'gyro') { if (opts.gyro !== false) sink.gyroscope(rd.tMs, rd.v[0], rd.v[1], rd.v[2]); }
-    else if (rd.kind === 'orient') { if (platform && rd.q) { sink.orientationQuaternion?.(rd.tMs, rd.q[0], rd.q[1], rd.q[2], rd.q[3], 'absolute-orientation'); onMag(rd.tMs); } }
-    else if (platform) continue;
+    if (rd.kind === 'gyro') {
+      if (opts.gyro !== false) sink.gyroscope(rd.tMs, rd.v[0], rd.v[1], rd.v[2]);
+    } else if (rd.kind === 'orient') {
+      if (platform && rd.q) {
+        sink.orientationQuaternion?.(rd.tMs, rd.q[0], rd.q[1], rd.q[2], rd.q[3], 'absolute-orientation');
+        onMag(rd.tMs);
+      }
+    } else if (platform) continue;
     else if (rd.kind === 'acc') sink.accelerometer(rd.tMs, rd.v[0], rd.v[1], rd.v[2]);
-    else { sink.magnetometer(rd.tMs, rd.v[0], rd.v[1], rd.v[2]); onMag(rd.tMs); }
+    else {
+      sink.magnetometer(rd.tMs, rd.v[0], rd.v[1], rd.v[2]);
+      onMag(rd.tMs);
+    }
   }
 }
 
 export const walkDefaults: Omit<WalkSpec, 'seed' | 'seconds'> = {
-  declinationDeg: 1.5, inclinationDeg: 61, fieldUt: 47, hold: 'flat', imuHz: 100, magHz: 50,
-  gyroBiasRadS: [0, 0, 0], magNoiseUt: 0.5, accNoise: 0.05, gyroNoiseRadS: 0.003, turnDegS: 25,
+  declinationDeg: 1.5,
+  inclinationDeg: 61,
+  fieldUt: 47,
+  hold: 'flat',
+  imuHz: 100,
+  magHz: 50,
+  gyroBiasRadS: [0, 0, 0],
+  magNoiseUt: 0.5,
+  accNoise: 0.05,
+  gyroNoiseRadS: 0.003,
+  turnDegS: 25,
 };
 
 export { rad };

@@ -32,7 +32,10 @@ export class Announcer {
     const waitMs = READING_EVERY_MS - (nowMs - this.lastReadingMs);
     if (!urgent && waitMs > 0) {
       // Said once the calm interval is over, so a heading that settles is said as it is drawn.
-      this.trailing ||= setTimeout(() => { this.trailing = 0; this.sayReading(performance.now()); }, waitMs);
+      this.trailing ||= setTimeout(() => {
+        this.trailing = 0;
+        this.sayReading(performance.now());
+      }, waitMs);
       return;
     }
     this.sayReading(nowMs);
@@ -57,7 +60,9 @@ export class Announcer {
     this.write();
   }
 
-  private currentReading(): string { return this.said.split(' · ')[0]; }
+  private currentReading(): string {
+    return this.said.split(' · ')[0];
+  }
 
   private write(): void {
     const text = this.event ? `${this.reading} · ${this.event}` : this.reading;
@@ -66,4 +71,3 @@ export class Announcer {
     this.region.textContent = text;
   }
 }
-

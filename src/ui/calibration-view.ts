@@ -36,7 +36,8 @@ export class CalibrationView {
       const ring = front ? bands - 1 - b : b; // 0 = pole, at the centre
       for (let s = 0; s < sectors; s++) {
         const path = document.createElementNS(SVG, 'path');
-        const a0 = (s / sectors) * 2 * Math.PI, a1 = ((s + 1) / sectors) * 2 * Math.PI;
+        const a0 = (s / sectors) * 2 * Math.PI,
+          a1 = ((s + 1) / sectors) * 2 * Math.PI;
         path.setAttribute('d', cellPath(ring * ringWidth, (ring + 1) * ringWidth, a0, a1));
         path.setAttribute('class', 'cell');
         (front ? this.el.front : this.el.back).appendChild(path);
@@ -67,8 +68,9 @@ export class CalibrationView {
         ? 'Turn the phone slowly through every orientation: tip it forwards and back, roll it onto each side, turn it face down.'
         : 'Keep turning: aim for the dark cells. Away from metal, magnets and electronics.';
     el.result.dataset.quality = s.calibration;
-    el.result.textContent = s.calibration === 'none'
-      ? 'Not calibrated yet.'
-      : `Calibration ${s.calibration}: ${s.calibrationSolver}-parameter fit, fit error ${s.calibrationFitErrorPercent?.toFixed(1) ?? '?'}%.`;
+    el.result.textContent =
+      s.calibration === 'none'
+        ? 'Not calibrated yet.'
+        : `Calibration ${s.calibration}: ${s.calibrationSolver}-parameter fit, fit error ${s.calibrationFitErrorPercent?.toFixed(1) ?? '?'}%.`;
   }
 }

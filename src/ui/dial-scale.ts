@@ -14,12 +14,19 @@ const STEPS: Record<AngleUnit, [number, number]> = {
   grad: [10, 50],
 };
 
-export interface Tick { deg: number; major: boolean }
-export interface ScaleLabel { deg: number; text: string }
+export interface Tick {
+  deg: number;
+  major: boolean;
+}
+export interface ScaleLabel {
+  deg: number;
+  text: string;
+}
 
 /** Every tick round the dial, as the dial angle in degrees (0 = the dial's north, clockwise). */
 export function scaleTicks(unit: AngleUnit): Tick[] {
-  const [minor, major] = STEPS[unit], turn = ANGLE_UNITS[unit].perTurn;
+  const [minor, major] = STEPS[unit],
+    turn = ANGLE_UNITS[unit].perTurn;
   const out: Tick[] = [];
   for (let v = 0; v < turn; v += minor) out.push({ deg: (v * 360) / turn, major: v % major === 0 });
   return out;
@@ -27,7 +34,8 @@ export function scaleTicks(unit: AngleUnit): Tick[] {
 
 /** The numbers round the dial (not at 0, where the N is), each at its dial angle. */
 export function scaleLabels(unit: AngleUnit): ScaleLabel[] {
-  const [, major] = STEPS[unit], turn = ANGLE_UNITS[unit].perTurn;
+  const [, major] = STEPS[unit],
+    turn = ANGLE_UNITS[unit].perTurn;
   const out: ScaleLabel[] = [];
   for (let v = major; v < turn; v += major) out.push({ deg: (v * 360) / turn, text: String(v) });
   return out;

@@ -16,5 +16,5 @@ export function saveFile(blob: Blob, name: string): void {
 /** The screen's rotation from its natural orientation, a multiple of 90°. */
 export function screenAngleDeg(): number {
   const a = screen.orientation?.angle ?? (window as { orientation?: number }).orientation ?? 0;
-  return ((Math.round(a / 90) * 90) % 360 + 360) % 360;
+  return (((Math.round(a / 90) * 90) % 360) + 360) % 360;
 }

@@ -13,9 +13,13 @@ export function headerStatus(s: DrawState | null, shown: boolean, failure: strin
   if (s.source === 'gnss') return 'GNSS course (vehicle mode)';
   if (!shown) return s.disturbed || s.noHeadingReason === 'disturbed-field' ? 'No heading · interference' : 'No heading';
   const acc = s.accuracyDeg === null ? 'Compass' : `Compass ±${Math.max(1, Math.round(s.accuracyDeg))}°`;
-  const how = s.disturbed ? 'interference'
-    : s.source === 'magnetometer' ? CALIBRATION_WORDS[s.calibration] ?? s.calibration
-      : s.fused ? 'phone’s own + gyroscope' : 'phone’s own';
+  const how = s.disturbed
+    ? 'interference'
+    : s.source === 'magnetometer'
+      ? (CALIBRATION_WORDS[s.calibration] ?? s.calibration)
+      : s.fused
+        ? 'phone’s own + gyroscope'
+        : 'phone’s own';
   return `${acc} · ${how}`;
 }
 

@@ -7,13 +7,28 @@
 import { cardinal16, wrap180, wrap360 } from '../core';
 import type { DrawState } from '../protocol/messages';
 import { noHeadingWords } from './words';
-import { ANGLE_UNITS, type AngleUnit, NORTH_NAME, NORTH_TAG, type NorthReference, backBearingDeg, formatAngle, formatSignedDeg as signed, formatTurn, inNorth, toUnit } from '../nav/units';
+import {
+  ANGLE_UNITS,
+  type AngleUnit,
+  NORTH_NAME,
+  NORTH_TAG,
+  type NorthReference,
+  backBearingDeg,
+  formatAngle,
+  formatSignedDeg as signed,
+  formatTurn,
+  inNorth,
+  toUnit,
+} from '../nav/units';
 import { Announcer, NO_HEADING } from './announcer';
 import { scaleLabels, scaleTicks } from './dial-scale';
 
 const SVG = 'http://www.w3.org/2000/svg';
 /** Radii in the rose's viewBox: the ticks' band, the numbers' ring (inside the ticks, outside the letters). */
-const TICK_OUTER = 92, TICK_MAJOR = 80, TICK_MINOR = 86, LABEL_R = 67;
+const TICK_OUTER = 92,
+  TICK_MAJOR = 80,
+  TICK_MINOR = 86,
+  LABEL_R = 67;
 
 /** Whether a heading can be given in this north here: true and grid north need the declination (a position), grid also UTM. */
 const northKnown = (north: NorthReference, declinationDeg: number | null, convergenceDeg: number | null) =>
@@ -58,13 +73,24 @@ export interface ReadingView {
 }
 
 /** Marks on the dial: true bearings, or null for none. */
-export interface DialMarks { destinationDeg: number | null; sunDeg: number | null; moonDeg: number | null }
+export interface DialMarks {
+  destinationDeg: number | null;
+  sunDeg: number | null;
+  moonDeg: number | null;
+}
 
 /** A kept bearing, in the north it was taken in. */
-export interface LockedBearing { deg: number; north: 'true' | 'magnetic' }
+export interface LockedBearing {
+  deg: number;
+  north: 'true' | 'magnetic';
+}
 
 /** Text that turns with the dial but is kept upright: its rotation about its own position on the dial. */
-interface Upright { turn: SVGTransform; x: number; y: number }
+interface Upright {
+  turn: SVGTransform;
+  x: number;
+  y: number;
+}
 
 /** An element's one rotation, to be turned in place on every frame (no string, no allocation). */
 function rotation(el: SVGGraphicsElement, x = 0, y = 0): SVGTransform {
@@ -90,7 +116,10 @@ export class RoseView {
   private builtUnit: AngleUnit | null = null;
   readonly announcer: Announcer;
 
-  constructor(private readonly el: RoseElements, private readonly reducedMotion: boolean) {
+  constructor(
+    private readonly el: RoseElements,
+    private readonly reducedMotion: boolean,
+  ) {
     this.announcer = new Announcer(el.spoken);
     this.buildScale();
   }
@@ -106,7 +135,9 @@ export class RoseView {
   }
 
   /** The last state from the worker. */
-  state(): DrawState | null { return this.last; }
+  state(): DrawState | null {
+    return this.last;
+  }
 
   /** Locks the bearing shown now, or releases the lock. Returns whether a bearing is locked. */
   toggleLock(): boolean {
@@ -121,13 +152,22 @@ export class RoseView {
     this.render();
   }
 
-  lockedBearing(): LockedBearing | null { return this.locked; }
+  lockedBearing(): LockedBearing | null {
+    return this.locked;
+  }
 
   /** How numbers are shown; told on every state, drawn only when it changed. */
   setView(v: ReadingView): void {
     const o = this.view;
-    if (o.unit === v.unit && o.north === v.north && o.convergenceDeg === v.convergenceDeg && o.correctionDeg === v.correctionDeg
-      && o.correctionNote === v.correctionNote && o.positionPending === v.positionPending) return;
+    if (
+      o.unit === v.unit &&
+      o.north === v.north &&
+      o.convergenceDeg === v.convergenceDeg &&
+      o.correctionDeg === v.correctionDeg &&
+      o.correctionNote === v.correctionNote &&
+      o.positionPending === v.positionPending
+    )
+      return;
     this.view = v;
     this.buildScale();
     this.render();
@@ -160,7 +200,9 @@ export class RoseView {
   }
 
   /** The unit numbers are shown in. */
-  unit(): AngleUnit { return this.view.unit; }
+  unit(): AngleUnit {
+    return this.view.unit;
+  }
 
   /** New state from the worker. */
   update(s: DrawState): void {
@@ -188,8 +230,10 @@ export class RoseView {
     const ticks = scaleTicks(unit).map((t) => {
       const line = document.createElementNS(SVG, 'line');
       line.setAttribute('class', t.major ? 'tick major' : 'tick');
-      line.setAttribute('x1', '0'); line.setAttribute('x2', '0');
-      line.setAttribute('y1', String(-TICK_OUTER)); line.setAttribute('y2', String(t.major ? -TICK_MAJOR : -TICK_MINOR));
+      line.setAttribute('x1', '0');
+      line.setAttribute('x2', '0');
+      line.setAttribute('y1', String(-TICK_OUTER));
+      line.setAttribute('y2', String(t.major ? -TICK_MAJOR : -TICK_MINOR));
       line.setAttribute('transform', `rotate(${t.deg.toFixed(3)})`);
       return line;
     });
@@ -207,7 +251,8 @@ export class RoseView {
     this.el.labels.replaceChildren(...labels);
     const cards = [...this.el.dial.querySelectorAll<SVGTextElement>('text.card')];
     this.upright = [...cards, ...labels].map((t) => {
-      const x = Number(t.getAttribute('x') ?? 0), y = Number(t.getAttribute('y') ?? 0);
+      const x = Number(t.getAttribute('x') ?? 0),
+        y = Number(t.getAttribute('y') ?? 0);
       return { turn: rotation(t, x, y), x, y };
     });
     if (this.drawnDeg !== null) this.turnDial(this.drawnDeg);
@@ -245,44 +290,69 @@ export class RoseView {
     // With no heading just now, the north the dial was last in; with none at all, the chosen north
     // is still named when it is known here, so a missing heading (the accelerometer, say) is never
     // put down to a missing position.
-    const northRef = inView?.north ?? this.dialNorth ?? (northKnown(this.view.north, s.declinationDeg, this.view.convergenceDeg) ? this.view.north : 'magnetic');
-    const north = NORTH_NAME[northRef].replace(/^./, (c) => c.toUpperCase())
-      + (northRef === 'grid' && this.view.convergenceDeg !== null ? ` (convergence ${signed(this.view.convergenceDeg)})` : '');
+    const northRef =
+      inView?.north ?? this.dialNorth ?? (northKnown(this.view.north, s.declinationDeg, this.view.convergenceDeg) ? this.view.north : 'magnetic');
+    const north =
+      NORTH_NAME[northRef].replace(/^./, (c) => c.toUpperCase()) +
+      (northRef === 'grid' && this.view.convergenceDeg !== null ? ` (convergence ${signed(this.view.convergenceDeg)})` : '');
     const pending = this.view.positionPending && s.declinationDeg === null;
-    const decl = s.declinationDeg === null
-      ? (pending ? 'declination: waiting for the location' : 'declination unknown: no position')
-      : `declination ${signed(s.declinationDeg)}${s.declinationSource === 'manual' ? ' (set by hand)' : ''}`;
+    const decl =
+      s.declinationDeg === null
+        ? pending
+          ? 'declination: waiting for the location'
+          : 'declination unknown: no position'
+        : `declination ${signed(s.declinationDeg)}${s.declinationSource === 'manual' ? ' (set by hand)' : ''}`;
     const parts = [north, decl];
     // The ± is in the header; said here only when the phone gives none.
     if (shown !== null && s.accuracyDeg === null) parts.push('accuracy not given by the phone');
     if (s.source === 'magnetometer') parts.push(`calibration ${s.calibration}`);
-    else if (shown !== null && s.source !== 'gnss') parts.push(s.fused ? 'the phone\'s compass, checked against the gyroscope' : 'the phone\'s compass as it comes (no gyroscope)');
+    else if (shown !== null && s.source !== 'gnss')
+      parts.push(s.fused ? "the phone's compass, checked against the gyroscope" : "the phone's compass as it comes (no gyroscope)");
     if (s.declinationSource === 'wmm' && s.modelValidUntil) parts.push(`${s.modelName} until ${s.modelValidUntil.slice(0, 10)}`);
     if (this.view.correctionNote) parts.push(this.view.correctionNote);
     // The chosen north cannot be shown here (not: there is no heading just now).
-    const known = this.view.north === 'magnetic' ? s.declinationDeg !== null || s.headingDeg === null
-      : s.declinationDeg !== null && (this.view.north === 'true' || this.view.convergenceDeg !== null);
-    if (!known && !pending) parts.push(this.view.north === 'grid' && s.declinationDeg !== null ? 'grid north needs a position inside UTM (80°S–84°N)' : `${NORTH_NAME[this.view.north]} needs a position`);
+    const known =
+      this.view.north === 'magnetic'
+        ? s.declinationDeg !== null || s.headingDeg === null
+        : s.declinationDeg !== null && (this.view.north === 'true' || this.view.convergenceDeg !== null);
+    if (!known && !pending)
+      parts.push(
+        this.view.north === 'grid' && s.declinationDeg !== null
+          ? 'grid north needs a position inside UTM (80°S–84°N)'
+          : `${NORTH_NAME[this.view.north]} needs a position`,
+      );
     const details = parts.join(' · ');
     if (details !== this.detailsText) {
       // One unbreakable span per fact, so a narrow screen wraps between them, never inside a date.
       this.detailsText = details;
-      el.details.replaceChildren(...parts.flatMap((p, i) => {
-        const span = document.createElement('span');
-        span.className = 'fact';
-        span.textContent = p;
-        return i === 0 ? [span] : [' · ', span];
-      }));
+      el.details.replaceChildren(
+        ...parts.flatMap((p, i) => {
+          const span = document.createElement('span');
+          span.className = 'fact';
+          span.textContent = p;
+          return i === 0 ? [span] : [' · ', span];
+        }),
+      );
     }
 
     const warn: string[] = [];
     let warnKey = '';
     const why = noHeadingWords(s.noHeadingReason);
-    if (why) { warnKey = `no-heading-${s.noHeadingReason}`; warn.push(why); }
-    if (s.noHeadingReason === 'disturbed-field') { warnKey = 'no-heading-disturbed'; warn.push(`No heading: ${interferenceWhy(s)} Move away from metal, magnets and electronics; if it stays, calibrate.`); }
-    else if (shown !== null && s.disturbed) { warnKey = 'disturbed'; warn.push(`Magnetic interference: ${interferenceWhy(s)} Move away from metal, magnets and electronics.`); }
+    if (why) {
+      warnKey = `no-heading-${s.noHeadingReason}`;
+      warn.push(why);
+    }
+    if (s.noHeadingReason === 'disturbed-field') {
+      warnKey = 'no-heading-disturbed';
+      warn.push(`No heading: ${interferenceWhy(s)} Move away from metal, magnets and electronics; if it stays, calibrate.`);
+    } else if (shown !== null && s.disturbed) {
+      warnKey = 'disturbed';
+      warn.push(`Magnetic interference: ${interferenceWhy(s)} Move away from metal, magnets and electronics.`);
+    }
     if (shown !== null && s.accuracyDeg !== null && s.accuracyDeg > 15 && !s.disturbed) {
-      warn.push(`Low accuracy (±${Math.round(s.accuracyDeg)}°): ${s.source === 'magnetometer' && s.calibration !== 'good' ? 'calibrate (Calibrate, below), ' : 'wave the phone in a figure eight, '}away from metal and electronics.`);
+      warn.push(
+        `Low accuracy (±${Math.round(s.accuracyDeg)}°): ${s.source === 'magnetometer' && s.calibration !== 'good' ? 'calibrate (Calibrate, below), ' : 'wave the phone in a figure eight, '}away from metal and electronics.`,
+      );
     }
     if (s.modelOutOfRange && s.declinationSource === 'wmm') warn.push(`The magnetic model ${s.modelName ?? ''} does not cover today: update the app.`);
     const warnings = warn.join(' ');
@@ -291,7 +361,10 @@ export class RoseView {
     this.renderBearing(s, shown);
     this.renderMarks();
     const spokenNorth = NORTH_NAME[northRef];
-    const reading = inView === null ? NO_HEADING : `${Math.round(toUnit(inView.deg, this.view.unit)) % ANGLE_UNITS[this.view.unit].perTurn} ${SPOKEN_UNIT[this.view.unit]}, ${cardinal}, ${spokenNorth}`;
+    const reading =
+      inView === null
+        ? NO_HEADING
+        : `${Math.round(toUnit(inView.deg, this.view.unit)) % ANGLE_UNITS[this.view.unit].perTurn} ${SPOKEN_UNIT[this.view.unit]}, ${cardinal}, ${spokenNorth}`;
     this.announcer.setReading(reading, inView !== null, performance.now());
     this.announcer.setLine('warning', warnKey, warnings);
   }
@@ -302,9 +375,12 @@ export class RoseView {
     this.el.level.setAttribute('visibility', flat ? 'visible' : 'hidden');
     if (!flat || !s) return;
     // Screen x/y from device x/y by the screen angle; the bubble goes up-slope, 12 units at 10° of tilt.
-    const a = (s.screenAngleDeg * Math.PI) / 180, scale = 12 / Math.sin((10 * Math.PI) / 180);
-    const x = s.upDeviceX * Math.cos(a) + s.upDeviceY * Math.sin(a), y = -s.upDeviceX * Math.sin(a) + s.upDeviceY * Math.cos(a);
-    const r = Math.min(14, Math.hypot(x, y) * scale), ang = Math.atan2(y, x);
+    const a = (s.screenAngleDeg * Math.PI) / 180,
+      scale = 12 / Math.sin((10 * Math.PI) / 180);
+    const x = s.upDeviceX * Math.cos(a) + s.upDeviceY * Math.sin(a),
+      y = -s.upDeviceX * Math.sin(a) + s.upDeviceY * Math.cos(a);
+    const r = Math.min(14, Math.hypot(x, y) * scale),
+      ang = Math.atan2(y, x);
     this.el.bubble.setAttribute('cx', (r * Math.cos(ang)).toFixed(1));
     this.el.bubble.setAttribute('cy', (-r * Math.sin(ang)).toFixed(1));
     this.el.level.classList.toggle('level-ok', s.tiltDeg < 1);
@@ -336,7 +412,12 @@ export class RoseView {
     el.bearing.hidden = lock === null;
     const at = lock ? this.onDial(lock) : null;
     el.bearingMark.setAttribute('visibility', at === null ? 'hidden' : 'visible');
-    if (!lock) { delete el.bearing.dataset.bearing; delete el.bearing.dataset.offBy; this.announcer.setLine('turn', '', ''); return; }
+    if (!lock) {
+      delete el.bearing.dataset.bearing;
+      delete el.bearing.dataset.offBy;
+      this.announcer.setLine('turn', '', '');
+      return;
+    }
     if (at !== null) el.bearingMark.setAttribute('transform', `rotate(${at.toFixed(2)})`);
     el.bearing.dataset.bearing = fmt(lock.deg);
     // A lock taken in one north, read in the other: convert through the declination.
@@ -382,20 +463,26 @@ export class RoseView {
 }
 
 /** Why the field is distrusted, in words a user can act on. */
-export function interferenceWhy(s: Pick<DrawState, 'disturbedReason' | 'fieldUt' | 'localFieldUt' | 'dipDeg' | 'localDipDeg' | 'expectedFieldUt' | 'source'>): string {
+export function interferenceWhy(
+  s: Pick<DrawState, 'disturbedReason' | 'fieldUt' | 'localFieldUt' | 'dipDeg' | 'localDipDeg' | 'expectedFieldUt' | 'source'>,
+): string {
   const ref = Number.isFinite(s.localFieldUt) ? s.localFieldUt : s.expectedFieldUt;
   switch (s.disturbedReason) {
     case 'field-strength':
-      if (ref === null || !(ref > 0)) return 'the field is not as strong as the Earth\'s.';
-      return `the field is ${Math.round(Math.abs(s.fieldUt / ref - 1) * 100)}% ${s.fieldUt > ref ? 'stronger' : 'weaker'} than ${Number.isFinite(s.localFieldUt) ? 'it has been here' : 'the Earth\'s here'}.`;
+      if (ref === null || !(ref > 0)) return "the field is not as strong as the Earth's.";
+      return `the field is ${Math.round(Math.abs(s.fieldUt / ref - 1) * 100)}% ${s.fieldUt > ref ? 'stronger' : 'weaker'} than ${Number.isFinite(s.localFieldUt) ? 'it has been here' : "the Earth's here"}.`;
     case 'dip':
       return Number.isFinite(s.localDipDeg)
         ? `the field dips ${Math.round(Math.abs(s.dipDeg - s.localDipDeg))}° ${s.dipDeg > s.localDipDeg ? 'more' : 'less'} than it has been here.`
-        : 'the field dips at an angle the Earth\'s does not have here.';
-    case 'sudden-change': return 'the field just jumped, as when a magnet or a car goes by.';
+        : "the field dips at an angle the Earth's does not have here.";
+    case 'sudden-change':
+      return 'the field just jumped, as when a magnet or a car goes by.';
     case 'heading-innovation':
       // On the default paths the field is not seen, only the phone's own compass.
-      return s.source === 'magnetometer' ? 'the field turned while the gyroscope says the phone did not.' : 'the phone\'s compass turned while the gyroscope says the phone did not; the gyroscope carries the heading.';
-    default: return 'the field is not the Earth\'s.';
+      return s.source === 'magnetometer'
+        ? 'the field turned while the gyroscope says the phone did not.'
+        : "the phone's compass turned while the gyroscope says the phone did not; the gyroscope carries the heading.";
+    default:
+      return "the field is not the Earth's.";
   }
 }

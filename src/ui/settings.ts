@@ -20,28 +20,48 @@ export interface SettingsHandlers {
 
 export function wireSettings(h: SettingsHandlers): void {
   const dialog = byId<HTMLDialogElement>('settings');
-  const lat = byId<HTMLInputElement>('lat'), lon = byId<HTMLInputElement>('lon'), decl = byId<HTMLInputElement>('declination');
-  const latError = byId<HTMLElement>('lat-error'), lonError = byId<HTMLElement>('lon-error'), declError = byId<HTMLElement>('declination-error');
+  const lat = byId<HTMLInputElement>('lat'),
+    lon = byId<HTMLInputElement>('lon'),
+    decl = byId<HTMLInputElement>('declination');
+  const latError = byId<HTMLElement>('lat-error'),
+    lonError = byId<HTMLElement>('lon-error'),
+    declError = byId<HTMLElement>('declination-error');
   const useLocation = byId<HTMLButtonElement>('use-location');
   const describe = () => {
     const d = h.describePosition();
     byId<HTMLElement>('position-now').textContent = d.text;
     useLocation.hidden = !d.manual;
   };
-  const clear = () => { setFieldError(lat, latError, null); setFieldError(lon, lonError, null); setFieldError(decl, declError, null); };
+  const clear = () => {
+    setFieldError(lat, latError, null);
+    setFieldError(lon, lonError, null);
+    setFieldError(decl, declError, null);
+  };
   byId<HTMLButtonElement>('open-settings').addEventListener('click', () => {
     clear();
     describe();
     dialog.showModal();
   });
-  for (const [f, e] of [[lat, latError], [lon, lonError], [decl, declError]] as const) f.addEventListener('input', () => setFieldError(f, e, null));
+  for (const [f, e] of [
+    [lat, latError],
+    [lon, lonError],
+    [decl, declError],
+  ] as const)
+    f.addEventListener('input', () => setFieldError(f, e, null));
   byId<HTMLFormElement>('position-form').addEventListener('submit', (ev) => {
     ev.preventDefault();
-    const la = parseDegrees(lat.value, -90, 90), lo = parseDegrees(lon.value, -180, 180);
+    const la = parseDegrees(lat.value, -90, 90),
+      lo = parseDegrees(lon.value, -180, 180);
     setFieldError(lat, latError, la === null ? 'Enter the latitude as a number from −90 to 90 (for example 60.17, or −33.92 for the south).' : null);
     setFieldError(lon, lonError, lo === null ? 'Enter the longitude as a number from −180 to 180 (for example 24.94, or −70.6 for the west).' : null);
-    if (la === null) { lat.focus(); return; }
-    if (lo === null) { lon.focus(); return; }
+    if (la === null) {
+      lat.focus();
+      return;
+    }
+    if (lo === null) {
+      lon.focus();
+      return;
+    }
     h.setPosition(la, lo);
     dialog.close();
   });

@@ -17,12 +17,15 @@ export const NO_HEADING_WORDS: Record<NoHeadingReason, string | null> = {
   'os-uncalibrated': 'The phone’s compass needs calibrating: wave it in a figure eight.',
   'frozen-magnetometer': 'No heading: the magnetometer repeats one reading exactly, so it has stopped measuring. Restart the browser, or the phone.',
   'disturbed-field': null,
-  'saturated-magnetometer': 'No heading: the magnetometer reads a field far stronger than the Earth’s and is saturated, as next to a magnet or a speaker. Move the phone away from it.',
+  'saturated-magnetometer':
+    'No heading: the magnetometer reads a field far stronger than the Earth’s and is saturated, as next to a magnet or a speaker. Move the phone away from it.',
   'magnetometer-not-a-number': 'No heading: the magnetometer sends readings that are not numbers. Restart the browser, or the phone.',
   'time-backwards': 'No heading: the sensors’ clock runs backwards, so their readings cannot be put in order. Reload the page; if it stays, restart the phone.',
-  'likely-unit-error': 'No heading: the magnetometer reads about a thousand times too much or a hundred times too little, as if in nT or gauss instead of µT. The browser or the sensor’s driver reports the wrong unit.',
+  'likely-unit-error':
+    'No heading: the magnetometer reads about a thousand times too much or a hundred times too little, as if in nT or gauss instead of µT. The browser or the sensor’s driver reports the wrong unit.',
   'zero-magnetometer': 'No heading: the magnetometer reads exactly zero, so it is not measuring. Restart the browser, or the phone.',
-  'accelerometer-unit-error': 'No heading: the accelerometer reads about a tenth of gravity, as if in g instead of m/s², so it cannot tell which way is down. The browser or the sensor’s driver reports the wrong unit.',
+  'accelerometer-unit-error':
+    'No heading: the accelerometer reads about a tenth of gravity, as if in g instead of m/s², so it cannot tell which way is down. The browser or the sensor’s driver reports the wrong unit.',
 };
 
 /** The sentence for a reason, or null; a reason with no words (one from a newer engine) is still said, plainly. */

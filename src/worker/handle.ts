@@ -14,7 +14,13 @@ export interface WorkerState {
 
 export function createWorkerState(model: MagneticModel): WorkerState {
   const engine = new CompassEngine({}, model);
-  return { engine, announcedVersion: engine.state.calibrationVersion, calibrationEpoch: 0, guided: false, bins: new Uint8Array(engine.calibrator?.buffer.bins ?? 0) };
+  return {
+    engine,
+    announcedVersion: engine.state.calibrationVersion,
+    calibrationEpoch: 0,
+    guided: false,
+    bins: new Uint8Array(engine.calibrator?.buffer.bins ?? 0),
+  };
 }
 
 /** Events to send after a message: a calibration the background found, for the page to store. */
@@ -85,15 +91,32 @@ export function handle(ws: WorkerState, msg: ToWorker): FromWorker | null {
       for (let i = 0; i < n; i++) {
         const o = i * READING_STRIDE;
         switch (r[o]) {
-          case ReadingKind.Magnetometer: e.magnetometer(r[o + 1], r[o + 2], r[o + 3], r[o + 4]); break;
-          case ReadingKind.Accelerometer: e.accelerometer(r[o + 1], r[o + 2], r[o + 3], r[o + 4]); break;
-          case ReadingKind.Gyroscope: e.gyroscope(r[o + 1], r[o + 2], r[o + 3], r[o + 4]); break;
-          case ReadingKind.Screen: e.screen(r[o + 1], r[o + 2]); break;
-          case ReadingKind.AbsoluteOrientation: e.orientationQuaternion(r[o + 1], r[o + 2], r[o + 3], r[o + 4], r[o + 5], 'absolute-orientation'); break;
-          case ReadingKind.DeviceOrientationAbsolute: e.orientationAngles(r[o + 1], r[o + 2], r[o + 3], r[o + 4]); break;
-          case ReadingKind.WebkitCompass: e.compassHeading(r[o + 1], r[o + 2], r[o + 3], r[o + 4], r[o + 5]); break;
-          case ReadingKind.Course: e.course(r[o + 1], r[o + 2], r[o + 3]); break;
-          default: break;
+          case ReadingKind.Magnetometer:
+            e.magnetometer(r[o + 1], r[o + 2], r[o + 3], r[o + 4]);
+            break;
+          case ReadingKind.Accelerometer:
+            e.accelerometer(r[o + 1], r[o + 2], r[o + 3], r[o + 4]);
+            break;
+          case ReadingKind.Gyroscope:
+            e.gyroscope(r[o + 1], r[o + 2], r[o + 3], r[o + 4]);
+            break;
+          case ReadingKind.Screen:
+            e.screen(r[o + 1], r[o + 2]);
+            break;
+          case ReadingKind.AbsoluteOrientation:
+            e.orientationQuaternion(r[o + 1], r[o + 2], r[o + 3], r[o + 4], r[o + 5], 'absolute-orientation');
+            break;
+          case ReadingKind.DeviceOrientationAbsolute:
+            e.orientationAngles(r[o + 1], r[o + 2], r[o + 3], r[o + 4]);
+            break;
+          case ReadingKind.WebkitCompass:
+            e.compassHeading(r[o + 1], r[o + 2], r[o + 3], r[o + 4], r[o + 5]);
+            break;
+          case ReadingKind.Course:
+            e.course(r[o + 1], r[o + 2], r[o + 3]);
+            break;
+          default:
+            break;
         }
       }
       return { type: 'state', state: drawState(ws) };

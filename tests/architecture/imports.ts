@@ -59,7 +59,11 @@ function packageOf(specifier: string): string {
   return specifier.startsWith('@') ? parts.slice(0, 2).join('/') : parts[0];
 }
 
-interface Named { type: string; name?: string; value?: string }
+interface Named {
+  type: string;
+  name?: string;
+  value?: string;
+}
 const nameOf = (n: Named): string => n.name ?? n.value ?? '*';
 
 /** The imports of one file (absolute path); `root` is the repository root the paths are relative to. */
@@ -72,7 +76,13 @@ export function importsOf(fileAbs: string, root: string): Import[] {
     const relativeSpec = specifier.startsWith('.');
     const targetAbs = relativeSpec ? resolveRelative(fileAbs, specifier) : null;
     out.push({
-      from, specifier, kind, typeOnly, names, valueNames: typeOnly ? [] : valueNames, exportedAs,
+      from,
+      specifier,
+      kind,
+      typeOnly,
+      names,
+      valueNames: typeOnly ? [] : valueNames,
+      exportedAs,
       target: targetAbs === null ? null : posix(relative(root, targetAbs)),
       packageName: relativeSpec ? null : packageOf(specifier),
     });
@@ -89,7 +99,14 @@ export function importsOf(fileAbs: string, root: string): Import[] {
       if (!n.source) return;
       const specs: any[] = n.specifiers ?? [];
       const typeOnly = n.exportKind === 'type' || (specs.length > 0 && specs.every((s) => s.exportKind === 'type'));
-      add(n.source.value, 'static', typeOnly, specs.map((s) => nameOf(s.local)), specs.filter((s) => s.exportKind !== 'type').map((s) => nameOf(s.local)), specs.map((s) => nameOf(s.exported)));
+      add(
+        n.source.value,
+        'static',
+        typeOnly,
+        specs.map((s) => nameOf(s.local)),
+        specs.filter((s) => s.exportKind !== 'type').map((s) => nameOf(s.local)),
+        specs.map((s) => nameOf(s.exported)),
+      );
     },
     ExportAllDeclaration(n: any) {
       add(n.source.value, 'static', n.exportKind === 'type', ['*'], ['*'], [n.exported ? nameOf(n.exported) : '*']);
@@ -99,7 +116,7 @@ export function importsOf(fileAbs: string, root: string): Import[] {
       if (n.source.type === 'Literal' && typeof n.source.value === 'string') add(n.source.value, 'dynamic', false, ['*'], ['*']);
     },
     TSImportType(n: any) {
-      const lit = n.argument?.type === 'TSLiteralType' ? n.argument.literal : n.argument ?? n.source;
+      const lit = n.argument?.type === 'TSLiteralType' ? n.argument.literal : (n.argument ?? n.source);
       if (lit && typeof lit.value === 'string') add(lit.value, 'static', true, ['*'], []);
     },
     NewExpression(n: any) {

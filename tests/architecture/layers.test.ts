@@ -12,7 +12,25 @@ import { type Import, importsOf, sourceFiles } from './imports';
 const ROOT = fileURLToPath(new URL('../../', import.meta.url));
 
 /** Roughly lowest first (MAY_IMPORT is the order). `wmm` (NOAA's coefficients) and `tests` are only ever imported here, never checked as importers. */
-const LAYERS = ['core', 'protocol', 'nav', 'sim', 'eval', 'node', 'cli', 'worker', 'sensors', 'ui', 'page', 'main', 'bench', 'scripts', 'bin', 'wmm', 'tests'] as const;
+const LAYERS = [
+  'core',
+  'protocol',
+  'nav',
+  'sim',
+  'eval',
+  'node',
+  'cli',
+  'worker',
+  'sensors',
+  'ui',
+  'page',
+  'main',
+  'bench',
+  'scripts',
+  'bin',
+  'wmm',
+  'tests',
+] as const;
 type Layer = (typeof LAYERS)[number];
 
 /** The folders of src/ that are layers (src/main.ts and src/vite-env.d.ts are `main`). */
@@ -62,7 +80,16 @@ const MAY_LOAD_BY_URL: Partial<Record<Layer, readonly Layer[]>> = { main: ['work
  * The browser's main thread runs no engine: of the core's code it takes only these small pure
  * helpers (types it may take freely). The engine runs in the worker, reached through the protocol.
  */
-const PAGE_FACE = new Set(['wrap180', 'wrap360', 'cardinal16', 'calibrationFromJson', 'calibrationToJson', 'CalibrationFileError', 'MAX_CALIBRATION_FILE_BYTES', 'deviceOrientationQuaternion']);
+const PAGE_FACE = new Set([
+  'wrap180',
+  'wrap360',
+  'cardinal16',
+  'calibrationFromJson',
+  'calibrationToJson',
+  'CalibrationFileError',
+  'MAX_CALIBRATION_FILE_BYTES',
+  'deviceOrientationQuaternion',
+]);
 const MAIN_THREAD: readonly Layer[] = ['protocol', 'nav', 'sensors', 'ui', 'page', 'main'];
 
 /** The packages each layer may import ('node:*' is every Node built-in). */
@@ -104,15 +131,19 @@ function violations(i: Import): string[] {
   if (to === null) return [`${describeImport(i)} reaches ${i.target}, which is in no layer`];
   const out: string[] = [];
   if (i.kind === 'url') {
-    if (to !== from && !(MAY_LOAD_BY_URL[from] ?? []).includes(to) && !MAY_IMPORT[from].includes(to)) out.push(`${describeImport(i)} (${from} → ${to}): ${from} may load by URL ${list(MAY_LOAD_BY_URL[from] ?? [])}, not ${to}`);
+    if (to !== from && !(MAY_LOAD_BY_URL[from] ?? []).includes(to) && !MAY_IMPORT[from].includes(to))
+      out.push(`${describeImport(i)} (${from} → ${to}): ${from} may load by URL ${list(MAY_LOAD_BY_URL[from] ?? [])}, not ${to}`);
   } else if (to !== from && !MAY_IMPORT[from].includes(to)) {
     out.push(`${describeImport(i)} (${from} → ${to}): ${from} may import ${list(MAY_IMPORT[from])}, not ${to}`);
   }
-  if (to !== from && (TYPES_ONLY[from] ?? []).includes(to) && !i.typeOnly) out.push(`${describeImport(i)} (${from} → ${to}): ${from} may take only types from ${to} (import type)`);
-  if (to === 'core' && from !== 'core' && i.target !== CORE_DOOR) out.push(`${describeImport(i)} reaches past the core's door into ${i.target}: import it from src/core/index.ts`);
+  if (to !== from && (TYPES_ONLY[from] ?? []).includes(to) && !i.typeOnly)
+    out.push(`${describeImport(i)} (${from} → ${to}): ${from} may take only types from ${to} (import type)`);
+  if (to === 'core' && from !== 'core' && i.target !== CORE_DOOR)
+    out.push(`${describeImport(i)} reaches past the core's door into ${i.target}: import it from src/core/index.ts`);
   if (to === 'core' && MAIN_THREAD.includes(from) && !i.typeOnly && i.kind !== 'url') {
     const code = i.valueNames.filter((n) => !PAGE_FACE.has(n));
-    if (code.length > 0) out.push(`${describeImport(i)} takes ${code.join(', ')} from the core onto the main thread, outside its face (${[...PAGE_FACE].join(', ')})`);
+    if (code.length > 0)
+      out.push(`${describeImport(i)} takes ${code.join(', ')} from the core onto the main thread, outside its face (${[...PAGE_FACE].join(', ')})`);
   }
   return out;
 }
@@ -130,7 +161,9 @@ describe('layers (docs/layers.md)', () => {
 
   it('every file is in a layer', () => {
     const placed = files.map((f) => relative(ROOT, f).split(sep).join('/'));
-    expect(placed.filter((p) => layerOf(p) === null).map((p) => `${p} is in no layer: place its folder in docs/layers.md and tests/architecture/layers.test.ts`)).toEqual([]);
+    expect(
+      placed.filter((p) => layerOf(p) === null).map((p) => `${p} is in no layer: place its folder in docs/layers.md and tests/architecture/layers.test.ts`),
+    ).toEqual([]);
   });
 
   it('the rules themselves point only downwards: no two layers may import each other, round any loop', () => {
@@ -138,7 +171,10 @@ describe('layers (docs/layers.md)', () => {
     const path: Layer[] = [];
     const loops: string[] = [];
     const visit = (l: Layer) => {
-      if (path.includes(l)) { loops.push([...path.slice(path.indexOf(l)), l].join(' → ')); return; }
+      if (path.includes(l)) {
+        loops.push([...path.slice(path.indexOf(l)), l].join(' → '));
+        return;
+      }
       if (seen.has(l)) return;
       seen.add(l);
       path.push(l);
@@ -149,7 +185,7 @@ describe('layers (docs/layers.md)', () => {
     expect(loops).toEqual([]);
   });
 
-  it('every import points down the layers, uses only its layer\'s packages, and enters the core by its door', () => {
+  it("every import points down the layers, uses only its layer's packages, and enters the core by its door", () => {
     expect(imports.flatMap(violations)).toEqual([]);
   });
 
@@ -164,7 +200,10 @@ describe('layers (docs/layers.md)', () => {
     const cycles: string[] = [];
     const visit = (f: string) => {
       const at = stack.indexOf(f);
-      if (at >= 0) { cycles.push([...stack.slice(at), f].join(' → ')); return; }
+      if (at >= 0) {
+        cycles.push([...stack.slice(at), f].join(' → '));
+        return;
+      }
       if (done.has(f)) return;
       stack.push(f);
       for (const t of next.get(f) ?? []) visit(t);
@@ -180,7 +219,9 @@ describe('layers (docs/layers.md)', () => {
     expect(door.filter((i) => i.exportedAs.includes('*')).map(describeImport)).toEqual([]);
     const exported = door.flatMap((i) => i.exportedAs);
     // Tests count as users: some import a part through the door, as the bench does.
-    const outside = [...imports, ...sourceFiles(`${ROOT}tests`).flatMap((f) => importsOf(f, ROOT))].filter((i) => i.target === CORE_DOOR && !i.from.startsWith('src/core/'));
+    const outside = [...imports, ...sourceFiles(`${ROOT}tests`).flatMap((f) => importsOf(f, ROOT))].filter(
+      (i) => i.target === CORE_DOOR && !i.from.startsWith('src/core/'),
+    );
     const used = new Set(outside.flatMap((i) => i.names));
     expect(exported.filter((n) => !used.has(n))).toEqual([]);
   });

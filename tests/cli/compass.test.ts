@@ -22,22 +22,43 @@ const CAL_RUN = 'tests/traces/tyrex/nexus5_magcal_d1.trace.json.gz';
 const REPLAY_KEYS = ['t', 'heading', 'magneticHeading', 'declination', 'axis', 'calibration', 'accuracyDeg', 'disturbed', 'source'];
 const CALIBRATION_KEYS = ['solver', 'offset', 'softIron', 'fieldStrength', 'fitErrorPercent', 'samplesUsed', 'coverage'];
 
-interface Run { code: number | null; stdout: string; stderr: string }
-type Line = { t: number; heading: number | null; magneticHeading: number | null; declination: number | null; axis: string; calibration: string; source: string } & Record<string, unknown>;
+interface Run {
+  code: number | null;
+  stdout: string;
+  stderr: string;
+}
+type Line = {
+  t: number;
+  heading: number | null;
+  magneticHeading: number | null;
+  declination: number | null;
+  axis: string;
+  calibration: string;
+  source: string;
+} & Record<string, unknown>;
 
 /** The command's output: one JSON object a line. */
-const jsonLines = (stdout: string): Line[] => stdout.trim().split('\n').map((l) => JSON.parse(l));
+const jsonLines = (stdout: string): Line[] =>
+  stdout
+    .trim()
+    .split('\n')
+    .map((l) => JSON.parse(l));
 const readJson = (path: string) => {
   const bytes = readFileSync(isAbsolute(path) ? path : join(ROOT, path));
   return JSON.parse((path.endsWith('.gz') ? gunzipSync(bytes) : bytes).toString('utf8'));
 };
-const write = (name: string, text: string | Buffer) => { const f = join(tmp, name); writeFileSync(f, text); return f; };
+const write = (name: string, text: string | Buffer) => {
+  const f = join(tmp, name);
+  writeFileSync(f, text);
+  return f;
+};
 
 /** The command as other tools call it: the package's `bin` (bin/compass.mjs), in a fresh process. */
 function compass(args: readonly string[]): Promise<Run> {
   return new Promise((resolve, reject) => {
     const p = spawn(process.execPath, ['bin/compass.mjs', ...args], { cwd: ROOT });
-    const out: Buffer[] = [], err: Buffer[] = [];
+    const out: Buffer[] = [],
+      err: Buffer[] = [];
     p.stdout.on('data', (b: Buffer) => out.push(b));
     p.stderr.on('data', (b: Buffer) => err.push(b));
     p.on('error', reject);
@@ -50,7 +71,12 @@ async function runAll<K extends string>(runs: Record<K, readonly string[]>, atOn
   const names = Object.keys(runs) as K[];
   const done = {} as Record<K, Run>;
   let next = 0;
-  const worker = async () => { while (next < names.length) { const k = names[next++]; done[k] = await compass(runs[k]); } };
+  const worker = async () => {
+    while (next < names.length) {
+      const k = names[next++];
+      done[k] = await compass(runs[k]);
+    }
+  };
   await Promise.all(Array.from({ length: atOnce }, worker));
   return done;
 }
@@ -66,7 +92,8 @@ function firstSeconds(path: string, name: string): string {
 /** The synthetic flat trace with GNSS fixes at driving speed (20 m/s on a course of 135°). */
 function driving(): string {
   const j = readJson(SYN);
-  const t0 = j.magnetometer[0][0], t1 = j.magnetometer[j.magnetometer.length - 1][0];
+  const t0 = j.magnetometer[0][0],
+    t1 = j.magnetometer[j.magnetometer.length - 1][0];
   j.geolocation = [];
   for (let t = t0; t <= t1; t += 1000) j.geolocation.push([t, j.location.lat, j.location.lon, 5, 20, 135]);
   return write('drive.trace.json', JSON.stringify(j));
@@ -88,25 +115,59 @@ beforeAll(async () => {
   calibrationText = calibrated.stdout;
   const cal = write('cal.json', calibrationText);
   const walk = firstSeconds('tests/traces/tyrex/Jakob_iPhone4S_Dist_AR.trace.json.gz', 'walk.trace.json');
-  const noLocation = (() => { const j = readJson(SYN); delete j.location; return write('noloc.trace.json', JSON.stringify(j)); })();
-  const badRow = (() => { const j = readJson(SYN); j.accelerometer[7] = [1, 2]; return write('row.trace.json', JSON.stringify(j)); })();
-  const handful = (() => { const j = readJson(CAL_RUN); j.magnetometer = j.magnetometer.slice(0, 20); return write('handful.trace.json', JSON.stringify(j)); })();
+  const noLocation = (() => {
+    const j = readJson(SYN);
+    delete j.location;
+    return write('noloc.trace.json', JSON.stringify(j));
+  })();
+  const badRow = (() => {
+    const j = readJson(SYN);
+    j.accelerometer[7] = [1, 2];
+    return write('row.trace.json', JSON.stringify(j));
+  })();
+  const handful = (() => {
+    const j = readJson(CAL_RUN);
+    j.magnetometer = j.magnetometer.slice(0, 20);
+    return write('handful.trace.json', JSON.stringify(j));
+  })();
   const drive = driving();
-  const report = reportDir = mkdtempSync(join(tmpdir(), 'compass-report-'));
+  const report = (reportDir = mkdtempSync(join(tmpdir(), 'compass-report-')));
   writeFileSync(join(report, 'index.json'), JSON.stringify({ traces: [{ file: 'flat.trace.json' }, { file: 'upright.trace.json', axis: 'camera' }] }));
   writeFileSync(join(report, 'flat.trace.json'), readFileSync(join(ROOT, SYN)));
   writeFileSync(join(report, 'upright.trace.json'), readFileSync(join(ROOT, UPRIGHT)));
   r = {
     calibrate: calibrated,
-    ...await runAll({
+    ...(await runAll({
       declination: ['declination', '--lat', '42.283', '--lon', '-71.35', '--alt-km', '1', '--date', '2028-07-04'],
       declinationOutOfRange: ['declination', '--lat', '45', '--lon', '5', '--date', '2030-01-01', '--extrapolate'],
-      points: ['declination', '--points', write('points.json', JSON.stringify([{ lat: 60, lon: 25, altKm: 0, date: '2026-01-01' }, { lat: -34, lon: 18, date: '2027-06-01' }, { lat: 45, lon: 5, date: '2030-01-01' }])), '--extrapolate'],
+      points: [
+        'declination',
+        '--points',
+        write(
+          'points.json',
+          JSON.stringify([
+            { lat: 60, lon: 25, altKm: 0, date: '2026-01-01' },
+            { lat: -34, lon: 18, date: '2027-06-01' },
+            { lat: 45, lon: 5, date: '2030-01-01' },
+          ]),
+        ),
+        '--extrapolate',
+      ],
       latOutside: ['declination', '--lat', '95', '--lon', '0'],
       latNotNumber: ['declination', '--lat', 'abc', '--lon', '0'],
       lonMissing: ['declination', '--lat', '10'],
       dateBad: ['declination', '--lat', '10', '--lon', '0', '--date', 'yesterday'],
-      pointsBad: ['declination', '--points', write('bad-points.json', JSON.stringify([{ lat: 10, lon: 10 }, { lat: 'x', lon: 0 }]))],
+      pointsBad: [
+        'declination',
+        '--points',
+        write(
+          'bad-points.json',
+          JSON.stringify([
+            { lat: 10, lon: 10 },
+            { lat: 'x', lon: 0 },
+          ]),
+        ),
+      ],
       flat: ['replay', SYN],
       gzipped: ['replay', write('a.trace.json.gz', gzipSync(readFileSync(join(ROOT, SYN))))],
       upright: ['replay', UPRIGHT],
@@ -125,13 +186,43 @@ beforeAll(async () => {
       badJson: ['replay', write('bad.trace.json', '{"format":')],
       badRow: ['replay', badRow],
       deep: ['replay', write('deep.trace.json', '['.repeat(200_000) + ']'.repeat(200_000))],
-      hugeRow: ['replay', write('huge-row.trace.json', JSON.stringify({ format: 'compass-trace', version: 1, meta: { recordedAt: '2026-01-01T00:00:00Z' }, magnetometer: [new Array(1_000_000).fill(1)], accelerometer: [] }))],
-      wrongTypes: ['replay', write('types.trace.json', JSON.stringify({ format: 'compass-trace', version: 1, meta: { recordedAt: 42 }, magnetometer: 'lots', accelerometer: {} }))],
+      hugeRow: [
+        'replay',
+        write(
+          'huge-row.trace.json',
+          JSON.stringify({
+            format: 'compass-trace',
+            version: 1,
+            meta: { recordedAt: '2026-01-01T00:00:00Z' },
+            magnetometer: [new Array(1_000_000).fill(1)],
+            accelerometer: [],
+          }),
+        ),
+      ],
+      wrongTypes: [
+        'replay',
+        write('types.trace.json', JSON.stringify({ format: 'compass-trace', version: 1, meta: { recordedAt: 42 }, magnetometer: 'lots', accelerometer: {} })),
+      ],
       calTooBig: ['replay', SYN, '--calibration', write('big-cal.json', ' '.repeat(100_000))],
       calSolver: ['replay', SYN, '--calibration', write('cal-solver.json', '{"solver": "5"}')],
       calList: ['replay', SYN, '--calibration', write('cal-list.json', '[1,2]')],
       calJson: ['replay', SYN, '--calibration', write('cal-json.json', '{')],
-      calAsymmetric: ['replay', SYN, '--calibration', write('cal-asym.json', JSON.stringify({ ...JSON.parse(calibrationText), softIron: [[1, 0.5, 0], [0, 1, 0], [0, 0, 1]] }))],
+      calAsymmetric: [
+        'replay',
+        SYN,
+        '--calibration',
+        write(
+          'cal-asym.json',
+          JSON.stringify({
+            ...JSON.parse(calibrationText),
+            softIron: [
+              [1, 0.5, 0],
+              [0, 1, 0],
+              [0, 0, 1],
+            ],
+          }),
+        ),
+      ],
       subcommandUnknown: ['fly'],
       optionUnknown: ['replay', SYN, '--bogus'],
       axisUnknown: ['replay', SYN, '--axis', 'sideways'],
@@ -141,7 +232,7 @@ beforeAll(async () => {
       reportTable: ['report', report],
       plot: ['plot', 'tests/traces/tyrex/nexus5_ar_nodist.trace.json.gz', '--out', join(tmp, 'walk.svg')],
       plotMissing: ['plot', join(tmp, 'nope.trace.json')],
-    }),
+    })),
   };
 }, 600_000);
 
@@ -342,7 +433,8 @@ describe('compass report and plot', () => {
     expect(r.plot.code).toBe(0);
     const svg = readFileSync(join(tmp, 'walk.svg'), 'utf8');
     expect(svg.startsWith('<svg')).toBe(true);
-    for (const t of ['Heading', 'truth', 'x-io Fusion (peer)', 'Field strength', 'Dip angle', 'Magnetometer samples, raw', 'Calibrated (10-parameter fit']) expect(svg).toContain(t);
+    for (const t of ['Heading', 'truth', 'x-io Fusion (peer)', 'Field strength', 'Dip angle', 'Magnetometer samples, raw', 'Calibrated (10-parameter fit'])
+      expect(svg).toContain(t);
     expect(r.plotMissing.code).toBe(2);
     expect(r.plotMissing.stderr).toMatch(/nope\.trace\.json/);
   });

@@ -34,7 +34,20 @@ function expectRefused(cases: Array<[string[], RegExp]>): void {
 describe('compass on hostile input', () => {
   it('file-system errors and bad calibrations: exit 2, one line', () => {
     const singular = join(tmp, 'singular.json');
-    writeFileSync(singular, JSON.stringify({ solver: '10', offset: [0, 0, 0], softIron: [[1, 1, 0], [1, 1, 0], [0, 0, 1]], fieldStrength: 49.8, fitErrorPercent: 1 }));
+    writeFileSync(
+      singular,
+      JSON.stringify({
+        solver: '10',
+        offset: [0, 0, 0],
+        softIron: [
+          [1, 1, 0],
+          [1, 1, 0],
+          [0, 0, 1],
+        ],
+        fieldStrength: 49.8,
+        fitErrorPercent: 1,
+      }),
+    );
     const nullIndex = join(tmp, 'null-index');
     spawnSync('mkdir', [nullIndex]);
     writeFileSync(join(nullIndex, 'index.json'), 'null');
@@ -50,7 +63,12 @@ describe('compass on hostile input', () => {
   it.skipIf(!existsSync('/dev/full'))('stdout on a full disk: exit 2 and one line saying so', () => {
     const full = openSync('/dev/full', 'w');
     try {
-      const r = spawnSync(process.execPath, ['bin/compass.mjs', 'declination', '--lat', '60', '--lon', '25', '--date', '2026-06-01'], { cwd: ROOT, encoding: 'utf8', stdio: ['ignore', full, 'pipe'], timeout: 60_000 });
+      const r = spawnSync(process.execPath, ['bin/compass.mjs', 'declination', '--lat', '60', '--lon', '25', '--date', '2026-06-01'], {
+        cwd: ROOT,
+        encoding: 'utf8',
+        stdio: ['ignore', full, 'pipe'],
+        timeout: 60_000,
+      });
       expect(r.status).toBe(2);
       expect(r.stderr).toBe('compass: stdout: cannot write (no space left on the device, ENOSPC)\n');
     } finally {
@@ -58,7 +76,7 @@ describe('compass on hostile input', () => {
     }
   });
 
-  it('declination: ISO dates of real days, plain decimals in range, no repeated option, the model\'s years unless --extrapolate', () => {
+  it("declination: ISO dates of real days, plain decimals in range, no repeated option, the model's years unless --extrapolate", () => {
     expectRefused([
       [['declination', '--lat', '60', '--lon', '25', '--date', 'June 5'], /--date must be an ISO 8601 date/],
       [['declination', '--lat', '60', '--lon', '25', '--date', '2026-02-30'], /--date must be an ISO 8601 date .*got "2026-02-30"/],
@@ -76,9 +94,23 @@ describe('compass on hostile input', () => {
 
   it('a trace in nT with an accelerometer in g: both named on stderr, and the replay still runs', () => {
     const f = join(tmp, 'units.trace.json');
-    const m: number[][] = [], a: number[][] = [];
-    for (let i = 0; i < 50; i++) { m.push([i * 20, -2400, 9200, -51500]); a.push([i * 20, 0.04, 0.11, 0.995]); }
-    writeFileSync(f, JSON.stringify({ format: 'compass-trace', version: 1, meta: { recordedAt: '2026-05-01T12:00:00Z' }, location: { lat: 60.2, lon: 24.9, altKm: 0 }, magnetometer: m, accelerometer: a }));
+    const m: number[][] = [],
+      a: number[][] = [];
+    for (let i = 0; i < 50; i++) {
+      m.push([i * 20, -2400, 9200, -51500]);
+      a.push([i * 20, 0.04, 0.11, 0.995]);
+    }
+    writeFileSync(
+      f,
+      JSON.stringify({
+        format: 'compass-trace',
+        version: 1,
+        meta: { recordedAt: '2026-05-01T12:00:00Z' },
+        location: { lat: 60.2, lon: 24.9, altKm: 0 },
+        magnetometer: m,
+        accelerometer: a,
+      }),
+    );
     const r = compass('replay', f);
     expect(r.code).toBe(0);
     expect(r.stdout.trim().split('\n')).toHaveLength(50);

@@ -17,16 +17,33 @@ function saturatedTrace(): string {
   mag.push([2700, 0, 0, 0]);
   const acc: number[][] = [];
   for (let t = 0; t <= 2700; t += 20) acc.push([t, 0.4, 1.1, 9.76]);
-  return JSON.stringify({ format: 'compass-trace', version: 1, meta: { recordedAt: '2026-06-01T12:00:00Z' }, location: { lat: 60.17, lon: 24.94, altKm: 0 }, magnetometer: mag, accelerometer: acc });
+  return JSON.stringify({
+    format: 'compass-trace',
+    version: 1,
+    meta: { recordedAt: '2026-06-01T12:00:00Z' },
+    location: { lat: 60.17, lon: 24.94, altKm: 0 },
+    magnetometer: mag,
+    accelerometer: acc,
+  });
 }
 
 describe('replay of refused rows', () => {
   it('each row is written at its own time; a second of refused rows gives no heading and no ±', () => {
     const file = join(mkdtempSync(join(tmpdir(), 'sat-')), 'sat.trace.json');
     writeFileSync(file, saturatedTrace());
-    const stdout = execFileSync(process.execPath, [join(__dirname, '../../bin/compass.mjs'), 'replay', file], { encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'] });
-    const lines = stdout.trim().split('\n').map((l) => JSON.parse(l) as { t: number; heading: number | null; magneticHeading: number | null; accuracyDeg: number | null });
-    expect(lines.map((l) => l.t)).toEqual([...Array.from({ length: 10 }, (_, i) => 100 + i * 100), ...Array.from({ length: 16 }, (_, i) => 1100 + i * 100), 2700]);
+    const stdout = execFileSync(process.execPath, [join(__dirname, '../../bin/compass.mjs'), 'replay', file], {
+      encoding: 'utf8',
+      stdio: ['ignore', 'pipe', 'pipe'],
+    });
+    const lines = stdout
+      .trim()
+      .split('\n')
+      .map((l) => JSON.parse(l) as { t: number; heading: number | null; magneticHeading: number | null; accuracyDeg: number | null });
+    expect(lines.map((l) => l.t)).toEqual([
+      ...Array.from({ length: 10 }, (_, i) => 100 + i * 100),
+      ...Array.from({ length: 16 }, (_, i) => 1100 + i * 100),
+      2700,
+    ]);
     expect(lines[9].heading).not.toBeNull();
     // A second after the first saturated row, and from then on, no heading and no ±.
     for (const l of lines.filter((x) => x.t >= 2100)) {

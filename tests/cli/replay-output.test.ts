@@ -44,7 +44,8 @@ function rng(seed: number): () => number {
 function mismatches(values: Iterable<number>, digits: number): Array<{ v: number; got: string; want: string }> {
   const bad: Array<{ v: number; got: string; want: string }> = [];
   for (const v of values) {
-    const got = written(v, digits), want = expected(v, digits);
+    const got = written(v, digits),
+      want = expected(v, digits);
     if (got !== want && bad.length < 5) bad.push({ v, got, want });
   }
   return bad;
@@ -70,9 +71,36 @@ describe('a rounded number as JSON bytes', () => {
 
   // (Not beyond 1e302: there v × 10^6 overflows, and the line has always printed Infinity there, not null.)
   it('edge values: zero and negative zero, values that round to zero, the 2^50 boundary, the extremes; null for NaN and ±Infinity', () => {
-    const values = [0, -0, 0.0004, -0.0004, 0.0005, -0.0005, 0.001, -0.001, 0.1, 0.25, 1, -1, 359.9995, 359.9994999, 1e-7, -1e-7,
-      2 ** 50 / 1000, 2 ** 50 / 1000 - 0.001, -(2 ** 50) / 1000, 2 ** 53, 1e21, -1e21, 1e300, -1e300, 5e-324, Number.MIN_VALUE,
-      1.7e12 + 0.123, 123456789.0125];
+    const values = [
+      0,
+      -0,
+      0.0004,
+      -0.0004,
+      0.0005,
+      -0.0005,
+      0.001,
+      -0.001,
+      0.1,
+      0.25,
+      1,
+      -1,
+      359.9995,
+      359.9994999,
+      1e-7,
+      -1e-7,
+      2 ** 50 / 1000,
+      2 ** 50 / 1000 - 0.001,
+      -(2 ** 50) / 1000,
+      2 ** 53,
+      1e21,
+      -1e21,
+      1e300,
+      -1e300,
+      5e-324,
+      Number.MIN_VALUE,
+      1.7e12 + 0.123,
+      123456789.0125,
+    ];
     for (let digits = 0; digits <= 6; digits++) expect(mismatches(values, digits), `${digits} decimals`).toEqual([]);
     expect(written(NaN, 3)).toBe('null');
     expect(written(Infinity, 3)).toBe('null');
@@ -85,11 +113,21 @@ describe('a rounded number as JSON bytes', () => {
 /** The contract's object for a state, rounded as the contract's lines are, through JSON.stringify. */
 function contractLine(s: EngineState, orientation: boolean): string {
   const round = (v: number | null, d: number) => (v === null || !Number.isFinite(v) ? null : Math.round(v * 10 ** d) / 10 ** d);
-  const source = s.source === 'gnss' ? 'gnss' : orientation ? 'orientation' : s.source === 'magnetometer' || s.source === 'none' ? 'magnetometer' : 'orientation';
-  return JSON.stringify({
-    t: round(s.tMs, 3), heading: round(s.headingDeg, 3), magneticHeading: round(s.magneticHeadingDeg, 3), declination: round(s.declinationDeg, 3),
-    axis: s.axis, calibration: orientation ? 'none' : s.calibration, accuracyDeg: round(s.accuracyDeg, 2), disturbed: s.disturbed, source,
-  }) + '\n';
+  const source =
+    s.source === 'gnss' ? 'gnss' : orientation ? 'orientation' : s.source === 'magnetometer' || s.source === 'none' ? 'magnetometer' : 'orientation';
+  return (
+    JSON.stringify({
+      t: round(s.tMs, 3),
+      heading: round(s.headingDeg, 3),
+      magneticHeading: round(s.magneticHeadingDeg, 3),
+      declination: round(s.declinationDeg, 3),
+      axis: s.axis,
+      calibration: orientation ? 'none' : s.calibration,
+      accuracyDeg: round(s.accuracyDeg, 2),
+      disturbed: s.disturbed,
+      source,
+    }) + '\n'
+  );
 }
 
 /** Everything a writer wrote to a file, as text. */
@@ -126,13 +164,19 @@ describe('the replay line', () => {
       (s as { axis: string }).axis = odd;
       states.push([s, false]);
     }
-    const text = throughFile((out) => { for (const [s, o] of states) writeReplayLine(out, s, o); });
+    const text = throughFile((out) => {
+      for (const [s, o] of states) writeReplayLine(out, s, o);
+    });
     expect(text).toBe(states.map(([s, o]) => contractLine(s, o)).join(''));
   });
 
   it('lines and text crossing the 64 KiB buffer, text with non-ASCII characters, and text longer than the buffer all arrive whole and in order', () => {
     const s = createEngineState();
-    s.tMs = 1234.5; s.headingDeg = 87.2; s.magneticHeadingDeg = 76.9; s.declinationDeg = 10.3; s.accuracyDeg = 3.5;
+    s.tMs = 1234.5;
+    s.headingDeg = 87.2;
+    s.magneticHeadingDeg = 76.9;
+    s.declinationDeg = 10.3;
+    s.accuracyDeg = 3.5;
     const long = 'Ω≈°'.repeat(30_000) + '\n';
     const parts: string[] = [];
     const text = throughFile((out) => {
@@ -140,10 +184,21 @@ describe('the replay line', () => {
         s.tMs += 20;
         writeReplayLine(out, s, false);
         parts.push(contractLine(s, false));
-        if (i % 700 === 0) { out.write(`# ${i} µT\n`); parts.push(`# ${i} µT\n`); }
-        if (i === 1500) { out.write(long); parts.push(long); }
+        if (i % 700 === 0) {
+          out.write(`# ${i} µT\n`);
+          parts.push(`# ${i} µT\n`);
+        }
+        if (i === 1500) {
+          out.write(long);
+          parts.push(long);
+        }
         // Texts whose UTF-8 is twice and more their length, one after another: each must find room for its bytes, not its length.
-        if (i === 2000) for (let k = 0; k < 5; k++) { const t = `${k}:` + 'Ω≈°'.repeat(4000) + '\n'; out.write(t); parts.push(t); }
+        if (i === 2000)
+          for (let k = 0; k < 5; k++) {
+            const t = `${k}:` + 'Ω≈°'.repeat(4000) + '\n';
+            out.write(t);
+            parts.push(t);
+          }
       }
     });
     expect(text).toBe(parts.join(''));

@@ -19,7 +19,8 @@ function biasOf(e: CompassEngine): Readonly<Float64Array> {
 function bendOf(r: number[], deg: number): [number, number, number] {
   // The field's horizontal part turned by deg, minus the field: in the world, then into the device.
   const f = worldField(walkDefaults.declinationDeg, walkDefaults.inclinationDeg, walkDefaults.fieldUt);
-  const c = Math.cos(rad(deg)), s = Math.sin(rad(deg));
+  const c = Math.cos(rad(deg)),
+    s = Math.sin(rad(deg));
   const turned = [f[0] * c + f[1] * s, -f[0] * s + f[1] * c, f[2]];
   const d = [turned[0] - f[0], turned[1] - f[1], 0];
   return [r[0] * d[0] + r[3] * d[1] + r[6] * d[2], r[1] * d[0] + r[4] * d[1] + r[7] * d[2], r[2] * d[0] + r[5] * d[1] + r[8] * d[2]];
@@ -75,10 +76,14 @@ describe('gyroscope fusion', () => {
       const e = new CompassEngine({ backgroundCalibration: false, axisMode: 'screen-up' });
       e.setManualDeclination(walkDefaults.declinationDeg);
       const errs: number[] = [];
-      feedWalk(walk, e, (t) => { if (t > 60_000) errs.push(headingError(e.state.headingDeg, walk.truthAt(t))); });
+      feedWalk(walk, e, (t) => {
+        if (t > 60_000) errs.push(headingError(e.state.headingDeg, walk.truthAt(t)));
+      });
       const learned = Array.from(biasOf(e));
       const worst = Math.max(...errs);
-      console.log(`walking with a ${degS}°/s bias: learned (${learned.map((x) => (x / rad(1)).toFixed(2)).join(', ')}) °/s; worst heading error in the last 30 s ${worst.toFixed(2)}°`);
+      console.log(
+        `walking with a ${degS}°/s bias: learned (${learned.map((x) => (x / rad(1)).toFixed(2)).join(', ')}) °/s; worst heading error in the last 30 s ${worst.toFixed(2)}°`,
+      );
       // Within a tenth of the bias (plus the 0.03°/s a noisy minute leaves): the rest is taken up by the field's corrections.
       for (let i = 0; i < 3; i++) expect(Math.abs(learned[i] - bias[i])).toBeLessThan(0.1 * Math.abs(bias[i]) + rad(0.03));
       expect(worst).toBeLessThan(2);
@@ -90,9 +95,13 @@ describe('gyroscope fusion', () => {
     const e = new CompassEngine({ backgroundCalibration: false, axisMode: 'screen-up' });
     e.setManualDeclination(walkDefaults.declinationDeg);
     const late: number[] = [];
-    feedWalk(walk, e, (t) => { if (t > 20_000) late.push(headingError(e.state.headingDeg, walk.truthAt(t))); });
+    feedWalk(walk, e, (t) => {
+      if (t > 20_000) late.push(headingError(e.state.headingDeg, walk.truthAt(t)));
+    });
     const learned = Array.from(biasOf(e));
-    console.log(`start 40° off: learned bias (${learned.map((x) => (x / rad(1)).toFixed(2)).join(', ')}) °/s, worst error after 20 s ${Math.max(...late).toFixed(2)}°`);
+    console.log(
+      `start 40° off: learned bias (${learned.map((x) => (x / rad(1)).toFixed(2)).join(', ')}) °/s, worst error after 20 s ${Math.max(...late).toFixed(2)}°`,
+    );
     for (const x of learned) expect(Math.abs(x)).toBeLessThan(rad(0.1));
     expect(Math.max(...late)).toBeLessThan(1.5);
   });
@@ -102,7 +111,8 @@ describe('gyroscope fusion', () => {
     // A steel beam overhead for 40 s of the walk: half as much field again, and bent 30° across.
     const beam = (tS: number, r: number[]): [number, number, number] => {
       if (tS < 40 || tS >= 80) return [0, 0, 0];
-      const bend = bendOf(r, 30), f = walkDefaults.fieldUt * 0.5;
+      const bend = bendOf(r, 30),
+        f = walkDefaults.fieldUt * 0.5;
       return [bend[0] + r[6] * -f, bend[1] + r[7] * -f, bend[2] + r[8] * -f];
     };
     const walk = makeWalk({ ...walkDefaults, seed: 11, seconds: 100, gyroBiasRadS: [b, b, -b], disturbanceUt: beam });
@@ -111,13 +121,17 @@ describe('gyroscope fusion', () => {
     const during: Array<{ tS: number; err: number; acc: number; disturbed: boolean }> = [];
     const after: number[] = [];
     feedWalk(walk, e, (t) => {
-      const err = headingError(e.state.headingDeg, walk.truthAt(t)), tS = (t - 1000) / 1000;
+      const err = headingError(e.state.headingDeg, walk.truthAt(t)),
+        tS = (t - 1000) / 1000;
       if (tS >= 41 && tS < 80) during.push({ tS, err, acc: e.state.accuracyDeg ?? 0, disturbed: e.state.disturbed });
       if (tS >= 86) after.push(err);
     });
-    const early = during.filter((x) => x.tS < 45), late = during.filter((x) => x.tS > 75);
+    const early = during.filter((x) => x.tS < 45),
+      late = during.filter((x) => x.tS > 75);
     const mean = (xs: number[]) => xs.reduce((a, x) => a + x, 0) / xs.length;
-    console.log(`ride-through: ± ${mean(early.map((x) => x.acc)).toFixed(1)}° at its start, ${mean(late.map((x) => x.acc)).toFixed(1)}° at its end; worst error ${Math.max(...during.map((x) => x.err)).toFixed(2)}°; worst after ${Math.max(...after).toFixed(2)}°`);
+    console.log(
+      `ride-through: ± ${mean(early.map((x) => x.acc)).toFixed(1)}° at its start, ${mean(late.map((x) => x.acc)).toFixed(1)}° at its end; worst error ${Math.max(...during.map((x) => x.err)).toFixed(2)}°; worst after ${Math.max(...after).toFixed(2)}°`,
+    );
     expect(during.every((x) => x.disturbed)).toBe(true);
     expect(mean(late.map((x) => x.acc))).toBeGreaterThan(mean(early.map((x) => x.acc)));
     expect(during.filter((x) => x.err <= x.acc).length / during.length).toBeGreaterThan(0.9);
@@ -128,7 +142,8 @@ describe('gyroscope fusion', () => {
     const b = rad(0.3);
     const beam = (tS: number, r: number[]): [number, number, number] => {
       if (tS < 40 || tS >= 80) return [0, 0, 0];
-      const bend = bendOf(r, 30), f = walkDefaults.fieldUt * 0.3;
+      const bend = bendOf(r, 30),
+        f = walkDefaults.fieldUt * 0.3;
       return [bend[0] + r[6] * -f, bend[1] + r[7] * -f, bend[2] + r[8] * -f];
     };
     const walk = makeWalk({ ...walkDefaults, seed: 11, seconds: 100, gyroBiasRadS: [b, b, -b], disturbanceUt: beam });
@@ -167,7 +182,10 @@ describe('gyroscope fusion', () => {
     expect(e.state.fused).toBe(true);
     const att = attitude(123, 0, 0);
     const { mag, acc } = readings(att, FIELD);
-    for (let t = 10_000; t < 14_000; t += 20) { e.accelerometer(t, acc[0], acc[1], acc[2]); e.magnetometer(t, mag[0] + ((t / 20) % 2) * 0.01, mag[1], mag[2]); }
+    for (let t = 10_000; t < 14_000; t += 20) {
+      e.accelerometer(t, acc[0], acc[1], acc[2]);
+      e.magnetometer(t, mag[0] + ((t / 20) % 2) * 0.01, mag[1], mag[2]);
+    }
     expect(e.state.fused).toBe(false);
     expect(headingError(e.state.magneticHeadingDeg, 123)).toBeLessThan(0.1);
   });

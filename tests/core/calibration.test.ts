@@ -31,7 +31,8 @@ function softIronError(fitInv: ArrayLike<number>, w: M3): number {
 describe('calibration solvers on 40 s of tumbling (0.4 µT noise)', () => {
   const cases: Array<{ name: string; offset: number; field: number; seed: number }> = [];
   let seed = 1;
-  for (const offset of [15, 40, 90, 420]) for (const field of [25, 48, 65]) cases.push({ name: `offset ${offset} µT, field ${field} µT`, offset, field, seed: seed++ });
+  for (const offset of [15, 40, 90, 420])
+    for (const field of [25, 48, 65]) cases.push({ name: `offset ${offset} µT, field ${field} µT`, offset, field, seed: seed++ });
 
   for (const c of cases) {
     it(`10-parameter: ${c.name}, soft iron ±12% / ±6%`, () => {
@@ -110,7 +111,17 @@ describe('background calibration in the engine', () => {
     const f = model.fieldAt(60.17, 24.94, 0, when);
     const d = randomDistortion(21, 80);
     const hold: [number, number, number] = [137, 4, -3];
-    const rows = tumble({ seed: 21, seconds: 30, hz: 10, fieldUt: f.totalIntensityUt, inclinationDeg: f.inclinationDeg, declinationDeg: f.declinationDeg, distortion: d, holdS: 20, holdAt: hold });
+    const rows = tumble({
+      seed: 21,
+      seconds: 30,
+      hz: 10,
+      fieldUt: f.totalIntensityUt,
+      inclinationDeg: f.inclinationDeg,
+      declinationDeg: f.declinationDeg,
+      distortion: d,
+      holdS: 20,
+      holdAt: hold,
+    });
     const e = new CompassEngine({}, model);
     e.position(60.17, 24.94, 0, when);
     const truth = trueHeadingOf(attitude(...hold), referenceDevice('screen-up', 0))!;
@@ -124,7 +135,9 @@ describe('background calibration in the engine', () => {
     expect(e.state.calibration).not.toBe('none');
     expect(e.state.calibrationVersion).toBeGreaterThan(0);
     const rms = Math.sqrt(errs.reduce((a, b) => a + b * b, 0) / errs.length);
-    console.log(`tumble then hold: ${errs.length} readings, RMS ${rms.toFixed(2)}°, calibration ${e.state.calibration}, fit error ${e.calibration.fitErrorPercent.toFixed(2)}%, solver ${e.calibration.solver}`);
+    console.log(
+      `tumble then hold: ${errs.length} readings, RMS ${rms.toFixed(2)}°, calibration ${e.state.calibration}, fit error ${e.calibration.fitErrorPercent.toFixed(2)}%, solver ${e.calibration.solver}`,
+    );
     expect(errs.length).toBeGreaterThan(150);
     expect(rms).toBeLessThan(1);
   });
@@ -159,7 +172,13 @@ describe('background calibration: promotion', () => {
         for (let k = 0; k < 7; k++) {
           tMs += 17;
           e.accelerometer(tMs, acc[0], acc[1], acc[2]);
-          if (k % 6 === 0) e.magnetometer(tMs, mag[0] + offsetUt[0] + 0.03 * (2 * noise.uniform() - 1), mag[1] + offsetUt[1] + 0.03 * (2 * noise.uniform() - 1), mag[2] + offsetUt[2] + 0.03 * (2 * noise.uniform() - 1));
+          if (k % 6 === 0)
+            e.magnetometer(
+              tMs,
+              mag[0] + offsetUt[0] + 0.03 * (2 * noise.uniform() - 1),
+              mag[1] + offsetUt[1] + 0.03 * (2 * noise.uniform() - 1),
+              mag[2] + offsetUt[2] + 0.03 * (2 * noise.uniform() - 1),
+            );
         }
       }
       expect(e.state.calibrationCoverage).toBeGreaterThan(0.5);
@@ -170,7 +189,7 @@ describe('background calibration: promotion', () => {
   });
 });
 
-describe('calibration replacement by shape (a stored calibration meets today\'s room)', () => {
+describe("calibration replacement by shape (a stored calibration meets today's room)", () => {
   // The phone's iron, and the calibration that was fitted for it somewhere with a 48 µT field.
   const d = randomDistortion(77, 60);
   const stored = (() => {
@@ -180,16 +199,21 @@ describe('calibration replacement by shape (a stored calibration meets today\'s 
     return toCalibration(r);
   })();
 
-  it('is kept in a room whose field is 15% weaker: its shape still fits, only the strength is the place\'s', () => {
+  it("is kept in a room whose field is 15% weaker: its shape still fits, only the strength is the place's", () => {
     // A quarter of the sphere, tumbled in a 41 µT room: a candidate fit from it is no better
     // founded, and the stored one, its radius refitted to today's samples, fits them as well.
     const c = new Calibrator();
     c.adopt(stored, 0);
     const rows = tumble({ seed: 78, seconds: 12, hz: 10, fieldUt: 41, distortion: d });
     let replaced = 0;
-    for (const r of rows) { c.add(r.tMs, r.raw[0], r.raw[1], r.raw[2], r.acc[0], r.acc[1], r.acc[2]); if (c.step(r.tMs, null)) replaced++; }
+    for (const r of rows) {
+      c.add(r.tMs, r.raw[0], r.raw[1], r.raw[2], r.acc[0], r.acc[1], r.acc[2]);
+      if (c.step(r.tMs, null)) replaced++;
+    }
     const off = c.current!.offsetUt;
-    console.log(`stored calibration in a weaker room: replaced ${replaced} times; offset now ${Math.hypot(off[0] - d.offsetUt[0], off[1] - d.offsetUt[1], off[2] - d.offsetUt[2]).toFixed(2)} µT from the truth`);
+    console.log(
+      `stored calibration in a weaker room: replaced ${replaced} times; offset now ${Math.hypot(off[0] - d.offsetUt[0], off[1] - d.offsetUt[1], off[2] - d.offsetUt[2]).toFixed(2)} µT from the truth`,
+    );
     // Whatever replaced it must be as right as what it replaced: the offset stays within 1 µT.
     expect(Math.hypot(off[0] - d.offsetUt[0], off[1] - d.offsetUt[1], off[2] - d.offsetUt[2])).toBeLessThan(1);
     expect(c.current!.quality).toBe('good');
@@ -208,11 +232,13 @@ describe('calibration replacement by shape (a stored calibration meets today\'s 
     const errs: number[] = [];
     // Two minutes of a phone held flat (tilted a few degrees) and turned round and round, no gyroscope.
     for (let k = 0; k < 120 * 50; k++) {
-      const tMs = 1000 + k * 20, tS = k / 50;
+      const tMs = 1000 + k * 20,
+        tS = k / 50;
       const att = attitude(40 * tS, 4 * Math.sin(tS), 3 * Math.cos(tS / 1.3));
       const { mag, acc } = readings(att, field);
       // raw = W·b + V
-      const w = moved.softIron, v = moved.offsetUt;
+      const w = moved.softIron,
+        v = moved.offsetUt;
       const raw = [0, 1, 2].map((i) => w[i * 3] * mag[0] + w[i * 3 + 1] * mag[1] + w[i * 3 + 2] * mag[2] + v[i] + 0.4 * r.normal());
       e.accelerometer(tMs, acc[0], acc[1], acc[2]);
       e.magnetometer(tMs, raw[0], raw[1], raw[2]);
@@ -221,7 +247,9 @@ describe('calibration replacement by shape (a stored calibration meets today\'s 
     const c = e.calibration.offsetUt;
     const horizontalErr = Math.hypot(c[0] - moved.offsetUt[0], c[1] - moved.offsetUt[1]);
     const rms = Math.sqrt(errs.reduce((a, b) => a + b * b, 0) / errs.length);
-    console.log(`moved hard iron, planar turns: offset now ${horizontalErr.toFixed(2)} µT off in the plane (was ${Math.hypot(6, 6).toFixed(1)}), heading RMS in the last 20 s ${rms.toFixed(2)}°`);
+    console.log(
+      `moved hard iron, planar turns: offset now ${horizontalErr.toFixed(2)} µT off in the plane (was ${Math.hypot(6, 6).toFixed(1)}), heading RMS in the last 20 s ${rms.toFixed(2)}°`,
+    );
     expect(horizontalErr).toBeLessThan(2);
     expect(rms).toBeLessThan(4);
   });

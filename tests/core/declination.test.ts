@@ -9,7 +9,9 @@ const model = nodeMagneticModel();
 // NOAA/NCEI's 100 high-precision WMM2025 test points (wmm/WMM2025_TestValues.txt):
 // decimal year, height (km, WGS-84 ellipsoid), lat, lon, D, I (deg, 2 decimals), H, X, Y, Z, F (nT, 6 decimals).
 const rows = readFileSync(new URL('../../wmm/WMM2025_TestValues.txt', import.meta.url), 'utf8')
-  .split('\n').filter((l) => l.trim() && !l.startsWith('#')).map((l) => l.trim().split(/\s+/).map(Number));
+  .split('\n')
+  .filter((l) => l.trim() && !l.startsWith('#'))
+  .map((l) => l.trim().split(/\s+/).map(Number));
 
 describe('WMM2025 against NOAA test values', () => {
   it('has all 100 rows', () => expect(rows.length).toBe(100));
@@ -23,18 +25,32 @@ describe('WMM2025 against NOAA test values', () => {
     expect(Math.abs(p.declinationDeg - D)).toBeLessThanOrEqual(0.005 + 1e-9);
     expect(Math.abs(p.inclinationDeg - I)).toBeLessThanOrEqual(0.005 + 1e-9);
     // Intensities are printed to 1e-6 nT; the model's arithmetic agrees to far better than 0.01 nT.
-    for (const [got, want] of [[p.horizontalIntensityNt, H], [p.northNt, X], [p.eastNt, Y], [p.downNt, Z], [p.totalIntensityNt, F]]) {
+    for (const [got, want] of [
+      [p.horizontalIntensityNt, H],
+      [p.northNt, X],
+      [p.eastNt, Y],
+      [p.downNt, Z],
+      [p.totalIntensityNt, F],
+    ]) {
       expect(Math.abs(got - want)).toBeLessThan(0.01);
     }
   });
 
   it("the WMM2025 report's 12-point table agrees to its printed precision (0.1 nT, 0.01°)", () => {
     const table = readFileSync(new URL('../../wmm/WMM2025_TEST_VALUE_TABLE_FOR_REPORT.txt', import.meta.url), 'utf8')
-      .split('\n').filter((l) => l.trim() && !l.startsWith('#')).map((l) => l.trim().split(/\s+/).map(Number));
+      .split('\n')
+      .filter((l) => l.trim() && !l.startsWith('#'))
+      .map((l) => l.trim().split(/\s+/).map(Number));
     expect(table.length).toBe(12);
     for (const [year, altKm, lat, lon, X, Y, Z, H, F, I, D] of table) {
       const p = model.fieldAt(lat, lon, altKm, decimalYearToEpochMs(year));
-      for (const [got, want] of [[p.northNt, X], [p.eastNt, Y], [p.downNt, Z], [p.horizontalIntensityNt, H], [p.totalIntensityNt, F]]) {
+      for (const [got, want] of [
+        [p.northNt, X],
+        [p.eastNt, Y],
+        [p.downNt, Z],
+        [p.horizontalIntensityNt, H],
+        [p.totalIntensityNt, F],
+      ]) {
         expect(Math.abs(got - want)).toBeLessThanOrEqual(0.05 + 1e-6);
       }
       expect(Math.abs(p.inclinationDeg - I)).toBeLessThanOrEqual(0.005 + 1e-9);
@@ -129,8 +145,8 @@ describe('places and bad input', () => {
     const low = model.fieldAt(0, 0, 0, Date.UTC(2026, 0, 1)).totalIntensityNt;
     const high = model.fieldAt(0, 0, 100, Date.UTC(2026, 0, 1)).totalIntensityNt;
     const ratio = high / low;
-    expect(ratio).toBeGreaterThan(((6378 / 6478) ** 3) * 0.97);
-    expect(ratio).toBeLessThan(((6378 / 6478) ** 3) * 1.03);
+    expect(ratio).toBeGreaterThan((6378 / 6478) ** 3 * 0.97);
+    expect(ratio).toBeLessThan((6378 / 6478) ** 3 * 1.03);
   });
 });
 

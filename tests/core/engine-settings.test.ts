@@ -4,7 +4,8 @@ import { defaultEngineSettings } from '../../src/core/engine-settings';
 import { type M3, attitude, headingError, readings, referenceDevice, trueHeadingOf, worldField } from '../../src/sim/scenario';
 
 /** A place with a weak horizontal field (dip 74°, 52 µT: 14.3 µT across), no declination. */
-const DIP_DEG = 74, STRENGTH_UT = 52;
+const DIP_DEG = 74,
+  STRENGTH_UT = 52;
 const EARTH = worldField(0, DIP_DEG, STRENGTH_UT);
 const H_UT = STRENGTH_UT * Math.cos((DIP_DEG * Math.PI) / 180);
 
@@ -21,7 +22,7 @@ function hold(e: CompassEngine, r: M3, fromMs: number, toMs: number, gyro = true
   }
 }
 
-describe('engine settings: the host\'s choices and every group merged over its defaults', () => {
+describe("engine settings: the host's choices and every group merged over its defaults", () => {
   it('one host choice set leaves the others at their defaults: the gyroscope fused, background calibration on, the axis chosen from the tilt', () => {
     const e = new CompassEngine({ courseMode: 'vehicle' });
     e.setManualDeclination(0);
@@ -38,7 +39,10 @@ describe('engine settings: the host\'s choices and every group merged over its d
     expect((Math.asin(2 / H_UT) * 180) / Math.PI).toBeGreaterThan(5);
     const strict = new CompassEngine({ heading: { maxAccuracyDeg: 5 } });
     const plain = new CompassEngine();
-    for (const e of [strict, plain]) { e.setManualDeclination(0); hold(e, attitude(200, 0, 0), 0, 2500); }
+    for (const e of [strict, plain]) {
+      e.setManualDeclination(0);
+      hold(e, attitude(200, 0, 0), 0, 2500);
+    }
     expect(plain.state.fused).toBe(true);
     expect(headingError(plain.state.headingDeg, 200)).toBeLessThan(1);
     expect(plain.state.accuracyDeg).toBeGreaterThan(5);
@@ -47,7 +51,7 @@ describe('engine settings: the host\'s choices and every group merged over its d
     expect(strict.state.noHeadingReason).toBe('disturbed-field');
   });
 
-  it("ages.maxGyroAgeMs alone leaves maxGravityAgeMs at its second: a field reading 0.5 s after the accelerometer is used, 1.5 s after is not", () => {
+  it('ages.maxGyroAgeMs alone leaves maxGravityAgeMs at its second: a field reading 0.5 s after the accelerometer is used, 1.5 s after is not', () => {
     const e = new CompassEngine({ ages: { maxGyroAgeMs: 100 } });
     e.setManualDeclination(0);
     const r = attitude(75, 0, 0);

@@ -39,8 +39,8 @@ describe('engine: a phone held still at a known place', () => {
     // Nothing calibrated yet: the stated ± is what an uncalibrated (OS-calibrated) field's residual
     // of 2 µT can do across Espoo's 15 µT horizontal field, asin(2/15) ≈ 7.7°, not a token figure.
     const h = f.horizontalIntensityUt;
-    expect(e.state.accuracyDeg).toBeGreaterThanOrEqual(Math.asin(2 / h) * 180 / Math.PI);
-    expect(e.state.accuracyDeg).toBeLessThan(2 * Math.asin(2 / h) * 180 / Math.PI);
+    expect(e.state.accuracyDeg).toBeGreaterThanOrEqual((Math.asin(2 / h) * 180) / Math.PI);
+    expect(e.state.accuracyDeg).toBeLessThan((2 * Math.asin(2 / h) * 180) / Math.PI);
   });
 
   it('without a position gives only the magnetic heading; a manual declination makes it true', () => {
@@ -126,7 +126,10 @@ describe('engine: bad readings are skipped and said, never NaN, never thrown', (
     const { enu } = fieldHere();
     const e = new CompassEngine({}, model);
     const { mag, acc } = readings(attitude(30, 0, 0), enu);
-    for (let t = 0; t <= 5000; t += 100) { e.accelerometer(t, acc[0], acc[1], acc[2]); e.magnetometer(t, mag[0], mag[1], mag[2]); }
+    for (let t = 0; t <= 5000; t += 100) {
+      e.accelerometer(t, acc[0], acc[1], acc[2]);
+      e.magnetometer(t, mag[0], mag[1], mag[2]);
+    }
     expect(e.state.magneticHeadingDeg).toBeNull();
     expect(e.state.noHeadingReason).toBe('frozen-magnetometer');
     expect(e.state.diagnostics.lastSkip).toEqual({ stream: 'magnetometer', reason: 'frozen' });
@@ -138,7 +141,10 @@ describe('engine: bad readings are skipped and said, never NaN, never thrown', (
     const { enu } = fieldHere();
     const e = new CompassEngine({}, model);
     const { mag, acc } = readings(attitude(30, 0, 0), enu);
-    const feed = (t: number, k: number) => { e.accelerometer(t, acc[0], acc[1], acc[2]); e.magnetometer(t, mag[0] + k * 1e-3, mag[1], mag[2]); };
+    const feed = (t: number, k: number) => {
+      e.accelerometer(t, acc[0], acc[1], acc[2]);
+      e.magnetometer(t, mag[0] + k * 1e-3, mag[1], mag[2]);
+    };
     for (let k = 0; k < 20; k++) feed(1000 + k * 20, k);
     feed(1e9, 99); // a bogus timestamp far ahead
     for (let k = 0; k < 20; k++) feed(1500 + k * 20, k + 100);
@@ -153,11 +159,20 @@ describe('engine: bad readings are skipped and said, never NaN, never thrown', (
     const { enu } = fieldHere();
     const e = new CompassEngine({ gyroFusion: false }, model);
     const { mag, acc } = readings(attitude(30, 0, 0), enu);
-    for (let t = 0; t < 1000; t += 20) { e.accelerometer(t, acc[0], acc[1], acc[2]); e.magnetometer(t, mag[0] + t * 1e-6, mag[1], mag[2]); }
+    for (let t = 0; t < 1000; t += 20) {
+      e.accelerometer(t, acc[0], acc[1], acc[2]);
+      e.magnetometer(t, mag[0] + t * 1e-6, mag[1], mag[2]);
+    }
     const before = e.state.magneticHeadingDeg!;
     // Dropped (0.1 g), then a shock sideways (3 g): the heading must not swing.
-    for (let t = 1000; t < 1300; t += 20) { e.accelerometer(t, 0.1, 0.2, 0.5); e.magnetometer(t, mag[0] + t * 1e-6, mag[1], mag[2]); }
-    for (let t = 1300; t < 1500; t += 20) { e.accelerometer(t, 29, 0, 9.8); e.magnetometer(t, mag[0] + t * 1e-6, mag[1], mag[2]); }
+    for (let t = 1000; t < 1300; t += 20) {
+      e.accelerometer(t, 0.1, 0.2, 0.5);
+      e.magnetometer(t, mag[0] + t * 1e-6, mag[1], mag[2]);
+    }
+    for (let t = 1300; t < 1500; t += 20) {
+      e.accelerometer(t, 29, 0, 9.8);
+      e.magnetometer(t, mag[0] + t * 1e-6, mag[1], mag[2]);
+    }
     expect(e.state.diagnostics.discounted.accelerometer).toBeGreaterThan(20);
     expect(Math.abs(((e.state.magneticHeadingDeg! - before + 540) % 360) - 180)).toBeLessThan(1);
   });
@@ -169,12 +184,18 @@ describe('engine: bad readings are skipped and said, never NaN, never thrown', (
     for (let k = 0; k < 20000; k++) {
       const v = () => vals[(k * 7 + Math.floor(k / 3)) % vals.length] * ((k % 5) - 2);
       t += (k % 13) - 3;
-      if (k % 2) e.accelerometer(t, v(), v() + 1, 9.8); else e.magnetometer(t, v(), 20, -40 + v());
+      if (k % 2) e.accelerometer(t, v(), v() + 1, 9.8);
+      else e.magnetometer(t, v(), 20, -40 + v());
       const s = e.state;
       for (const x of [s.headingDeg, s.magneticHeadingDeg, s.accuracyDeg]) {
-        if (x !== null) { expect(Number.isFinite(x)).toBe(true); }
+        if (x !== null) {
+          expect(Number.isFinite(x)).toBe(true);
+        }
       }
-      if (s.magneticHeadingDeg !== null) { expect(s.magneticHeadingDeg).toBeGreaterThanOrEqual(0); expect(s.magneticHeadingDeg).toBeLessThan(360); }
+      if (s.magneticHeadingDeg !== null) {
+        expect(s.magneticHeadingDeg).toBeGreaterThanOrEqual(0);
+        expect(s.magneticHeadingDeg).toBeLessThan(360);
+      }
     }
   });
 });

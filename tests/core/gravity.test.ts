@@ -16,12 +16,14 @@ describe('gravity', () => {
   it('the pose estimate follows a 40° turn of the phone within a tenth of a second; the plain low-pass lags; then both agree', () => {
     const s = createGravity();
     const r = rng(5);
-    const from = toDevice(attitude(0, 5, 0), [0, 0, G]), to = toDevice(attitude(0, 45, 0), [0, 0, G]);
+    const from = toDevice(attitude(0, 5, 0), [0, 0, G]),
+      to = toDevice(attitude(0, 45, 0), [0, 0, G]);
     let t = 0;
     for (; t < 2000; t += 16) updateGravity(s, t, from[0] + 0.04 * r.normal(), from[1] + 0.04 * r.normal(), from[2] + 0.04 * r.normal());
     // The turn takes 0.3 s (|a| stays g: a rotation, not a shake).
     for (; t < 2300; t += 16) {
-      const u = (t - 2000) / 300, a = toDevice(attitude(0, 5 + 40 * u, 0), [0, 0, G]);
+      const u = (t - 2000) / 300,
+        a = toDevice(attitude(0, 5 + 40 * u, 0), [0, 0, G]);
       updateGravity(s, t, a[0], a[1], a[2]);
     }
     for (; t < 2400; t += 16) updateGravity(s, t, to[0] + 0.04 * r.normal(), to[1] + 0.04 * r.normal(), to[2] + 0.04 * r.normal());
@@ -35,15 +37,20 @@ describe('gravity', () => {
     expect(angleDeg(s.g, to)).toBeLessThan(0.3);
   });
 
-  it('shaking (|a| away from g) is averaged, not followed: a walker\'s bounce does not move the pose', () => {
+  it("shaking (|a| away from g) is averaged, not followed: a walker's bounce does not move the pose", () => {
     const s = createGravity();
     const up = toDevice(attitude(30, 10, -5), [0, 0, G]);
-    let worst = 0, worstPlain = 0;
+    let worst = 0,
+      worstPlain = 0;
     for (let t = 0; t < 5000; t += 10) {
       // A step's bounce: 2 m/s² up and down at 1.8 Hz, with a 1.5 m/s² sway across.
-      const b = 2 * Math.sin(2 * Math.PI * 1.8 * t / 1000), w = 1.5 * Math.cos(2 * Math.PI * 1.8 * t / 1000);
+      const b = 2 * Math.sin((2 * Math.PI * 1.8 * t) / 1000),
+        w = 1.5 * Math.cos((2 * Math.PI * 1.8 * t) / 1000);
       updateGravity(s, t, up[0] + w, up[1], up[2] + b);
-      if (t > 1000) { worst = Math.max(worst, angleDeg(s.pose, up)); worstPlain = Math.max(worstPlain, angleDeg(s.g, up)); }
+      if (t > 1000) {
+        worst = Math.max(worst, angleDeg(s.pose, up));
+        worstPlain = Math.max(worstPlain, angleDeg(s.g, up));
+      }
     }
     console.log(`bounce: pose ${worst.toFixed(2)}°, plain ${worstPlain.toFixed(2)}°`);
     // No more than the plain low-pass lets through.

@@ -10,7 +10,10 @@ describe.each(KINDS)('%s heading filter', (kind) => {
     updateHeadingFilter(f, 0, 350);
     let out = 0;
     const seen: number[] = [];
-    for (let t = 100; t <= 5000; t += 100) { out = updateHeadingFilter(f, t, 10); seen.push(out); }
+    for (let t = 100; t <= 5000; t += 100) {
+      out = updateHeadingFilter(f, t, 10);
+      seen.push(out);
+    }
     // Never swings back through 180°: every output stays within the 20° arc from 350 to 10.
     for (const h of seen) expect(headingError(h, 0)).toBeLessThanOrEqual(10 + 1e-9);
     expect(headingError(out, 10)).toBeLessThan(0.5);
@@ -19,7 +22,13 @@ describe.each(KINDS)('%s heading filter', (kind) => {
   it('stays in [0, 360) and never returns NaN on bad input', () => {
     const f = createHeadingFilter({ kind });
     updateHeadingFilter(f, 0, 359.9);
-    for (const [t, h] of [[10, NaN], [20, Infinity], [NaN, 5], [30, -0.0001], [40, 720.5]] as const) {
+    for (const [t, h] of [
+      [10, NaN],
+      [20, Infinity],
+      [NaN, 5],
+      [30, -0.0001],
+      [40, 720.5],
+    ] as const) {
       const out = updateHeadingFilter(f, t, h);
       expect(out).toBeGreaterThanOrEqual(0);
       expect(out).toBeLessThan(360);
@@ -28,7 +37,7 @@ describe.each(KINDS)('%s heading filter', (kind) => {
 
   it('works on time, not sample count: the same motion at 10 Hz and 50 Hz settles alike', () => {
     // A 90° turn in 0.5 s (a hand's quick turn), then still; settling counted from the turn's end.
-    const at = (t: number) => (t < 2000 ? 0 : t < 2500 ? 90 * (1 - Math.cos((Math.PI * (t - 2000)) / 500)) / 2 : 90);
+    const at = (t: number) => (t < 2000 ? 0 : t < 2500 ? (90 * (1 - Math.cos((Math.PI * (t - 2000)) / 500))) / 2 : 90);
     const settle = (hz: number) => {
       const f = createHeadingFilter({ kind });
       const dt = 1000 / hz;
@@ -38,7 +47,8 @@ describe.each(KINDS)('%s heading filter', (kind) => {
       }
       return Infinity;
     };
-    const a = settle(10), b = settle(50);
+    const a = settle(10),
+      b = settle(50);
     expect(a).toBeLessThan(3000);
     expect(Math.abs(a - b)).toBeLessThanOrEqual(150);
   });
@@ -143,7 +153,8 @@ describe('adaptive filter: restarting cleanly (issue #13)', () => {
 describe('adaptive filter: a turn in heavy noise (78°N at 10 Hz)', () => {
   it('is followed to its end while its rate stands out of the noise, so the hold after it starts from where the turn ended', () => {
     // 5° per reading (7 µT of horizontal field, 0.4 µT of noise), a 100° turn in 1 s, 20 runs.
-    let sum2 = 0, n = 0;
+    let sum2 = 0,
+      n = 0;
     const ease = (u: number) => 0.5 - 0.5 * Math.cos(Math.PI * u);
     for (let seed = 1; seed <= 20; seed++) {
       const f = createHeadingFilter();
@@ -152,7 +163,10 @@ describe('adaptive filter: a turn in heavy noise (78°N at 10 Hz)', () => {
       for (let t = 10_000; t <= 11_000; t += 100) updateHeadingFilter(f, t, 100 * ease((t - 10_000) / 1000) + 5 * r.normal());
       for (let t = 11_100; t < 15_000; t += 100) {
         const e = headingError(updateHeadingFilter(f, t, 100 + 5 * r.normal()), 100);
-        if (t >= 12_500) { sum2 += e * e; n++; }
+        if (t >= 12_500) {
+          sum2 += e * e;
+          n++;
+        }
       }
     }
     const rms = Math.sqrt(sum2 / n);

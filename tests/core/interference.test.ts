@@ -16,7 +16,14 @@ const HELSINKI = { lat: 60.17, lon: 24.94 };
 /** The tyrex room's place: a dip of 61°, so the horizontal field is half the whole. */
 const GRENOBLE = { lat: 45.19, lon: 5.73 };
 
-interface Out { tS: number; err: number; disturbed: boolean; accuracy: number | null; heading: number | null; noHeading: string | null }
+interface Out {
+  tS: number;
+  err: number;
+  disturbed: boolean;
+  accuracy: number | null;
+  heading: number | null;
+  noHeading: string | null;
+}
 
 /**
  * A phone held still at heading 70° (slowly swaying ±10° so the gyroscope has work), for 40 s;
@@ -31,7 +38,8 @@ function run(gyro: boolean, extraUt: (tS: number) => [number, number, number], p
   const out: Out[] = [];
   const yawAt = (tS: number) => 70 + 10 * Math.sin((2 * Math.PI * tS) / 8);
   for (let k = 0; k <= 40 * 100; k++) {
-    const tS = k / 100, tMs = 1000 + k * 10;
+    const tS = k / 100,
+      tMs = 1000 + k * 10;
     const att = attitude(yawAt(tS), 4, -3);
     const { mag, acc } = readings(att, field);
     e.accelerometer(tMs, acc[0] + 0.04 * r.normal(), acc[1] + 0.04 * r.normal(), acc[2] + 0.04 * r.normal());
@@ -45,7 +53,14 @@ function run(gyro: boolean, extraUt: (tS: number) => [number, number, number], p
       const truth = trueHeadingOf(att, referenceDevice('screen-up', 0))!;
       const s = e.state;
       // A missing heading is an infinite error (headingError), never within any accuracy.
-      out.push({ tS, err: headingError(s.headingDeg, truth), disturbed: s.disturbed, accuracy: s.accuracyDeg, heading: s.headingDeg, noHeading: s.noHeadingReason });
+      out.push({
+        tS,
+        err: headingError(s.headingDeg, truth),
+        disturbed: s.disturbed,
+        accuracy: s.accuracyDeg,
+        heading: s.headingDeg,
+        noHeading: s.noHeadingReason,
+      });
     }
   }
   return out;
@@ -62,7 +77,11 @@ const ZERO: [number, number, number] = [0, 0, 0];
 describe('interference', () => {
   it('clean: never flagged, and the stated accuracy covers the error', () => {
     for (const gyro of [true, false]) {
-      const o = during(run(gyro, () => ZERO), 3, 40);
+      const o = during(
+        run(gyro, () => ZERO),
+        3,
+        40,
+      );
       expect(o.filter((x) => x.disturbed).length).toBe(0);
       expect(o.filter(within).length / o.length).toBeGreaterThan(0.68);
     }
@@ -94,8 +113,18 @@ describe('interference', () => {
       // Cleared within a couple of seconds of the magnet going, and no jump on the way back:
       // no worse than the same phone with no magnet at all.
       expect(during(o, 27, 40).every((x) => !x.disturbed)).toBe(true);
-      expect(worst(during(o, 27, 40))).toBeLessThan(worst(during(run(gyro, () => ZERO), 27, 40)) + 1);
-      console.log(`magnet step, ${gyro ? 'gyroscope' : 'no gyroscope'}: worst error during ${worst(d).toFixed(2)}°, after ${worst(during(o, 27, 40)).toFixed(2)}°`);
+      expect(worst(during(o, 27, 40))).toBeLessThan(
+        worst(
+          during(
+            run(gyro, () => ZERO),
+            27,
+            40,
+          ),
+        ) + 1,
+      );
+      console.log(
+        `magnet step, ${gyro ? 'gyroscope' : 'no gyroscope'}: worst error during ${worst(d).toFixed(2)}°, after ${worst(during(o, 27, 40)).toFixed(2)}°`,
+      );
     }
   });
 
@@ -120,7 +149,11 @@ describe('interference', () => {
       const o = run(gyro, magnet);
       expect(during(o, 0, 3).every((x) => x.disturbed && x.heading === null)).toBe(true);
       expect(during(o, 5, 40).every((x) => !x.disturbed && x.heading !== null)).toBe(true);
-      const clean = during(run(gyro, () => ZERO), 8, 40);
+      const clean = during(
+        run(gyro, () => ZERO),
+        8,
+        40,
+      );
       expect(worst(during(o, 8, 40))).toBeLessThan(worst(clean) + 1);
       // And says so: the accuracy is soon what the same phone states with no magnet, and covers.
       const cleanAcc = Math.max(...clean.map((x) => acc(x))) + 1;
@@ -162,14 +195,22 @@ describe('the innovation gate on its own', () => {
     const r = createFieldReading();
     Object.assign(r, { fieldUt: 50, dipDeg: 70, dipTrusted: true, modelFieldUt: 50, modelDipDeg: 70, gyro: true, headingSdDeg: 1, verifiable: false });
     let t = 0;
-    for (; t < 2000; t += 100) { r.tMs = t; r.innovationSigmas = 0.5; judgeInterference(s, r); }
+    for (; t < 2000; t += 100) {
+      r.tMs = t;
+      r.innovationSigmas = 0.5;
+      judgeInterference(s, r);
+    }
     expect(s.agreedOnce).toBe(true);
     let realignedAtMs = Infinity;
     const noise = rng(4);
     for (const start = t; t < start + 15_000; t += 100) {
-      r.tMs = t; r.innovationSigmas = 3 + 0.4 * (2 * noise.uniform() - 1);
+      r.tMs = t;
+      r.innovationSigmas = 3 + 0.4 * (2 * noise.uniform() - 1);
       judgeInterference(s, r);
-      if (s.realign) { realignedAtMs = t - start; break; }
+      if (s.realign) {
+        realignedAtMs = t - start;
+        break;
+      }
     }
     expect(realignedAtMs).toBeGreaterThanOrEqual(defaultInterferenceSettings.realignAfterS * 1000);
     expect(realignedAtMs).toBeLessThan(defaultInterferenceSettings.realignAfterS * 1000 + 1000);
@@ -181,7 +222,8 @@ describe('the innovation gate on its own', () => {
     Object.assign(r, { fieldUt: 50, dipDeg: 70, dipTrusted: true, modelFieldUt: 50, modelDipDeg: 70, gyro: true, headingSdDeg: 1, verifiable: false });
     let used = 0;
     for (let t = 0; t < 10_000; t += 100) {
-      r.tMs = t; r.innovationSigmas = (t / 100) % 2 === 0 ? 4 : 1;
+      r.tMs = t;
+      r.innovationSigmas = (t / 100) % 2 === 0 ? 4 : 1;
       judgeInterference(s, r);
       if (s.use) used++;
     }

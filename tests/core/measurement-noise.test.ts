@@ -21,7 +21,7 @@ describe('measurement noise', () => {
 
   it('a white noise across the horizontal field is a heading error of asin(noise / H)', () => {
     // 1 µT across a 20 µT horizontal field: asin(0.05) = 2.866°.
-    expect(whiteHeadingNoiseRad(1, 20) / RAD).toBeCloseTo(2.8660, 3);
+    expect(whiteHeadingNoiseRad(1, 20) / RAD).toBeCloseTo(2.866, 3);
     // No horizontal field (at a magnetic pole): the heading can be anything, at most 90°.
     expect(whiteHeadingNoiseRad(1, 0) / RAD).toBeCloseTo(90, 9);
   });

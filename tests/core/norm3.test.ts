@@ -20,7 +20,9 @@ describe('norm3', () => {
     const part = () => (u() < 0.5 ? -1 : 1) * u() * 10 ** (u() < 0.9 ? u() * 6 - 3 : u() * 600 - 300);
     const bad: string[] = [];
     for (let i = 0; i < 1_000_000; i++) {
-      const x = part(), y = part(), z = part();
+      const x = part(),
+        y = part(),
+        z = part();
       if (!Object.is(norm3(x, y, z), Math.hypot(x, y, z)) && bad.length < 5) bad.push(`${x}, ${y}, ${z}: ${norm3(x, y, z)}, not ${Math.hypot(x, y, z)}`);
     }
     expect(bad).toEqual([]);
@@ -28,6 +30,7 @@ describe('norm3', () => {
 
   it('zeros (negative too), infinities (even beside NaN), NaN, the largest and smallest doubles: as Math.hypot', () => {
     const specials = [0, -0, 1, -1, Infinity, -Infinity, NaN, Number.MAX_VALUE, -Number.MAX_VALUE, Number.MIN_VALUE, 1e308, 9.81];
-    for (const x of specials) for (const y of specials) for (const z of specials) expect(Object.is(norm3(x, y, z), Math.hypot(x, y, z)), `${x}, ${y}, ${z}`).toBe(true);
+    for (const x of specials)
+      for (const y of specials) for (const z of specials) expect(Object.is(norm3(x, y, z), Math.hypot(x, y, z)), `${x}, ${y}, ${z}`).toBe(true);
   });
 });

@@ -13,7 +13,6 @@ const model = nodeMagneticModel();
 const WHEN = Date.UTC(2026, 5, 1);
 const rad = (d: number) => (d * Math.PI) / 180;
 
-
 const mul = (a: M3, b: M3): M3 => {
   const o = new Array(9).fill(0) as M3;
   for (let i = 0; i < 3; i++) for (let j = 0; j < 3; j++) for (let k = 0; k < 3; k++) o[i * 3 + j] += a[i * 3 + k] * b[k * 3 + j];
@@ -21,7 +20,14 @@ const mul = (a: M3, b: M3): M3 => {
 };
 /** The W3C DeviceOrientation rotation, as the spec writes it: R = Rz(alpha) · Rx(beta) · Ry(gamma). */
 function deviceOrientationMatrix(alpha: number, beta: number, gamma: number): M3 {
-  const [ca, sa, cb, sb, cg, sg] = [Math.cos(rad(alpha)), Math.sin(rad(alpha)), Math.cos(rad(beta)), Math.sin(rad(beta)), Math.cos(rad(gamma)), Math.sin(rad(gamma))];
+  const [ca, sa, cb, sb, cg, sg] = [
+    Math.cos(rad(alpha)),
+    Math.sin(rad(alpha)),
+    Math.cos(rad(beta)),
+    Math.sin(rad(beta)),
+    Math.cos(rad(gamma)),
+    Math.sin(rad(gamma)),
+  ];
   const rz: M3 = [ca, -sa, 0, sa, ca, 0, 0, 0, 1];
   const rx: M3 = [1, 0, 0, 0, cb, -sb, 0, sb, cb];
   const ry: M3 = [cg, 0, sg, 0, 1, 0, -sg, 0, cg];
@@ -40,13 +46,19 @@ describe('AbsoluteOrientationSensor (quaternion, magnetic north)', () => {
 
   it('any attitude: the heading of screen-up when nearer flat, of the camera when upright, at every screen angle', () => {
     for (const angle of [0, 90, 180, 270] as const) {
-      for (const [yaw, pitch, roll] of [[30, 10, -5], [200, -20, 25], [310, 80, 3], [75, 95, -2], [140, 60, 10]]) {
+      for (const [yaw, pitch, roll] of [
+        [30, 10, -5],
+        [200, -20, 25],
+        [310, 80, 3],
+        [75, 95, -2],
+        [140, 60, 10],
+      ]) {
         const r = attitude(yaw, pitch, roll); // here ENU's north is magnetic north
         const q = matrixToQuaternion(r);
         const e = new CompassEngine();
         e.screen(0, angle);
         e.orientationQuaternion(1, q[0], q[1], q[2], q[3], 'absolute-orientation');
-        const tilt = Math.acos(Math.max(-1, Math.min(1, r[8]))) * 180 / Math.PI;
+        const tilt = (Math.acos(Math.max(-1, Math.min(1, r[8]))) * 180) / Math.PI;
         const axis = Math.abs(90 - tilt) < 45 ? 'camera' : 'screen-up';
         expect(e.state.axis).toBe(axis);
         const truth = trueHeadingOf(r, referenceDevice(axis, angle))!;
@@ -69,7 +81,12 @@ describe('AbsoluteOrientationSensor (quaternion, magnetic north)', () => {
   it('skips a quaternion that is not a rotation, and keeps the last heading', () => {
     const e = new CompassEngine();
     e.orientationQuaternion(0, 0, 0, 0, 1, 'absolute-orientation');
-    for (const bad of [[NaN, 0, 0, 1], [0, 0, 0, 0], [0, 0, 0, 3], [Infinity, 0, 0, 1]]) {
+    for (const bad of [
+      [NaN, 0, 0, 1],
+      [0, 0, 0, 0],
+      [0, 0, 0, 3],
+      [Infinity, 0, 0, 1],
+    ]) {
       expect(e.orientationQuaternion(10, bad[0], bad[1], bad[2], bad[3], 'absolute-orientation')).toBe(false);
     }
     expect(e.state.diagnostics.skipped.orientation).toBe(4);
@@ -86,7 +103,13 @@ describe('deviceorientationabsolute (alpha, beta, gamma)', () => {
   });
 
   it("matches the spec's rotation matrix for tilted and upright attitudes", () => {
-    for (const [alpha, beta, gamma] of [[10, 20, -30], [250, -15, 40], [123, 85, 5], [300, 100, -10], [45, 170, 20]]) {
+    for (const [alpha, beta, gamma] of [
+      [10, 20, -30],
+      [250, -15, 40],
+      [123, 85, 5],
+      [300, 100, -10],
+      [45, 170, 20],
+    ]) {
       const r = deviceOrientationMatrix(alpha, beta, gamma);
       const e = new CompassEngine();
       e.orientationAngles(0, alpha, beta, gamma);

@@ -12,16 +12,26 @@ import { type WalkSpec, feedWalk, makeWalk, walkDefaults } from '../../src/sim/w
 
 const rad = (d: number) => (d * Math.PI) / 180;
 
-interface Out { tS: number; err: number; acc: number | null; disturbed: boolean }
+interface Out {
+  tS: number;
+  err: number;
+  acc: number | null;
+  disturbed: boolean;
+}
 
 function run(spec: Partial<WalkSpec> & { seed: number; seconds: number }, gyro: boolean): Out[] {
   const walk = makeWalk({ ...walkDefaults, ...spec });
   const e = new CompassEngine({ axisMode: spec.hold === 'upright' ? 'camera' : 'screen-up' });
   e.setManualDeclination(walkDefaults.declinationDeg);
   const out: Out[] = [];
-  feedWalk(walk, e, (t) => {
-    out.push({ tS: (t - 1000) / 1000, err: headingError(e.state.headingDeg, walk.truthAt(t)), acc: e.state.accuracyDeg, disturbed: e.state.disturbed });
-  }, { source: 'platform', gyro });
+  feedWalk(
+    walk,
+    e,
+    (t) => {
+      out.push({ tS: (t - 1000) / 1000, err: headingError(e.state.headingDeg, walk.truthAt(t)), acc: e.state.accuracyDeg, disturbed: e.state.disturbed });
+    },
+    { source: 'platform', gyro },
+  );
   return out;
 }
 
@@ -34,25 +44,36 @@ function jitter(seed: number): (tS: number) => number {
   return (tS) => 1.2 * Math.sin(2 * Math.PI * 0.7 * tS + phases[0]) + 0.6 * Math.sin(2 * Math.PI * 2.3 * tS + phases[1]);
 }
 
-describe('the platform\'s heading with the gyroscope beside it', () => {
+describe("the platform's heading with the gyroscope beside it", () => {
   it('clean: no worse than the platform alone (within 0.3°), not flagged, with an honest ±', () => {
     const spec = { seed: 21, seconds: 60, gyroBiasRadS: [rad(0.2), rad(-0.1), rad(0.3)] as [number, number, number], platformErrorDeg: jitter(1) };
-    const fused = during(run(spec, true), 5, 60), alone = during(run(spec, false), 5, 60);
-    const f = mean(fused.map((x) => x.err)), a = mean(alone.map((x) => x.err));
+    const fused = during(run(spec, true), 5, 60),
+      alone = during(run(spec, false), 5, 60);
+    const f = mean(fused.map((x) => x.err)),
+      a = mean(alone.map((x) => x.err));
     console.log(`clean platform: fused ${f.toFixed(2)}°, alone ${a.toFixed(2)}°`);
     expect(f).toBeLessThanOrEqual(a + 0.3);
     expect(fused.filter((x) => x.disturbed).length / fused.length).toBeLessThan(0.02);
     expect(fused.filter((x) => x.acc !== null && x.err <= x.acc).length / fused.length).toBeGreaterThan(0.68);
   });
 
-  it('a magnet bends the platform\'s heading 40° for 15 s while the gyroscope says the phone did not turn: the needle does not follow', () => {
+  it("a magnet bends the platform's heading 40° for 15 s while the gyroscope says the phone did not turn: the needle does not follow", () => {
     const bend = (tS: number) => (tS < 20 || tS > 35 ? 0 : 40 * Math.min(1, (tS - 20) / 0.5, (35 - tS) / 0.5));
     const j = jitter(2);
-    const spec = { seed: 22, seconds: 60, gyroBiasRadS: [rad(0.2), rad(0.2), rad(-0.2)] as [number, number, number], platformErrorDeg: (tS: number) => j(tS) + bend(tS) };
-    const fused = run(spec, true), alone = run(spec, false);
+    const spec = {
+      seed: 22,
+      seconds: 60,
+      gyroBiasRadS: [rad(0.2), rad(0.2), rad(-0.2)] as [number, number, number],
+      platformErrorDeg: (tS: number) => j(tS) + bend(tS),
+    };
+    const fused = run(spec, true),
+      alone = run(spec, false);
     // (The platform's way back, 34.5–35 s, passes through smaller bends, which are believed once near enough.)
-    const inside = during(fused, 21, 34.5), after = during(fused, 40, 60);
-    console.log(`bent platform: fused ${mean(inside.map((x) => x.err)).toFixed(2)}° during, worst ${Math.max(...inside.map((x) => x.err)).toFixed(2)}° (alone ${mean(during(alone, 21, 34.5).map((x) => x.err)).toFixed(2)}°), ${mean(after.map((x) => x.err)).toFixed(2)}° after`);
+    const inside = during(fused, 21, 34.5),
+      after = during(fused, 40, 60);
+    console.log(
+      `bent platform: fused ${mean(inside.map((x) => x.err)).toFixed(2)}° during, worst ${Math.max(...inside.map((x) => x.err)).toFixed(2)}° (alone ${mean(during(alone, 21, 34.5).map((x) => x.err)).toFixed(2)}°), ${mean(after.map((x) => x.err)).toFixed(2)}° after`,
+    );
     expect(Math.max(...inside.map((x) => x.err))).toBeLessThan(6);
     expect(mean(during(alone, 21, 34.5).map((x) => x.err))).toBeGreaterThan(30);
     expect(inside.filter((x) => x.disturbed).length / inside.length).toBeGreaterThan(0.9);
@@ -61,7 +82,7 @@ describe('the platform\'s heading with the gyroscope beside it', () => {
     expect(inside.filter((x) => x.acc !== null && x.err <= x.acc).length / inside.length).toBeGreaterThan(0.9);
   });
 
-  it('iOS\'s first half second is an arbitrary heading: the fused heading takes the real one within a second of it', () => {
+  it("iOS's first half second is an arbitrary heading: the fused heading takes the real one within a second of it", () => {
     const j = jitter(3);
     const spec = { seed: 23, seconds: 20, platformErrorDeg: (tS: number) => j(tS) + (tS < 0.5 ? 120 : 0) };
     const fused = run(spec, true);
@@ -85,7 +106,8 @@ describe('iOS: webkitCompassHeading with devicemotion beside it', () => {
     const out = new Float64Array(3);
     for (let i = 0; i < 500; i++) {
       const R = attitude(360 * r.uniform(), 170 * r.uniform() - 85, 180 * r.uniform() - 90);
-      const up = toDevice(R, [0, 0, 1]), north = toDevice(R, [0, 1, 0]);
+      const up = toDevice(R, [0, 0, 1]),
+        north = toDevice(R, [0, 1, 0]);
       const top = trueHeadingOf(R, [0, 1, 0]);
       // Within 10° of straight up or down the top edge has no heading to speak of.
       if (top === null || Math.abs(up[1]) > Math.cos(rad(10))) continue;
@@ -96,12 +118,15 @@ describe('iOS: webkitCompassHeading with devicemotion beside it', () => {
     expect(northOfTopHeading(out, [0, 0, 1], NaN)).toBe(false);
   });
 
-  it('a magnet that turns iOS\'s compass 50° while rotationRate shows no turn does not turn the needle', () => {
+  it("a magnet that turns iOS's compass 50° while rotationRate shows no turn does not turn the needle", () => {
     // A phone held flat, turning slowly; iOS's heading is bent from 10 s to 20 s.
     const e = new CompassEngine({ axisMode: 'screen-up' });
-    let worst = 0, flagged = 0, n = 0;
+    let worst = 0,
+      flagged = 0,
+      n = 0;
     for (let t = 0; t <= 30_000; t += 10) {
-      const tS = t / 1000, yaw = 30 + 3 * tS;
+      const tS = t / 1000,
+        yaw = 30 + 3 * tS;
       const R = attitude(yaw, 5, -4);
       const acc = toDevice(R, [0, 0, 9.80665]);
       e.accelerometer(t, acc[0], acc[1], acc[2]);

@@ -7,7 +7,8 @@
 import { describe, expect, it } from 'vitest';
 import { CompassEngine } from '../../src/core';
 
-const H_UT = 19, DOWN_UT = 46;
+const H_UT = 19,
+  DOWN_UT = 46;
 let seed = 1;
 /** A real magnetometer's noise, ±0.1 µT (one that repeats a value bit for bit is a frozen one). */
 function noiseUt(): number {
@@ -116,7 +117,7 @@ describe('refused readings never leave a heading standing', () => {
 });
 
 describe('a refused reading followed by silence', () => {
-  it('a magnetometer that sends one saturated reading and then nothing new (the Generic Sensor API reports only changes) loses its heading by the accelerometer\'s clock', () => {
+  it("a magnetometer that sends one saturated reading and then nothing new (the Generic Sensor API reports only changes) loses its heading by the accelerometer's clock", () => {
     const e = new CompassEngine({ backgroundCalibration: false, axisMode: 'screen-up', gyroFusion: false });
     let tAccel = 0;
     for (let i = 0; i < 20; i++) {

@@ -143,7 +143,9 @@ describe('tilt compensation against physical scenarios', () => {
     const rand = rng(42);
     let checked = 0;
     for (let k = 0; k < 5000; k++) {
-      const yaw = rand.uniform() * 360, pitch = rand.uniform() * 360 - 180, roll = rand.uniform() * 360 - 180;
+      const yaw = rand.uniform() * 360,
+        pitch = rand.uniform() * 360 - 180,
+        roll = rand.uniform() * 360 - 180;
       const axis: Axis = rand.uniform() < 0.5 ? 'screen-up' : 'camera';
       const angle = ANGLES[Math.floor(rand.uniform() * 4)];
       const p = PLACES[k % PLACES.length];

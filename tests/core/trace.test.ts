@@ -2,14 +2,34 @@ import { describe, expect, it } from 'vitest';
 import { readTrace, TraceError, traceToJson, truthAt } from '../../src/core/trace';
 
 const good = () => ({
-  format: 'compass-trace', version: 1, meta: { recordedAt: '2026-05-01T12:00:00Z' },
+  format: 'compass-trace',
+  version: 1,
+  meta: { recordedAt: '2026-05-01T12:00:00Z' },
   location: { lat: 60.2, lon: 24.6, altKm: 0.02 },
-  magnetometer: [[0, 10, 20, -30], [100, 10, 20, -30]],
-  accelerometer: [[0, 0, 0, 9.81], [16, 0, 0, 9.81]],
-  orientation: [[0, 0, 0, 0.3826834, 0.9238795], [16, 0, 0, 0.3826834, 0.9238795]],
-  screen: [[0, 0], [50, 90]],
+  magnetometer: [
+    [0, 10, 20, -30],
+    [100, 10, 20, -30],
+  ],
+  accelerometer: [
+    [0, 0, 0, 9.81],
+    [16, 0, 0, 9.81],
+  ],
+  orientation: [
+    [0, 0, 0, 0.3826834, 0.9238795],
+    [16, 0, 0, 0.3826834, 0.9238795],
+  ],
+  screen: [
+    [0, 0],
+    [50, 90],
+  ],
   geolocation: [[0, 60.2, 24.6, 10, null, null]],
-  truth: { axis: 'screen-up', heading: [[0, 12.5], [50, null]] },
+  truth: {
+    axis: 'screen-up',
+    heading: [
+      [0, 12.5],
+      [50, null],
+    ],
+  },
   somethingNew: { ignored: true },
 });
 
@@ -53,7 +73,11 @@ describe('trace reader', () => {
     ['non-finite', (j) => (j.accelerometer[0][2] = 'x'), /accelerometer row 0: value 2 must be a finite number/],
     ['null in a vector', (j) => (j.magnetometer[0][1] = null), /magnetometer row 0: value 1/],
     ['t backwards', (j) => (j.magnetometer[1][0] = -5), /magnetometer row 1: t goes backwards/],
-    ['a quaternion that is not a rotation', (j) => (j.orientation[1] = [16, 0, 0, 0.5, 0.5]), /orientation row 1: the quaternion must have unit length, got 0\.7071/],
+    [
+      'a quaternion that is not a rotation',
+      (j) => (j.orientation[1] = [16, 0, 0, 0.5, 0.5]),
+      /orientation row 1: the quaternion must have unit length, got 0\.7071/,
+    ],
     ['a short orientation row', (j) => (j.orientation[0] = [0, 0, 0, 1]), /orientation row 0: expected 5 values, got 4/],
     ['bad screen angle', (j) => (j.screen[1][1] = 45), /screen row 1: screen angle must be 0, 90, 180 or 270/],
     ['bad latitude', (j) => (j.geolocation[0][1] = 95), /geolocation row 0: latitude/],

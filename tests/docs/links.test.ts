@@ -35,7 +35,10 @@ export function anchorsOf(md: string): Set<string> {
     const m = /^#{1,6}\s+(.*?)\s*#*\s*$/.exec(line);
     if (!m) continue;
     const text = m[1].replace(/\[([^\]]*)\]\([^)]*\)/g, '$1');
-    const base = text.toLowerCase().replace(/[^\p{L}\p{N}\p{M}\s_-]/gu, '').replace(/ /g, '-');
+    const base = text
+      .toLowerCase()
+      .replace(/[^\p{L}\p{N}\p{M}\s_-]/gu, '')
+      .replace(/ /g, '-');
     const n = seen.get(base) ?? 0;
     seen.set(base, n + 1);
     anchors.add(n === 0 ? base : `${base}-${n}`);
@@ -61,7 +64,10 @@ describe('Markdown links', () => {
         if (/^[a-z][a-z0-9+.-]*:/i.test(target)) continue; // https:, mailto:, geo: …
         const [path, fragment] = target.split('#', 2);
         const dest = path === '' ? file : resolve(dirname(file), decodeURIComponent(path));
-        if (!existsSync(dest)) { broken.push(`${target}: no such file`); continue; }
+        if (!existsSync(dest)) {
+          broken.push(`${target}: no such file`);
+          continue;
+        }
         if (fragment !== undefined && statSync(dest).isFile() && dest.endsWith('.md')) {
           if (!anchorsOf(readFileSync(dest, 'utf8')).has(decodeURIComponent(fragment))) broken.push(`${target}: no such heading`);
         }

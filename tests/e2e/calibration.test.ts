@@ -5,14 +5,30 @@
  */
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { type Browser } from 'playwright-core';
-import { feedUntil, flatReadings, haveChrome, headingData, type HeadingData, headingError, near, openApp, push, type SensorType, tumbleReadings } from '../helpers/browser-harness';
+import {
+  feedUntil,
+  flatReadings,
+  haveChrome,
+  headingData,
+  type HeadingData,
+  headingError,
+  near,
+  openApp,
+  push,
+  type SensorType,
+  tumbleReadings,
+} from '../helpers/browser-harness';
 import { launchOnApp } from '../helpers/e2e-app';
 
 describe.skipIf(!haveChrome)('the app in Chromium: calibration', () => {
   let browser: Browser;
   let url: string;
-  beforeAll(async () => { ({ browser, url } = await launchOnApp()); }, 60_000);
-  afterAll(async () => { await browser?.close(); });
+  beforeAll(async () => {
+    ({ browser, url } = await launchOnApp());
+  }, 60_000);
+  afterAll(async () => {
+    await browser?.close();
+  });
 
   describe('calibration', () => {
     it('guided: the rings fill as the phone tumbles, a fit is found, stored, and used on the next start; reset forgets it', async () => {
@@ -20,7 +36,9 @@ describe.skipIf(!haveChrome)('the app in Chromium: calibration', () => {
       const offset: [number, number, number] = [35, -20, 60];
       // The phone's own hard iron is there from the start: uncalibrated, the field it reads is
       // nothing like the Earth's here, so there is no heading, and the page says why and what to do.
-      const before = await feedUntil(page, cdp, { acc: [0, 0, 9.81], mag: [offset[0], 19 + offset[1], -46 + offset[2]] }, (x) => /^No heading: the field/.test(x.warnings));
+      const before = await feedUntil(page, cdp, { acc: [0, 0, 9.81], mag: [offset[0], 19 + offset[1], -46 + offset[2]] }, (x) =>
+        /^No heading: the field/.test(x.warnings),
+      );
       expect(before.digits).toBe('---');
       expect(before.warnings).toMatch(/calibrate/);
       await page.click('#open-calibration');
@@ -50,7 +68,7 @@ describe.skipIf(!haveChrome)('the app in Chromium: calibration', () => {
       const seen: HeadingData[] = [];
       // Two seconds of readings, and more until six headings have been drawn (a loaded machine
       // draws fewer): every one of them is looked at.
-      for (const until = Date.now() + 2000, atMost = Date.now() + 20_000; (Date.now() < until || seen.length <= 5) && Date.now() < atMost;) {
+      for (const until = Date.now() + 2000, atMost = Date.now() + 20_000; (Date.now() < until || seen.length <= 5) && Date.now() < atMost; ) {
         await push(cdp, { acc: [0, 0, 9.81], mag: [offset[0], 19 + offset[1], -46 + offset[2]] });
         await page.waitForTimeout(50);
         const x = await headingData(page);
@@ -80,13 +98,31 @@ describe.skipIf(!haveChrome)('the app in Chromium: calibration', () => {
     it('storage full: the calibration is used anyway, and the page says it could not be saved', async () => {
       const { context, page, cdp } = await open(['magnetometer', 'accelerometer'], {
         init: () => {
-          IDBObjectStore.prototype.put = function () { throw new DOMException('The quota has been exceeded.', 'QuotaExceededError'); };
+          IDBObjectStore.prototype.put = function () {
+            throw new DOMException('The quota has been exceeded.', 'QuotaExceededError');
+          };
         },
       });
       await feedUntil(page, cdp, flatReadings(0), near('magneticHeading', 0, 1));
       await page.click('#open-calibration');
       const [fc] = await Promise.all([page.waitForEvent('filechooser'), page.click('#calibration-import-button')]);
-      await fc.setFiles({ name: 'cal.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify({ solver: '4', offset: [10, 0, 0], softIron: [[1, 0, 0], [0, 1, 0], [0, 0, 1]], fieldStrength: 49.8, fitErrorPercent: 1.1 })) });
+      await fc.setFiles({
+        name: 'cal.json',
+        mimeType: 'application/json',
+        buffer: Buffer.from(
+          JSON.stringify({
+            solver: '4',
+            offset: [10, 0, 0],
+            softIron: [
+              [1, 0, 0],
+              [0, 1, 0],
+              [0, 0, 1],
+            ],
+            fieldStrength: 49.8,
+            fitErrorPercent: 1.1,
+          }),
+        ),
+      });
       await expect.poll(async () => (await headingData(page)).status).toMatch(/could not be saved on this phone \(storage full or blocked\)/);
       await page.keyboard.press('Escape');
       await feedUntil(page, cdp, { acc: [0, 0, 9.81], mag: [10, 19, -46] }, near('magneticHeading', 0, 0.5));
@@ -97,12 +133,34 @@ describe.skipIf(!haveChrome)('the app in Chromium: calibration', () => {
       const { context, page, cdp } = await open(['magnetometer', 'accelerometer']);
       await feedUntil(page, cdp, flatReadings(0), near('magneticHeading', 0, 1));
       await page.click('#open-calibration');
-      const good = { solver: '4', offset: [10, 0, 0], softIron: [[1, 0, 0], [0, 1, 0], [0, 0, 1]], fieldStrength: 49.8, fitErrorPercent: 1.1, samplesUsed: 200, coverage: 0.8 };
+      const good = {
+        solver: '4',
+        offset: [10, 0, 0],
+        softIron: [
+          [1, 0, 0],
+          [0, 1, 0],
+          [0, 0, 1],
+        ],
+        fieldStrength: 49.8,
+        fitErrorPercent: 1.1,
+        samplesUsed: 200,
+        coverage: 0.8,
+      };
       const chooser = async (name: string, text: string) => {
         const [fc] = await Promise.all([page.waitForEvent('filechooser'), page.click('#calibration-import-button')]);
         await fc.setFiles({ name, mimeType: 'application/json', buffer: Buffer.from(text) });
       };
-      await chooser('bad.json', JSON.stringify({ ...good, softIron: [[1, 2, 0], [0, 1, 0], [0, 0, 1]] }));
+      await chooser(
+        'bad.json',
+        JSON.stringify({
+          ...good,
+          softIron: [
+            [1, 2, 0],
+            [0, 1, 0],
+            [0, 0, 1],
+          ],
+        }),
+      );
       await expect.poll(() => page.textContent('#calibration-error')).toMatch(/bad\.json: softIron must be symmetric/);
       await chooser('huge.json', ' '.repeat(100_000));
       await expect.poll(() => page.textContent('#calibration-error')).toMatch(/too large/);
@@ -112,16 +170,19 @@ describe.skipIf(!haveChrome)('the app in Chromium: calibration', () => {
       // The 10 µT x offset is now taken off: raw (10, 19, −46) reads north.
       await feedUntil(page, cdp, { acc: [0, 0, 9.81], mag: [10, 19, -46] }, near('magneticHeading', 0, 0.5));
       // A damaged record in IndexedDB: ignored, with a message.
-      await page.evaluate(() => new Promise<void>((resolve, reject) => {
-        const req = indexedDB.open('keyval-store');
-        req.onsuccess = () => {
-          const tx = req.result.transaction('keyval', 'readwrite');
-          tx.objectStore('keyval').put({ format: 'compass-calibration', version: 1, solver: '10', offset: 'garbage' }, 'calibration.v1');
-          tx.oncomplete = () => resolve();
-          tx.onerror = () => reject(tx.error);
-        };
-        req.onerror = () => reject(req.error);
-      }));
+      await page.evaluate(
+        () =>
+          new Promise<void>((resolve, reject) => {
+            const req = indexedDB.open('keyval-store');
+            req.onsuccess = () => {
+              const tx = req.result.transaction('keyval', 'readwrite');
+              tx.objectStore('keyval').put({ format: 'compass-calibration', version: 1, solver: '10', offset: 'garbage' }, 'calibration.v1');
+              tx.oncomplete = () => resolve();
+              tx.onerror = () => reject(tx.error);
+            };
+            req.onerror = () => reject(req.error);
+          }),
+      );
       await page.reload();
       await expect.poll(async () => (await headingData(page)).status).toMatch(/stored calibration: offset must be a list of 3 numbers.*ignored/);
       await context.close();

@@ -6,14 +6,30 @@
  */
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { type Browser, chromium } from 'playwright-core';
-import { ALL_PERMISSIONS, CHROME, CHROME_ARGS, feedFor, feedUntil, flatReadings, haveChrome, headingData, near, openApp, type SensorType } from '../helpers/browser-harness';
+import {
+  ALL_PERMISSIONS,
+  CHROME,
+  CHROME_ARGS,
+  feedFor,
+  feedUntil,
+  flatReadings,
+  haveChrome,
+  headingData,
+  near,
+  openApp,
+  type SensorType,
+} from '../helpers/browser-harness';
 import { launchOnApp, BERLIN } from '../helpers/e2e-app';
 
 describe.skipIf(!haveChrome)('the app in Chromium: when it cannot show a heading', () => {
   let browser: Browser;
   let url: string;
-  beforeAll(async () => { ({ browser, url } = await launchOnApp()); }, 60_000);
-  afterAll(async () => { await browser?.close(); });
+  beforeAll(async () => {
+    ({ browser, url } = await launchOnApp());
+  }, 60_000);
+  afterAll(async () => {
+    await browser?.close();
+  });
 
   describe('no heading, and why', () => {
     it('no sensors at all: "no compass sensor", and never a needle', async () => {
@@ -47,18 +63,23 @@ describe.skipIf(!haveChrome)('the app in Chromium: when it cannot show a heading
       await page.click('#record');
       await page.click('#record-go');
       await feedFor(page, cdp, flatReadings(30), 500);
-      const setVisibility = (state: 'hidden' | 'visible') => page.evaluate((v) => {
-        Object.defineProperty(document, 'visibilityState', { get: () => v, configurable: true });
-        document.dispatchEvent(new Event('visibilitychange'));
-      }, state);
+      const setVisibility = (state: 'hidden' | 'visible') =>
+        page.evaluate((v) => {
+          Object.defineProperty(document, 'visibilityState', { get: () => v, configurable: true });
+          document.dispatchEvent(new Event('visibilitychange'));
+        }, state);
       await setVisibility('hidden');
-      const chunks = async () => page.evaluate(() => new Promise<number>((resolve) => {
-        const req = indexedDB.open('keyval-store');
-        req.onsuccess = () => {
-          const keys = req.result.transaction('keyval').objectStore('keyval').getAllKeys();
-          keys.onsuccess = () => resolve((keys.result as string[]).filter((k) => /^rec\..*\.magnetometer\.\d+$/.test(String(k))).length);
-        };
-      }));
+      const chunks = async () =>
+        page.evaluate(
+          () =>
+            new Promise<number>((resolve) => {
+              const req = indexedDB.open('keyval-store');
+              req.onsuccess = () => {
+                const keys = req.result.transaction('keyval').objectStore('keyval').getAllKeys();
+                keys.onsuccess = () => resolve((keys.result as string[]).filter((k) => /^rec\..*\.magnetometer\.\d+$/.test(String(k))).length);
+              };
+            }),
+        );
       await expect.poll(chunks).toBeGreaterThan(0);
       // Hidden pages get no readings: that is not a failure.
       await page.waitForTimeout(3500);

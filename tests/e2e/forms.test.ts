@@ -21,7 +21,15 @@ const declinationAt = (lat: number, lon: number) => model.fieldAt(lat, lon, 0, D
 const SYDNEY = { lat: -33.8568, lon: 151.2153 };
 const CAPE_TOWN = { lat: -33.9249, lon: 18.4241 };
 const MINUSES = ['-', '\u2212', '\u2013', '\u2010', '\u2011', '\u2012', '\u2014', '\uFE63', '\uFF0D'];
-const dataOf = (page: Page, id: string) => page.evaluate((i) => ({ ...(document.getElementById(i)!.dataset), text: document.getElementById(i)!.textContent ?? '', display: getComputedStyle(document.getElementById(i)!).display }), id) as Promise<Record<string, string> & { text: string; display: string }>;
+const dataOf = (page: Page, id: string) =>
+  page.evaluate(
+    (i) => ({
+      ...document.getElementById(i)!.dataset,
+      text: document.getElementById(i)!.textContent ?? '',
+      display: getComputedStyle(document.getElementById(i)!).display,
+    }),
+    id,
+  ) as Promise<Record<string, string> & { text: string; display: string }>;
 const isOpen = (page: Page, id: string) => page.evaluate((i) => (document.getElementById(i) as HTMLDialogElement).open, id);
 /** A field's error is beside it: marked invalid, described by the error, the error says something. */
 async function expectFieldError(page: Page, field: string, error: string, says: RegExp) {
@@ -49,7 +57,7 @@ describe.skipIf(!haveChrome)('forms and links in Chromium', () => {
     return phone;
   }
 
-  it('Enter in every field does the dialog\'s main action; a wrong entry is said beside its field and the dialog stays', async () => {
+  it("Enter in every field does the dialog's main action; a wrong entry is said beside its field and the dialog stays", async () => {
     const { context, page, cdp } = await ready();
     // Where to: a wrong place and Enter: refused beside the field, nothing closes.
     await page.click('#open-navigate');
@@ -65,7 +73,9 @@ describe.skipIf(!haveChrome)('forms and links in Chromium', () => {
     await page.fill('#place-name', 'Gamla stan');
     await page.press('#place-name', 'Enter');
     await expect.poll(() => isOpen(page, 'navigate')).toBe(false);
-    await expect.poll(async () => (await dataOf(page, 'destination')).text).toMatch(new RegExp(`^To Gamla stan: ${Math.round(leg.distanceM / 1000)} km at ${Math.round(leg.initialBearingDeg)}° T`));
+    await expect
+      .poll(async () => (await dataOf(page, 'destination')).text)
+      .toMatch(new RegExp(`^To Gamla stan: ${Math.round(leg.distanceM / 1000)} km at ${Math.round(leg.initialBearingDeg)}° T`));
     expect(Math.abs(Number((await dataOf(page, 'destination')).distanceM) - leg.distanceM)).toBeLessThan(1);
     // Follow a bearing: "abc" refused; 360 is north and is followed.
     await page.click('#open-follow');
@@ -114,7 +124,9 @@ describe.skipIf(!haveChrome)('forms and links in Chromium', () => {
     await feedFor(page, cdp, flat(20), 3000);
     expect(Number((await headingData(page)).declination)).toBeCloseTo(capeTown, 1);
     await page.click('#open-settings');
-    expect(await page.textContent('#position-now')).toMatch(/^Position entered by hand: −?-?33\.925°, 18\.424°\. It stays until you tap “Use location services again”/);
+    expect(await page.textContent('#position-now')).toMatch(
+      /^Position entered by hand: −?-?33\.925°, 18\.424°\. It stays until you tap “Use location services again”/,
+    );
     // Asked for again: the last fix (Berlin's, which came while the typed one was kept) is used at once.
     await page.click('#use-location');
     expect(await page.textContent('#position-now')).toMatch(/^Position from location services: 52\.520°, 13\.405°/);
@@ -134,7 +146,11 @@ describe.skipIf(!haveChrome)('forms and links in Chromium', () => {
       await page.press('#place', 'Enter');
     };
     for (const m of MINUSES) {
-      for (const [text, leg] of [[`${m}33.8568, 151.2153`, sydney], [`60.1699, ${m}24.9384`, west], [`${m}33,8568 151,2153`, sydney]] as const) {
+      for (const [text, leg] of [
+        [`${m}33.8568, 151.2153`, sydney],
+        [`60.1699, ${m}24.9384`, west],
+        [`${m}33,8568 151,2153`, sydney],
+      ] as const) {
         await go(text);
         await expect.poll(() => isOpen(page, 'navigate'), { message: text }).toBe(false);
         await expect.poll(async () => Math.abs(Number((await dataOf(page, 'destination')).distanceM) - leg.distanceM), { message: text }).toBeLessThan(1);
@@ -164,7 +180,7 @@ describe.skipIf(!haveChrome)('forms and links in Chromium', () => {
     await context.close();
   }, 60_000);
 
-  it('a link\'s name cannot rewrite the destination line: its bidi controls are stripped, and it is isolated so the distance reads where it belongs', async () => {
+  it("a link's name cannot rewrite the destination line: its bidi controls are stripped, and it is isolated so the distance reads where it belongs", async () => {
     // Arabic letters make the digits after them read right to left unless the name is isolated;
     // the override (U+202E) would turn the rest of the line round.
     const name = '\u202Eمقهى\u202C\u2067';
@@ -176,8 +192,15 @@ describe.skipIf(!haveChrome)('forms and links in Chromium', () => {
       const after = bdi.nextSibling as Text;
       const range = document.createRange();
       const at = after.data.indexOf('km');
-      range.setStart(after, at - 4); range.setEnd(after, at + 2);
-      return { name: bdi.textContent, isolation: getComputedStyle(bdi).unicodeBidi, text: line.textContent, nameRight: bdi.getBoundingClientRect().right, distanceLeft: range.getBoundingClientRect().left };
+      range.setStart(after, at - 4);
+      range.setEnd(after, at + 2);
+      return {
+        name: bdi.textContent,
+        isolation: getComputedStyle(bdi).unicodeBidi,
+        text: line.textContent,
+        nameRight: bdi.getBoundingClientRect().right,
+        distanceLeft: range.getBoundingClientRect().left,
+      };
     });
     expect(m.name).toBe('مقهى');
     expect(m.text).not.toMatch(/[\u202A-\u202E\u2066-\u2069\u200E\u200F\u061C]/);
@@ -188,7 +211,12 @@ describe.skipIf(!haveChrome)('forms and links in Chromium', () => {
 
   it('a stored sun correction out of bounds (+170° ± 0°, taken in 1970) is refused on load with a word, and not applied', async () => {
     const phone = await newPhone(browser, VIEWPORTS.portrait);
-    await phone.page.addInitScript(() => localStorage.setItem('compass.navigation.v1', JSON.stringify({ unit: 'deg', north: 'true', correction: { offsetDeg: 170, uncertaintyDeg: 0, takenMs: 0 } })));
+    await phone.page.addInitScript(() =>
+      localStorage.setItem(
+        'compass.navigation.v1',
+        JSON.stringify({ unit: 'deg', north: 'true', correction: { offsetDeg: 170, uncertaintyDeg: 0, takenMs: 0 } }),
+      ),
+    );
     await phone.page.goto(url);
     const d = await feedUntil(phone.page, phone.cdp, flat(20), (x) => x.trueHeading !== '' && x.declination !== '');
     expect(d.status).toMatch(/The sun correction saved on this phone is \+170\.0°, more than a sighting corrects .* it was not applied/);
@@ -197,7 +225,7 @@ describe.skipIf(!haveChrome)('forms and links in Chromium', () => {
     await phone.context.close();
   }, 60_000);
 
-  it('a link\'s unit and north hold for that visit only unless kept; a refused link is said where the destination is, naming a mistyped key', async () => {
+  it("a link's unit and north hold for that visit only unless kept; a refused link is said where the destination is, naming a mistyped key", async () => {
     const { context, page, cdp } = await ready(`#to=${STOCKHOLM.lat},${STOCKHOLM.lon}&north=magnetic&unit=grad`);
     await expect.poll(() => page.textContent('#heading-north')).toBe('M');
     expect(await page.textContent('#heading-digits')).toMatch(/^\d+ gon$/);

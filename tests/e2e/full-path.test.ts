@@ -11,8 +11,12 @@ import { launchOnApp, BERLIN, declinationAt } from '../helpers/e2e-app';
 describe.skipIf(!haveChrome)('the app in Chromium: magnetometer + accelerometer', () => {
   let browser: Browser;
   let url: string;
-  beforeAll(async () => { ({ browser, url } = await launchOnApp()); }, 60_000);
-  afterAll(async () => { await browser?.close(); });
+  beforeAll(async () => {
+    ({ browser, url } = await launchOnApp());
+  }, 60_000);
+  afterAll(async () => {
+    await browser?.close();
+  });
 
   describe('magnetometer + accelerometer (the full path)', () => {
     it('flat in Berlin: the magnetic heading, plus the WMM declination for true north; then a turn the short way', async () => {
@@ -39,7 +43,10 @@ describe.skipIf(!haveChrome)('the app in Chromium: magnetometer + accelerometer'
       await feedFor(page, cdp, flatReadings(10), 6000);
       // A steel desk under the phone: 15 µT more field straight down, for good. The field is 30%
       // stronger than the place's, but bent little across the horizontal, so it can be followed.
-      const desk = (h: number) => { const r = flatReadings(h); return { ...r, mag: [r.mag![0], r.mag![1], r.mag![2] - 15] }; };
+      const desk = (h: number) => {
+        const r = flatReadings(h);
+        return { ...r, mag: [r.mag![0], r.mag![1], r.mag![2] - 15] };
+      };
       const flagged = await feedUntil(page, cdp, desk(10), (x) => /^Magnetic interference: the field is \d+% stronger than it has been here/.test(x.warnings));
       expect(flagged.digits).not.toBe('---');
       // The user turns to 100° while the desk is still there: the page follows within 15 s.
@@ -69,7 +76,13 @@ describe.skipIf(!haveChrome)('the app in Chromium: magnetometer + accelerometer'
     it('landscape: the heading of the screen top as the user sees it', async () => {
       const { context, page, cdp } = await open(['magnetometer', 'accelerometer']);
       // Angle 90: the phone is turned counter-clockwise, its top edge 90° left of the screen's top.
-      await cdp.send('Emulation.setDeviceMetricsOverride', { width: 800, height: 400, deviceScaleFactor: 1, mobile: true, screenOrientation: { type: 'landscapePrimary', angle: 90 } });
+      await cdp.send('Emulation.setDeviceMetricsOverride', {
+        width: 800,
+        height: 400,
+        deviceScaleFactor: 1,
+        mobile: true,
+        screenOrientation: { type: 'landscapePrimary', angle: 90 },
+      });
       await expect.poll(() => page.evaluate(() => screen.orientation.angle)).toBe(90);
       const d = await feedUntil(page, cdp, flatReadings(10), near('magneticHeading', 100, 0.5));
       expect(d.source).toBe('magnetometer');

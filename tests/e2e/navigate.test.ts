@@ -14,22 +14,31 @@ import { data, declinationAt, launchOnApp, shown } from '../helpers/e2e-app';
 
 const BERLIN = { latitude: 52.52, longitude: 13.405, accuracy: 8 };
 const GATE = { lat: 52.516275, lon: 13.377704 }; // the Brandenburg Gate
-const wrap180 = (d: number) => ((((d % 360) + 540) % 360) - 180);
+const wrap180 = (d: number) => (((d % 360) + 540) % 360) - 180;
 /** Where a mark on the dial points, degrees, or null when it is not shown. */
-const markDeg = (page: Page, id: string) => page.evaluate((i) => {
-  const m = document.getElementById(i)!;
-  const r = /rotate\(([-\d.]+)\)/.exec(m.getAttribute('transform') ?? '');
-  return m.getAttribute('visibility') === 'visible' && r ? Number(r[1]) : null;
-}, id);
+const markDeg = (page: Page, id: string) =>
+  page.evaluate((i) => {
+    const m = document.getElementById(i)!;
+    const r = /rotate\(([-\d.]+)\)/.exec(m.getAttribute('transform') ?? '');
+    return m.getAttribute('visibility') === 'visible' && r ? Number(r[1]) : null;
+  }, id);
 
 describe.skipIf(!haveChrome)('navigating in Chromium', () => {
   let browser: Browser;
   let url: string;
-  beforeAll(async () => { ({ browser, url } = await launchOnApp()); }, 60_000);
-  afterAll(async () => { await browser?.close(); });
+  beforeAll(async () => {
+    ({ browser, url } = await launchOnApp());
+  }, 60_000);
+  afterAll(async () => {
+    await browser?.close();
+  });
 
-  it('a destination link: the dial marks it, the distance and bearing are the geodesic\'s, the turn is right; a back bearing and mils; grid north moves the number by the convergence', async () => {
-    const { context, page, cdp } = await openApp(browser, url, { geolocation: BERLIN, overrides: ['magnetometer', 'accelerometer'], path: `#to=${GATE.lat},${GATE.lon}&name=Brandenburg%20Gate&follow=250` });
+  it("a destination link: the dial marks it, the distance and bearing are the geodesic's, the turn is right; a back bearing and mils; grid north moves the number by the convergence", async () => {
+    const { context, page, cdp } = await openApp(browser, url, {
+      geolocation: BERLIN,
+      overrides: ['magnetometer', 'accelerometer'],
+      path: `#to=${GATE.lat},${GATE.lon}&name=Brandenburg%20Gate&follow=250`,
+    });
     const decl = declinationAt(BERLIN.latitude, BERLIN.longitude);
     await feedUntil(page, cdp, flatReadings(20), (x) => near('magneticHeading', 20, 0.5)(x) && x.trueHeading !== '');
     const leg = geodesicLeg(BERLIN.latitude, BERLIN.longitude, GATE.lat, GATE.lon);
@@ -82,8 +91,12 @@ describe.skipIf(!haveChrome)('navigating in Chromium', () => {
     await context.close();
   }, 90_000);
 
-  it('a link\'s bearing in magnetic north is followed once the declination is known (the page opens before it is)', async () => {
-    const { context, page, cdp } = await openApp(browser, url, { geolocation: BERLIN, overrides: ['magnetometer', 'accelerometer'], path: '#follow=245&north=magnetic' });
+  it("a link's bearing in magnetic north is followed once the declination is known (the page opens before it is)", async () => {
+    const { context, page, cdp } = await openApp(browser, url, {
+      geolocation: BERLIN,
+      overrides: ['magnetometer', 'accelerometer'],
+      path: '#follow=245&north=magnetic',
+    });
     await feedUntil(page, cdp, flatReadings(20), (x) => x.trueHeading !== '');
     await expect.poll(async () => (await data(page, 'bearing')).text, { timeout: 10_000 }).toMatch(/^Bearing 245° M · back 65° M · turn \d+° (left|right)/);
     expect(await page.getAttribute('#lock', 'aria-pressed')).toBe('true');
@@ -91,8 +104,12 @@ describe.skipIf(!haveChrome)('navigating in Chromium', () => {
     await context.close();
   }, 60_000);
 
-  it('arrival: within twice the fix\'s stated accuracy the line says so', async () => {
-    const { context, page, cdp } = await openApp(browser, url, { geolocation: { latitude: GATE.lat, longitude: GATE.lon, accuracy: 8 }, overrides: ['magnetometer', 'accelerometer'], path: `#to=${(GATE.lat + 0.0001).toFixed(6)},${GATE.lon}&name=Gate` });
+  it("arrival: within twice the fix's stated accuracy the line says so", async () => {
+    const { context, page, cdp } = await openApp(browser, url, {
+      geolocation: { latitude: GATE.lat, longitude: GATE.lon, accuracy: 8 },
+      overrides: ['magnetometer', 'accelerometer'],
+      path: `#to=${(GATE.lat + 0.0001).toFixed(6)},${GATE.lon}&name=Gate`,
+    });
     await feedUntil(page, cdp, flatReadings(20), (x) => x.trueHeading !== '');
     await expect.poll(async () => (await data(page, 'destination')).text, { timeout: 10_000 }).toBe('Arrived at Gate (within 16 m)');
     expect((await data(page, 'destination')).arrived).toBe('true');
@@ -101,7 +118,11 @@ describe.skipIf(!haveChrome)('navigating in Chromium', () => {
   }, 60_000);
 
   it('a malformed or partial link is refused with a message, and no target appears', async () => {
-    for (const [path, says] of [['#to=52.5163', /not a latitude,longitude pair/], ['#to=52.5,13.4&north=up', /not true, magnetic or grid/], ['#to=95,13', /not on the Earth/]] as const) {
+    for (const [path, says] of [
+      ['#to=52.5163', /not a latitude,longitude pair/],
+      ['#to=52.5,13.4&north=up', /not true, magnetic or grid/],
+      ['#to=95,13', /not on the Earth/],
+    ] as const) {
       const { context, page, cdp } = await openApp(browser, url, { geolocation: BERLIN, overrides: ['magnetometer', 'accelerometer'], path });
       await feedUntil(page, cdp, flatReadings(20), (x) => x.trueHeading !== '', 10_000);
       // Said where the destination would be.

@@ -14,7 +14,8 @@ function withoutMagnetometer() {
   delete (window as unknown as Record<string, unknown>).Magnetometer;
 }
 function withoutGenericSensors() {
-  for (const k of ['Magnetometer', 'Accelerometer', 'Gyroscope', 'AbsoluteOrientationSensor', 'RelativeOrientationSensor']) delete (window as unknown as Record<string, unknown>)[k];
+  for (const k of ['Magnetometer', 'Accelerometer', 'Gyroscope', 'AbsoluteOrientationSensor', 'RelativeOrientationSensor'])
+    delete (window as unknown as Record<string, unknown>)[k];
 }
 
 /**
@@ -23,7 +24,8 @@ function withoutGenericSensors() {
  * (window.asked says it was).
  */
 function likeIosSafari(): void {
-  for (const k of ['Magnetometer', 'Accelerometer', 'Gyroscope', 'AbsoluteOrientationSensor', 'RelativeOrientationSensor']) delete (window as unknown as Record<string, unknown>)[k];
+  for (const k of ['Magnetometer', 'Accelerometer', 'Gyroscope', 'AbsoluteOrientationSensor', 'RelativeOrientationSensor'])
+    delete (window as unknown as Record<string, unknown>)[k];
   delete (window as unknown as Record<string, unknown>).ondeviceorientationabsolute;
   delete (Window.prototype as unknown as Record<string, unknown>).ondeviceorientationabsolute;
   Object.defineProperty(DeviceOrientationEvent.prototype, 'webkitCompassHeading', { get: () => undefined, configurable: true });
@@ -37,8 +39,12 @@ function likeIosSafari(): void {
 describe.skipIf(!haveChrome)('the app in Chromium: the other sources', () => {
   let browser: Browser;
   let url: string;
-  beforeAll(async () => { ({ browser, url } = await launchOnApp()); }, 60_000);
-  afterAll(async () => { await browser?.close(); });
+  beforeAll(async () => {
+    ({ browser, url } = await launchOnApp());
+  }, 60_000);
+  afterAll(async () => {
+    await browser?.close();
+  });
 
   describe('the other sources, best first', () => {
     it('AbsoluteOrientationSensor when there is no Magnetometer (Chrome on Android, no flag)', async () => {
@@ -65,7 +71,9 @@ describe.skipIf(!haveChrome)('the app in Chromium: the other sources', () => {
       await feedFor(page, cdp, still, 9000);
       // A magnet: the phone's own fusion turns 60° while the gyroscope says the phone did not move.
       const bent = { ...flatQuaternion(260), gyro: [0, 0, 0.0001] };
-      d = await feedUntil(page, cdp, bent, (x) => /Magnetic interference: the phone's compass turned while the gyroscope says the phone did not/.test(x.warnings));
+      d = await feedUntil(page, cdp, bent, (x) =>
+        /Magnetic interference: the phone's compass turned while the gyroscope says the phone did not/.test(x.warnings),
+      );
       expect(headingError(Number(d.magneticHeading), 200)).toBeLessThan(3);
       await feedFor(page, cdp, bent, 3000);
       d = await headingData(page);
@@ -78,7 +86,7 @@ describe.skipIf(!haveChrome)('the app in Chromium: the other sources', () => {
       await context.close();
     }, 60_000);
 
-    it('deviceorientationabsolute when there is no Generic Sensor API; with devicemotion\'s rotationRate beside it, fused', async () => {
+    it("deviceorientationabsolute when there is no Generic Sensor API; with devicemotion's rotationRate beside it, fused", async () => {
       const { context, page, cdp } = await open(['absolute-orientation'], { init: withoutGenericSensors });
       const d = await feedUntil(page, cdp, flatQuaternion(75), near('magneticHeading', 75, 0.5));
       expect(d.source).toBe('deviceorientationabsolute');
@@ -86,7 +94,13 @@ describe.skipIf(!haveChrome)('the app in Chromium: the other sources', () => {
       await context.close();
       // Chromium drives devicemotion from its gyroscope: rotationRate arrives, and the path is fused.
       const withGyro = await open(['absolute-orientation', 'gyroscope', 'accelerometer'], { init: withoutGenericSensors });
-      const g = await feedUntil(withGyro.page, withGyro.cdp, { ...flatQuaternion(75), gyro: [0, 0, 0.0001], acc: [0, 0, 9.81] }, (x) => near('magneticHeading', 75, 0.5)(x) && x.fused === 'true', 15_000);
+      const g = await feedUntil(
+        withGyro.page,
+        withGyro.cdp,
+        { ...flatQuaternion(75), gyro: [0, 0, 0.0001], acc: [0, 0, 9.81] },
+        (x) => near('magneticHeading', 75, 0.5)(x) && x.fused === 'true',
+        15_000,
+      );
       expect(g.source).toBe('deviceorientationabsolute');
       expect(g.badge).toMatch(/Device orientation \+ gyroscope/);
       await withGyro.context.close();
@@ -94,22 +108,33 @@ describe.skipIf(!haveChrome)('the app in Chromium: the other sources', () => {
 
     it('iOS: a tap asks for permission, then webkitCompassHeading (plus the screen angle); a negative accuracy means "calibrate"', async () => {
       const { context, page } = await open([], { init: likeIosSafari });
-      const fire = (heading: number, accuracy: number) => page.evaluate(([h, a]) => {
-        const ev = new DeviceOrientationEvent('deviceorientation', { alpha: 0, beta: 0, gamma: 0, absolute: false });
-        Object.defineProperties(ev, { webkitCompassHeading: { value: h }, webkitCompassAccuracy: { value: a } });
-        window.dispatchEvent(ev);
-      }, [heading, accuracy]);
+      const fire = (heading: number, accuracy: number) =>
+        page.evaluate(
+          ([h, a]) => {
+            const ev = new DeviceOrientationEvent('deviceorientation', { alpha: 0, beta: 0, gamma: 0, absolute: false });
+            Object.defineProperties(ev, { webkitCompassHeading: { value: h }, webkitCompassAccuracy: { value: a } });
+            window.dispatchEvent(ev);
+          },
+          [heading, accuracy],
+        );
       await expect.poll(() => page.isVisible('#start')).toBe(true);
       expect((await headingData(page)).status).toMatch(/Tap/);
       await page.click('#start');
       await expect.poll(() => page.evaluate(() => (window as unknown as { asked?: boolean }).asked)).toBe(true);
       let d = await headingData(page);
-      for (let i = 0; i < 40 && !near('magneticHeading', 300, 0.5)(d); i++) { await fire(300, 8); await page.waitForTimeout(50); d = await headingData(page); }
+      for (let i = 0; i < 40 && !near('magneticHeading', 300, 0.5)(d); i++) {
+        await fire(300, 8);
+        await page.waitForTimeout(50);
+        d = await headingData(page);
+      }
       expect(d.source).toBe('webkit');
       expect(Number(d.accuracy)).toBeCloseTo(8, 5);
       expect(d.badge).toMatch(/iOS/);
       // Negative accuracy: iOS's compass is not calibrated; the page shows no heading and says what to do.
-      for (let i = 0; i < 5; i++) { await fire(300, -1); await page.waitForTimeout(50); }
+      for (let i = 0; i < 5; i++) {
+        await fire(300, -1);
+        await page.waitForTimeout(50);
+      }
       d = await headingData(page);
       expect(d.magneticHeading).toBe('');
       expect(d.digits).toBe('---');
@@ -117,35 +142,51 @@ describe.skipIf(!haveChrome)('the app in Chromium: the other sources', () => {
       await context.close();
     }, 60_000);
 
-    it('iOS with devicemotion\'s rotationRate: the compass heading is checked against the gyroscope, and a bend it does not show is ridden through', async () => {
+    it("iOS with devicemotion's rotationRate: the compass heading is checked against the gyroscope, and a bend it does not show is ridden through", async () => {
       const { context, page } = await open([], {
-        init: [likeIosSafari, () => {
-          (DeviceMotionEvent as unknown as { requestPermission: () => Promise<string> }).requestPermission = () => {
-            (window as unknown as { motionAsked: boolean }).motionAsked = true;
-            return Promise.resolve('granted');
-          };
-          // iOS fires both events at 60 Hz: the compass heading (set by the test) and a still gyroscope.
-          (window as unknown as { compass: number }).compass = 120;
-          setInterval(() => {
-            // (The gyroscope first: on a loaded machine the timer can stall for longer than the
-            // engine's 250 ms gyroscope age, and the heading reading after it must find it fresh.)
-            window.dispatchEvent(new DeviceMotionEvent('devicemotion', { rotationRate: { alpha: 0.001, beta: 0, gamma: 0 }, interval: 16 }));
-            const ev = new DeviceOrientationEvent('deviceorientation', { alpha: 0, beta: 5, gamma: -3, absolute: false });
-            Object.defineProperties(ev, { webkitCompassHeading: { value: (window as unknown as { compass: number }).compass }, webkitCompassAccuracy: { value: 10 } });
-            window.dispatchEvent(ev);
-          }, 16);
-        }],
+        init: [
+          likeIosSafari,
+          () => {
+            (DeviceMotionEvent as unknown as { requestPermission: () => Promise<string> }).requestPermission = () => {
+              (window as unknown as { motionAsked: boolean }).motionAsked = true;
+              return Promise.resolve('granted');
+            };
+            // iOS fires both events at 60 Hz: the compass heading (set by the test) and a still gyroscope.
+            (window as unknown as { compass: number }).compass = 120;
+            setInterval(() => {
+              // (The gyroscope first: on a loaded machine the timer can stall for longer than the
+              // engine's 250 ms gyroscope age, and the heading reading after it must find it fresh.)
+              window.dispatchEvent(new DeviceMotionEvent('devicemotion', { rotationRate: { alpha: 0.001, beta: 0, gamma: 0 }, interval: 16 }));
+              const ev = new DeviceOrientationEvent('deviceorientation', { alpha: 0, beta: 5, gamma: -3, absolute: false });
+              Object.defineProperties(ev, {
+                webkitCompassHeading: { value: (window as unknown as { compass: number }).compass },
+                webkitCompassAccuracy: { value: 10 },
+              });
+              window.dispatchEvent(ev);
+            }, 16);
+          },
+        ],
       });
       await expect.poll(() => page.isVisible('#start')).toBe(true);
       await page.click('#start');
       await expect.poll(() => page.evaluate(() => (window as unknown as { motionAsked?: boolean }).motionAsked)).toBe(true);
-      await expect.poll(async () => { const x = await headingData(page); return x.fused === 'true' && near('magneticHeading', 120, 1)(x); }, { timeout: 10_000 }).toBe(true);
+      await expect
+        .poll(
+          async () => {
+            const x = await headingData(page);
+            return x.fused === 'true' && near('magneticHeading', 120, 1)(x);
+          },
+          { timeout: 10_000 },
+        )
+        .toBe(true);
       let d = await headingData(page);
       expect(d.source).toBe('webkit');
       expect(d.badge).toMatch(/iOS compass \+ gyroscope/);
       await page.waitForTimeout(9000);
       // A magnet turns iOS's compass 50°; rotationRate says the phone did not turn.
-      await page.evaluate(() => { (window as unknown as { compass: number }).compass = 170; });
+      await page.evaluate(() => {
+        (window as unknown as { compass: number }).compass = 170;
+      });
       await page.waitForTimeout(3000);
       d = await headingData(page);
       console.log(`bent iOS compass: the needle at ${d.magneticHeading}° (iOS says 170°), ${d.warnings}`);

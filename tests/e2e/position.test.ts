@@ -5,14 +5,29 @@
  */
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { type Browser } from 'playwright-core';
-import { ALL_PERMISSIONS, feedUntil, flatReadings, haveChrome, headingData, headingError, near, openApp, push, type SensorType } from '../helpers/browser-harness';
+import {
+  ALL_PERMISSIONS,
+  feedUntil,
+  flatReadings,
+  haveChrome,
+  headingData,
+  headingError,
+  near,
+  openApp,
+  push,
+  type SensorType,
+} from '../helpers/browser-harness';
 import { launchOnApp, BERLIN, CAPE_TOWN, CAPE_TOWN_FIELD, declinationAt, wrap } from '../helpers/e2e-app';
 
 describe.skipIf(!haveChrome)('the app in Chromium: position, declination and the GNSS course', () => {
   let browser: Browser;
   let url: string;
-  beforeAll(async () => { ({ browser, url } = await launchOnApp()); }, 60_000);
-  afterAll(async () => { await browser?.close(); });
+  beforeAll(async () => {
+    ({ browser, url } = await launchOnApp());
+  }, 60_000);
+  afterAll(async () => {
+    await browser?.close();
+  });
 
   describe('position and declination', () => {
     it('Cape Town: the declination follows the position (west, negative), is stored, and is there at once on the next start without a fix', async () => {
@@ -35,7 +50,10 @@ describe.skipIf(!haveChrome)('the app in Chromium: position, declination and the
     }, 60_000);
 
     it('no position at all: magnetic north, and it says so; a position or a declination typed in makes it true north', async () => {
-      const { context, page, cdp } = await open(['magnetometer', 'accelerometer'], { permissions: ['accelerometer', 'gyroscope', 'magnetometer'], geolocation: null });
+      const { context, page, cdp } = await open(['magnetometer', 'accelerometer'], {
+        permissions: ['accelerometer', 'gyroscope', 'magnetometer'],
+        geolocation: null,
+      });
       let d = await feedUntil(page, cdp, flatReadings(100), near('magneticHeading', 100, 0.5));
       expect(d.trueHeading).toBe('');
       expect(d.details).toMatch(/Magnetic north · declination unknown/);
@@ -65,8 +83,14 @@ describe.skipIf(!haveChrome)('the app in Chromium: position, declination and the
 
     it('a damaged stored position is ignored with a message, and the app still runs', async () => {
       const { context, page, cdp } = await open(['magnetometer', 'accelerometer'], {
-        permissions: ['accelerometer', 'gyroscope', 'magnetometer'], geolocation: null,
-        init: () => { if (!sessionStorage.getItem('seeded')) { sessionStorage.setItem('seeded', '1'); localStorage.setItem('compass.position.v1', '{"latDeg": "north", "lonDeg": 999'); } },
+        permissions: ['accelerometer', 'gyroscope', 'magnetometer'],
+        geolocation: null,
+        init: () => {
+          if (!sessionStorage.getItem('seeded')) {
+            sessionStorage.setItem('seeded', '1');
+            localStorage.setItem('compass.position.v1', '{"latDeg": "north", "lonDeg": 999');
+          }
+        },
       });
       await expect.poll(async () => (await headingData(page)).status).toMatch(/damaged and has been ignored/);
       await feedUntil(page, cdp, flatReadings(10), near('magneticHeading', 10, 0.5));
@@ -86,7 +110,10 @@ describe.skipIf(!haveChrome)('the app in Chromium: position, declination and the
         while (Date.now() < until) {
           lat += 0.0001;
           await cdp.send('Emulation.setGeolocationOverride', { latitude: lat, longitude: BERLIN.longitude, accuracy: 5, heading: 100, speed: 20 });
-          for (let i = 0; i < 5; i++) { await push(cdp, flatReadings(30)); await page.waitForTimeout(110); }
+          for (let i = 0; i < 5; i++) {
+            await push(cdp, flatReadings(30));
+            await page.waitForTimeout(110);
+          }
         }
       };
       await drive(5000);

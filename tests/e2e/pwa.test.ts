@@ -16,14 +16,21 @@ describe.skipIf(!haveChrome)('the app in Chromium: the PWA and its security', ()
   let browser: Browser;
   let url: string;
   let appDir: string;
-  beforeAll(async () => { ({ browser, url, dir: appDir } = await launchOnApp()); }, 60_000);
-  afterAll(async () => { await browser?.close(); });
+  beforeAll(async () => {
+    ({ browser, url, dir: appDir } = await launchOnApp());
+  }, 60_000);
+  afterAll(async () => {
+    await browser?.close();
+  });
 
   describe('the PWA', () => {
     it('is installable (Page.getInstallabilityErrors is empty) and works offline after one visit', async () => {
       const dir = mkdtempSync(join(tmpdir(), 'compass-profile-'));
       const context = await chromium.launchPersistentContext(dir, {
-        executablePath: CHROME, args: CHROME_ARGS, permissions: ALL_PERMISSIONS, geolocation: { ...CAPE_TOWN, accuracy: 10 },
+        executablePath: CHROME,
+        args: CHROME_ARGS,
+        permissions: ALL_PERMISSIONS,
+        geolocation: { ...CAPE_TOWN, accuracy: 10 },
       });
       try {
         const { page, cdp } = await openApp(context, url, { overrides: ['magnetometer', 'accelerometer'] });
@@ -32,7 +39,9 @@ describe.skipIf(!haveChrome)('the app in Chromium: the PWA and its security', ()
         await expect.poll(async () => (await cdp.send('Page.getInstallabilityErrors')).installabilityErrors, { timeout: 15_000 }).toEqual([]);
         const parsed = JSON.parse(manifest.data ?? '{}') as { display: string; icons: { sizes: string; purpose?: string }[] };
         expect(parsed.display).toBe('standalone');
-        expect(parsed.icons.map((i) => `${i.sizes} ${i.purpose ?? 'any'}`)).toEqual(expect.arrayContaining(['192x192 any', '512x512 any', '192x192 maskable', '512x512 maskable']));
+        expect(parsed.icons.map((i) => `${i.sizes} ${i.purpose ?? 'any'}`)).toEqual(
+          expect.arrayContaining(['192x192 any', '512x512 any', '192x192 maskable', '512x512 maskable']),
+        );
         await feedUntil(page, cdp, flatReadings(0, CAPE_TOWN_FIELD), (x) => x.declination !== '');
         // The service worker has cached everything and controls the page.
         await page.evaluate(() => navigator.serviceWorker.ready);
@@ -62,11 +71,18 @@ describe.skipIf(!haveChrome)('the app in Chromium: the PWA and its security', ()
       const deployed = await serveApp(site);
       const swFile = join(site, 'sw.js');
       const original = readFileSync(swFile, 'utf8');
-      const context = await chromium.launchPersistentContext(dir, { executablePath: CHROME, args: CHROME_ARGS, permissions: ALL_PERMISSIONS, geolocation: { ...BERLIN, accuracy: 10 } });
+      const context = await chromium.launchPersistentContext(dir, {
+        executablePath: CHROME,
+        args: CHROME_ARGS,
+        permissions: ALL_PERMISSIONS,
+        geolocation: { ...BERLIN, accuracy: 10 },
+      });
       try {
         const { page } = await openApp(context, deployed.url, {});
         await expect.poll(() => page.evaluate(() => document.body.dataset.offlineReady), { timeout: 15_000 }).toBe('true');
-        const firstScript = await page.evaluate(() => navigator.serviceWorker.controller?.scriptURL ?? (navigator.serviceWorker.ready.then((r) => r.active?.scriptURL)));
+        const firstScript = await page.evaluate(
+          () => navigator.serviceWorker.controller?.scriptURL ?? navigator.serviceWorker.ready.then((r) => r.active?.scriptURL),
+        );
         expect(firstScript).toMatch(/sw\.js$/);
         // Deploy a new build (a changed service worker), and come back.
         writeFileSync(swFile, `${original}\n// next version\n`);
@@ -88,10 +104,14 @@ describe.skipIf(!haveChrome)('the app in Chromium: the PWA and its security', ()
   it('security: a strict CSP and a narrow Permissions-Policy, no violations and no request leaves the origin while it works', async () => {
     const context = await browser.newContext({ permissions: ALL_PERMISSIONS, geolocation: { ...BERLIN, accuracy: 10 } });
     const origins = new Set<string>();
-    context.on('request', (r) => { origins.add(new URL(r.url()).origin); });
+    context.on('request', (r) => {
+      origins.add(new URL(r.url()).origin);
+    });
     await context.addInitScript(() => {
       (window as unknown as { violations: string[] }).violations = [];
-      document.addEventListener('securitypolicyviolation', (e) => (window as unknown as { violations: string[] }).violations.push(`${e.violatedDirective} ${e.blockedURI}`));
+      document.addEventListener('securitypolicyviolation', (e) =>
+        (window as unknown as { violations: string[] }).violations.push(`${e.violatedDirective} ${e.blockedURI}`),
+      );
     });
     const response = await context.request.get(url);
     // The camera only for the sun check's view (asked for when that button is tapped); never the microphone.
@@ -100,15 +120,22 @@ describe.skipIf(!haveChrome)('the app in Chromium: the PWA and its security', ()
     const { page, cdp } = await openApp(context, url, { overrides: ['magnetometer', 'accelerometer'] });
     await feedUntil(page, cdp, flatReadings(45), near('magneticHeading', 45, 1));
     // Use it: the dialogs, diagnostics, a lock, a recording.
-    await page.click('#open-diagnostics'); await page.waitForTimeout(300); await page.keyboard.press('Escape');
-    await page.click('#open-calibration'); await page.keyboard.press('Escape');
+    await page.click('#open-diagnostics');
+    await page.waitForTimeout(300);
+    await page.keyboard.press('Escape');
+    await page.click('#open-calibration');
+    await page.keyboard.press('Escape');
     await page.click('#lock');
-    await page.click('#open-navigate'); await page.keyboard.press('Escape');
-    await page.click('#open-browser-info'); await page.keyboard.press('Escape');
+    await page.click('#open-navigate');
+    await page.keyboard.press('Escape');
+    await page.click('#open-browser-info');
+    await page.keyboard.press('Escape');
     const csp = await page.getAttribute('meta[http-equiv="Content-Security-Policy"]', 'content');
     expect(csp).toMatch(/script-src 'self'/);
     expect(await page.$$eval('script:not([src])', (s) => s.length)).toBe(0); // no inline scripts
-    const allowed = await page.evaluate(() => (document as unknown as { featurePolicy?: { allowedFeatures(): string[] } }).featurePolicy?.allowedFeatures() ?? []);
+    const allowed = await page.evaluate(
+      () => (document as unknown as { featurePolicy?: { allowedFeatures(): string[] } }).featurePolicy?.allowedFeatures() ?? [],
+    );
     expect(allowed).toEqual(expect.arrayContaining(['accelerometer', 'gyroscope', 'magnetometer', 'geolocation', 'screen-wake-lock']));
     expect(allowed).not.toContain('microphone');
     expect(await page.evaluate(() => (window as unknown as { violations: string[] }).violations)).toEqual([]);

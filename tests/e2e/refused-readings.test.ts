@@ -12,7 +12,6 @@ import type { Browser } from 'playwright-core';
 import { feedUntil, flatReadings, haveChrome, headingData, near, openApp, push } from '../helpers/browser-harness';
 import { launchOnApp } from '../helpers/e2e-app';
 
-
 /** While `__magBad` is 'nan', the Magnetometer reads NaN; while 'backwards', its timestamps run back 50 ms a reading. */
 function magnetometerThatMisbehaves(): void {
   const M = (window as unknown as { Magnetometer?: { prototype: object } }).Magnetometer;
@@ -20,7 +19,13 @@ function magnetometerThatMisbehaves(): void {
   const bad = () => (globalThis as { __magBad?: string }).__magBad;
   for (const axis of ['x', 'y', 'z']) {
     const get = Object.getOwnPropertyDescriptor(M.prototype, axis)?.get;
-    if (get) Object.defineProperty(M.prototype, axis, { configurable: true, get(this: object) { return bad() === 'nan' ? NaN : get.call(this); } });
+    if (get)
+      Object.defineProperty(M.prototype, axis, {
+        configurable: true,
+        get(this: object) {
+          return bad() === 'nan' ? NaN : get.call(this);
+        },
+      });
   }
   const stamp = Object.getOwnPropertyDescriptor(Object.getPrototypeOf(M.prototype), 'timestamp')?.get;
   // Per sensor: its last true timestamp, and the time last given for it.
@@ -56,7 +61,10 @@ describe.skipIf(!haveChrome)('readings the engine refuses (Chromium)', () => {
   /** Keeps pushing `r` for 1 s, then reads the page. */
   const afterOneSecond = async (page: Parameters<typeof headingData>[0], cdp: Parameters<typeof push>[0], r: Parameters<typeof push>[1]) => {
     const until = Date.now() + 1000;
-    while (Date.now() < until) { await push(cdp, r); await page.waitForTimeout(110); }
+    while (Date.now() < until) {
+      await push(cdp, r);
+      await page.waitForTimeout(110);
+    }
     return headingData(page);
   };
 
@@ -68,7 +76,10 @@ describe.skipIf(!haveChrome)('readings the engine refuses (Chromium)', () => {
     it(`a magnetometer ${what}: the heading goes within a second, and the page says why`, async () => {
       const { context, page, cdp } = await openApp(browser, url, { overrides: ['magnetometer', 'accelerometer'], init: magnetometerThatMisbehaves });
       await feedUntil(page, cdp, flatReadings(45), near('magneticHeading', 45, 0.5));
-      if (bad) await page.evaluate((b) => { (globalThis as { __magBad?: string }).__magBad = b; }, bad);
+      if (bad)
+        await page.evaluate((b) => {
+          (globalThis as { __magBad?: string }).__magBad = b;
+        }, bad);
       const d = await afterOneSecond(page, cdp, bad ? flatReadings(45) : { acc: [0, 0, 9.81], mag: [3000, 0, 0] });
       expect(d.digits).toBe('---');
       expect(d.warnings).toMatch(words);

@@ -25,12 +25,22 @@ export const LONGEST_LINK = `#to=${STOCKHOLM.lat},${STOCKHOLM.lon}&name=${encode
 
 export const flat = (topMagneticDeg: number): Readings => flatReadings(topMagneticDeg, HELSINKI_FIELD);
 /** A steel desk under the phone: 15 µT more field straight down, for good (as in the interference test). */
-export const onDesk = (topMagneticDeg: number): Readings => { const r = flat(topMagneticDeg); return { ...r, mag: [r.mag![0], r.mag![1], r.mag![2] - 15] }; };
+export const onDesk = (topMagneticDeg: number): Readings => {
+  const r = flat(topMagneticDeg);
+  return { ...r, mag: [r.mag![0], r.mag![1], r.mag![2] - 15] };
+};
 
-export async function newPhone(browser: Browser, viewport: { width: number; height: number }, scale = 1): Promise<{ context: BrowserContext; page: Page; cdp: CDPSession }> {
+export async function newPhone(
+  browser: Browser,
+  viewport: { width: number; height: number },
+  scale = 1,
+): Promise<{ context: BrowserContext; page: Page; cdp: CDPSession }> {
   const context = await browser.newContext({
-    viewport, deviceScaleFactor: scale, reducedMotion: 'reduce',
-    permissions: ['accelerometer', 'gyroscope', 'magnetometer', 'geolocation', 'screen-wake-lock'], geolocation: HELSINKI,
+    viewport,
+    deviceScaleFactor: scale,
+    reducedMotion: 'reduce',
+    permissions: ['accelerometer', 'gyroscope', 'magnetometer', 'geolocation', 'screen-wake-lock'],
+    geolocation: HELSINKI,
   });
   const page = await context.newPage();
   const cdp = await context.newCDPSession(page);

@@ -45,17 +45,28 @@ const READ_DIAL = `(() => {
   };
 })()`;
 interface Dial {
-  labels: Array<{ value: number; screenDeg: number }>; digits: string; north: string; cardinal: string; spoken: string;
-  bearing: string; destination: string; bearingMark: number | null; destinationMark: number | null;
+  labels: Array<{ value: number; screenDeg: number }>;
+  digits: string;
+  north: string;
+  cardinal: string;
+  spoken: string;
+  bearing: string;
+  destination: string;
+  bearingMark: number | null;
+  destinationMark: number | null;
 }
 
 const mod = (x: number, m: number) => ((x % m) + m) % m;
 /** The ring value at a screen angle (clockwise from the pointer), from every number on the ring; they must agree. */
 function ringValueAt(d: Dial, screenDeg: number, turn: number): number {
   const values = d.labels.map((l) => mod(l.value + ((screenDeg - l.screenDeg) * turn) / 360, turn));
-  const sx = values.reduce((a, v) => a + Math.sin((v / turn) * 2 * Math.PI), 0), sy = values.reduce((a, v) => a + Math.cos((v / turn) * 2 * Math.PI), 0);
+  const sx = values.reduce((a, v) => a + Math.sin((v / turn) * 2 * Math.PI), 0),
+    sy = values.reduce((a, v) => a + Math.cos((v / turn) * 2 * Math.PI), 0);
   const mean = mod((Math.atan2(sx, sy) / (2 * Math.PI)) * turn, turn);
-  for (const v of values) expect(Math.abs(mod(v - mean + turn / 2, turn) - turn / 2), `every ring number agrees: ${JSON.stringify(d.labels)} at ${screenDeg}`).toBeLessThan(turn * 1e-4);
+  for (const v of values)
+    expect(Math.abs(mod(v - mean + turn / 2, turn) - turn / 2), `every ring number agrees: ${JSON.stringify(d.labels)} at ${screenDeg}`).toBeLessThan(
+      turn * 1e-4,
+    );
   return mean;
 }
 const unitDiff = (a: number, b: number, turn: number) => Math.abs(mod(a - b + turn / 2, turn) - turn / 2);
@@ -72,7 +83,7 @@ describe.skipIf(!haveChrome)('the main screen in Chromium', () => {
     await browser?.close();
   });
 
-  it('never scrolls at 360×640, 390×844 or 844×390 with the longest content; the buttons and the screens\' bar are fully on screen; the header is one line', async () => {
+  it("never scrolls at 360×640, 390×844 or 844×390 with the longest content; the buttons and the screens' bar are fully on screen; the header is one line", async () => {
     const { context, page, cdp } = await newPhone(browser, VIEWPORTS.portrait);
     await longestScreen(page, cdp, url);
     // Recording too: the Stop button carries its time and size.
@@ -83,18 +94,30 @@ describe.skipIf(!haveChrome)('the main screen in Chromium', () => {
       await page.setViewportSize(viewport);
       await feedFor(page, cdp, onDesk(200), 600);
       const m = await page.evaluate(() => {
-        const rect = (sel: string) => { const r = document.querySelector(sel)!.getBoundingClientRect(); return { top: r.top, bottom: r.bottom, left: r.left, right: r.right, height: r.height, width: r.width }; };
+        const rect = (sel: string) => {
+          const r = document.querySelector(sel)!.getBoundingClientRect();
+          return { top: r.top, bottom: r.bottom, left: r.left, right: r.right, height: r.height, width: r.width };
+        };
         const shown = (id: string) => getComputedStyle(document.getElementById(id)!).display !== 'none';
         return {
-          scrollH: document.documentElement.scrollHeight, scrollW: document.documentElement.scrollWidth, innerH: innerHeight, innerW: innerWidth,
-          buttons: ['#lock', '#record', '#open-navigate', '#open-follow', '#open-calibration', '#open-diagnostics', '#open-settings', '#open-browser-info'].map((s) => {
-            const el = document.querySelector(s)!;
-            // Its words fit inside it (none cut off at its edge).
-            return { s, ...rect(s), clipped: el.scrollWidth > el.clientWidth + 1 || el.scrollHeight > el.clientHeight + 1 };
-          }),
-          header: rect('#header-status'), headerLine: parseFloat(getComputedStyle(document.getElementById('header-status')!).lineHeight) || 20,
-          rose: rect('#rose'), readout: rect('.readout'), actions: rect('.actions'),
-          warnings: document.getElementById('warnings')!.textContent, lockText: document.getElementById('lock')!.textContent,
+          scrollH: document.documentElement.scrollHeight,
+          scrollW: document.documentElement.scrollWidth,
+          innerH: innerHeight,
+          innerW: innerWidth,
+          buttons: ['#lock', '#record', '#open-navigate', '#open-follow', '#open-calibration', '#open-diagnostics', '#open-settings', '#open-browser-info'].map(
+            (s) => {
+              const el = document.querySelector(s)!;
+              // Its words fit inside it (none cut off at its edge).
+              return { s, ...rect(s), clipped: el.scrollWidth > el.clientWidth + 1 || el.scrollHeight > el.clientHeight + 1 };
+            },
+          ),
+          header: rect('#header-status'),
+          headerLine: parseFloat(getComputedStyle(document.getElementById('header-status')!).lineHeight) || 20,
+          rose: rect('#rose'),
+          readout: rect('.readout'),
+          actions: rect('.actions'),
+          warnings: document.getElementById('warnings')!.textContent,
+          lockText: document.getElementById('lock')!.textContent,
           guidance: ['bearing', 'destination', 'link-refused'].filter(shown),
           digits: document.getElementById('heading-digits')!.textContent,
         };
@@ -133,8 +156,9 @@ describe.skipIf(!haveChrome)('the main screen in Chromium', () => {
       w.said = [];
       document.addEventListener('DOMContentLoaded', () => {
         const text = (id: string) => document.getElementById(id)!.textContent ?? '';
-        new MutationObserver(() => w.said.push({ spoken: text('spoken'), digits: text('heading-digits'), north: text('heading-north'), cardinal: text('heading-cardinal') }))
-          .observe(document.getElementById('spoken')!, { childList: true, characterData: true, subtree: true });
+        new MutationObserver(() =>
+          w.said.push({ spoken: text('spoken'), digits: text('heading-digits'), north: text('heading-north'), cardinal: text('heading-cardinal') }),
+        ).observe(document.getElementById('spoken')!, { childList: true, characterData: true, subtree: true });
       });
     });
     await longestScreen(page, cdp, url, 200);
@@ -154,37 +178,51 @@ describe.skipIf(!haveChrome)('the main screen in Chromium', () => {
         await feedFor(page, cdp, flat(200), 500);
         // Readings paused (the sensor's silence is only called after 2.5 s): the drawing is of the last state.
         await page.waitForTimeout(400);
-        const d = await page.evaluate(READ_DIAL) as Dial;
+        const d = (await page.evaluate(READ_DIAL)) as Dial;
         const at = `${north} north, ${unit}`;
         expect(d.north, at).toBe({ true: 'T', magnetic: 'M', grid: 'G' }[north]);
         const digits = Number(/^(\d+)/.exec(d.digits)![1]);
         expect(d.digits, at).toMatch(new RegExp(`^\\d+${ANGLE_UNITS[unit].label}$`));
         // The ring's numbers are round in the unit.
-        expect(d.labels.every((l) => l.value % (unit === 'deg' ? 30 : unit === 'grad' ? 50 : 500) === 0), `${at}: ${d.labels.map((l) => l.value)}`).toBe(true);
-        expect(unitDiff(ringValueAt(d, 0, turn), digits, turn), `${at}: the ring under the pointer against the digits ${d.digits} (${JSON.stringify(d)})`).toBeLessThanOrEqual(tol);
+        expect(
+          d.labels.every((l) => l.value % (unit === 'deg' ? 30 : unit === 'grad' ? 50 : 500) === 0),
+          `${at}: ${d.labels.map((l) => l.value)}`,
+        ).toBe(true);
+        expect(
+          unitDiff(ringValueAt(d, 0, turn), digits, turn),
+          `${at}: the ring under the pointer against the digits ${d.digits} (${JSON.stringify(d)})`,
+        ).toBeLessThanOrEqual(tol);
         // The bearing mark at the ring value the bearing line names, likewise the destination's.
         const named = (line: string, re: RegExp) => Number(re.exec(line)![1]);
         const bearing = named(d.bearing, /^Bearing (\d+)/);
         expect(d.bearing, at).toMatch(new RegExp(`^Bearing \\d+${ANGLE_UNITS[unit].label} ${d.north} `));
         expect(unitDiff(ringValueAt(d, d.bearingMark!, turn), bearing, turn), `${at}: the bearing mark against "${d.bearing}"`).toBeLessThanOrEqual(tol);
         const dest = named(d.destination, / at (\d+)/);
-        expect(unitDiff(ringValueAt(d, d.destinationMark!, turn), dest, turn), `${at}: the destination mark against "${d.destination}"`).toBeLessThanOrEqual(tol);
+        expect(unitDiff(ringValueAt(d, d.destinationMark!, turn), dest, turn), `${at}: the destination mark against "${d.destination}"`).toBeLessThanOrEqual(
+          tol,
+        );
         // Said as drawn: the value, the unit, the cardinal point and the north.
         // (Fed meanwhile: the region speaks at most every 3 s, and a silent sensor blanks the heading.)
-        const spokenAsDrawn = (x: Dial) => new RegExp(`^${/^(\d+)/.exec(x.digits)?.[1]} ${spokenUnit[unit]}, ${x.cardinal}, ${northWord[x.north]}`).test(x.spoken);
+        const spokenAsDrawn = (x: Dial) =>
+          new RegExp(`^${/^(\d+)/.exec(x.digits)?.[1]} ${spokenUnit[unit]}, ${x.cardinal}, ${northWord[x.north]}`).test(x.spoken);
         let now = d;
-        for (const until = Date.now() + 5000; !spokenAsDrawn(now) && Date.now() < until;) {
+        for (const until = Date.now() + 5000; !spokenAsDrawn(now) && Date.now() < until; ) {
           await feedFor(page, cdp, flat(200), 200);
-          now = await page.evaluate(READ_DIAL) as Dial;
+          now = (await page.evaluate(READ_DIAL)) as Dial;
         }
-        expect(now.spoken, `${at}: said as drawn, ${now.digits} ${now.north} ${now.cardinal}`).toMatch(new RegExp(`^${/^(\d+)/.exec(now.digits)?.[1]} ${spokenUnit[unit]}, ${now.cardinal}, ${northWord[now.north]}`));
+        expect(now.spoken, `${at}: said as drawn, ${now.digits} ${now.north} ${now.cardinal}`).toMatch(
+          new RegExp(`^${/^(\d+)/.exec(now.digits)?.[1]} ${spokenUnit[unit]}, ${now.cardinal}, ${northWord[now.north]}`),
+        );
       }
     }
     // Each time the region spoke, it said what the screen showed then; never "No heading" over a drawn heading.
     const said = await page.evaluate(() => (window as unknown as { said: Array<{ spoken: string; digits: string; north: string; cardinal: string }> }).said);
     expect(said.length).toBeGreaterThan(10);
     for (const s of said) {
-      if (s.digits === '---') { expect(s.spoken).toMatch(/^No heading/); continue; }
+      if (s.digits === '---') {
+        expect(s.spoken).toMatch(/^No heading/);
+        continue;
+      }
       const [, value, label] = /^(\d+)(.*)$/.exec(s.digits)!;
       const word = ({ '°': 'degrees', ' mil': 'mils', ' str': 'streck', ' gon': 'gon' } as Record<string, string>)[label];
       expect(s.spoken, JSON.stringify(s)).toMatch(new RegExp(`^${value} ${word}, ${s.cardinal}, ${northWord[s.north]}`));
@@ -202,7 +240,11 @@ describe.skipIf(!haveChrome)('the main screen in Chromium', () => {
     await page.evaluate(() => {
       const w = window as unknown as { said: string[] };
       w.said = [];
-      new MutationObserver(() => w.said.push(document.getElementById('spoken')!.textContent ?? '')).observe(document.getElementById('spoken')!, { childList: true, characterData: true, subtree: true });
+      new MutationObserver(() => w.said.push(document.getElementById('spoken')!.textContent ?? '')).observe(document.getElementById('spoken')!, {
+        childList: true,
+        characterData: true,
+        subtree: true,
+      });
     });
     // Turn left of the bearing: the bearing is to the right, said once with the line.
     await feedFor(page, cdp, flat(70), 1500);
@@ -221,13 +263,24 @@ describe.skipIf(!haveChrome)('the main screen in Chromium', () => {
     const check = async (screen: string) => {
       await page.evaluate(AXE);
       const v = await page.evaluate(async () => {
-        const r = await (window as unknown as { axe: { run(ctx: Document, o: object): Promise<{ violations: Array<{ id: string; impact: string; nodes: Array<{ target: string[] }> }> }> } }).axe.run(document, { resultTypes: ['violations'] });
+        const r = await (
+          window as unknown as {
+            axe: { run(ctx: Document, o: object): Promise<{ violations: Array<{ id: string; impact: string; nodes: Array<{ target: string[] }> }> }> };
+          }
+        ).axe.run(document, { resultTypes: ['violations'] });
         return r.violations.map((x) => `${x.impact} ${x.id}: ${x.nodes.map((n) => n.target.join(' ')).join(', ')}`);
       });
       expect(v, screen).toEqual([]);
     };
     await check('main');
-    for (const [button, dialog] of [['#open-navigate', 'navigate'], ['#open-follow', 'follow-dialog'], ['#open-settings', 'settings'], ['#open-calibration', 'calibration'], ['#open-diagnostics', 'diagnostics'], ['#open-browser-info', 'browser-info']] as const) {
+    for (const [button, dialog] of [
+      ['#open-navigate', 'navigate'],
+      ['#open-follow', 'follow-dialog'],
+      ['#open-settings', 'settings'],
+      ['#open-calibration', 'calibration'],
+      ['#open-diagnostics', 'diagnostics'],
+      ['#open-browser-info', 'browser-info'],
+    ] as const) {
       await page.click(button);
       await feedFor(page, cdp, onDesk(200), 300);
       await check(dialog);

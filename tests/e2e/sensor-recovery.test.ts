@@ -10,7 +10,6 @@ import type { Browser } from 'playwright-core';
 import { feedFor, feedUntil, flatReadings, haveChrome, headingData, type HeadingData, near, openApp, push } from '../helpers/browser-harness';
 import { launchOnApp } from '../helpers/e2e-app';
 
-
 /** While `__magNull`, the Magnetometer reads null on every axis (its events still come). */
 function magnetometerThatReadsNull(): void {
   const M = (window as unknown as { Magnetometer?: { prototype: object } }).Magnetometer;
@@ -21,7 +20,9 @@ function magnetometerThatReadsNull(): void {
     const get = d.get;
     Object.defineProperty(M.prototype, axis, {
       configurable: true,
-      get(this: object) { return (globalThis as { __magNull?: boolean }).__magNull ? null : get.call(this); },
+      get(this: object) {
+        return (globalThis as { __magNull?: boolean }).__magNull ? null : get.call(this);
+      },
     });
   }
 }
@@ -37,7 +38,9 @@ function accelerometerThatReadsNaN(): void {
     const get = d.get;
     Object.defineProperty(A.prototype, axis, {
       configurable: true,
-      get(this: object) { return (globalThis as { __accNaN?: boolean }).__accNaN ? NaN : get.call(this); },
+      get(this: object) {
+        return (globalThis as { __accNaN?: boolean }).__accNaN ? NaN : get.call(this);
+      },
     });
   }
 }
@@ -97,7 +100,9 @@ describe.skipIf(!haveChrome)('sensors that stop and come back (Chromium)', () =>
     // Long enough running that the silence is met by a restart at once (restarts are 10 s apart),
     // and the restart itself meets null readings.
     await feedFor(page, cdp, flatReadings(45), 8000);
-    await page.evaluate(() => { (globalThis as { __magNull?: boolean }).__magNull = true; });
+    await page.evaluate(() => {
+      (globalThis as { __magNull?: boolean }).__magNull = true;
+    });
     const statuses = new Set<string>();
     const until = Date.now() + 8000;
     while (Date.now() < until) {
@@ -110,7 +115,9 @@ describe.skipIf(!haveChrome)('sensors that stop and come back (Chromium)', () =>
     console.log(`while null: ${[...statuses].join(' | ')}`);
     expect([...statuses].some((s) => /stopped sending readings|stopped answering/.test(s))).toBe(true);
     expect([...statuses].filter((s) => /No compass sensor on this device/.test(s))).toEqual([]);
-    await page.evaluate(() => { (globalThis as { __magNull?: boolean }).__magNull = false; });
+    await page.evaluate(() => {
+      (globalThis as { __magNull?: boolean }).__magNull = false;
+    });
     const back = Date.now();
     await feedUntil(page, cdp, flatReadings(200), near('magneticHeading', 200, 0.5), 20_000);
     console.log(`heading back ${((Date.now() - back) / 1000).toFixed(1)} s after the readings`);
@@ -127,7 +134,9 @@ describe.skipIf(!haveChrome)('sensors that stop and come back (Chromium)', () =>
     expect(d.details).not.toMatch(/needs a position/);
     expect(d.details).toMatch(/^True north · declination/);
     expect(d.warnings).toMatch(/accelerometer/);
-    await page.evaluate(() => { (globalThis as { __accNaN?: boolean }).__accNaN = false; });
+    await page.evaluate(() => {
+      (globalThis as { __accNaN?: boolean }).__accNaN = false;
+    });
     await feedUntil(page, cdp, flatReadings(45), near('magneticHeading', 45, 0.5));
     await context.close();
   }, 60_000);

@@ -12,7 +12,6 @@ import { readTrace } from '../../src/core/trace';
 import { feedFor, feedUntil, flatReadings, haveChrome, headingData, near, openApp } from '../helpers/browser-harness';
 import { launchOnApp } from '../helpers/e2e-app';
 
-
 /** A disk that fills: while `__diskFull`, every put is accepted and its transaction then aborts with QuotaExceededError. */
 function diskThatFills(): void {
   const put = IDBObjectStore.prototype.put;
@@ -27,20 +26,28 @@ function diskThatFills(): void {
   };
 }
 
-const setDiskFull = (page: Page, full: boolean) => page.evaluate((f) => { (globalThis as { __diskFull?: boolean }).__diskFull = f; }, full);
+const setDiskFull = (page: Page, full: boolean) =>
+  page.evaluate((f) => {
+    (globalThis as { __diskFull?: boolean }).__diskFull = f;
+  }, full);
 
 /** Writes records straight into the app's IndexedDB store (idb-keyval's). */
-const putRecords = (page: Page, records: Array<[string, unknown]>) => page.evaluate((recs) => new Promise<void>((resolve, reject) => {
-  const req = indexedDB.open('keyval-store');
-  req.onupgradeneeded = () => req.result.createObjectStore('keyval');
-  req.onsuccess = () => {
-    const tx = req.result.transaction('keyval', 'readwrite');
-    for (const [k, v] of recs) tx.objectStore('keyval').put(v, k);
-    tx.oncomplete = () => resolve();
-    tx.onerror = () => reject(tx.error);
-  };
-  req.onerror = () => reject(req.error);
-}), records);
+const putRecords = (page: Page, records: Array<[string, unknown]>) =>
+  page.evaluate(
+    (recs) =>
+      new Promise<void>((resolve, reject) => {
+        const req = indexedDB.open('keyval-store');
+        req.onupgradeneeded = () => req.result.createObjectStore('keyval');
+        req.onsuccess = () => {
+          const tx = req.result.transaction('keyval', 'readwrite');
+          for (const [k, v] of recs) tx.objectStore('keyval').put(v, k);
+          tx.oncomplete = () => resolve();
+          tx.onerror = () => reject(tx.error);
+        };
+        req.onerror = () => reject(req.error);
+      }),
+    records,
+  );
 
 async function savedTrace(page: Page) {
   const [download] = await Promise.all([page.waitForEvent('download'), page.click('#record-save')]);
@@ -75,7 +82,9 @@ describe.skipIf(!haveChrome)('a recording when storage is full (Chromium)', () =
     await feedFor(page, cdp, flatReadings(30), 4000);
     await setDiskFull(page, true);
     const full = Date.now();
-    const said = await feedUntil(page, cdp, flatReadings(31), (d) => /Storage full: \d+ s not yet saved, keeping them in memory and trying again/.test(d.status));
+    const said = await feedUntil(page, cdp, flatReadings(31), (d) =>
+      /Storage full: \d+ s not yet saved, keeping them in memory and trying again/.test(d.status),
+    );
     console.log(`while full: ${said.status}`);
     await feedFor(page, cdp, flatReadings(32), 9000 - (Date.now() - full));
     const late = Number(/Storage full: (\d+) s not yet saved/.exec((await headingData(page)).status)?.[1]);

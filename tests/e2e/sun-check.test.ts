@@ -14,8 +14,12 @@ describe.skipIf(!haveChrome)('the sun check in Chromium', () => {
   let browser: Browser;
   let url: string;
   // A fake back camera (a test pattern), so the sun check's camera view can be opened.
-  beforeAll(async () => { ({ browser, url } = await launchOnApp(['--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream'])); }, 60_000);
-  afterAll(async () => { await browser?.close(); });
+  beforeAll(async () => {
+    ({ browser, url } = await launchOnApp(['--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream']));
+  }, 60_000);
+  afterAll(async () => {
+    await browser?.close();
+  });
 
   it('the sun check: a compass 3° east of the truth (a declination typed wrong) is found so, kept as a correction that is named, and dropped when the calibration changes', async () => {
     // A place where the sun is now 15–50° up, so the check can run whenever the test does.
@@ -24,13 +28,20 @@ describe.skipIf(!haveChrome)('the sun check in Chromium', () => {
     for (let lon = -180; lon < 180 && !place; lon += 5) {
       for (const lat of [0, 30, -30, 50]) {
         const a = skyAt(now + 60_000, lat, lon).sun.altitudeDeg;
-        if (a > 15 && a < 50) { place = { latitude: lat, longitude: lon, accuracy: 10 }; break; }
+        if (a > 15 && a < 50) {
+          place = { latitude: lat, longitude: lon, accuracy: 10 };
+          break;
+        }
       }
     }
     expect(place).not.toBeNull();
     const f = model.fieldAt(place!.latitude, place!.longitude, 0, now);
     const field = { horizontalUt: f.horizontalIntensityUt, downUt: f.downUt };
-    const { context, page, cdp } = await openApp(browser, url, { geolocation: place, overrides: ['magnetometer', 'accelerometer'], permissions: [...ALL_PERMISSIONS, 'camera'] });
+    const { context, page, cdp } = await openApp(browser, url, {
+      geolocation: place,
+      overrides: ['magnetometer', 'accelerometer'],
+      permissions: [...ALL_PERMISSIONS, 'camera'],
+    });
     // The top edge physically at the sun (the phone goes on sensing while its user taps through
     // the dialogs): the compass, with the declination 3° too far east, reads 3° east of it.
     const sunAz = () => skyAt(Date.now(), place!.latitude, place!.longitude).sun.azimuthDeg;
@@ -55,7 +66,9 @@ describe.skipIf(!haveChrome)('the sun check in Chromium', () => {
     // Through the camera: the view opens behind the crosshair; upright, the camera on the sun.
     feeding = keepFeeding(page, cdp, aim());
     await page.click('#use-camera');
-    await expect.poll(() => page.evaluate(() => (document.getElementById('sight-video') as HTMLVideoElement).videoWidth), { timeout: 10_000 }).toBeGreaterThan(0);
+    await expect
+      .poll(() => page.evaluate(() => (document.getElementById('sight-video') as HTMLVideoElement).videoWidth), { timeout: 10_000 })
+      .toBeGreaterThan(0);
     expect(await page.isVisible('#sight-view')).toBe(true);
     await feeding();
     const upright = () => uprightReadings(sunAz() - f.declinationDeg, field);
@@ -72,7 +85,15 @@ describe.skipIf(!haveChrome)('the sun check in Chromium', () => {
     expect(await page.textContent('#correction-now')).toMatch(/corrected by −\d\.\d° ±\d\.\d°, measured just now/);
     await page.keyboard.press('Escape');
     // Closing the dialog stops the camera.
-    await expect.poll(() => page.evaluate(() => (document.getElementById('sight-video') as HTMLVideoElement).srcObject === null && !(document.getElementById('sun-check') as HTMLDialogElement).open)).toBe(true);
+    await expect
+      .poll(() =>
+        page.evaluate(
+          () =>
+            (document.getElementById('sight-video') as HTMLVideoElement).srcObject === null &&
+            !(document.getElementById('sun-check') as HTMLDialogElement).open,
+        ),
+      )
+      .toBe(true);
     await feeding();
     await feedFor(page, cdp, aim(), 500);
     const corrected = await shown(page);

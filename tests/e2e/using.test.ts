@@ -14,8 +14,12 @@ import { launchOnApp, BERLIN, declinationAt, model } from '../helpers/e2e-app';
 describe.skipIf(!haveChrome)('the app in Chromium: using it', () => {
   let browser: Browser;
   let url: string;
-  beforeAll(async () => { ({ browser, url } = await launchOnApp()); }, 60_000);
-  afterAll(async () => { await browser?.close(); });
+  beforeAll(async () => {
+    ({ browser, url } = await launchOnApp());
+  }, 60_000);
+  afterAll(async () => {
+    await browser?.close();
+  });
 
   describe('using it', () => {
     it('bearing lock: keep a bearing, turn, and see how far off it is', async () => {
@@ -50,9 +54,16 @@ describe.skipIf(!haveChrome)('the app in Chromium: using it', () => {
       await page.evaluate(() => {
         const w = window as unknown as { spokenAt: number[] };
         w.spokenAt = [];
-        new MutationObserver(() => w.spokenAt.push(performance.now())).observe(document.getElementById('spoken')!, { childList: true, characterData: true, subtree: true });
+        new MutationObserver(() => w.spokenAt.push(performance.now())).observe(document.getElementById('spoken')!, {
+          childList: true,
+          characterData: true,
+          subtree: true,
+        });
       });
-      for (let k = 0; k < 72; k++) { await push(cdp, flatReadings(90 + 4 * k)); await page.waitForTimeout(110); }
+      for (let k = 0; k < 72; k++) {
+        await push(cdp, flatReadings(90 + 4 * k));
+        await page.waitForTimeout(110);
+      }
       const at = await page.evaluate(() => (window as unknown as { spokenAt: number[] }).spokenAt);
       const gaps = at.slice(1).map((t, i) => t - at[i]);
       console.log(`spoken ${at.length} times in 8 s of turning; shortest gap ${gaps.length ? Math.min(...gaps).toFixed(0) : '—'} ms`);
@@ -72,12 +83,22 @@ describe.skipIf(!haveChrome)('the app in Chromium: using it', () => {
       const restarts = () => page.evaluate(() => (globalThis as unknown as { __compassMetrics: { workerRestarts: number } }).__compassMetrics.workerRestarts);
       expect(await restarts()).toBe(0);
       // An uncaught error inside the worker.
-      await page.workers()[0].evaluate(() => { setTimeout(() => { throw new Error('injected crash'); }); });
+      await page.workers()[0].evaluate(() => {
+        setTimeout(() => {
+          throw new Error('injected crash');
+        });
+      });
       await feedUntil(page, cdp, flatReadings(50), near('magneticHeading', 50, 0.5));
       expect(await restarts()).toBe(1);
       // A worker that stops answering.
       await expect.poll(() => page.workers().length).toBe(1);
-      await page.workers()[0].evaluate(() => { setTimeout(() => { for (;;) { /* hang */ } }); });
+      await page.workers()[0].evaluate(() => {
+        setTimeout(() => {
+          for (;;) {
+            /* hang */
+          }
+        });
+      });
       const d = await feedUntil(page, cdp, flatReadings(55), (x) => near('magneticHeading', 55, 0.5)(x), 15_000);
       expect(await restarts()).toBe(2);
       // No new fix came in: the position was handed to the new workers by the page.
@@ -95,13 +116,18 @@ describe.skipIf(!haveChrome)('the app in Chromium: using it', () => {
       // The virtual field is 19 µT horizontal and 46 µT down: |B| 49.8 µT, dip 67.6°; expected: the WMM's at Berlin.
       const expected = model.fieldAt(BERLIN.latitude, BERLIN.longitude, 0, Date.now()).totalIntensityUt.toFixed(1);
       // (The harness adds a real sensor's ±0.03 µT of noise, so the last digit may move.)
-      await expect.poll(() => page.textContent('#diagnostics-summary')).toMatch(new RegExp(`^\\|B\\| 49\\.[789] µT \\(expected ${expected.replace('.', '\\.')}\\) · dip 67\\.[4-8]°$`));
+      await expect
+        .poll(() => page.textContent('#diagnostics-summary'))
+        .toMatch(new RegExp(`^\\|B\\| 49\\.[789] µT \\(expected ${expected.replace('.', '\\.')}\\) · dip 67\\.[4-8]°$`));
       await page.keyboard.press('Escape');
       await page.click('#record');
       expect(await page.isChecked('#record-position')).toBe(false);
       await page.click('#record-go');
       await expect.poll(() => page.getAttribute('#record', 'data-recording')).toBe('true');
-      for (let i = 0; i < 20; i++) { await push(cdp, flatReadings(30 + i)); await page.waitForTimeout(110); }
+      for (let i = 0; i < 20; i++) {
+        await push(cdp, flatReadings(30 + i));
+        await page.waitForTimeout(110);
+      }
       await expect.poll(() => page.textContent('#record')).toMatch(/Stop · 0:0\d · 0\.\d\d MB/);
       await page.click('#record');
       await expect.poll(() => page.isVisible('#record-done')).toBe(true);

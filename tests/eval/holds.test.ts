@@ -45,7 +45,9 @@ describe('holds: every settled hold against the bounds and the physical floor', 
   for (const s of holdScenarios()) {
     it(`${s.name}: ${s.kind}, ${s.magHz} Hz${s.gyroHz ? ' with a gyroscope' : ''}`, () => {
       const sc = scoreHolds(s, makeHoldTrace(s, model.fieldAt), model);
-      console.log(`${s.name}: settled RMS ${sc.rmsDeg.toFixed(2)}° (the floor ${sc.oracleRmsDeg.toFixed(2)}°), worst ${sc.maxDeg.toFixed(2)}° (${sc.oracleMaxDeg.toFixed(2)}°)${SHORT[s.name] ? ' — short in some holds' : ''}`);
+      console.log(
+        `${s.name}: settled RMS ${sc.rmsDeg.toFixed(2)}° (the floor ${sc.oracleRmsDeg.toFixed(2)}°), worst ${sc.maxDeg.toFixed(2)}° (${sc.oracleMaxDeg.toFixed(2)}°)${SHORT[s.name] ? ' — short in some holds' : ''}`,
+      );
       expect(sc.missing).toBe(0);
       for (const h of sc.holds) {
         const b = holdBounds(s, h);

@@ -12,8 +12,12 @@ describe('the oracle', () => {
   const truth = trueHeadingOf(R, [0, 1, 0])!;
   const make = (sigmaUt: number, seed: number) => {
     const r = rng(seed);
-    const m = toDevice(R, field), a = toDevice(R, [0, 0, G]);
-    const mag = Array.from({ length: 100 }, (_, i) => ({ tMs: 1000 + i * 100, mag: [m[0] + sigmaUt * r.normal(), m[1] + sigmaUt * r.normal(), m[2] + sigmaUt * r.normal()] }));
+    const m = toDevice(R, field),
+      a = toDevice(R, [0, 0, G]);
+    const mag = Array.from({ length: 100 }, (_, i) => ({
+      tMs: 1000 + i * 100,
+      mag: [m[0] + sigmaUt * r.normal(), m[1] + sigmaUt * r.normal(), m[2] + sigmaUt * r.normal()],
+    }));
     const accelerometer = Array.from({ length: 600 }, (_, i) => [1000 + i * (1000 / 60), a[0], a[1], a[2]]);
     return oracleHeadings({ mag, accelerometer, windows: [{ startMs: 1000, endMs: 11_000 }], declinationDeg: 8 });
   };
@@ -23,7 +27,8 @@ describe('the oracle', () => {
   });
 
   it('with noise its error falls as more of the hold is averaged', () => {
-    let early = 0, late = 0;
+    let early = 0,
+      late = 0;
     for (let seed = 1; seed <= 30; seed++) {
       const o = make(0.4, seed);
       early += headingError(o[3], truth) ** 2;

@@ -15,7 +15,12 @@ export async function buildApp(outDir: string): Promise<void> {
 
 /** Serves a build on 127.0.0.1 with the host's headers (public/_headers), on a free port. */
 export async function serveApp(outDir: string): Promise<{ url: string; server: PreviewServer }> {
-  const server = await preview({ root: ROOT, logLevel: 'error', build: { outDir }, preview: { port: 0, host: '127.0.0.1', strictPort: false, allowedHosts: ['compass.test'] } });
+  const server = await preview({
+    root: ROOT,
+    logLevel: 'error',
+    build: { outDir },
+    preview: { port: 0, host: '127.0.0.1', strictPort: false, allowedHosts: ['compass.test'] },
+  });
   return { url: server.resolvedUrls!.local[0], server };
 }
 

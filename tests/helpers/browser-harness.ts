@@ -12,8 +12,13 @@ export const CHROME = process.env.CHROME_BIN ?? '/usr/bin/chromium';
 export const haveChrome = existsSync(CHROME);
 export const ROOT = fileURLToPath(new URL('../../', import.meta.url));
 export const CHROME_ARGS = [
-  '--no-sandbox', '--disable-background-networking', '--disable-component-update', '--disable-sync',
-  '--no-first-run', '--disable-quic', '--enable-features=GenericSensorExtraClasses',
+  '--no-sandbox',
+  '--disable-background-networking',
+  '--disable-component-update',
+  '--disable-sync',
+  '--no-first-run',
+  '--disable-quic',
+  '--enable-features=GenericSensorExtraClasses',
 ];
 export const ALL_PERMISSIONS = ['accelerometer', 'gyroscope', 'magnetometer', 'geolocation', 'screen-wake-lock'];
 
@@ -29,13 +34,18 @@ export interface OpenOptions {
 }
 
 /** Opens the app in a new context of `browser`, or in an existing (persistent) context. */
-export async function openApp(target: Browser | BrowserContext, url: string, o: OpenOptions = {}): Promise<{ context: BrowserContext; page: Page; cdp: CDPSession }> {
-  const context = 'newContext' in target
-    ? await target.newContext({
-      permissions: o.permissions ?? ALL_PERMISSIONS,
-      ...(o.geolocation === null ? {} : { geolocation: o.geolocation ?? { latitude: 52.52, longitude: 13.405, accuracy: 10 } }),
-    })
-    : target;
+export async function openApp(
+  target: Browser | BrowserContext,
+  url: string,
+  o: OpenOptions = {},
+): Promise<{ context: BrowserContext; page: Page; cdp: CDPSession }> {
+  const context =
+    'newContext' in target
+      ? await target.newContext({
+          permissions: o.permissions ?? ALL_PERMISSIONS,
+          ...(o.geolocation === null ? {} : { geolocation: o.geolocation ?? { latitude: 52.52, longitude: 13.405, accuracy: 10 } }),
+        })
+      : target;
   const page = await context.newPage();
   for (const script of o.init === undefined ? [] : [o.init].flat()) await page.addInitScript(script);
   const cdp = await context.newCDPSession(page);
@@ -49,7 +59,10 @@ export async function openApp(target: Browser | BrowserContext, url: string, o: 
 const rad = (d: number) => (d * Math.PI) / 180;
 
 /** A place's field, horizontal and down components, µT (Berlin is about 19 and 46). */
-export interface Field { horizontalUt: number; downUt: number }
+export interface Field {
+  horizontalUt: number;
+  downUt: number;
+}
 export const BERLIN_FIELD: Field = { horizontalUt: 19, downUt: 46 };
 
 /** Flat, screen up, the device's top edge at magnetic heading h. */
@@ -71,7 +84,12 @@ export function flatQuaternion(topHeadingDeg: number): Readings {
   return { quat: { x: 0, y: 0, z: Math.sin(-h / 2), w: Math.cos(-h / 2) } };
 }
 
-export interface Readings { acc?: readonly number[]; mag?: readonly number[]; gyro?: readonly number[]; quat?: { x: number; y: number; z: number; w: number } }
+export interface Readings {
+  acc?: readonly number[];
+  mag?: readonly number[];
+  gyro?: readonly number[];
+  quat?: { x: number; y: number; z: number; w: number };
+}
 
 /**
  * Pushes one set of readings. The magnetometer gets ±0.03 µT of noise, as a real one has (the
@@ -79,13 +97,18 @@ export interface Readings { acc?: readonly number[]; mag?: readonly number[]; gy
  */
 function jitterQuat(q: { x: number; y: number; z: number; w: number }): { x: number; y: number; z: number; w: number } {
   const j = () => (Math.random() * 2 - 1) * 1e-7;
-  const x = q.x + j(), y = q.y + j(), z = q.z + j(), w = q.w + j();
+  const x = q.x + j(),
+    y = q.y + j(),
+    z = q.z + j(),
+    w = q.w + j();
   const n = Math.hypot(x, y, z, w);
   return { x: x / n, y: y / n, z: z / n, w: w / n };
 }
 
 export async function push(cdp: CDPSession, r: Readings): Promise<void> {
-  const xyz = (v: readonly number[], noise = 0) => ({ xyz: { x: v[0] + noise * (Math.random() * 2 - 1), y: v[1] + noise * (Math.random() * 2 - 1), z: v[2] + noise * (Math.random() * 2 - 1) } });
+  const xyz = (v: readonly number[], noise = 0) => ({
+    xyz: { x: v[0] + noise * (Math.random() * 2 - 1), y: v[1] + noise * (Math.random() * 2 - 1), z: v[2] + noise * (Math.random() * 2 - 1) },
+  });
   // The gyroscope first, so that it is fresh (within the engine's 250 ms) at the heading reading
   // that follows however slowly a loaded machine runs this loop, as a phone's 60 Hz one always is;
   // with a phone's noise, so that every push is a new reading (a sensor reports only changes).
@@ -127,17 +150,33 @@ export function keepFeeding(page: Page, cdp: CDPSession, r: Readings): () => Pro
       await page.waitForTimeout(110).catch(() => {});
     }
   })();
-  return async () => { on = false; await loop; };
+  return async () => {
+    on = false;
+    await loop;
+  };
 }
 
 export async function feedFor(page: Page, cdp: CDPSession, r: Readings, ms: number): Promise<void> {
   const until = Date.now() + ms;
-  while (Date.now() < until) { await push(cdp, r); await page.waitForTimeout(110); }
+  while (Date.now() < until) {
+    await push(cdp, r);
+    await page.waitForTimeout(110);
+  }
 }
 
 export interface HeadingData {
-  trueHeading: string; magneticHeading: string; declination: string; source: string; accuracy: string; fused: string;
-  status: string; details: string; warnings: string; badge: string; digits: string; spoken: string;
+  trueHeading: string;
+  magneticHeading: string;
+  declination: string;
+  source: string;
+  accuracy: string;
+  fused: string;
+  status: string;
+  details: string;
+  warnings: string;
+  badge: string;
+  digits: string;
+  spoken: string;
 }
 
 // A string, not a function: tools that run this file through esbuild (tsx, for the bench)
@@ -158,10 +197,13 @@ export async function headingData(page: Page): Promise<HeadingData> {
 }
 
 /** Smallest difference of two headings, degrees. */
-export const headingError = (a: number, b: number) => Math.abs((((a - b) % 360) + 540) % 360 - 180);
+export const headingError = (a: number, b: number) => Math.abs(((((a - b) % 360) + 540) % 360) - 180);
 
 /** Settles within `deg` of `target`. */
-export const near = (field: keyof HeadingData, target: number, deg = 1) => (d: HeadingData) => d[field] !== '' && headingError(Number(d[field]), target) < deg;
+export const near =
+  (field: keyof HeadingData, target: number, deg = 1) =>
+  (d: HeadingData) =>
+    d[field] !== '' && headingError(Number(d[field]), target) < deg;
 
 /**
  * The i-th of n orientations spread over every attitude (a Fibonacci sphere of "up" directions

@@ -18,7 +18,7 @@ export async function launchOnApp(extraArgs: readonly string[] = []): Promise<{ 
 export const model = nodeMagneticModel();
 export const declinationAt = (lat: number, lon: number) => model.fieldAt(lat, lon, 0, Date.now()).declinationDeg;
 /** Signed difference folded into [−180, 180), degrees. */
-export const wrap = (d: number) => ((((d % 360) + 540) % 360) - 180);
+export const wrap = (d: number) => (((d % 360) + 540) % 360) - 180;
 export const BERLIN = { latitude: 52.52, longitude: 13.405 };
 export const CAPE_TOWN = { latitude: -33.9249, longitude: 18.4241 };
 /** The field Cape Town has (the WMM's): weak, and pointing up out of the ground, as south of the magnetic equator. */
@@ -28,6 +28,19 @@ export const CAPE_TOWN_FIELD = (() => {
 })();
 
 /** An element's data attributes, its text and whether it is hidden. */
-export const data = (page: Page, id: string) => page.evaluate((i) => ({ ...(document.getElementById(i)?.dataset ?? {}), text: document.getElementById(i)?.textContent ?? '', hidden: document.getElementById(i)?.hidden === true }), id) as Promise<Record<string, string | undefined> & { text: string; hidden: boolean }>;
+export const data = (page: Page, id: string) =>
+  page.evaluate(
+    (i) => ({
+      ...(document.getElementById(i)?.dataset ?? {}),
+      text: document.getElementById(i)?.textContent ?? '',
+      hidden: document.getElementById(i)?.hidden === true,
+    }),
+    id,
+  ) as Promise<Record<string, string | undefined> & { text: string; hidden: boolean }>;
 /** The heading as shown: its value in the chosen unit, the north it is from, and the digits. */
-export const shown = (page: Page) => page.evaluate(() => ({ value: Number(document.getElementById('heading')!.dataset.shown), north: document.getElementById('heading')!.dataset.shownNorth, digits: document.getElementById('heading-digits')!.textContent }));
+export const shown = (page: Page) =>
+  page.evaluate(() => ({
+    value: Number(document.getElementById('heading')!.dataset.shown),
+    north: document.getElementById('heading')!.dataset.shownNorth,
+    digits: document.getElementById('heading-digits')!.textContent,
+  }));

@@ -53,7 +53,9 @@ export function calibratedField(p: EngineParts, tMs: number, rawUt: Readonly<V3>
   const m = p.scratch.magUt;
   p.clocks.magTMs = tMs;
   p.state.tMs = tMs;
-  m[0] = rawUt[0]; m[1] = rawUt[1]; m[2] = rawUt[2];
+  m[0] = rawUt[0];
+  m[1] = rawUt[1];
+  m[2] = rawUt[2];
   return applyCalibration(m, m, p.feed.calibration);
 }
 

@@ -34,7 +34,16 @@ export function calibrationFrom(path: string): MagCalibration {
   return copyCalibration(c);
 }
 
-export interface Row { tMs: number; headingDeg: number | null; magneticHeadingDeg: number | null; truthDeg: number | null; fieldUt: number; dipDeg: number; disturbed: boolean; accuracyDeg: number | null }
+export interface Row {
+  tMs: number;
+  headingDeg: number | null;
+  magneticHeadingDeg: number | null;
+  truthDeg: number | null;
+  fieldUt: number;
+  dipDeg: number;
+  disturbed: boolean;
+  accuracyDeg: number | null;
+}
 
 /** Replays a trace from a given calibration (none: background only), one row per magnetometer reading. */
 export function replayRows(trace: Trace, opts: { calibration?: MagCalibration; settings?: Partial<EngineSettings>; noGyro?: boolean } = {}): Row[] {
@@ -42,12 +51,23 @@ export function replayRows(trace: Trace, opts: { calibration?: MagCalibration; s
   if (opts.calibration) e.setCalibration(opts.calibration);
   const rows: Row[] = [];
   const cursor = { i: 0 };
-  replayTrace(trace, e, (s: EngineState) => {
-    rows.push({
-      tMs: s.tMs, headingDeg: s.headingDeg, magneticHeadingDeg: s.magneticHeadingDeg, truthDeg: trace.truth ? truthAt(trace.truth, s.tMs, cursor) : null,
-      fieldUt: s.fieldUt, dipDeg: s.dipDeg, disturbed: s.disturbed, accuracyDeg: s.accuracyDeg,
-    });
-  }, { noGyro: opts.noGyro ?? false });
+  replayTrace(
+    trace,
+    e,
+    (s: EngineState) => {
+      rows.push({
+        tMs: s.tMs,
+        headingDeg: s.headingDeg,
+        magneticHeadingDeg: s.magneticHeadingDeg,
+        truthDeg: trace.truth ? truthAt(trace.truth, s.tMs, cursor) : null,
+        fieldUt: s.fieldUt,
+        dipDeg: s.dipDeg,
+        disturbed: s.disturbed,
+        accuracyDeg: s.accuracyDeg,
+      });
+    },
+    { noGyro: opts.noGyro ?? false },
+  );
   return rows;
 }
 
@@ -55,10 +75,15 @@ export const diffDeg = (a: number, b: number) => ((((a - b) % 360) + 540) % 360)
 
 /** Mean absolute error against the truth after `fromMs`; rows without truth are left out, rows without a heading counted. */
 export function maeAfter(rows: Row[], fromMs = 5000): { mae: number; n: number; missing: number } {
-  let sum = 0, n = 0, missing = 0;
+  let sum = 0,
+    n = 0,
+    missing = 0;
   for (const r of rows) {
     if (r.tMs < fromMs || r.truthDeg === null) continue;
-    if (r.headingDeg === null) { missing++; continue; }
+    if (r.headingDeg === null) {
+      missing++;
+      continue;
+    }
     sum += Math.abs(diffDeg(r.headingDeg, r.truthDeg));
     n++;
   }
@@ -67,12 +92,21 @@ export function maeAfter(rows: Row[], fromMs = 5000): { mae: number; n: number; 
 
 /** Peer headings (tests/traces/reference/*.csv.gz): time_s and named columns. */
 export function loadPeers(path: string): { tMs: Float64Array; columns: Record<string, Float64Array> } {
-  const lines = gunzipSync(readFileSync(ROOT + path)).toString('utf8').trim().split('\n');
+  const lines = gunzipSync(readFileSync(ROOT + path))
+    .toString('utf8')
+    .trim()
+    .split('\n');
   const head = lines[0].split(',');
   const cols = head.map(() => new Float64Array(lines.length - 1));
-  lines.slice(1).forEach((l, i) => l.split(',').forEach((v, j) => { cols[j][i] = v === '' ? NaN : Number(v); }));
+  lines.slice(1).forEach((l, i) =>
+    l.split(',').forEach((v, j) => {
+      cols[j][i] = v === '' ? NaN : Number(v);
+    }),
+  );
   const columns: Record<string, Float64Array> = {};
-  head.forEach((h, j) => { columns[h] = cols[j]; });
+  head.forEach((h, j) => {
+    columns[h] = cols[j];
+  });
   return { tMs: cols[0].map((s) => s * 1000), columns };
 }
 

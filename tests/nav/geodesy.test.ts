@@ -10,10 +10,10 @@ import { gridConvergenceDeg, utmAt } from '../../src/nav/grid';
 import { ANGLE_UNITS, backBearingDeg, formatAngle, formatBearing, fromNorth, fromUnit, inNorth, toUnit } from '../../src/nav/units';
 
 const geod = JSON.parse(readFileSync(new URL('./geographiclib/geodtest-rows.json', import.meta.url), 'utf8')) as { rows: number[][] };
-const angleDiff = (a: number, b: number) => Math.abs((((a - b) % 360) + 540) % 360 - 180);
+const angleDiff = (a: number, b: number) => Math.abs(((((a - b) % 360) + 540) % 360) - 180);
 
 describe('geodesic bearing and distance (WGS84)', () => {
-  it('matches every row of GeographicLib\'s published test set: distance within 1 mm, both bearings within 1e-8°', () => {
+  it("matches every row of GeographicLib's published test set: distance within 1 mm, both bearings within 1e-8°", () => {
     expect(geod.rows.length).toBe(20);
     for (const [lat1, lon1, azi1, lat2, lon2, azi2, s12] of geod.rows) {
       const leg = geodesicLeg(lat1, lon1, lat2, lon2);
@@ -23,7 +23,7 @@ describe('geodesic bearing and distance (WGS84)', () => {
     }
   });
 
-  it('a short leg due east at the equator is east, and its length is the equator\'s arc (a = 6378137 m)', () => {
+  it("a short leg due east at the equator is east, and its length is the equator's arc (a = 6378137 m)", () => {
     const leg = geodesicLeg(0, 10, 0, 10.01);
     expect(leg.initialBearingDeg).toBeCloseTo(90, 9);
     expect(leg.distanceM).toBeCloseTo((6378137 * 0.01 * Math.PI) / 180, 3);
@@ -40,20 +40,26 @@ describe('UTM grid convergence', () => {
   });
 
   it('is what the grid itself shows: a step due north along the meridian has a grid bearing of minus the convergence', () => {
-    for (const [lat, lon] of [[60.17, 24.94], [-33.9, 18.4], [47.6, -122.3], [78.2, 15.6]]) {
-      const a = utmAt(lat, lon)!, b = utmAt(lat + 1e-4, lon)!;
+    for (const [lat, lon] of [
+      [60.17, 24.94],
+      [-33.9, 18.4],
+      [47.6, -122.3],
+      [78.2, 15.6],
+    ]) {
+      const a = utmAt(lat, lon)!,
+        b = utmAt(lat + 1e-4, lon)!;
       expect(b.zone).toBe(a.zone);
       const gridBearing = (Math.atan2(b.eastingM - a.eastingM, b.northingM - a.northingM) * 180) / Math.PI;
       expect(angleDiff(gridBearing, -a.convergenceDeg)).toBeLessThan(1e-3);
     }
   });
 
-  it('has no grid beyond UTM\'s latitudes (80°S to 84°N): null, never a number', () => {
+  it("has no grid beyond UTM's latitudes (80°S to 84°N): null, never a number", () => {
     expect(gridConvergenceDeg(85, 0)).toBeNull();
     expect(gridConvergenceDeg(-81, 0)).toBeNull();
   });
 
-  it('gives the Eiffel Tower\'s published references: 31 N 448251 5411932, MGRS 31U DQ 48251 11932', () => {
+  it("gives the Eiffel Tower's published references: 31 N 448251 5411932, MGRS 31U DQ 48251 11932", () => {
     const u = utmAt(48.8582, 2.2945)!;
     expect(u.zone).toBe(31);
     expect(u.hemisphere).toBe('N');

@@ -4,7 +4,8 @@ import { buildNavLink, followNorth, parseNavLink } from '../../src/nav/link';
 import { parsePlace } from '../../src/nav/place';
 
 // Helsinki Cathedral: 60.170278°N 24.952222°E (60°10′13″N 24°57′08″E).
-const LAT = 60.170278, LON = 24.952222;
+const LAT = 60.170278,
+  LON = 24.952222;
 const near = (text: string, lat: number, lon: number, tolDeg = 1e-4) => {
   const r = parsePlace(text);
   if (!r.ok) throw new Error(`${text}: ${r.message}`);
@@ -25,7 +26,7 @@ describe('parsePlace', () => {
     near('60.170278N 24.952222E', LAT, LON);
   });
 
-  it('reads UTM and MGRS (the Eiffel Tower\'s published references), at 1 m to 10 km precision', () => {
+  it("reads UTM and MGRS (the Eiffel Tower's published references), at 1 m to 10 km precision", () => {
     near('31 N 448251 5411932', 48.8582, 2.2945, 3e-5);
     near('31U 448251 5411932', 48.8582, 2.2945, 3e-5);
     near('31U DQ 48251 11932', 48.8582, 2.2945, 3e-5);
@@ -53,7 +54,21 @@ describe('parsePlace', () => {
   });
 
   it('refuses what it cannot read, saying what it accepts; never a guess', () => {
-    for (const bad of ['', 'Helsinki', '60.17', '91, 24', '60, 181', 'geo:60.17', 'geo:1,2;crs=epsg:3067', 'geo:0,0?q=cafe', 'https://www.google.com/maps/search/cafe', 'https://', '61 Z 1 2', '31UDQ481', '60°N 200°E']) {
+    for (const bad of [
+      '',
+      'Helsinki',
+      '60.17',
+      '91, 24',
+      '60, 181',
+      'geo:60.17',
+      'geo:1,2;crs=epsg:3067',
+      'geo:0,0?q=cafe',
+      'https://www.google.com/maps/search/cafe',
+      'https://',
+      '61 Z 1 2',
+      '31UDQ481',
+      '60°N 200°E',
+    ]) {
       const r = parsePlace(bad);
       expect(r.ok, bad).toBe(false);
       if (!r.ok) expect(r.message.length, bad).toBeGreaterThan(10);
@@ -63,7 +78,13 @@ describe('parsePlace', () => {
 
 describe('compass links', () => {
   it('a link made by the app reads back as the same destination, name and bearing', () => {
-    const url = buildNavLink('https://compass.example/', { to: { latDeg: LAT, lonDeg: LON }, name: 'Cathedral steps', followDeg: 123.4, north: 'grid', unit: null });
+    const url = buildNavLink('https://compass.example/', {
+      to: { latDeg: LAT, lonDeg: LON },
+      name: 'Cathedral steps',
+      followDeg: 123.4,
+      north: 'grid',
+      unit: null,
+    });
     expect(url.startsWith('https://compass.example/#')).toBe(true);
     const r = parseNavLink(new URL(url).hash);
     expect(r.ok && r.link).toEqual({ to: { latDeg: LAT, lonDeg: LON }, name: 'Cathedral steps', followDeg: 123.4, north: 'grid', unit: null });
@@ -78,7 +99,18 @@ describe('compass links', () => {
   });
 
   it('a damaged or partial link is refused whole, with a message, never a wrong target', () => {
-    for (const bad of ['#to=60.17', '#to=60.17,', '#to=60.17,24.95,3', '#to=91,0', '#to=abc,def', '#to=60.17,24.95&follow=400', '#to=60.17,24.95&north=up', '#to=60.17,24.95&zoom=3', '#name=x', '#to=6e1,24']) {
+    for (const bad of [
+      '#to=60.17',
+      '#to=60.17,',
+      '#to=60.17,24.95,3',
+      '#to=91,0',
+      '#to=abc,def',
+      '#to=60.17,24.95&follow=400',
+      '#to=60.17,24.95&north=up',
+      '#to=60.17,24.95&zoom=3',
+      '#name=x',
+      '#to=6e1,24',
+    ]) {
       const r = parseNavLink(bad);
       expect(r.ok, bad).toBe(false);
       if (!r.ok) expect(r.message, bad).toMatch(/not|neither|does not know/);

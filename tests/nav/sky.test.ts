@@ -9,7 +9,7 @@ import { skyAt } from '../../src/nav/sky';
 
 const hms = (h: number, m: number, s: number) => (h + m / 60 + s / 3600) * 15;
 const dms = (d: number, m: number, s: number) => Math.sign(d || m || s) * (Math.abs(d) + m / 60 + s / 3600);
-const angleDiff = (a: number, b: number) => Math.abs((((a - b) % 360) + 540) % 360 - 180);
+const angleDiff = (a: number, b: number) => Math.abs(((((a - b) % 360) + 540) % 360) - 180);
 
 describe('sky positions against Meeus', () => {
   it('the sun on 1992 October 13.0 TD (Example 25.a): α 13h13m31.4s, δ −7°47′06″, within 0.005°', () => {
@@ -35,7 +35,7 @@ describe('sky positions against Meeus', () => {
     expect(Math.abs(h.altitude - 15.1249)).toBeLessThan(0.005);
   });
 
-  it('the app\'s sky: the sun due south near its highest at local noon, and below the horizon at midnight', () => {
+  it("the app's sky: the sun due south near its highest at local noon, and below the horizon at midnight", () => {
     // Greenwich at the June solstice: the sun culminates near 12:02 UT at 90 − 51.48 + 23.44 ≈ 61.96°.
     const noon = skyAt(Date.UTC(2026, 5, 21, 12, 2), 51.4769, 0);
     expect(angleDiff(noon.sun.azimuthDeg, 180)).toBeLessThan(1);

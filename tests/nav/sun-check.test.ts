@@ -12,11 +12,15 @@ import { skyAt } from '../../src/nav/sky';
 import { checkAgainstSun, type SightingAxis } from '../../src/nav/sun-check';
 
 const model = nodeMagneticModel();
-const LAT = 60.2055, LON = 24.6559;
+const LAT = 60.2055,
+  LON = 24.6559;
 const WHEN = Date.UTC(2026, 5, 1, 6, 0); // 09:00 in Espoo: the sun in the east, about 35° up
 
 describe('the sun check', () => {
-  for (const [axis, aimErrorDeg] of [['top-edge', 1.5], ['camera', -0.5]] as Array<[SightingAxis, number]>) {
+  for (const [axis, aimErrorDeg] of [
+    ['top-edge', 1.5],
+    ['camera', -0.5],
+  ] as Array<[SightingAxis, number]>) {
     it(`${axis}: a compass 4° off is found 4° off, within the stated uncertainty`, () => {
       const sky = skyAt(WHEN, LAT, LON);
       expect(sky.sun.altitudeDeg).toBeGreaterThan(20);
@@ -24,7 +28,15 @@ describe('the sun check', () => {
       const field = worldField(f.declinationDeg, f.inclinationDeg, f.totalIntensityUt);
       const e = new CompassEngine({ backgroundCalibration: false });
       // A phone calibrated earlier (the iron here is none): a good 10-parameter fit of this field.
-      e.setCalibration({ ...createIdentityCalibration(), fieldStrengthUt: f.totalIntensityUt, fitErrorPercent: 1, quality: 'good', solver: 10, samplesUsed: 300, coverage: 0.9 });
+      e.setCalibration({
+        ...createIdentityCalibration(),
+        fieldStrengthUt: f.totalIntensityUt,
+        fitErrorPercent: 1,
+        quality: 'good',
+        solver: 10,
+        samplesUsed: 300,
+        coverage: 0.9,
+      });
       e.position(LAT, LON, 0, WHEN);
       e.setManualDeclination(f.declinationDeg + 4); // the compass now reads 4° too far east
       // The phone as the user aims it: flat, top edge at the sun (with their aiming error), or upright with the camera on it.
@@ -41,7 +53,9 @@ describe('the sun check', () => {
       expect(e.state.axis).toBe(axis === 'top-edge' ? 'screen-up' : 'camera');
       const check = checkAgainstSun({ sun: sky.sun, axis, headingsDeg });
       if (!check.ok) throw new Error(check.message);
-      console.log(`sun check (${axis}): the compass is off by ${(-check.offsetDeg).toFixed(2)}° ± ${check.uncertaintyDeg.toFixed(2)}° (truth 4°, aim error ${aimErrorDeg}°)`);
+      console.log(
+        `sun check (${axis}): the compass is off by ${(-check.offsetDeg).toFixed(2)}° ± ${check.uncertaintyDeg.toFixed(2)}° (truth 4°, aim error ${aimErrorDeg}°)`,
+      );
       expect(Math.abs(check.offsetDeg - -4)).toBeLessThanOrEqual(check.uncertaintyDeg);
       // The stated uncertainty is the sighting's and the compass's, not a blanket: tight enough to be worth keeping.
       expect(check.uncertaintyDeg).toBeLessThan(axis === 'camera' ? 1.2 : 3);
@@ -49,14 +63,18 @@ describe('the sun check', () => {
   }
 
   it('refuses a sun below the horizon, too low, or too high for the sighting, a compass with no heading or one that moved; averages across north', () => {
-    const at = (altitudeDeg: number, axis: SightingAxis, heading: number | null = 100) => checkAgainstSun({ sun: { azimuthDeg: 100, altitudeDeg }, axis, headingsDeg: Array(10).fill(heading) });
+    const at = (altitudeDeg: number, axis: SightingAxis, heading: number | null = 100) =>
+      checkAgainstSun({ sun: { azimuthDeg: 100, altitudeDeg }, axis, headingsDeg: Array(10).fill(heading) });
     expect(at(-5, 'top-edge')).toMatchObject({ ok: false, message: expect.stringMatching(/below the horizon/) });
     expect(at(1, 'camera')).toMatchObject({ ok: false, message: expect.stringMatching(/too low/) });
     expect(at(65, 'top-edge')).toMatchObject({ ok: false, message: expect.stringMatching(/camera/) });
     expect(at(65, 'camera').ok).toBe(true);
     expect(at(80, 'camera').ok).toBe(false);
     expect(at(30, 'top-edge', null)).toMatchObject({ ok: false, message: expect.stringMatching(/no heading/) });
-    expect(checkAgainstSun({ sun: { azimuthDeg: 100, altitudeDeg: 30 }, axis: 'camera', headingsDeg: [90, 100, 110, 95, 105, 80, 120] })).toMatchObject({ ok: false, message: expect.stringMatching(/still/) });
+    expect(checkAgainstSun({ sun: { azimuthDeg: 100, altitudeDeg: 30 }, axis: 'camera', headingsDeg: [90, 100, 110, 95, 105, 80, 120] })).toMatchObject({
+      ok: false,
+      message: expect.stringMatching(/still/),
+    });
     // Across north: the mean of 359° and 1° is 0°, not 180°.
     const across = checkAgainstSun({ sun: { azimuthDeg: 2, altitudeDeg: 30 }, axis: 'camera', headingsDeg: [359, 1, 359, 1, 0, 0] });
     expect(across.ok && across.offsetDeg).toBeCloseTo(2, 6);

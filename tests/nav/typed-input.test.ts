@@ -13,8 +13,15 @@ import { cleanName, parseTypedNumber } from '../../src/nav/typed';
 // Sydney Opera House 33.8568° S 151.2153° E; Helsinki Cathedral 60.1699° N 24.9522° E; a point
 // west of Greenwich at the same latitude, so a lost sign in the longitude shows too.
 const MINUSES: Array<[string, string]> = [
-  ['U+002D hyphen-minus', '-'], ['U+2212 minus sign', '\u2212'], ['U+2013 en dash', '\u2013'], ['U+2010 hyphen', '\u2010'],
-  ['U+2011 non-breaking hyphen', '\u2011'], ['U+2012 figure dash', '\u2012'], ['U+2014 em dash', '\u2014'], ['U+FE63 small hyphen-minus', '\uFE63'], ['U+FF0D fullwidth hyphen-minus', '\uFF0D'],
+  ['U+002D hyphen-minus', '-'],
+  ['U+2212 minus sign', '\u2212'],
+  ['U+2013 en dash', '\u2013'],
+  ['U+2010 hyphen', '\u2010'],
+  ['U+2011 non-breaking hyphen', '\u2011'],
+  ['U+2012 figure dash', '\u2012'],
+  ['U+2014 em dash', '\u2014'],
+  ['U+FE63 small hyphen-minus', '\uFE63'],
+  ['U+FF0D fullwidth hyphen-minus', '\uFF0D'],
 ];
 
 function place(text: string) {

@@ -6,7 +6,23 @@
 import { afterEach, beforeEach, describe, expect, it, vi } from 'vitest';
 import { parseImport, readRecord, toStored } from '../../src/page/calibration-store';
 
-const good = { format: 'compass-calibration', version: 1, solver: '10', offset: [10, -5, 40], softIron: [[1.05, 0.02, 0], [0.02, 0.97, 0], [0, 0, 0.98]], fieldStrength: 49.8, fitErrorPercent: 1.1, samplesUsed: 200, coverage: 0.8, quality: 'good', savedAt: '2026-12-01T10:00:00.000Z' };
+const good = {
+  format: 'compass-calibration',
+  version: 1,
+  solver: '10',
+  offset: [10, -5, 40],
+  softIron: [
+    [1.05, 0.02, 0],
+    [0.02, 0.97, 0],
+    [0, 0, 0.98],
+  ],
+  fieldStrength: 49.8,
+  fitErrorPercent: 1.1,
+  samplesUsed: 200,
+  coverage: 0.8,
+  quality: 'good',
+  savedAt: '2026-12-01T10:00:00.000Z',
+};
 
 describe('the calibration record on the page', () => {
   // What a phone's browser tells a page; deviceKey() is made from these.
@@ -34,17 +50,44 @@ describe('the calibration record on the page', () => {
   });
 
   it('Import (which any phone may do, from a file) refuses a singular or mirroring soft iron with the reason, and takes a sound one', () => {
-    const singular = parseImport(JSON.stringify({ ...good, softIron: [[1, 1, 0], [1, 1, 0], [0, 0, 1]] }), 'singular.json');
+    const singular = parseImport(
+      JSON.stringify({
+        ...good,
+        softIron: [
+          [1, 1, 0],
+          [1, 1, 0],
+          [0, 0, 1],
+        ],
+      }),
+      'singular.json',
+    );
     expect(singular.calibration).toBeNull();
     expect(singular.message).toMatch(/^singular\.json: softIron must be positive definite/);
-    const swapped = parseImport(JSON.stringify({ ...good, softIron: [[0, 1, 0], [1, 0, 0], [0, 0, 1]] }), 'swapped.json');
+    const swapped = parseImport(
+      JSON.stringify({
+        ...good,
+        softIron: [
+          [0, 1, 0],
+          [1, 0, 0],
+          [0, 0, 1],
+        ],
+      }),
+      'swapped.json',
+    );
     expect(swapped.calibration).toBeNull();
     expect(swapped.message).toMatch(/positive definite/);
     expect(parseImport(JSON.stringify(good), 'good.json').calibration).not.toBeNull();
   });
 
   it('a stored record with a singular soft iron, even from this phone, is refused on load', () => {
-    const stored = { ...JSON.parse(JSON.stringify(toStored(parseImport(JSON.stringify(good), 'good.json').calibration!))), softIron: [[1, 1, 0], [1, 1, 0], [0, 0, 1]] };
+    const stored = {
+      ...JSON.parse(JSON.stringify(toStored(parseImport(JSON.stringify(good), 'good.json').calibration!))),
+      softIron: [
+        [1, 1, 0],
+        [1, 1, 0],
+        [0, 0, 1],
+      ],
+    };
     const r = readRecord(stored, 'The stored calibration', true);
     expect(r.calibration).toBeNull();
     expect(r.message).toMatch(/^The stored calibration: softIron must be positive definite.*It was ignored/);

@@ -4,13 +4,29 @@ import { defaultNavPrefs, loadNavPrefs, RECENT_KEPT, saveNavPrefs, withRecent } 
 
 function memory(initial: Record<string, string> = {}, full = false) {
   const m = new Map(Object.entries(initial));
-  return { getItem: (k: string) => m.get(k) ?? null, setItem: (k: string, v: string) => { if (full) throw new Error('QuotaExceededError'); m.set(k, v); }, removeItem: (k: string) => { m.delete(k); }, m };
+  return {
+    getItem: (k: string) => m.get(k) ?? null,
+    setItem: (k: string, v: string) => {
+      if (full) throw new Error('QuotaExceededError');
+      m.set(k, v);
+    },
+    removeItem: (k: string) => {
+      m.delete(k);
+    },
+    m,
+  };
 }
 
 describe('navigation storage', () => {
   it('reads back what was saved', () => {
     const s = memory();
-    const prefs = { ...defaultNavPrefs(), unit: 'mil-nato' as const, north: 'grid' as const, destination: { latDeg: 60.17, lonDeg: 24.95, name: 'Hut' }, correction: { offsetDeg: -3, uncertaintyDeg: 2.4, takenMs: 1.7e12 } };
+    const prefs = {
+      ...defaultNavPrefs(),
+      unit: 'mil-nato' as const,
+      north: 'grid' as const,
+      destination: { latDeg: 60.17, lonDeg: 24.95, name: 'Hut' },
+      correction: { offsetDeg: -3, uncertaintyDeg: 2.4, takenMs: 1.7e12 },
+    };
     expect(saveNavPrefs(s, prefs)).toBeNull();
     expect(loadNavPrefs(s, 1.7e12 + 86_400_000)).toEqual({ prefs, problem: null });
   });
@@ -45,7 +61,10 @@ describe('a kept sun correction is checked against what a sighting can give (iss
   const stored = (correction: unknown) => memory({ 'compass.navigation.v1': JSON.stringify({ unit: 'deg', correction }) });
 
   it('+170° with uncertainty 0 taken in 1970 is refused with a word, not applied; the other settings stay', () => {
-    const r = loadNavPrefs(memory({ 'compass.navigation.v1': JSON.stringify({ unit: 'grad', correction: { offsetDeg: 170, uncertaintyDeg: 0, takenMs: 0 } }) }), NOW);
+    const r = loadNavPrefs(
+      memory({ 'compass.navigation.v1': JSON.stringify({ unit: 'grad', correction: { offsetDeg: 170, uncertaintyDeg: 0, takenMs: 0 } }) }),
+      NOW,
+    );
     expect(r.prefs.correction).toBeNull();
     expect(r.prefs.unit).toBe('grad');
     expect(r.problem).toMatch(/sun correction .* \+170\.0°, more than a sighting corrects .*not applied/);
@@ -71,7 +90,12 @@ describe('a kept sun correction is checked against what a sighting can give (iss
   });
 
   it('a stored name with bidi controls is kept without them', () => {
-    const s = memory({ 'compass.navigation.v1': JSON.stringify({ destination: { latDeg: 1, lonDeg: 2, name: '\u202EHut\u202C' }, recent: [{ latDeg: 1, lonDeg: 2, name: 'A\u2067B' }] }) });
+    const s = memory({
+      'compass.navigation.v1': JSON.stringify({
+        destination: { latDeg: 1, lonDeg: 2, name: '\u202EHut\u202C' },
+        recent: [{ latDeg: 1, lonDeg: 2, name: 'A\u2067B' }],
+      }),
+    });
     const r = loadNavPrefs(s, NOW);
     expect(r.prefs.destination?.name).toBe('Hut');
     expect(r.prefs.recent[0].name).toBe('AB');

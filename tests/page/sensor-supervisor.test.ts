@@ -34,9 +34,21 @@ function supervisor(c: Candidate) {
   const status = { textContent: '' };
   const el = { source: { textContent: '' }, flagTip: { hidden: true }, start: { hidden: true, onclick: null } };
   const seen = { stale: 0, live: 0 };
-  const sup = new SensorSupervisor(el as never, new StatusBoard(status as never), {
-    sink: () => {}, stale: () => { seen.stale++; }, live: () => { seen.live++; }, started: () => {},
-  }, () => [c]);
+  const sup = new SensorSupervisor(
+    el as never,
+    new StatusBoard(status as never),
+    {
+      sink: () => {},
+      stale: () => {
+        seen.stale++;
+      },
+      live: () => {
+        seen.live++;
+      },
+      started: () => {},
+    },
+    () => [c],
+  );
   return { sup, status, el, seen };
 }
 
@@ -49,7 +61,9 @@ describe('the sensor supervisor', () => {
   });
   afterEach(() => {
     vi.useRealTimers();
-    delete g.document; delete g.isSecureContext; delete g.window;
+    delete g.document;
+    delete g.isSecureContext;
+    delete g.window;
   });
 
   it('a sensor lost while running is tried again, at growing intervals never over 5 s, and used once it is back', async () => {
@@ -63,7 +77,10 @@ describe('the sensor supervisor', () => {
     s.hooks!.onFault(new SourceFailure('unreadable', 'The magnetometer could not be started.'));
     expect(seen.stale).toBeGreaterThan(0);
     const said = new Set<string>();
-    for (let t = 0; t < 30_000; t += 250) { await vi.advanceTimersByTimeAsync(250); said.add(status.textContent); }
+    for (let t = 0; t < 30_000; t += 250) {
+      await vi.advanceTimersByTimeAsync(250);
+      said.add(status.textContent);
+    }
     expect(sup.running).toBeNull();
     expect(el.source.textContent).toBe('Compass sensor lost');
     expect([...said].filter((x) => /No compass sensor on this device/.test(x))).toEqual([]);

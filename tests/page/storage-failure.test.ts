@@ -18,16 +18,34 @@ class DiskStore implements ChunkStore {
   refused = 0;
   gets = 0;
   async put(k: string, v: unknown) {
-    if (this.full) { this.refused++; throw new DOMException('The quota has been exceeded.', 'QuotaExceededError'); }
+    if (this.full) {
+      this.refused++;
+      throw new DOMException('The quota has been exceeded.', 'QuotaExceededError');
+    }
     this.m.set(k, structuredClone(v));
   }
-  async get(k: string) { this.gets++; return this.m.get(k); }
-  async del(k: string) { this.m.delete(k); }
-  async keys() { return [...this.m.keys()]; }
+  async get(k: string) {
+    this.gets++;
+    return this.m.get(k);
+  }
+  async del(k: string) {
+    this.m.delete(k);
+  }
+  async keys() {
+    return [...this.m.keys()];
+  }
 }
 
 const T0 = 1000;
-const header = (): RecordingHeader => ({ id: 'r1', startedAtIso: '2026-12-12T10:00:00.000Z', t0Ms: T0, keepPosition: false, device: 'test', userAgent: 'test', location: null });
+const header = (): RecordingHeader => ({
+  id: 'r1',
+  startedAtIso: '2026-12-12T10:00:00.000Z',
+  t0Ms: T0,
+  keepPosition: false,
+  device: 'test',
+  userAgent: 'test',
+  location: null,
+});
 const FAST = { retryDelaysMs: [1, 2, 4] };
 const tick = () => new Promise((r) => setTimeout(r, 5));
 
@@ -119,7 +137,12 @@ describe('a recording while storage is full', () => {
     const a = await assemble(h, store);
     expect(a.seconds).toBeGreaterThan(4.8);
     expect(a.seconds).toBeLessThan(5);
-    const said = describeRecording(a, { keepPosition: false, unfinished: true, onlyInMemoryS: 0, lost: { fromS: i.seconds - i.unsavedSeconds, toS: i.seconds } });
+    const said = describeRecording(a, {
+      keepPosition: false,
+      unfinished: true,
+      onlyInMemoryS: 0,
+      lost: { fromS: i.seconds - i.unsavedSeconds, toS: i.seconds },
+    });
     expect(said).toMatch(/^It holds 0:04 of readings \(rows: magnetometer 50, accelerometer 300\)/);
     expect(said).toMatch(/It was not stopped, and 0:0[45]–0:12 never reached storage \(it was full\), so that part is lost\./);
     // Without the note: still said that it ends where the saving stopped.
@@ -178,8 +201,9 @@ describe('a damaged recording in storage', () => {
     expect(t.accelerometer.rows).toBe(1);
     expect(a.streams.magnetometer).toMatchObject({ rows: 3, damaged: 4, missing: 1 });
     expect(a.streams.accelerometer).toMatchObject({ rows: 1, damaged: 2, missing: 0 });
-    expect(describeRecording(a, { keepPosition: false, unfinished: true, onlyInMemoryS: 0, lost: null }))
-      .toMatch(/Left out: 4 damaged pieces of the magnetometer readings; 1 piece of the magnetometer readings missing from storage; 2 damaged pieces of the accelerometer readings\./);
+    expect(describeRecording(a, { keepPosition: false, unfinished: true, onlyInMemoryS: 0, lost: null })).toMatch(
+      /Left out: 4 damaged pieces of the magnetometer readings; 1 piece of the magnetometer readings missing from storage; 2 damaged pieces of the accelerometer readings\./,
+    );
   });
 
   it('a damaged index (a chunk count of 1e9, a chunk at index 1e9) costs a handful of reads, not a billion', async () => {

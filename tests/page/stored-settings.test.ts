@@ -6,9 +6,16 @@ import { parseDegrees } from '../../src/ui/settings';
 class MemoryStorage implements StorageLike {
   readonly items = new Map<string, string>();
   full = false;
-  getItem(k: string) { return this.items.get(k) ?? null; }
-  setItem(k: string, v: string) { if (this.full) throw new DOMException('quota', 'QuotaExceededError'); this.items.set(k, v); }
-  removeItem(k: string) { this.items.delete(k); }
+  getItem(k: string) {
+    return this.items.get(k) ?? null;
+  }
+  setItem(k: string, v: string) {
+    if (this.full) throw new DOMException('quota', 'QuotaExceededError');
+    this.items.set(k, v);
+  }
+  removeItem(k: string) {
+    this.items.delete(k);
+  }
 }
 
 const HELSINKI = { latDeg: 60.17, lonDeg: 24.94, altKm: 0.02, fixMs: Date.UTC(2026, 11, 1), source: 'gps' as const };
@@ -25,8 +32,15 @@ describe('stored position and declination', () => {
   });
 
   it('drops damaged or impossible records with a message', () => {
-    for (const text of ['{"latDeg": 91, "lonDeg": 0, "altKm": 0, "fixMs": 1, "source": "gps"}', '{"latDeg": "north"}', 'not json', '[]', 'null',
-      JSON.stringify({ ...HELSINKI, lonDeg: NaN }), JSON.stringify({ ...HELSINKI, source: 'satellite' })]) {
+    for (const text of [
+      '{"latDeg": 91, "lonDeg": 0, "altKm": 0, "fixMs": 1, "source": "gps"}',
+      '{"latDeg": "north"}',
+      'not json',
+      '[]',
+      'null',
+      JSON.stringify({ ...HELSINKI, lonDeg: NaN }),
+      JSON.stringify({ ...HELSINKI, source: 'satellite' }),
+    ]) {
       const s = new MemoryStorage();
       s.items.set('compass.position.v1', text);
       const r = loadPosition(s);
@@ -41,7 +55,17 @@ describe('stored position and declination', () => {
     s.full = true;
     expect(savePosition(s, HELSINKI)).toMatch(/could not be saved/);
     expect(savePosition(null, HELSINKI)).toMatch(/will not be remembered/);
-    const throwing: StorageLike = { getItem() { throw new Error('blocked'); }, setItem() { throw new Error('blocked'); }, removeItem() { throw new Error('blocked'); } };
+    const throwing: StorageLike = {
+      getItem() {
+        throw new Error('blocked');
+      },
+      setItem() {
+        throw new Error('blocked');
+      },
+      removeItem() {
+        throw new Error('blocked');
+      },
+    };
     expect(loadPosition(throwing).problem).toMatch(/could not be read/);
     expect(saveManualDeclination(throwing, 3)).toMatch(/could not be saved/);
   });

@@ -7,14 +7,27 @@ import { readTrace } from '../../src/core/trace';
 
 class MemoryStore implements ChunkStore {
   readonly m = new Map<string, unknown>();
-  async put(k: string, v: unknown) { this.m.set(k, structuredClone(v)); }
-  async get(k: string) { return this.m.get(k); }
-  async del(k: string) { this.m.delete(k); }
-  async keys() { return [...this.m.keys()]; }
+  async put(k: string, v: unknown) {
+    this.m.set(k, structuredClone(v));
+  }
+  async get(k: string) {
+    return this.m.get(k);
+  }
+  async del(k: string) {
+    this.m.delete(k);
+  }
+  async keys() {
+    return [...this.m.keys()];
+  }
 }
 
 const header = (keepPosition: boolean): RecordingHeader => ({
-  id: 'r1', startedAtIso: '2026-12-12T10:00:00.000Z', t0Ms: 5000, keepPosition, device: 'test', userAgent: 'test',
+  id: 'r1',
+  startedAtIso: '2026-12-12T10:00:00.000Z',
+  t0Ms: 5000,
+  keepPosition,
+  device: 'test',
+  userAgent: 'test',
   location: keepPosition ? { lat: 60.17, lon: 24.94, altKm: 0.01, accuracyM: 12 } : null,
 });
 
@@ -49,7 +62,7 @@ describe('trace recorder', () => {
     expect(t.location).toBeNull();
   });
 
-  it('records the platform\'s orientation: AbsoluteOrientationSensor\'s quaternion as it is, DeviceOrientation\'s angles turned into the same rotation', async () => {
+  it("records the platform's orientation: AbsoluteOrientationSensor's quaternion as it is, DeviceOrientation's angles turned into the same rotation", async () => {
     const store = new MemoryStore();
     const rec = await TraceRecorder.start(header(false), store);
     const h = (30 * Math.PI) / 180;

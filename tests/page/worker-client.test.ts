@@ -29,8 +29,12 @@ class FakeWorker implements WorkerLike {
     const reply = handle(this.ws, m);
     if (reply) this.onmessage?.({ data: reply } as MessageEvent<FromWorker>);
   }
-  terminate(): void { this.terminated = true; }
-  crash(): void { this.onerror?.({ preventDefault() {} } as unknown as Event); }
+  terminate(): void {
+    this.terminated = true;
+  }
+  crash(): void {
+    this.onerror?.({ preventDefault() {} } as unknown as Event);
+  }
 }
 
 function batch(): Float64Array {
@@ -49,15 +53,30 @@ function batch(): Float64Array {
 // A hard-iron offset the engine must subtract: readings here carry none, so a kept
 // calibration shows as a heading that differs from the uncalibrated one.
 const calibration: MagCalibration = {
-  offsetUt: Float64Array.from([4, -3, 1]), softIron: Float64Array.from([1, 0, 0, 0, 1, 0, 0, 0, 1]),
-  fieldStrengthUt: 52, fitErrorPercent: 1, quality: 'good', solver: 4, samplesUsed: 100, coverage: 0.8,
+  offsetUt: Float64Array.from([4, -3, 1]),
+  softIron: Float64Array.from([1, 0, 0, 0, 1, 0, 0, 0, 1]),
+  fieldStrengthUt: 52,
+  fitErrorPercent: 1,
+  quality: 'good',
+  solver: 4,
+  samplesUsed: 100,
+  coverage: 0.8,
 };
 
 describe('worker client', () => {
   it('a crashed worker is replaced; the new one gets hello, then the position, declination and calibration, and draws the same heading', () => {
     const workers: FakeWorker[] = [];
     const states: DrawState[] = [];
-    const client = new WorkerClient(() => { const w = new FakeWorker(); workers.push(w); return w; }, (m) => { if (m.type === 'state') states.push(m.state); });
+    const client = new WorkerClient(
+      () => {
+        const w = new FakeWorker();
+        workers.push(w);
+        return w;
+      },
+      (m) => {
+        if (m.type === 'state') states.push(m.state);
+      },
+    );
     client.send({ type: 'position', latDeg: 60.17, lonDeg: 24.94, altKm: 0, epochMs: WHEN });
     client.send({ type: 'manual-declination', declinationDeg: 3 });
     client.setCalibration(calibration);
@@ -80,7 +99,15 @@ describe('worker client', () => {
   it('a worker that leaves readings unanswered past the limit is replaced; one that answers is not', () => {
     let now = 0;
     const workers: FakeWorker[] = [];
-    const client = new WorkerClient(() => { const w = new FakeWorker(); workers.push(w); return w; }, () => {}, { hangAfterMs: 2000, now: () => now });
+    const client = new WorkerClient(
+      () => {
+        const w = new FakeWorker();
+        workers.push(w);
+        return w;
+      },
+      () => {},
+      { hangAfterMs: 2000, now: () => now },
+    );
     client.send({ type: 'position', latDeg: 60.17, lonDeg: 24.94, altKm: 0, epochMs: WHEN });
     client.send({ type: 'readings', readings: batch(), count: 20 });
     now = 5000;
@@ -113,17 +140,28 @@ describe('worker client', () => {
         if (reply) this.outbox.push(reply);
         this.outbox.push(...events(this.ws));
       }
-      deliver(): void { for (const m of this.outbox.splice(0)) this.onmessage?.({ data: m } as MessageEvent<FromWorker>); }
+      deliver(): void {
+        for (const m of this.outbox.splice(0)) this.onmessage?.({ data: m } as MessageEvent<FromWorker>);
+      }
       terminate(): void {}
-      crash(): void { this.onerror?.({ preventDefault() {} } as unknown as Event); }
+      crash(): void {
+        this.onerror?.({ preventDefault() {} } as unknown as Event);
+      }
     }
     const workers: QueuedWorker[] = [];
     const stored: MagCalibration[] = [];
     const states: DrawState[] = [];
-    const client = new WorkerClient(() => { const w = new QueuedWorker(); workers.push(w); return w; }, (m) => {
-      if (m.type === 'calibration') stored.push(m.calibration);
-      if (m.type === 'state') states.push(m.state);
-    });
+    const client = new WorkerClient(
+      () => {
+        const w = new QueuedWorker();
+        workers.push(w);
+        return w;
+      },
+      (m) => {
+        if (m.type === 'calibration') stored.push(m.calibration);
+        if (m.type === 'state') states.push(m.state);
+      },
+    );
     // A phone with a 40 µT hard iron tumbled by hand: the background calibration finds it.
     const rows = tumble({ seed: 5, seconds: 120, hz: 20, fieldUt: 50, distortion: randomDistortion(5, 40) });
     let next = 0;
@@ -139,7 +177,10 @@ describe('worker client', () => {
       client.send({ type: 'readings', readings: buf, count: 2 * n });
     };
     const fitQueued = () => workers[0].outbox.some((m) => m.type === 'calibration');
-    while (next < rows.length && !fitQueued()) { sendBatch(); if (!fitQueued()) workers[0].deliver(); }
+    while (next < rows.length && !fitQueued()) {
+      sendBatch();
+      if (!fitQueued()) workers[0].deliver();
+    }
     expect(fitQueued()).toBe(true);
     // The user taps Reset before the fit's message is handled.
     client.setCalibration(null);
@@ -152,7 +193,10 @@ describe('worker client', () => {
     expect(resent).toMatchObject({ type: 'calibration', calibration: null });
     // Fits found after the reset are the page's to store again.
     workers[0] = workers[1];
-    while (next < rows.length && stored.length === 0) { sendBatch(); workers[0].deliver(); }
+    while (next < rows.length && stored.length === 0) {
+      sendBatch();
+      workers[0].deliver();
+    }
     expect(stored.length).toBe(1);
     expect(stored[0].quality).not.toBe('none');
   });

@@ -9,13 +9,22 @@ function fake(id: SourceId, after: number, outcome: 'ok' | SourceFailure) {
     log,
     candidate: {
       id,
-      start: (h: SourceHooks) => new Promise<{ id: SourceId; stop(): void }>((resolve, reject) => {
-        setTimeout(() => {
-          if (outcome !== 'ok') { reject(outcome); return; }
-          h.sink(1, after, id.length, 0, 0, 0); // the reading that proves it works
-          resolve({ id, stop: () => { log.stopped = true; } });
-        }, after);
-      }),
+      start: (h: SourceHooks) =>
+        new Promise<{ id: SourceId; stop(): void }>((resolve, reject) => {
+          setTimeout(() => {
+            if (outcome !== 'ok') {
+              reject(outcome);
+              return;
+            }
+            h.sink(1, after, id.length, 0, 0, 0); // the reading that proves it works
+            resolve({
+              id,
+              stop: () => {
+                log.stopped = true;
+              },
+            });
+          }, after);
+        }),
     },
   };
 }
@@ -23,7 +32,9 @@ function fake(id: SourceId, after: number, outcome: 'ok' | SourceFailure) {
 describe('chooseSource', () => {
   it('waits for the better source even when a worse one is ready first, and stops the worse one', async () => {
     const got: number[][] = [];
-    const sink: ReadingSink = (...r) => { got.push(r); };
+    const sink: ReadingSink = (...r) => {
+      got.push(r);
+    };
     const mag = fake('magnetometer', 30, 'ok');
     const aos = fake('absolute-orientation', 5, 'ok');
     const choice = await chooseSource([mag.candidate, aos.candidate], { sink, onFault() {} });
@@ -43,10 +54,15 @@ describe('chooseSource', () => {
   });
 
   it('when all fail: a refused permission or a policy is said; missing or broken sensors are "no compass sensor"', async () => {
-    await expect(chooseSource([
-      fake('magnetometer', 1, new SourceFailure('unreadable', 'x')).candidate,
-      fake('absolute-orientation', 1, new SourceFailure('denied', 'refused')).candidate,
-    ], { sink() {}, onFault() {} })).rejects.toThrow('refused');
+    await expect(
+      chooseSource(
+        [
+          fake('magnetometer', 1, new SourceFailure('unreadable', 'x')).candidate,
+          fake('absolute-orientation', 1, new SourceFailure('denied', 'refused')).candidate,
+        ],
+        { sink() {}, onFault() {} },
+      ),
+    ).rejects.toThrow('refused');
     expect(mostActionable([new SourceFailure('unreadable', 'a'), new SourceFailure('no-readings', 'b')]).message).toMatch(/No compass sensor/);
     expect(mostActionable([new SourceFailure('policy', 'policy'), new SourceFailure('denied', 'denied')]).message).toBe('denied');
     expect(mostActionable([]).message).toMatch(/No compass sensor/);

@@ -31,18 +31,25 @@ describe('soak', () => {
     let engine = newEngine(null);
     let stored: MagCalibration | null = null;
     let lastVersion = 0;
-    let yaw = 0, yawRate = 0;
+    let yaw = 0,
+      yawRate = 0;
     const rad = Math.PI / 180;
     const errs: number[][] = Array.from({ length: Math.ceil(MINUTES / 10) }, () => []);
     const heap: number[] = [];
-    let restarts = 0, disturbedReadings = 0, readingsFed = 0;
+    let restarts = 0,
+      disturbedReadings = 0,
+      readingsFed = 0;
     const totalMs = MINUTES * 60_000;
     for (let tMs = 0; tMs < totalMs; tMs += 20) {
       const minute = tMs / 60_000;
       const tumbling = minute % 10 < 0.5; // the first 30 s of every 10 minutes
       const magnet = minute % 7 > 3 && minute % 7 < 3 + 20 / 60;
       // Worker restart every 15 minutes: a new engine from what the page kept.
-      if (tMs > 0 && tMs % (15 * 60_000) === 0) { engine = newEngine(stored); lastVersion = engine.state.calibrationVersion; restarts++; }
+      if (tMs > 0 && tMs % (15 * 60_000) === 0) {
+        engine = newEngine(stored);
+        lastVersion = engine.state.calibrationVersion;
+        restarts++;
+      }
       let att;
       if (tumbling) {
         const s = tMs / 1000;
@@ -62,12 +69,20 @@ describe('soak', () => {
       readingsFed += tumbling ? 1 : 2;
       if (tMs % 100 === 0) {
         const extra = magnet ? [20, -10, -25] : [0, 0, 0];
-        engine.magnetometer(tMs, mag[0] + hardIron[0] + extra[0] + 0.4 * r.normal(), mag[1] + hardIron[1] + extra[1] + 0.4 * r.normal(), mag[2] + hardIron[2] + extra[2] + 0.4 * r.normal());
+        engine.magnetometer(
+          tMs,
+          mag[0] + hardIron[0] + extra[0] + 0.4 * r.normal(),
+          mag[1] + hardIron[1] + extra[1] + 0.4 * r.normal(),
+          mag[2] + hardIron[2] + extra[2] + 0.4 * r.normal(),
+        );
         readingsFed++;
         const s = engine.state;
         if (s.disturbed) disturbedReadings++;
         // The page stores each better calibration.
-        if (s.calibrationVersion !== lastVersion && engine.calibration.quality !== 'none') { stored = { ...engine.calibration }; lastVersion = s.calibrationVersion; }
+        if (s.calibrationVersion !== lastVersion && engine.calibration.quality !== 'none') {
+          stored = { ...engine.calibration };
+          lastVersion = s.calibrationVersion;
+        }
         if (!tumbling && minute % 10 > 1 && s.headingDeg !== null) {
           errs[Math.floor(minute / 10)].push(headingError(s.headingDeg, trueHeadingOf(att, referenceDevice(s.axis, 0))!));
         }
@@ -78,7 +93,9 @@ describe('soak', () => {
     }
     const rms = errs.filter((e) => e.length).map((e) => Math.sqrt(e.reduce((a, b) => a + b * b, 0) / e.length));
     const growthMb = (Math.max(...heap.slice(1)) - heap[1]) / 1e6;
-    console.log(`soak: ${MINUTES} min, ${readingsFed} readings, ${restarts} worker restarts, ${disturbedReadings} magnetometer readings flagged; heading RMS per 10 min: ${rms.map((x) => x.toFixed(2)).join(', ')}°; calibration ${stored ? `${stored.solver}-parameter, fit ${stored.fitErrorPercent.toFixed(2)}%` : 'none'}; heap growth after the first 5 min ${growthMb.toFixed(1)} MB`);
+    console.log(
+      `soak: ${MINUTES} min, ${readingsFed} readings, ${restarts} worker restarts, ${disturbedReadings} magnetometer readings flagged; heading RMS per 10 min: ${rms.map((x) => x.toFixed(2)).join(', ')}°; calibration ${stored ? `${stored.solver}-parameter, fit ${stored.fitErrorPercent.toFixed(2)}%` : 'none'}; heap growth after the first 5 min ${growthMb.toFixed(1)} MB`,
+    );
     expect(stored).not.toBeNull();
     expect(restarts).toBe(Math.floor((MINUTES - 1e-9) / 15));
     // No drift: the second half of the hour is no worse than the first, within noise.

@@ -9,13 +9,26 @@ import { Announcer, NO_HEADING, READING_EVERY_MS } from '../../src/ui/announcer'
 function region() {
   const writes: Array<{ atMs: number; text: string }> = [];
   let text = '';
-  const el = { get textContent() { return text; }, set textContent(v: string) { text = v; writes.push({ atMs: Date.now(), text: v }); } };
+  const el = {
+    get textContent() {
+      return text;
+    },
+    set textContent(v: string) {
+      text = v;
+      writes.push({ atMs: Date.now(), text: v });
+    },
+  };
   return { el: el as unknown as HTMLElement, writes, now: () => text };
 }
 
 describe('the live region', () => {
-  beforeEach(() => { vi.useFakeTimers(); vi.setSystemTime(0); });
-  afterEach(() => { vi.useRealTimers(); });
+  beforeEach(() => {
+    vi.useFakeTimers();
+    vi.setSystemTime(0);
+  });
+  afterEach(() => {
+    vi.useRealTimers();
+  });
   const t = () => Date.now();
 
   it('a heading that appears is said at once, never "No heading" over it; a heading that goes likewise', () => {
@@ -34,7 +47,10 @@ describe('the live region', () => {
     const r = region();
     const a = new Announcer(r.el);
     a.setReading('100 degrees, E, true north', true, t());
-    for (let k = 1; k <= 80; k++) { vi.advanceTimersByTime(100); a.setReading(`${100 + k} degrees, ESE, true north`, true, t()); }
+    for (let k = 1; k <= 80; k++) {
+      vi.advanceTimersByTime(100);
+      a.setReading(`${100 + k} degrees, ESE, true north`, true, t());
+    }
     vi.advanceTimersByTime(READING_EVERY_MS);
     const gaps = r.writes.slice(1).map((w, i) => w.atMs - r.writes[i].atMs);
     expect(Math.min(...gaps)).toBeGreaterThanOrEqual(READING_EVERY_MS);

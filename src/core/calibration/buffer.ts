@@ -62,13 +62,19 @@ export class SampleBuffer {
     this.cosMinChange = Math.cos((this.settings.minAttitudeChangeDeg * Math.PI) / 180);
   }
 
-  get size(): number { return this.count; }
+  get size(): number {
+    return this.count;
+  }
 
   /** Bytes held by the buffer's arrays. */
-  get bytes(): number { return this.raw.byteLength + this.tMs.byteLength + this.used.byteLength + 48; }
+  get bytes(): number {
+    return this.raw.byteLength + this.tMs.byteLength + this.used.byteLength + 48;
+  }
 
   private binOf(x: number, y: number, z: number): number {
-    const dx = x - this.centre[0], dy = y - this.centre[1], dz = z - this.centre[2];
+    const dx = x - this.centre[0],
+      dy = y - this.centre[1],
+      dz = z - this.centre[2];
     const n = Math.sqrt(dx * dx + dy * dy + dz * dz);
     if (!(n > 0)) return 0;
     const { bands, sectors } = this.settings;
@@ -84,12 +90,20 @@ export class SampleBuffer {
     const last = this.centred ? first + per : this.capacity;
     let slot = -1;
     for (let k = first; k < last; k++) {
-      if (!this.used[k]) { slot = k; break; }
+      if (!this.used[k]) {
+        slot = k;
+        break;
+      }
       if (slot < 0 || this.tMs[k] < this.tMs[slot]) slot = k;
     }
-    if (!this.used[slot]) { this.used[slot] = 1; this.count++; }
+    if (!this.used[slot]) {
+      this.used[slot] = 1;
+      this.count++;
+    }
     this.tMs[slot] = tMs;
-    this.raw[3 * slot] = x; this.raw[3 * slot + 1] = y; this.raw[3 * slot + 2] = z;
+    this.raw[3 * slot] = x;
+    this.raw[3 * slot + 1] = y;
+    this.raw[3 * slot + 2] = z;
   }
 
   /**
@@ -100,22 +114,33 @@ export class SampleBuffer {
     this.offered++;
     const gn = Math.sqrt(gx * gx + gy * gy + gz * gz);
     if (!(gn > 0) || !Number.isFinite(x + y + z)) return false;
-    const ux = gx / gn, uy = gy / gn, uz = gz / gn;
+    const ux = gx / gn,
+      uy = gy / gn,
+      uz = gz / gn;
     // Once there is a centre, the field's own direction about it counts too: a phone turned only
     // about the vertical says nothing new about the vertical offset, but it does about the
     // horizontal ones, which an offset-only update can use (a hard iron that moved since the
     // calibration was made).
-    const fx = x - this.centre[0], fy = y - this.centre[1], fz = z - this.centre[2];
+    const fx = x - this.centre[0],
+      fy = y - this.centre[1],
+      fz = z - this.centre[2];
     const fn = Math.sqrt(fx * fx + fy * fy + fz * fz);
-    const fieldTurned = this.centred && fn > 0 && this.haveLastField
-      && (fx * this.lastField[0] + fy * this.lastField[1] + fz * this.lastField[2]) / fn <= this.cosMinChange;
+    const fieldTurned =
+      this.centred && fn > 0 && this.haveLastField && (fx * this.lastField[0] + fy * this.lastField[1] + fz * this.lastField[2]) / fn <= this.cosMinChange;
     if (this.haveLastGravity && !fieldTurned) {
       const c = ux * this.lastGravity[0] + uy * this.lastGravity[1] + uz * this.lastGravity[2];
       if (c > this.cosMinChange) return false;
     }
-    this.lastGravity[0] = ux; this.lastGravity[1] = uy; this.lastGravity[2] = uz;
+    this.lastGravity[0] = ux;
+    this.lastGravity[1] = uy;
+    this.lastGravity[2] = uz;
     this.haveLastGravity = true;
-    if (fn > 0) { this.lastField[0] = fx / fn; this.lastField[1] = fy / fn; this.lastField[2] = fz / fn; this.haveLastField = true; }
+    if (fn > 0) {
+      this.lastField[0] = fx / fn;
+      this.lastField[1] = fy / fn;
+      this.lastField[2] = fz / fn;
+      this.haveLastField = true;
+    }
     this.place(tMs, x, y, z);
     return true;
   }
@@ -125,7 +150,9 @@ export class SampleBuffer {
     if (!Number.isFinite(x + y + z)) return;
     const d = Math.hypot(x - this.centre[0], y - this.centre[1], z - this.centre[2]);
     if (this.centred && !(d > this.settings.rebinUt)) return;
-    this.centre[0] = x; this.centre[1] = y; this.centre[2] = z;
+    this.centre[0] = x;
+    this.centre[1] = y;
+    this.centre[2] = z;
     this.centred = true;
     // Newest first, so that where a bin now overflows the newest survive.
     const order: number[] = [];
@@ -142,7 +169,9 @@ export class SampleBuffer {
     let n = 0;
     for (let s = 0; s < this.capacity; s++) {
       if (!this.used[s]) continue;
-      out[3 * n] = this.raw[3 * s]; out[3 * n + 1] = this.raw[3 * s + 1]; out[3 * n + 2] = this.raw[3 * s + 2];
+      out[3 * n] = this.raw[3 * s];
+      out[3 * n + 1] = this.raw[3 * s + 1];
+      out[3 * n + 2] = this.raw[3 * s + 2];
       n++;
     }
     return n;
@@ -157,7 +186,11 @@ export class SampleBuffer {
     const per = this.settings.perBin;
     let filled = 0;
     for (let b = 0; b < this.bins; b++) {
-      for (let k = b * per; k < b * per + per; k++) if (this.used[k]) { filled++; break; }
+      for (let k = b * per; k < b * per + per; k++)
+        if (this.used[k]) {
+          filled++;
+          break;
+        }
     }
     return filled;
   }

@@ -66,9 +66,7 @@ export const defaultCalibratorSettings: Readonly<CalibratorSettings> = {
 };
 
 export type Refusal =
-  | { reason: 'too-few-samples'; message: string }
-  | { reason: 'not-diverse'; message: string }
-  | { reason: 'out-of-bounds'; message: string };
+  { reason: 'too-few-samples'; message: string } | { reason: 'not-diverse'; message: string } | { reason: 'out-of-bounds'; message: string };
 
 export interface Fitted extends FitResult {
   samplesUsed: number;
@@ -80,13 +78,17 @@ export function toCalibration(f: Fitted): MagCalibration {
   return copyCalibration(f);
 }
 
-const cov = new Float64Array(9), covMean = new Float64Array(3), covVal = new Float64Array(3), covVec = new Float64Array(9);
+const cov = new Float64Array(9),
+  covMean = new Float64Array(3),
+  covVal = new Float64Array(3),
+  covVec = new Float64Array(9);
 
 /** Smallest over largest eigenvalue of the samples' covariance: ~1 for a sphere, ~0 for a plane or a line. */
 export function spreadRatio(samples: Float64Array, n: number): number {
   scatter3(cov, covMean, samples, n);
   jacobiEigen(cov, 3, covVal, covVec);
-  const lo = Math.min(covVal[0], covVal[1], covVal[2]), hi = Math.max(covVal[0], covVal[1], covVal[2]);
+  const lo = Math.min(covVal[0], covVal[1], covVal[2]),
+    hi = Math.max(covVal[0], covVal[1], covVal[2]);
   return hi > 0 ? Math.max(0, lo) / hi : 0;
 }
 
@@ -157,11 +159,17 @@ export class Calibrator {
     const coverage = this.buffer.coverage();
     const s = this.settings;
     if (n < s.minSamples[4]) {
-      return { reason: 'too-few-samples', message: `too few samples: ${n} from different orientations, at least ${s.minSamples[4]} are needed. Turn the phone through many orientations.` };
+      return {
+        reason: 'too-few-samples',
+        message: `too few samples: ${n} from different orientations, at least ${s.minSamples[4]} are needed. Turn the phone through many orientations.`,
+      };
     }
     const spread = spreadRatio(this.scratch, n);
     if (spread < s.minSpreadRatio || coverage < s.minCoverage[4]) {
-      return { reason: 'not-diverse', message: `the samples are not diverse enough (they cover ${Math.round(coverage * 100)}% of the orientations and lie ${spread < s.minSpreadRatio ? 'near a plane' : 'in a few directions'}): for instance the phone only turned while lying flat. Tip it forwards, backwards, onto each side and face down.` };
+      return {
+        reason: 'not-diverse',
+        message: `the samples are not diverse enough (they cover ${Math.round(coverage * 100)}% of the orientations and lie ${spread < s.minSpreadRatio ? 'near a plane' : 'in a few directions'}): for instance the phone only turned while lying flat. Tip it forwards, backwards, onto each side and face down.`,
+      };
     }
     let last: Refusal | null = null;
     for (const solver of [10, 7, 4] as const) {
@@ -185,14 +193,20 @@ export class Calibrator {
   private robustFit(solver: Solver, n: number): FitResult | null {
     const f = fit(solver, this.scratch, n);
     if (!f) return f;
-    const w = f.softIron, v = f.offsetUt, b = f.fieldStrengthUt;
+    const w = f.softIron,
+      v = f.offsetUt,
+      b = f.fieldStrengthUt;
     const limitUt = Math.max(4 * (f.fitErrorPercent / 100) * b, 0.01 * b);
     let kept = 0;
     for (let i = 0; i < n; i++) {
-      const x = this.scratch[3 * i] - v[0], y = this.scratch[3 * i + 1] - v[1], z = this.scratch[3 * i + 2] - v[2];
+      const x = this.scratch[3 * i] - v[0],
+        y = this.scratch[3 * i + 1] - v[1],
+        z = this.scratch[3 * i + 2] - v[2];
       const r = Math.hypot(w[0] * x + w[1] * y + w[2] * z, w[3] * x + w[4] * y + w[5] * z, w[6] * x + w[7] * y + w[8] * z) - b;
       if (Math.abs(r) <= limitUt) {
-        this.scratch[3 * kept] = this.scratch[3 * i]; this.scratch[3 * kept + 1] = this.scratch[3 * i + 1]; this.scratch[3 * kept + 2] = this.scratch[3 * i + 2];
+        this.scratch[3 * kept] = this.scratch[3 * i];
+        this.scratch[3 * kept + 1] = this.scratch[3 * i + 1];
+        this.scratch[3 * kept + 2] = this.scratch[3 * i + 2];
         kept++;
       }
     }
@@ -214,8 +228,10 @@ export class Calibrator {
     }
     const off = Math.hypot(f.offsetUt[0], f.offsetUt[1], f.offsetUt[2]);
     if (off > s.maxOffsetUt) return `offset ${off.toFixed(0)} µT is larger than ${s.maxOffsetUt} µT`;
-    if (f.fitErrorPercent > s.maxFitErrorPercent) return `fit error ${f.fitErrorPercent.toFixed(1)}% is above ${s.maxFitErrorPercent}% (a disturbed field, or too little data)`;
-    if (f.softIronMin < s.softIronRange[0] || f.softIronMax > s.softIronRange[1]) return `soft iron ${f.softIronMin.toFixed(2)}-${f.softIronMax.toFixed(2)} is outside ${s.softIronRange[0]}-${s.softIronRange[1]}`;
+    if (f.fitErrorPercent > s.maxFitErrorPercent)
+      return `fit error ${f.fitErrorPercent.toFixed(1)}% is above ${s.maxFitErrorPercent}% (a disturbed field, or too little data)`;
+    if (f.softIronMin < s.softIronRange[0] || f.softIronMax > s.softIronRange[1])
+      return `soft iron ${f.softIronMin.toFixed(2)}-${f.softIronMax.toFixed(2)} is outside ${s.softIronRange[0]}-${s.softIronRange[1]}`;
     return null;
   }
 
@@ -249,7 +265,8 @@ export class Calibrator {
    * clearly better. From samples near a plane only the offset's part in that plane is refitted.
    */
   private offsetOnly(tMs: number, expectedFieldUt: number | null): boolean {
-    const cur = this.current, s = this.settings;
+    const cur = this.current,
+      s = this.settings;
     if (!cur) return false;
     const n = this.buffer.copySamples(this.scratch);
     if (n < s.minSamples[4]) return false;
@@ -264,7 +281,10 @@ export class Calibrator {
     if (curError <= s.offsetOnlyAboveErrorPercent || !(f.fitErrorPercent <= s.offsetOnlyShare * curError)) return false;
     const coverage = this.buffer.coverage();
     this.current = {
-      ...f, samplesUsed: n, coverage: Math.max(cur.coverage, coverage), solver: cur.solver,
+      ...f,
+      samplesUsed: n,
+      coverage: Math.max(cur.coverage, coverage),
+      solver: cur.solver,
       quality: f.fitErrorPercent <= s.goodFitErrorPercent && cur.quality === 'good' ? 'good' : 'provisional',
     };
     this.currentAtMs = tMs;

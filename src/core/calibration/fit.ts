@@ -46,8 +46,14 @@ const eig3 = new Float64Array(3);
 
 function centre(samples: Float64Array, n: number): void {
   mean[0] = mean[1] = mean[2] = 0;
-  for (let i = 0; i < n; i++) { mean[0] += samples[3 * i]; mean[1] += samples[3 * i + 1]; mean[2] += samples[3 * i + 2]; }
-  mean[0] /= n; mean[1] /= n; mean[2] /= n;
+  for (let i = 0; i < n; i++) {
+    mean[0] += samples[3 * i];
+    mean[1] += samples[3 * i + 1];
+    mean[2] += samples[3 * i + 2];
+  }
+  mean[0] /= n;
+  mean[1] /= n;
+  mean[2] /= n;
 }
 
 /** RMS of (|W⁻¹(x − V)| − B) / B, percent. */
@@ -55,8 +61,12 @@ export function fitErrorPercent(samples: Float64Array, n: number, offsetUt: Arra
   let sum = 0;
   const w = softIron;
   for (let i = 0; i < n; i++) {
-    const x = samples[3 * i] - offsetUt[0], y = samples[3 * i + 1] - offsetUt[1], z = samples[3 * i + 2] - offsetUt[2];
-    const cx = w[0] * x + w[1] * y + w[2] * z, cy = w[3] * x + w[4] * y + w[5] * z, cz = w[6] * x + w[7] * y + w[8] * z;
+    const x = samples[3 * i] - offsetUt[0],
+      y = samples[3 * i + 1] - offsetUt[1],
+      z = samples[3 * i + 2] - offsetUt[2];
+    const cx = w[0] * x + w[1] * y + w[2] * z,
+      cy = w[3] * x + w[4] * y + w[5] * z,
+      cz = w[6] * x + w[7] * y + w[8] * z;
     const d = Math.sqrt(cx * cx + cy * cy + cz * cz) - fieldStrengthUt;
     sum += d * d;
   }
@@ -85,7 +95,10 @@ function finish(solver: Solver, samples: Float64Array, n: number, vScaled: Array
   for (let i = 0; i < 9; i++) aMat[i] = softIron[i];
   jacobiEigen(aMat, 3, eig3, aInv);
   return {
-    solver, offsetUt, softIron, fieldStrengthUt,
+    solver,
+    offsetUt,
+    softIron,
+    fieldStrengthUt,
     fitErrorPercent: fitErrorPercent(samples, n, offsetUt, softIron, fieldStrengthUt),
     softIronMin: Math.min(eig3[0], eig3[1], eig3[2]),
     softIronMax: Math.max(eig3[0], eig3[1], eig3[2]),
@@ -100,8 +113,14 @@ function solve4(m: Float64Array, rhs: Float64Array): boolean {
     for (let r = c + 1; r < n; r++) if (Math.abs(m[r * n + c]) > Math.abs(m[p * n + c])) p = r;
     if (Math.abs(m[p * n + c]) < 1e-12) return false;
     if (p !== c) {
-      for (let k = 0; k < n; k++) { const t = m[c * n + k]; m[c * n + k] = m[p * n + k]; m[p * n + k] = t; }
-      const t = rhs[c]; rhs[c] = rhs[p]; rhs[p] = t;
+      for (let k = 0; k < n; k++) {
+        const t = m[c * n + k];
+        m[c * n + k] = m[p * n + k];
+        m[p * n + k] = t;
+      }
+      const t = rhs[c];
+      rhs[c] = rhs[p];
+      rhs[p] = t;
     }
     for (let r = c + 1; r < n; r++) {
       const f = m[r * n + c] / m[c * n + c];
@@ -124,9 +143,15 @@ export function fit4(samples: Float64Array, n: number): FitResult | null {
   centre(samples, n);
   xty.fill(0);
   normalMatrix(samples, n, 4, (x, y, z) => {
-    row[0] = x; row[1] = y; row[2] = z; row[3] = 1;
+    row[0] = x;
+    row[1] = y;
+    row[2] = z;
+    row[3] = 1;
     const yy = x * x + y * y + z * z;
-    xty[0] += x * yy; xty[1] += y * yy; xty[2] += z * yy; xty[3] += yy;
+    xty[0] += x * yy;
+    xty[1] += y * yy;
+    xty[2] += z * yy;
+    xty[3] += yy;
   });
   if (!solve4(ata, xty)) return null;
   const v = [xty[0] / 2, xty[1] / 2, xty[2] / 2];
@@ -146,7 +171,13 @@ export function fit7(samples: Float64Array, n: number): FitResult | null {
   if (n < 7) return null;
   centre(samples, n);
   normalMatrix(samples, n, 7, (x, y, z) => {
-    row[0] = x * x; row[1] = y * y; row[2] = z * z; row[3] = x; row[4] = y; row[5] = z; row[6] = 1;
+    row[0] = x * x;
+    row[1] = y * y;
+    row[2] = z * z;
+    row[3] = x;
+    row[4] = y;
+    row[5] = z;
+    row[6] = 1;
   });
   const beta = smallestEigenvector(7);
   if (beta[0] * beta[1] * beta[2] < 0) for (let i = 0; i < 7; i++) beta[i] = -beta[i];
@@ -163,18 +194,37 @@ export function fit10(samples: Float64Array, n: number): FitResult | null {
   if (n < 10) return null;
   centre(samples, n);
   normalMatrix(samples, n, 10, (x, y, z) => {
-    row[0] = x * x; row[1] = 2 * x * y; row[2] = 2 * x * z; row[3] = y * y; row[4] = 2 * y * z; row[5] = z * z;
-    row[6] = x; row[7] = y; row[8] = z; row[9] = 1;
+    row[0] = x * x;
+    row[1] = 2 * x * y;
+    row[2] = 2 * x * z;
+    row[3] = y * y;
+    row[4] = 2 * y * z;
+    row[5] = z * z;
+    row[6] = x;
+    row[7] = y;
+    row[8] = z;
+    row[9] = 1;
   });
   const beta = smallestEigenvector(10);
   const a = aMat;
-  a[0] = beta[0]; a[1] = beta[1]; a[2] = beta[2];
-  a[3] = beta[1]; a[4] = beta[3]; a[5] = beta[4];
-  a[6] = beta[2]; a[7] = beta[4]; a[8] = beta[5];
-  if (det3(a) < 0) { for (let i = 0; i < 10; i++) beta[i] = -beta[i]; for (let i = 0; i < 9; i++) a[i] = -a[i]; }
+  a[0] = beta[0];
+  a[1] = beta[1];
+  a[2] = beta[2];
+  a[3] = beta[1];
+  a[4] = beta[3];
+  a[5] = beta[4];
+  a[6] = beta[2];
+  a[7] = beta[4];
+  a[8] = beta[5];
+  if (det3(a) < 0) {
+    for (let i = 0; i < 10; i++) beta[i] = -beta[i];
+    for (let i = 0; i < 9; i++) a[i] = -a[i];
+  }
   const d = det3(a);
   if (!(d > 0) || !inv3(aInv, a)) return null;
-  const bx = beta[6], by = beta[7], bz = beta[8];
+  const bx = beta[6],
+    by = beta[7],
+    bz = beta[8];
   const v = [
     -0.5 * (aInv[0] * bx + aInv[1] * by + aInv[2] * bz),
     -0.5 * (aInv[3] * bx + aInv[4] * by + aInv[5] * bz),
@@ -207,16 +257,25 @@ export function shapeErrorPercent(samples: Float64Array, n: number, offsetUt: Ar
   let sum = 0;
   const w = softIron;
   for (let i = 0; i < n; i++) {
-    const x = samples[3 * i] - offsetUt[0], y = samples[3 * i + 1] - offsetUt[1], z = samples[3 * i + 2] - offsetUt[2];
+    const x = samples[3 * i] - offsetUt[0],
+      y = samples[3 * i + 1] - offsetUt[1],
+      z = samples[3 * i + 2] - offsetUt[2];
     sum += Math.sqrt((w[0] * x + w[1] * y + w[2] * z) ** 2 + (w[3] * x + w[4] * y + w[5] * z) ** 2 + (w[6] * x + w[7] * y + w[8] * z) ** 2);
   }
   return fitErrorPercent(samples, n, offsetUt, softIron, sum / n);
 }
 
 let correctedBuf = new Float64Array(3 * 400);
-const m4 = new Float64Array(16), r4 = new Float64Array(4);
-const covM = new Float64Array(9), covMean = new Float64Array(3), covVals = new Float64Array(3), covVecs = new Float64Array(9);
-const lsA = new Float64Array(9), lsB = new Float64Array(3), lsX = new Float64Array(3), lsInv = new Float64Array(9);
+const m4 = new Float64Array(16),
+  r4 = new Float64Array(4);
+const covM = new Float64Array(9),
+  covMean = new Float64Array(3),
+  covVals = new Float64Array(3),
+  covVecs = new Float64Array(9);
+const lsA = new Float64Array(9),
+  lsB = new Float64Array(3),
+  lsX = new Float64Array(3),
+  lsInv = new Float64Array(9);
 const wFwd = new Float64Array(9);
 
 /**
@@ -227,56 +286,103 @@ const wFwd = new Float64Array(9);
  * hard iron that moved since the calibration was made is caught from partial coverage, without
  * guessing what the samples cannot show. Null when the samples cannot support it.
  */
-export function fitOffset(samples: Float64Array, n: number, softIron: ArrayLike<number>, priorOffsetUt: ArrayLike<number>, minSpreadRatio: number): FitResult | null {
+export function fitOffset(
+  samples: Float64Array,
+  n: number,
+  softIron: ArrayLike<number>,
+  priorOffsetUt: ArrayLike<number>,
+  minSpreadRatio: number,
+): FitResult | null {
   if (n < 10 || !inv3(wFwd, softIron)) return null;
   if (correctedBuf.length < 3 * n) correctedBuf = new Float64Array(3 * Math.max(n, 64));
-  const u = correctedBuf, w = softIron;
+  const u = correctedBuf,
+    w = softIron;
   for (let i = 0; i < n; i++) {
-    const x = samples[3 * i], y = samples[3 * i + 1], z = samples[3 * i + 2];
-    u[3 * i] = w[0] * x + w[1] * y + w[2] * z; u[3 * i + 1] = w[3] * x + w[4] * y + w[5] * z; u[3 * i + 2] = w[6] * x + w[7] * y + w[8] * z;
+    const x = samples[3 * i],
+      y = samples[3 * i + 1],
+      z = samples[3 * i + 2];
+    u[3 * i] = w[0] * x + w[1] * y + w[2] * z;
+    u[3 * i + 1] = w[3] * x + w[4] * y + w[5] * z;
+    u[3 * i + 2] = w[6] * x + w[7] * y + w[8] * z;
   }
   scatter3(covM, covMean, u, n);
-  const mx = covMean[0], my = covMean[1], mz = covMean[2];
+  const mx = covMean[0],
+    my = covMean[1],
+    mz = covMean[2];
   jacobiEigen(covM, 3, covVals, covVecs);
   const lo = argMin(covVals, 3);
   const hi = Math.max(covVals[0], covVals[1], covVals[2]);
   // The centre in corrected units, c = W⁻¹V; its prior from the calibration kept.
   const p = priorOffsetUt;
-  const pc0 = w[0] * p[0] + w[1] * p[1] + w[2] * p[2], pc1 = w[3] * p[0] + w[4] * p[1] + w[5] * p[2], pc2 = w[6] * p[0] + w[7] * p[1] + w[8] * p[2];
+  const pc0 = w[0] * p[0] + w[1] * p[1] + w[2] * p[2],
+    pc1 = w[3] * p[0] + w[4] * p[1] + w[5] * p[2],
+    pc2 = w[6] * p[0] + w[7] * p[1] + w[8] * p[2];
   let c0: number, c1: number, c2: number, radius: number;
   if (hi > 0 && covVals[lo] / hi >= minSpreadRatio) {
     // Diverse enough for the whole sphere: |u − c|² = B², linear in (c, B² − |c|²).
-    m4.fill(0); r4.fill(0);
+    m4.fill(0);
+    r4.fill(0);
     for (let i = 0; i < n; i++) {
-      row[0] = (u[3 * i] - mx) / SCALE_UT; row[1] = (u[3 * i + 1] - my) / SCALE_UT; row[2] = (u[3 * i + 2] - mz) / SCALE_UT; row[3] = 1;
+      row[0] = (u[3 * i] - mx) / SCALE_UT;
+      row[1] = (u[3 * i + 1] - my) / SCALE_UT;
+      row[2] = (u[3 * i + 2] - mz) / SCALE_UT;
+      row[3] = 1;
       const yy = row[0] * row[0] + row[1] * row[1] + row[2] * row[2];
-      for (let j = 0; j < 4; j++) { r4[j] += row[j] * yy; for (let k = 0; k < 4; k++) m4[j * 4 + k] += row[j] * row[k]; }
+      for (let j = 0; j < 4; j++) {
+        r4[j] += row[j] * yy;
+        for (let k = 0; k < 4; k++) m4[j * 4 + k] += row[j] * row[k];
+      }
     }
     if (!solve4(m4, r4)) return null;
-    c0 = mx + (r4[0] / 2) * SCALE_UT; c1 = my + (r4[1] / 2) * SCALE_UT; c2 = mz + (r4[2] / 2) * SCALE_UT;
+    c0 = mx + (r4[0] / 2) * SCALE_UT;
+    c1 = my + (r4[1] / 2) * SCALE_UT;
+    c2 = mz + (r4[2] / 2) * SCALE_UT;
     radius = Math.sqrt(r4[3] + (r4[0] * r4[0] + r4[1] * r4[1] + r4[2] * r4[2]) / 4) * SCALE_UT;
   } else {
     // Near a plane: a circle in it, the centre's normal component kept from the prior.
-    const nx = covVecs[lo], ny = covVecs[3 + lo], nz = covVecs[6 + lo];
-    const e1 = lo === 0 ? 1 : 0, e2 = lo === 2 ? 1 : 2;
-    const ax = covVecs[e1], ay = covVecs[3 + e1], az = covVecs[6 + e1];
-    const bx = covVecs[e2], by = covVecs[3 + e2], bz = covVecs[6 + e2];
+    const nx = covVecs[lo],
+      ny = covVecs[3 + lo],
+      nz = covVecs[6 + lo];
+    const e1 = lo === 0 ? 1 : 0,
+      e2 = lo === 2 ? 1 : 2;
+    const ax = covVecs[e1],
+      ay = covVecs[3 + e1],
+      az = covVecs[6 + e1];
+    const bx = covVecs[e2],
+      by = covVecs[3 + e2],
+      bz = covVecs[6 + e2];
     const gamma = pc0 * nx + pc1 * ny + pc2 * nz;
     // (p1 − α)² + (p2 − β)² + (w − γ)² = B²  ⇒  p1² + p2² + (w − γ)² = 2αp1 + 2βp2 + k.
-    lsA.fill(0); lsB.fill(0);
+    lsA.fill(0);
+    lsB.fill(0);
     for (let i = 0; i < n; i++) {
-      const x = u[3 * i] - mx, y = u[3 * i + 1] - my, z = u[3 * i + 2] - mz;
-      const p1 = (x * ax + y * ay + z * az) / SCALE_UT, p2 = (x * bx + y * by + z * bz) / SCALE_UT;
+      const x = u[3 * i] - mx,
+        y = u[3 * i + 1] - my,
+        z = u[3 * i + 2] - mz;
+      const p1 = (x * ax + y * ay + z * az) / SCALE_UT,
+        p2 = (x * bx + y * by + z * bz) / SCALE_UT;
       const wn = (u[3 * i] * nx + u[3 * i + 1] * ny + u[3 * i + 2] * nz - gamma) / SCALE_UT;
       const yy = p1 * p1 + p2 * p2 + wn * wn;
-      const r0 = 2 * p1, r1 = 2 * p2, r2 = 1;
-      lsA[0] += r0 * r0; lsA[1] += r0 * r1; lsA[2] += r0 * r2; lsA[4] += r1 * r1; lsA[5] += r1 * r2; lsA[8] += r2 * r2;
-      lsB[0] += r0 * yy; lsB[1] += r1 * yy; lsB[2] += r2 * yy;
+      const r0 = 2 * p1,
+        r1 = 2 * p2,
+        r2 = 1;
+      lsA[0] += r0 * r0;
+      lsA[1] += r0 * r1;
+      lsA[2] += r0 * r2;
+      lsA[4] += r1 * r1;
+      lsA[5] += r1 * r2;
+      lsA[8] += r2 * r2;
+      lsB[0] += r0 * yy;
+      lsB[1] += r1 * yy;
+      lsB[2] += r2 * yy;
     }
-    lsA[3] = lsA[1]; lsA[6] = lsA[2]; lsA[7] = lsA[5];
+    lsA[3] = lsA[1];
+    lsA[6] = lsA[2];
+    lsA[7] = lsA[5];
     if (!inv3(lsInv, lsA)) return null;
     for (let j = 0; j < 3; j++) lsX[j] = lsInv[j * 3] * lsB[0] + lsInv[j * 3 + 1] * lsB[1] + lsInv[j * 3 + 2] * lsB[2];
-    const alpha = lsX[0], beta = lsX[1];
+    const alpha = lsX[0],
+      beta = lsX[1];
     const r2 = lsX[2] + alpha * alpha + beta * beta;
     if (!(r2 > 0)) return null;
     radius = Math.sqrt(r2) * SCALE_UT;
@@ -289,14 +395,20 @@ export function fitOffset(samples: Float64Array, n: number, softIron: ArrayLike<
   if (!Number.isFinite(c0 + c1 + c2 + radius) || !(radius > 0)) return null;
   // V = W·c
   const offsetUt = Float64Array.from([
-    wFwd[0] * c0 + wFwd[1] * c1 + wFwd[2] * c2, wFwd[3] * c0 + wFwd[4] * c1 + wFwd[5] * c2, wFwd[6] * c0 + wFwd[7] * c1 + wFwd[8] * c2,
+    wFwd[0] * c0 + wFwd[1] * c1 + wFwd[2] * c2,
+    wFwd[3] * c0 + wFwd[4] * c1 + wFwd[5] * c2,
+    wFwd[6] * c0 + wFwd[7] * c1 + wFwd[8] * c2,
   ]);
   const soft = Float64Array.from(softIron);
   for (let i = 0; i < 9; i++) aMat[i] = soft[i];
   jacobiEigen(aMat, 3, eig3, aInv);
   return {
-    solver: 4, offsetUt, softIron: soft, fieldStrengthUt: radius,
+    solver: 4,
+    offsetUt,
+    softIron: soft,
+    fieldStrengthUt: radius,
     fitErrorPercent: fitErrorPercent(samples, n, offsetUt, soft, radius),
-    softIronMin: Math.min(eig3[0], eig3[1], eig3[2]), softIronMax: Math.max(eig3[0], eig3[1], eig3[2]),
+    softIronMin: Math.min(eig3[0], eig3[1], eig3[2]),
+    softIronMax: Math.max(eig3[0], eig3[1], eig3[2]),
   };
 }

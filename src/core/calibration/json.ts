@@ -36,7 +36,11 @@ export function calibrationToJson(c: Fitted | MagCalibration): CalibrationJson {
   return {
     solver: String(c.solver || 4) as CalibrationJson['solver'],
     offset: [r(c.offsetUt[0], 3), r(c.offsetUt[1], 3), r(c.offsetUt[2], 3)],
-    softIron: [[r(w[0], 6), r(w[1], 6), r(w[2], 6)], [r(w[3], 6), r(w[4], 6), r(w[5], 6)], [r(w[6], 6), r(w[7], 6), r(w[8], 6)]],
+    softIron: [
+      [r(w[0], 6), r(w[1], 6), r(w[2], 6)],
+      [r(w[3], 6), r(w[4], 6), r(w[5], 6)],
+      [r(w[6], 6), r(w[7], 6), r(w[8], 6)],
+    ],
     fieldStrength: r(c.fieldStrengthUt, 3),
     fitErrorPercent: r(c.fitErrorPercent, 3),
     samplesUsed: c.samplesUsed,
@@ -49,7 +53,9 @@ const finite = (v: unknown): v is number => typeof v === 'number' && Number.isFi
 
 /** Validates parsed JSON as a calibration; `where` names the file in messages. */
 export function calibrationFromJson(v: unknown, where: string): MagCalibration {
-  const fail = (msg: string): never => { throw new CalibrationFileError(`${where}: ${msg}`); };
+  const fail = (msg: string): never => {
+    throw new CalibrationFileError(`${where}: ${msg}`);
+  };
   if (typeof v !== 'object' || v === null || Array.isArray(v)) fail('must be a JSON object with solver, offset, softIron, fieldStrength, fitErrorPercent');
   const o = v as Record<string, unknown>;
   const solver = Number(o.solver);
@@ -58,10 +64,11 @@ export function calibrationFromJson(v: unknown, where: string): MagCalibration {
   if (!Array.isArray(off) || off.length !== 3 || !off.every(finite)) fail('offset must be a list of 3 numbers (µT)');
   if ((off as number[]).some((x) => Math.abs(x) > 5000)) fail('offset is implausibly large (over 5000 µT)');
   const w = o.softIron;
-  if (!Array.isArray(w) || w.length !== 3 || !w.every((row) => Array.isArray(row) && row.length === 3 && row.every(finite))) fail('softIron must be a 3×3 list of numbers');
+  if (!Array.isArray(w) || w.length !== 3 || !w.every((row) => Array.isArray(row) && row.length === 3 && row.every(finite)))
+    fail('softIron must be a 3×3 list of numbers');
   const flat = (w as number[][]).flat();
   for (let i = 0; i < 3; i++) for (let j = i + 1; j < 3; j++) if (Math.abs(flat[i * 3 + j] - flat[j * 3 + i]) > 1e-6) fail('softIron must be symmetric');
-  if (flat.some((x) => Math.abs(x) > 5)) fail('softIron entries must lie within ±5; a phone\'s correction is near the identity');
+  if (flat.some((x) => Math.abs(x) > 5)) fail("softIron entries must lie within ±5; a phone's correction is near the identity");
   const shape = softIronProblem(flat);
   if (shape) fail(shape);
   if (!finite(o.fieldStrength) || o.fieldStrength <= 0 || o.fieldStrength > 1000) fail('fieldStrength must be a positive number of µT');

@@ -24,8 +24,14 @@ export interface MagCalibration {
 /** A copy that shares no array with the original (what is kept must not change under the keeper). */
 export function copyCalibration(c: MagCalibration): MagCalibration {
   return {
-    offsetUt: Float64Array.from(c.offsetUt), softIron: Float64Array.from(c.softIron), fieldStrengthUt: c.fieldStrengthUt,
-    fitErrorPercent: c.fitErrorPercent, quality: c.quality, solver: c.solver, samplesUsed: c.samplesUsed, coverage: c.coverage,
+    offsetUt: Float64Array.from(c.offsetUt),
+    softIron: Float64Array.from(c.softIron),
+    fieldStrengthUt: c.fieldStrengthUt,
+    fitErrorPercent: c.fitErrorPercent,
+    quality: c.quality,
+    solver: c.solver,
+    samplesUsed: c.samplesUsed,
+    coverage: c.coverage,
   };
 }
 

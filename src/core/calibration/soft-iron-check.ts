@@ -16,13 +16,16 @@ export const MAX_SOFT_IRON_CONDITION = 4;
 /** A determinant outside this range scales the field's strength by more than 1.6× (∛4) either way. */
 export const SOFT_IRON_DETERMINANT_RANGE: readonly [number, number] = [0.25, 4];
 
-const a = new Float64Array(9), values = new Float64Array(3), vectors = new Float64Array(9);
+const a = new Float64Array(9),
+  values = new Float64Array(3),
+  vectors = new Float64Array(9);
 
 /** Why the row-major symmetric 3×3 `w` is no soft-iron correction, or null when it can be one. */
 export function softIronProblem(w: ArrayLike<number>): string | null {
   for (let i = 0; i < 9; i++) a[i] = w[i];
   jacobiEigen(a, 3, values, vectors);
-  const lo = Math.min(values[0], values[1], values[2]), hi = Math.max(values[0], values[1], values[2]);
+  const lo = Math.min(values[0], values[1], values[2]),
+    hi = Math.max(values[0], values[1], values[2]);
   const shown = `eigenvalues ${[values[0], values[1], values[2]].map((v) => Number(v.toPrecision(3))).join(', ')}`;
   if (!(lo > 1e-9)) {
     return `softIron must be positive definite (${shown}): a singular or mirroring matrix would flatten or mirror the field, not correct it`;

@@ -8,7 +8,8 @@ import { calibrationResidualUt } from './calibration-feed';
 import type { EngineParts } from './parts';
 
 export function accuracyInputs(p: EngineParts, tMs: number, horizontalShare: number): AccuracyInputs {
-  const st = p.state, a = p.accuracyIn;
+  const st = p.state,
+    a = p.accuracyIn;
   a.tMs = tMs;
   a.residualUt = calibrationResidualUt(p.feed);
   a.fieldUt = st.fieldUt;
@@ -20,7 +21,14 @@ export function accuracyInputs(p: EngineParts, tMs: number, horizontalShare: num
   a.modelDipDeg = st.field ? st.field.inclinationDeg : NaN;
   a.horizontalShare = horizontalShare;
   a.disturbed = st.disturbed;
-  a.headingSdDeg = 0; a.innovationDeg = NaN; a.shakeTiltRad = 0; a.directionScatterRad = 0; a.filterNoiseDeg = 0; a.heldS = 0; a.bendDeg = 0; a.platformScatterDeg = NaN;
+  a.headingSdDeg = 0;
+  a.innovationDeg = NaN;
+  a.shakeTiltRad = 0;
+  a.directionScatterRad = 0;
+  a.filterNoiseDeg = 0;
+  a.heldS = 0;
+  a.bendDeg = 0;
+  a.platformScatterDeg = NaN;
   const it = p.interference;
   a.localFieldSdUt = Math.sqrt(it.localFieldVarUt2);
   a.localDipSdDeg = Math.sqrt(it.localDipVarDeg2);

@@ -39,7 +39,9 @@ export const defaultAttitudeInputSettings: Readonly<AttitudeInputSettings> = {
 
 /** An accelerometer reading (already in gravity) as a tilt measurement of the fused attitude, when there is one. */
 export function tiltFromAccelerometer(p: EngineParts, tMs: number, x: number, y: number, z: number): void {
-  const att = p.attitude, r = p.scratch.tiltResidual, s = p.attitudeInputs;
+  const att = p.attitude,
+    r = p.scratch.tiltResidual,
+    s = p.attitudeInputs;
   if (!p.settings.gyroFusion || !att.ready || !tiltResidual(att, x, y, z, r)) return;
   // The accelerometer's direction noise: its scatter about its own mean, and the share of g the
   // shaking leaves (whichever is more), stretched for errors that persist over many readings (a
@@ -54,7 +56,8 @@ export function tiltFromAccelerometer(p: EngineParts, tMs: number, x: number, y:
 
 /** A gyroscope reading (rad/s, device frame) turning the fused attitude, and the drawn heading with it. */
 export function turnWithGyroscope(p: EngineParts, tMs: number, x: number, y: number, z: number): void {
-  const att = p.attitude, st = p.state;
+  const att = p.attitude,
+    st = p.state;
   gyroUpdate(att, tMs, x, y, z);
   noteGyro(p.rewind, tMs, x, y, z);
   noteGyroForStillness(p.stillness, tMs, x, y, z);

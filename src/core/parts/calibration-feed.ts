@@ -45,7 +45,11 @@ export interface CalibrationFeed {
   offShareTMs: number;
 }
 
-export function createCalibrationFeed(background: boolean, calibrator: Partial<CalibratorSettings>, settings: Partial<CalibrationFeedSettings> = {}): CalibrationFeed {
+export function createCalibrationFeed(
+  background: boolean,
+  calibrator: Partial<CalibratorSettings>,
+  settings: Partial<CalibrationFeedSettings> = {},
+): CalibrationFeed {
   return {
     settings: { ...defaultCalibrationFeedSettings, ...settings },
     calibration: createIdentityCalibration(),
@@ -69,7 +73,9 @@ export function useCalibration(p: EngineParts, cal: MagCalibration): void {
 
 /** Offers a raw reading to the background calibration, and solves when that is due. */
 export function feedCalibration(p: EngineParts, tMs: number, x: number, y: number, z: number): void {
-  const cal = p.feed.calibrator, st = p.state, gr = p.gravity;
+  const cal = p.feed.calibrator,
+    st = p.state,
+    gr = p.gravity;
   if (!cal || !gr.have) return;
   const g = gr.g;
   if (cal.add(tMs, x, y, z, g[0], g[1], g[2])) {
@@ -93,7 +99,10 @@ export function feedCalibration(p: EngineParts, tMs: number, x: number, y: numbe
  * calibration itself is what is wrong (a new case), and the samples are needed.
  */
 export function keepFromCalibration(p: EngineParts, tMs: number): boolean {
-  const f = p.feed, it = p.interference, st = p.state, s = f.settings;
+  const f = p.feed,
+    it = p.interference,
+    st = p.state,
+    s = f.settings;
   if (f.calibration.quality === 'none' || !Number.isFinite(it.localFieldUt)) return false;
   const off = Math.abs(st.fieldUt - it.localFieldUt) > s.sampleShare * it.localFieldUt;
   f.offShare += lowPassGain((tMs - f.offShareTMs) / 1000, s.offShareTauS, CLAMP_TO_1S) * ((off ? 1 : 0) - f.offShare);
@@ -104,6 +113,7 @@ export function keepFromCalibration(p: EngineParts, tMs: number): boolean {
 
 /** The calibration's residual, as a hard-iron error in the horizontal field, µT. */
 export function calibrationResidualUt(f: CalibrationFeed): number {
-  const cal = f.calibration, s = f.settings;
+  const cal = f.calibration,
+    s = f.settings;
   return cal.quality === 'none' ? s.uncalibratedResidualUt : Math.max(s.minResidualUt, (cal.fitErrorPercent / 100) * cal.fieldStrengthUt);
 }

@@ -52,7 +52,8 @@ export function createHeadingCorrection(settings: Partial<HeadingSettings> = {})
  * before the gyroscope stopped, is dropped here, so that it starts afresh.
  */
 export function useGyroAttitude(p: EngineParts, tMs: number, source: HeadingSource): boolean {
-  const st = p.state, c = p.correction;
+  const st = p.state,
+    c = p.correction;
   const fuse = p.settings.gyroFusion && gyroFresh(p.clocks, tMs);
   if ((!fuse || c.attitudeSource !== source) && (st.fused || p.attitude.ready)) {
     st.fused = false;

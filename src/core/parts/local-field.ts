@@ -28,7 +28,8 @@ export const defaultLocalFieldSettings: Readonly<LocalFieldSettings> = {
 
 /** This reading's field for the judge (the state's strength and dip), with the dip's slack and whether the dip may teach. */
 export function fieldReading(p: EngineParts, tMs: number, dipSlackDeg: number, dipTrusted: boolean): FieldReading {
-  const st = p.state, r = p.fieldReading;
+  const st = p.state,
+    r = p.fieldReading;
   r.tMs = tMs;
   r.fieldUt = st.fieldUt;
   r.dipDeg = st.dipDeg;
@@ -53,11 +54,14 @@ export function noteLocalField(p: EngineParts): void {
  * across the horizontal field turns the heading by asin(d / H); nothing says it was not across.
  */
 export function bendDeg(p: EngineParts): number {
-  const st = p.state, it = p.interference;
+  const st = p.state,
+    it = p.interference;
   if (!Number.isFinite(it.localFieldUt)) return 0;
   const dip = st.dipDeg * RAD_PER_DEG;
   const localDip = (it.localDipKnown ? it.localDipDeg : st.dipDeg) * RAD_PER_DEG;
-  const mh = st.fieldUt * Math.cos(dip), mv = st.fieldUt * Math.sin(dip);
-  const eh = it.localFieldUt * Math.cos(localDip), ev = it.localFieldUt * Math.sin(localDip);
+  const mh = st.fieldUt * Math.cos(dip),
+    mv = st.fieldUt * Math.sin(dip);
+  const eh = it.localFieldUt * Math.cos(localDip),
+    ev = it.localFieldUt * Math.sin(localDip);
   return asinDeg(Math.sqrt((mh - eh) ** 2 + (mv - ev) ** 2), Math.max(eh, 1e-3));
 }

@@ -121,8 +121,11 @@ export function createEngineParts(settings: Readonly<EngineSettings>, model: Mag
     course: createCourse(settings.course),
     trueNorth: createTrueNorth(settings.courseMode),
     scratch: {
-      magUt: new Float64Array(3), upDevice: new Float64Array(3), northDevice: new Float64Array(3),
-      quat: new Float64Array(4), tiltResidual: new Float64Array(2),
+      magUt: new Float64Array(3),
+      upDevice: new Float64Array(3),
+      northDevice: new Float64Array(3),
+      quat: new Float64Array(4),
+      tiltResidual: new Float64Array(2),
     },
   };
 }

@@ -33,8 +33,12 @@ export interface ReadingClocks {
 export function createReadingClocks(settings: Partial<ReadingAgeSettings> = {}): ReadingClocks {
   return {
     settings: { ...defaultReadingAgeSettings, ...settings },
-    magTMs: -Infinity, accelTMs: -Infinity, gyroTMs: -Infinity, orientationTMs: -Infinity,
-    measurementTMs: -Infinity, noiseStepTMs: -Infinity,
+    magTMs: -Infinity,
+    accelTMs: -Infinity,
+    gyroTMs: -Infinity,
+    orientationTMs: -Infinity,
+    measurementTMs: -Infinity,
+    noiseStepTMs: -Infinity,
   };
 }
 

@@ -31,8 +31,18 @@ export function createReferenceHeading(settings: Partial<HeadingSettings> = {}):
  * the heading filter when `filtered` (`settling`: gravity is still catching up with a new pose).
  * False (and no heading) when the direction has none.
  */
-export function referenceHeading(p: EngineParts, out: TiltResult, tMs: number, m: Float64Array, a: Float64Array, source: HeadingSource, filtered: boolean, settling: boolean): boolean {
-  const st = p.state, r = p.reference;
+export function referenceHeading(
+  p: EngineParts,
+  out: TiltResult,
+  tMs: number,
+  m: Float64Array,
+  a: Float64Array,
+  source: HeadingSource,
+  filtered: boolean,
+  settling: boolean,
+): boolean {
+  const st = p.state,
+    r = p.reference;
   if (r.filterSource !== source) {
     // A new source may disagree with the old one by a few degrees: start the filter afresh.
     resetHeadingFilter(p.filter);
@@ -64,7 +74,10 @@ function chooseAxis(p: EngineParts, out: TiltResult, m: Float64Array, a: Float64
   }
   st.tiltDeg = out.tiltDeg;
   const aNorm = norm3(a[0], a[1], a[2]);
-  if (aNorm > 0) { st.upDeviceX = a[0] / aNorm; st.upDeviceY = a[1] / aNorm; }
+  if (aNorm > 0) {
+    st.upDeviceX = a[0] / aNorm;
+    st.upDeviceY = a[1] / aNorm;
+  }
 }
 
 /** The reference direction's heading from the fused attitude (no heading filter: the fusion is the filter). */

@@ -66,10 +66,14 @@ export function fieldUnitError(s: Readonly<RefusalSettings>, fieldUt: number, ex
 /** The reason a refused magnetometer reading gives for no heading. */
 export function refusalReason(s: Readonly<RefusalSettings>, why: SkipReason, fieldUt: number, expectedUt: number): NoHeadingReason {
   switch (why) {
-    case 'non-finite': return 'magnetometer-not-a-number';
-    case 'zero-vector': return 'zero-magnetometer';
-    case 'time-backwards': return 'time-backwards';
-    default: return fieldUnitError(s, fieldUt, expectedUt) ? 'likely-unit-error' : 'saturated-magnetometer';
+    case 'non-finite':
+      return 'magnetometer-not-a-number';
+    case 'zero-vector':
+      return 'zero-magnetometer';
+    case 'time-backwards':
+      return 'time-backwards';
+    default:
+      return fieldUnitError(s, fieldUt, expectedUt) ? 'likely-unit-error' : 'saturated-magnetometer';
   }
 }
 
@@ -100,8 +104,13 @@ export function clearRefused(r: Refusals): void {
 
 /** Notes an accelerometer reading's size; returns whether it has said "g, not m/s²" for long enough. */
 export function noteAccelSize(r: Refusals, tMs: number, normMs2: number): boolean {
-  const s = r.settings, ratio = normMs2 / G;
-  if (!(ratio >= s.accelInGRatio[0] && ratio <= s.accelInGRatio[1])) { r.accelInG = 0; r.accelInGSinceTMs = NaN; return false; }
+  const s = r.settings,
+    ratio = normMs2 / G;
+  if (!(ratio >= s.accelInGRatio[0] && ratio <= s.accelInGRatio[1])) {
+    r.accelInG = 0;
+    r.accelInGSinceTMs = NaN;
+    return false;
+  }
   if (r.accelInG === 0) r.accelInGSinceTMs = tMs;
   r.accelInG++;
   return accelInG(r, tMs);

@@ -21,7 +21,8 @@ export function createTrueNorth(courseMode: CourseMode): TrueNorth {
 
 /** The declination in use, and the true heading with it. */
 export function refreshDeclination(p: EngineParts): void {
-  const st = p.state, manual = p.trueNorth.manualDeclinationDeg;
+  const st = p.state,
+    manual = p.trueNorth.manualDeclinationDeg;
   if (manual !== null) {
     st.declinationDeg = manual;
     st.declinationSource = 'manual';

@@ -53,7 +53,10 @@ export function fieldFusionReady(p: EngineParts): boolean {
 
 /** One calibrated field reading `m` (µT, device frame) through the fusion; whether it gives a heading to draw. */
 export function fieldFusedHeading(p: EngineParts, tMs: number, m: Float64Array): boolean {
-  const att = p.attitude, f = p.fieldFusion, inn = p.innovation, it = p.interference;
+  const att = p.attitude,
+    f = p.fieldFusion,
+    inn = p.innovation,
+    it = p.interference;
   if (!att.ready && !startFromField(p, tMs, m)) return withholdHeading(p, 'field-parallel-to-gravity');
   measureField(p, tMs, m);
   const have = headingInnovation(att, m[0], m[1], m[2], inn);
@@ -81,7 +84,8 @@ function startFromField(p: EngineParts, tMs: number, m: Float64Array): boolean {
 
 /** Strength, dip and the horizontal field, measured against the fused attitude's up. */
 function measureField(p: EngineParts, tMs: number, m: Float64Array): void {
-  const st = p.state, up = p.scratch.upDevice;
+  const st = p.state,
+    up = p.scratch.upDevice;
   attitudeUpNorth(p.attitude, up, p.scratch.northDevice);
   noteFieldForStillness(p.stillness, tMs, m[0], m[1], m[2], up[0], up[1], up[2]);
   p.tiltFn(p.tilt, m, up, st.axis, st.screenAngleDeg, p.tiltSettings);
@@ -91,7 +95,11 @@ function measureField(p: EngineParts, tMs: number, m: Float64Array): void {
 
 /** The interference judge's verdict on this field, into the state. */
 function judgeField(p: EngineParts, tMs: number, have: boolean, whiteRad: number): void {
-  const st = p.state, att = p.attitude, inn = p.innovation, it = p.interference, lf = p.localField;
+  const st = p.state,
+    att = p.attitude,
+    inn = p.innovation,
+    it = p.interference,
+    lf = p.localField;
   const tiltSdDeg = tiltSdRad(att) * DEG_PER_RAD;
   const r = fieldReading(p, tMs, lf.dipSlackSigmas * tiltSdDeg, tiltSdRad(att) < lf.trustedTiltRad);
   r.gyro = true;
@@ -110,7 +118,9 @@ function judgeField(p: EngineParts, tMs: number, have: boolean, whiteRad: number
 
 /** The attitude's heading, its stated accuracy, and whether it is believed enough to draw. */
 function drawFusedHeading(p: EngineParts, tMs: number, m: Float64Array): boolean {
-  const st = p.state, att = p.attitude, inn = p.innovation;
+  const st = p.state,
+    att = p.attitude,
+    inn = p.innovation;
   const ok = fusedHeading(p, tMs);
   st.fused = ok;
   if (!ok) return false;

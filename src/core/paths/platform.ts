@@ -69,7 +69,8 @@ export function createPlatformPath(settings: Partial<PlatformFusionSettings> = {
 
 /** A fused attitude from the platform, its up and magnetic north in the scratch vectors. */
 export function platformAttitudeHeading(p: EngineParts, tMs: number, source: FusedSource): boolean {
-  const st = p.state, v = p.scratch;
+  const st = p.state,
+    v = p.scratch;
   p.clocks.orientationTMs = tMs;
   st.tMs = tMs;
   if (useGyroAttitude(p, tMs, source)) return platformFusedHeading(p, tMs, NaN, true);
@@ -110,7 +111,9 @@ export function webkitHeading(p: EngineParts, tMs: number, headingOfTopDeg: numb
 }
 
 function webkitFused(p: EngineParts, tMs: number, headingOfTopDeg: number, accuracyDeg: number, betaDeg: number, gammaDeg: number): boolean {
-  const st = p.state, v = p.scratch, q = v.quat;
+  const st = p.state,
+    v = p.scratch,
+    q = v.quat;
   // "Up": from the event's own tilt (beta, gamma: iOS's fused attitude), else from gravity.
   const fromAngles = deviceOrientationQuaternion(q, 0, betaDeg, gammaDeg);
   if (fromAngles) {
@@ -120,11 +123,20 @@ function webkitFused(p: EngineParts, tMs: number, headingOfTopDeg: number, accur
     if (!gr.have || tMs - gr.lastTMs > p.clocks.settings.maxGravityAgeMs) return withholdHeading(p, gr.have ? 'stale-accelerometer' : 'no-accelerometer');
     // The attitude's when it has one (the accelerometer corrects it), else gravity's.
     if (p.attitude.ready) attitudeUpNorth(p.attitude, v.upDevice, v.northDevice);
-    else { const g = gr.g, n = Math.hypot(g[0], g[1], g[2]); v.upDevice[0] = g[0] / n; v.upDevice[1] = g[1] / n; v.upDevice[2] = g[2] / n; }
+    else {
+      const g = gr.g,
+        n = Math.hypot(g[0], g[1], g[2]);
+      v.upDevice[0] = g[0] / n;
+      v.upDevice[1] = g[1] / n;
+      v.upDevice[2] = g[2] / n;
+    }
   }
   // The top edge pointing (nearly) straight up or down has no heading: the gyroscope carries on.
   if (!northOfTopHeading(v.northDevice, v.upDevice, headingOfTopDeg)) {
-    if (p.attitude.ready && st.fused && fusedHeading(p, tMs)) { refreshTrueHeading(p); return true; }
+    if (p.attitude.ready && st.fused && fusedHeading(p, tMs)) {
+      refreshTrueHeading(p);
+      return true;
+    }
     return withholdHeading(p, 'vertical-axis');
   }
   return platformFusedHeading(p, tMs, accuracyDeg, fromAngles);
@@ -135,7 +147,12 @@ function webkitFused(p: EngineParts, tMs: number, headingOfTopDeg: number, accur
  * `platformAccuracyDeg`: the platform's own ± (iOS), or NaN; `platformTilt`: its up corrects the tilt.
  */
 function platformFusedHeading(p: EngineParts, tMs: number, platformAccuracyDeg: number, platformTilt: boolean): boolean {
-  const st = p.state, att = p.attitude, s = p.platform.settings, up = p.scratch.upDevice, north = p.scratch.northDevice, inn = p.innovation;
+  const st = p.state,
+    att = p.attitude,
+    s = p.platform.settings,
+    up = p.scratch.upDevice,
+    north = p.scratch.northDevice,
+    inn = p.innovation;
   if (!att.ready) {
     if (!startAttitude(p, tMs, up[0], up[1], up[2], north[0], north[1], north[2])) return withholdHeading(p, 'field-parallel-to-gravity');
     resetPlatformJudge(p.platformJudge);
@@ -169,7 +186,12 @@ function platformFusedHeading(p: EngineParts, tMs: number, platformAccuracyDeg: 
 
 /** The platform heading judged against the gyroscope-carried one, and taken when believed. */
 function correctFromPlatform(p: EngineParts, tMs: number, noiseDeg: number, dtS: number): void {
-  const st = p.state, att = p.attitude, s = p.platform.settings, c = p.platformJudge, inn = p.innovation, north = p.scratch.northDevice;
+  const st = p.state,
+    att = p.attitude,
+    s = p.platform.settings,
+    c = p.platformJudge,
+    inn = p.innovation,
+    north = p.scratch.northDevice;
   const sigmaRad = persistentSigma(noiseDeg * RAD_PER_DEG, s.headingCorrelationS, dtS);
   const gateRad = Math.max(noiseDeg, s.gateFloorDeg) * RAD_PER_DEG;
   judgePlatform(c, tMs, innovationSigmas(inn.innovationRad, inn.predictedVarRad2, gateRad), tMs - att.readySinceTMs > s.verifiableAfterS * 1000);
@@ -183,7 +205,8 @@ function correctFromPlatform(p: EngineParts, tMs: number, noiseDeg: number, dtS:
 
 /** How far the platform's headings stray about the gyroscope-carried one, lately. */
 function noteScatter(p: EngineParts, realign: boolean, dtS: number): void {
-  const path = p.platform, d = p.innovation.innovationRad * DEG_PER_RAD;
+  const path = p.platform,
+    d = p.innovation.innovationRad * DEG_PER_RAD;
   if (realign || !p.correction.confirmed) path.scatterVarDeg2 = NaN;
   else if (!Number.isFinite(path.scatterVarDeg2)) path.scatterVarDeg2 = d * d;
   else path.scatterVarDeg2 += lowPassGain(dtS, path.settings.scatterTimeConstantS, EVERY_STEP) * (d * d - path.scatterVarDeg2);
@@ -191,8 +214,16 @@ function noteScatter(p: EngineParts, realign: boolean, dtS: number): void {
 
 function platformAccuracyInputs(p: EngineParts, tMs: number, innovationDeg: number) {
   const a = accuracyInputs(p, tMs, p.fusedTilt.horizontalShare);
-  a.residualUt = 0; a.fieldUt = NaN; a.horizontalFieldUt = 1; a.dipDeg = 0;
-  a.localFieldUt = NaN; a.localDipDeg = NaN; a.modelFieldUt = NaN; a.modelDipDeg = NaN; a.localFieldSdUt = 0; a.localDipSdDeg = 0;
+  a.residualUt = 0;
+  a.fieldUt = NaN;
+  a.horizontalFieldUt = 1;
+  a.dipDeg = 0;
+  a.localFieldUt = NaN;
+  a.localDipDeg = NaN;
+  a.modelFieldUt = NaN;
+  a.modelDipDeg = NaN;
+  a.localFieldSdUt = 0;
+  a.localDipSdDeg = 0;
   a.fused = true;
   a.headingSdDeg = headingSdRad(p.attitude) * DEG_PER_RAD;
   a.innovationDeg = innovationDeg;

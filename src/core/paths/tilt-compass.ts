@@ -36,7 +36,9 @@ export function createTiltCompassPath(settings: Partial<TiltCompassSettings> = {
 
 /** One calibrated field reading `m` (µT, device frame) through the tilt compass; whether it gives a heading. */
 export function tiltCompassHeading(p: EngineParts, tMs: number, m: Float64Array): boolean {
-  const st = p.state, t = p.tiltCompass, s = t.settings;
+  const st = p.state,
+    t = p.tiltCompass,
+    s = t.settings;
   const settling = judgeTiltedField(p, tMs, m);
   // Hold only a heading a clean field gave, and only for a few seconds: a needle that never
   // moves again, however the phone is turned, is worse than one that follows a bent field,
@@ -69,7 +71,10 @@ export function tiltCompassHeading(p: EngineParts, tMs: number, m: Float64Array)
  * left must not judge the field).
  */
 function judgeTiltedField(p: EngineParts, tMs: number, m: Float64Array): boolean {
-  const st = p.state, gr = p.gravity, lf = p.localField, it = p.interference;
+  const st = p.state,
+    gr = p.gravity,
+    lf = p.localField,
+    it = p.interference;
   p.tiltFn(p.tilt, m, gr.pose, st.axis, st.screenAngleDeg, p.tiltSettings);
   st.fieldUt = p.tilt.fieldUt;
   st.dipDeg = p.tilt.dipDeg;
@@ -78,7 +83,10 @@ function judgeTiltedField(p: EngineParts, tMs: number, m: Float64Array): boolean
   const lagDeg = settling ? Math.max(gr.lagRad * DEG_PER_RAD, lf.minSettlingLagDeg) : 0;
   const r = fieldReading(p, tMs, lf.dipSlackSigmas * shakeDeg + lf.dipSlackPerLag * lagDeg, !settling && shakeDeg < lf.trustedTiltRad * DEG_PER_RAD);
   r.gyro = false;
-  r.innovationSigmas = NaN; r.innovationDeg = NaN; r.headingSdDeg = NaN; r.verifiable = false;
+  r.innovationSigmas = NaN;
+  r.innovationDeg = NaN;
+  r.headingSdDeg = NaN;
+  r.verifiable = false;
   st.disturbed = judgeInterference(it, r);
   st.disturbedReason = it.reason;
   noteLocalField(p);

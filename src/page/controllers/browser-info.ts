@@ -11,8 +11,13 @@ import { SOURCE_NAMES, type SensorSupervisor } from '../sensor-supervisor';
 /** Rates are counted over this window. */
 const RATE_WINDOW_MS = 5000;
 const STREAMS: Array<[ReadingKind, string]> = [
-  [ReadingKind.Magnetometer, 'magnetometer'], [ReadingKind.Accelerometer, 'accelerometer'], [ReadingKind.Gyroscope, 'gyroscope'],
-  [ReadingKind.AbsoluteOrientation, 'AbsoluteOrientationSensor'], [ReadingKind.DeviceOrientationAbsolute, 'deviceorientationabsolute'], [ReadingKind.WebkitCompass, 'iOS compass heading'], [ReadingKind.Course, 'GNSS fixes'],
+  [ReadingKind.Magnetometer, 'magnetometer'],
+  [ReadingKind.Accelerometer, 'accelerometer'],
+  [ReadingKind.Gyroscope, 'gyroscope'],
+  [ReadingKind.AbsoluteOrientation, 'AbsoluteOrientationSensor'],
+  [ReadingKind.DeviceOrientationAbsolute, 'deviceorientationabsolute'],
+  [ReadingKind.WebkitCompass, 'iOS compass heading'],
+  [ReadingKind.Course, 'GNSS fixes'],
 ];
 
 export class BrowserInfo {
@@ -20,7 +25,10 @@ export class BrowserInfo {
   private readonly dialog = byId<HTMLDialogElement>('browser-info');
   private readonly text = byId<HTMLElement>('browser-info-text');
 
-  constructor(private readonly sensors: SensorSupervisor, readings: ReadingBatcher) {
+  constructor(
+    private readonly sensors: SensorSupervisor,
+    readings: ReadingBatcher,
+  ) {
     readings.listen((kind) => {
       let t = this.times.get(kind);
       if (!t) this.times.set(kind, (t = []));
@@ -28,10 +36,18 @@ export class BrowserInfo {
       t.push(now);
       while (t[0] < now - RATE_WINDOW_MS) t.shift();
     });
-    byId<HTMLButtonElement>('open-browser-info').addEventListener('click', () => { void this.render(); this.dialog.showModal(); });
+    byId<HTMLButtonElement>('open-browser-info').addEventListener('click', () => {
+      void this.render();
+      this.dialog.showModal();
+    });
     byId<HTMLButtonElement>('copy-browser-info').addEventListener('click', async () => {
       const err = byId<HTMLElement>('browser-info-error');
-      try { await navigator.clipboard.writeText(this.text.textContent ?? ''); err.textContent = 'Copied.'; } catch { err.textContent = 'Copying is not allowed here: select the text and copy it.'; }
+      try {
+        await navigator.clipboard.writeText(this.text.textContent ?? '');
+        err.textContent = 'Copied.';
+      } catch {
+        err.textContent = 'Copying is not allowed here: select the text and copy it.';
+      }
     });
   }
 
@@ -52,17 +68,25 @@ export class BrowserInfo {
     const rates = STREAMS.map(([kind, name]) => [name, this.rate(kind)] as const).filter(([, r]) => r > 0);
     for (const [name, r] of rates) lines.push(`  ${name}: ${r.toFixed(1)} Hz`);
     if (rates.length === 0) lines.push('  none');
-    lines.push(`APIs: ${['Magnetometer', 'Accelerometer', 'Gyroscope', 'AbsoluteOrientationSensor'].map((k) => `${k} ${k in w ? 'yes' : 'no'}`).join(', ')}; deviceorientationabsolute ${'ondeviceorientationabsolute' in w ? 'yes' : 'no'}; iOS compass ${'DeviceOrientationEvent' in w && 'webkitCompassHeading' in DeviceOrientationEvent.prototype ? 'yes' : 'no'}`);
+    lines.push(
+      `APIs: ${['Magnetometer', 'Accelerometer', 'Gyroscope', 'AbsoluteOrientationSensor'].map((k) => `${k} ${k in w ? 'yes' : 'no'}`).join(', ')}; deviceorientationabsolute ${'ondeviceorientationabsolute' in w ? 'yes' : 'no'}; iOS compass ${'DeviceOrientationEvent' in w && 'webkitCompassHeading' in DeviceOrientationEvent.prototype ? 'yes' : 'no'}`,
+    );
     const perms: string[] = [];
     for (const name of ['magnetometer', 'accelerometer', 'gyroscope', 'geolocation']) {
-      try { perms.push(`${name} ${(await navigator.permissions.query({ name: name as PermissionName })).state}`); } catch { perms.push(`${name} unknown`); }
+      try {
+        perms.push(`${name} ${(await navigator.permissions.query({ name: name as PermissionName })).state}`);
+      } catch {
+        perms.push(`${name} unknown`);
+      }
     }
     lines.push(`Permissions: ${perms.join(', ')}`);
     lines.push(`Secure context: ${isSecureContext ? 'yes' : 'no'}`);
     const flag = 'Magnetometer' in w;
-    lines.push(flag
-      ? 'Raw magnetometer: exposed. The app calibrates the field itself, sees interference, and states a measured ±.'
-      : 'Raw magnetometer: not exposed (in Chrome, chrome://flags/#enable-generic-sensor-extra-classes turns it on). The app uses the phone\'s own compass, checked against the gyroscope when there is one; it cannot see the field, so interference shows only as a turn the gyroscope does not make.');
+    lines.push(
+      flag
+        ? 'Raw magnetometer: exposed. The app calibrates the field itself, sees interference, and states a measured ±.'
+        : "Raw magnetometer: not exposed (in Chrome, chrome://flags/#enable-generic-sensor-extra-classes turns it on). The app uses the phone's own compass, checked against the gyroscope when there is one; it cannot see the field, so interference shows only as a turn the gyroscope does not make.",
+    );
     lines.push(`Browser: ${navigator.userAgent}`);
     this.text.textContent = lines.join('\n');
   }

@@ -11,7 +11,20 @@ import { cleanName, parseTypedNumber } from '../../nav/typed';
 import { checkAgainstSun, type SightingAxis } from '../../nav/sun-check';
 import { wrap180 } from '../../core';
 import { MAX_CORRECTION_DEG } from '../../nav/sun-correction';
-import { ANGLE_UNITS, type AngleUnit, type NorthReference, NORTH_NAME, backBearingDeg, formatDistance, formatSignedDeg as signed, formatTurn, fromNorth, fromUnit, isAngleUnit, isNorthReference } from '../../nav/units';
+import {
+  ANGLE_UNITS,
+  type AngleUnit,
+  type NorthReference,
+  NORTH_NAME,
+  backBearingDeg,
+  formatDistance,
+  formatSignedDeg as signed,
+  formatTurn,
+  fromNorth,
+  fromUnit,
+  isAngleUnit,
+  isNorthReference,
+} from '../../nav/units';
 import { type LockedBearing, type RoseView } from '../../ui/rose';
 import { setFieldError } from '../../ui/field-error';
 import { withName } from '../../ui/bidi';
@@ -65,20 +78,49 @@ export class NavigationController {
   private pendingFollow: { deg: number; north: NorthReference } | null = null;
   private lineKey = '';
   private readonly el = {
-    dialog: byId<HTMLDialogElement>('navigate'), form: byId<HTMLFormElement>('place-form'), place: byId<HTMLInputElement>('place'), name: byId<HTMLInputElement>('place-name'),
-    error: byId<HTMLElement>('place-error'), decoded: byId<HTMLElement>('place-decoded'), now: byId<HTMLElement>('destination-now'), clear: byId<HTMLButtonElement>('clear-destination'),
-    shareBox: byId<HTMLElement>('share-box'), share: byId<HTMLButtonElement>('share-link'), copy: byId<HTMLButtonElement>('copy-link'), shareNote: byId<HTMLElement>('share-note'),
-    qr: byId<HTMLCanvasElement>('qr'), linkText: byId<HTMLElement>('link-text'), recentBox: byId<HTMLElement>('recent-box'), recent: byId<HTMLElement>('recent'),
-    unit: byId<HTMLSelectElement>('unit'), north: byId<HTMLSelectElement>('north'), showSky: byId<HTMLInputElement>('show-sky'),
-    linkChoice: byId<HTMLElement>('link-choice'), linkChoiceText: byId<HTMLElement>('link-choice-text'),
-    followDialog: byId<HTMLDialogElement>('follow-dialog'), followForm: byId<HTMLFormElement>('follow-form'), follow: byId<HTMLInputElement>('follow'),
-    followLabel: byId<HTMLElement>('follow-label'), followError: byId<HTMLElement>('follow-error'),
-    line: byId<HTMLElement>('destination'), refused: byId<HTMLElement>('link-refused'), refusedText: byId<HTMLElement>('link-refused-text'),
-    sunDialog: byId<HTMLDialogElement>('sun-check'), sunNow: byId<HTMLElement>('sun-now'), sunResult: byId<HTMLElement>('sun-result'),
-    keep: byId<HTMLButtonElement>('keep-correction'), drop: byId<HTMLButtonElement>('drop-correction'), correctionNow: byId<HTMLElement>('correction-now'),
+    dialog: byId<HTMLDialogElement>('navigate'),
+    form: byId<HTMLFormElement>('place-form'),
+    place: byId<HTMLInputElement>('place'),
+    name: byId<HTMLInputElement>('place-name'),
+    error: byId<HTMLElement>('place-error'),
+    decoded: byId<HTMLElement>('place-decoded'),
+    now: byId<HTMLElement>('destination-now'),
+    clear: byId<HTMLButtonElement>('clear-destination'),
+    shareBox: byId<HTMLElement>('share-box'),
+    share: byId<HTMLButtonElement>('share-link'),
+    copy: byId<HTMLButtonElement>('copy-link'),
+    shareNote: byId<HTMLElement>('share-note'),
+    qr: byId<HTMLCanvasElement>('qr'),
+    linkText: byId<HTMLElement>('link-text'),
+    recentBox: byId<HTMLElement>('recent-box'),
+    recent: byId<HTMLElement>('recent'),
+    unit: byId<HTMLSelectElement>('unit'),
+    north: byId<HTMLSelectElement>('north'),
+    showSky: byId<HTMLInputElement>('show-sky'),
+    linkChoice: byId<HTMLElement>('link-choice'),
+    linkChoiceText: byId<HTMLElement>('link-choice-text'),
+    followDialog: byId<HTMLDialogElement>('follow-dialog'),
+    followForm: byId<HTMLFormElement>('follow-form'),
+    follow: byId<HTMLInputElement>('follow'),
+    followLabel: byId<HTMLElement>('follow-label'),
+    followError: byId<HTMLElement>('follow-error'),
+    line: byId<HTMLElement>('destination'),
+    refused: byId<HTMLElement>('link-refused'),
+    refusedText: byId<HTMLElement>('link-refused-text'),
+    sunDialog: byId<HTMLDialogElement>('sun-check'),
+    sunNow: byId<HTMLElement>('sun-now'),
+    sunResult: byId<HTMLElement>('sun-result'),
+    keep: byId<HTMLButtonElement>('keep-correction'),
+    drop: byId<HTMLButtonElement>('drop-correction'),
+    correctionNow: byId<HTMLElement>('correction-now'),
   };
 
-  constructor(private readonly rose: RoseView, private readonly position: PositionController, private readonly board: StatusBoard, private readonly hooks: NavigationHooks) {
+  constructor(
+    private readonly rose: RoseView,
+    private readonly position: PositionController,
+    private readonly board: StatusBoard,
+    private readonly hooks: NavigationHooks,
+  ) {
     const loaded = loadNavPrefs(this.storage);
     this.prefs = loaded.prefs;
     if (loaded.problem) board.say('settings', loaded.problem);
@@ -91,8 +133,12 @@ export class NavigationController {
     this.applyView();
   }
 
-  private unit(): AngleUnit { return this.visit.unit ?? this.prefs.unit; }
-  private north(): NorthReference { return this.visit.north ?? this.prefs.north; }
+  private unit(): AngleUnit {
+    return this.visit.unit ?? this.prefs.unit;
+  }
+  private north(): NorthReference {
+    return this.visit.north ?? this.prefs.north;
+  }
 
   /** Each state from the worker. */
   show(st: DrawState): void {
@@ -110,20 +156,34 @@ export class NavigationController {
     this.board.say('app', 'The sun correction was dropped: the calibration changed. Check against the sun again if you need it.');
   }
 
-  private save(): void { this.board.say('storage', saveNavPrefs(this.storage, this.prefs)); }
+  private save(): void {
+    this.board.say('storage', saveNavPrefs(this.storage, this.prefs));
+  }
 
   private loadLazy(): Promise<Lazy> {
-    this.lazyLoading ??= import('../../nav/lazy').then((m) => { this.lazy = m; this.refresh(); return m; }, (e) => {
-      this.lazyLoading = null;
-      this.board.say('app', 'Part of the app could not be loaded (offline before it was stored?): reload once online.');
-      throw e;
-    });
+    this.lazyLoading ??= import('../../nav/lazy').then(
+      (m) => {
+        this.lazy = m;
+        this.refresh();
+        return m;
+      },
+      (e) => {
+        this.lazyLoading = null;
+        this.board.say('app', 'Part of the app could not be loaded (offline before it was stored?): reload once online.');
+        throw e;
+      },
+    );
     return this.lazyLoading;
   }
 
   private async loadSky(): Promise<Sky | null> {
     if (this.sky) return this.sky;
-    try { this.sky = await import('../../nav/sky'); } catch { this.board.say('app', 'The sun and moon positions could not be loaded: reload once online.'); return null; }
+    try {
+      this.sky = await import('../../nav/sky');
+    } catch {
+      this.board.say('app', 'The sun and moon positions could not be loaded: reload once online.');
+      return null;
+    }
     this.skyMarks.atMs = -Infinity;
     this.refresh();
     return this.sky;
@@ -147,7 +207,9 @@ export class NavigationController {
   private applyView(): void {
     const c = this.prefs.correction;
     this.rose.setView({
-      unit: this.unit(), north: this.north(), convergenceDeg: this.convergenceDeg(),
+      unit: this.unit(),
+      north: this.north(),
+      convergenceDeg: this.convergenceDeg(),
       correctionDeg: c?.offsetDeg ?? 0,
       correctionNote: c ? `sun-corrected ${signed(c.offsetDeg)} ±${c.uncertaintyDeg.toFixed(1)}° (${ago(Date.now() - c.takenMs)})` : null,
       positionPending: this.position.waiting(),
@@ -155,7 +217,9 @@ export class NavigationController {
   }
 
   /** A true bearing as the user reads it now: "123° T", "2187 mil G". */
-  private fmt(trueDeg: number): string { return this.rose.formatted({ deg: trueDeg, north: 'true' }); }
+  private fmt(trueDeg: number): string {
+    return this.rose.formatted({ deg: trueDeg, north: 'true' });
+  }
 
   /** The destination line, rebuilt only when its words change; its kind (turn left, ahead, arrived) announced when that changes. */
   private setLine(key: string, name: string, before: string, after: string): void {
@@ -171,12 +235,16 @@ export class NavigationController {
   private refresh(): void {
     if (this.pendingFollow) this.followBearing(this.pendingFollow.deg, this.pendingFollow.north);
     this.applyView();
-    const here = this.here(), d = this.prefs.destination;
+    const here = this.here(),
+      d = this.prefs.destination;
     let destinationDeg: number | null = null;
     const name = d?.name ?? 'the destination';
     if (!d) {
       this.el.line.hidden = true;
-      if (this.lineKey !== '') { this.lineKey = ''; this.rose.announcer.setLine('destination', '', ''); }
+      if (this.lineKey !== '') {
+        this.lineKey = '';
+        this.rose.announcer.setLine('destination', '', '');
+      }
     } else if (!here) {
       this.el.line.hidden = false;
       this.setLine('waiting', name, 'To ', ': waiting for your position…');
@@ -196,7 +264,8 @@ export class NavigationController {
       } else {
         const shown = this.rose.shown();
         const st = this.rose.state();
-        let turn = '', key = 'no-heading';
+        let turn = '',
+          key = 'no-heading';
         if (shown && st) {
           const nowTrue = shown.north === 'true' ? shown.deg : st.declinationDeg === null ? null : shown.deg + st.declinationDeg;
           if (nowTrue !== null) {
@@ -207,13 +276,22 @@ export class NavigationController {
           }
         }
         const from = this.position.position?.source === 'manual' ? ' (from the position entered by hand)' : '';
-        this.setLine(key, name, 'To ', `: ${formatDistance(leg.distanceM)} at ${this.fmt(leg.initialBearingDeg)}${turn} · back ${this.fmt(backBearingDeg(leg.initialBearingDeg))}${from}`);
+        this.setLine(
+          key,
+          name,
+          'To ',
+          `: ${formatDistance(leg.distanceM)} at ${this.fmt(leg.initialBearingDeg)}${turn} · back ${this.fmt(backBearingDeg(leg.initialBearingDeg))}${from}`,
+        );
       }
     }
     // The sky, refreshed every half minute while shown.
     if (this.prefs.showSky && this.sky && here && performance.now() - this.skyMarks.atMs > SKY_EVERY_MS) {
       const s = this.sky.skyAt(Date.now(), here.latDeg, here.lonDeg);
-      this.skyMarks = { sunDeg: s.sun.altitudeDeg > 0 ? s.sun.azimuthDeg : null, moonDeg: s.moon.altitudeDeg > 0 ? s.moon.azimuthDeg : null, atMs: performance.now() };
+      this.skyMarks = {
+        sunDeg: s.sun.altitudeDeg > 0 ? s.sun.azimuthDeg : null,
+        moonDeg: s.moon.altitudeDeg > 0 ? s.moon.azimuthDeg : null,
+        atMs: performance.now(),
+      };
     }
     const sky = this.prefs.showSky ? this.skyMarks : { sunDeg: null, moonDeg: null };
     this.rose.setMarks({ destinationDeg, sunDeg: sky.sunDeg, moonDeg: sky.moonDeg });
@@ -239,7 +317,10 @@ export class NavigationController {
   /** A link's destination and bearing; a bad link changes nothing and says why. */
   private openLink(text: string): void {
     const r = parseNavLink(text);
-    if (!r.ok) { this.showRefused(r.message); return; }
+    if (!r.ok) {
+      this.showRefused(r.message);
+      return;
+    }
     if (!r.link) return;
     const l = r.link;
     // The link's unit and north for this visit; the saved choice stays for the next.
@@ -260,7 +341,9 @@ export class NavigationController {
     const from = [this.visit.north && NORTH_NAME[this.visit.north], this.visit.unit && unitName(this.visit.unit)].filter(Boolean);
     const differs = (this.visit.north !== null && this.visit.north !== this.prefs.north) || (this.visit.unit !== null && this.visit.unit !== this.prefs.unit);
     el.linkChoice.hidden = !differs;
-    el.linkChoiceText.textContent = differs ? `${from.join(' and ').replace(/^./, (c) => c.toUpperCase())}: from the link you opened, for this visit only.` : '';
+    el.linkChoiceText.textContent = differs
+      ? `${from.join(' and ').replace(/^./, (c) => c.toUpperCase())}: from the link you opened, for this visit only.`
+      : '';
   }
 
   /**
@@ -271,12 +354,19 @@ export class NavigationController {
     const st = this.rose.state();
     const t = fromNorth(deg, north, st?.declinationDeg ?? null, this.convergenceDeg());
     if (t === null) {
-      if (!this.pendingFollow) this.board.say('app', `A bearing from ${NORTH_NAME[north]} needs ${north === 'grid' ? 'a position inside UTM' : 'the declination, from a position'}: it is followed once there is one.`);
+      if (!this.pendingFollow)
+        this.board.say(
+          'app',
+          `A bearing from ${NORTH_NAME[north]} needs ${north === 'grid' ? 'a position inside UTM' : 'the declination, from a position'}: it is followed once there is one.`,
+        );
       this.pendingFollow = { deg, north };
       if (north === 'grid') void this.loadLazy();
       return false;
     }
-    if (this.pendingFollow) { this.pendingFollow = null; this.board.say('app', null); }
+    if (this.pendingFollow) {
+      this.pendingFollow = null;
+      this.board.say('app', null);
+    }
     this.hooks.lock({ deg: t, north: 'true' });
     return true;
   }
@@ -286,23 +376,36 @@ export class NavigationController {
     if (!d) return null;
     const lock = this.rose.lockedBearing();
     const base = location.href.split('#')[0].split('?')[0];
-    return buildNavLink(base, { to: { latDeg: d.latDeg, lonDeg: d.lonDeg }, name: d.name, followDeg: lock?.north === 'true' ? lock.deg : null, north: lock ? 'true' : null, unit: null });
+    return buildNavLink(base, {
+      to: { latDeg: d.latDeg, lonDeg: d.lonDeg },
+      name: d.name,
+      followDeg: lock?.north === 'true' ? lock.deg : null,
+      north: lock ? 'true' : null,
+      unit: null,
+    });
   }
 
   private async renderDialog(): Promise<void> {
     const d = this.prefs.destination;
     this.el.clear.hidden = !d;
     this.el.shareBox.hidden = !d;
-    this.el.now.replaceChildren(...(d ? withName('Destination: ', d.name ?? 'unnamed', ` · ${latLon(d.latDeg, d.lonDeg)}`) : [document.createTextNode('No destination.')]));
+    this.el.now.replaceChildren(
+      ...(d ? withName('Destination: ', d.name ?? 'unnamed', ` · ${latLon(d.latDeg, d.lonDeg)}`) : [document.createTextNode('No destination.')]),
+    );
     this.el.recentBox.hidden = this.prefs.recent.length === 0;
-    this.el.recent.replaceChildren(...this.prefs.recent.map((r) => {
-      const b = document.createElement('button');
-      b.type = 'button';
-      b.className = 'secondary';
-      b.append(...withName('', r.name ?? 'Unnamed', ` · ${r.latDeg.toFixed(4)}, ${r.lonDeg.toFixed(4)}`));
-      b.addEventListener('click', () => { this.setDestination(r); this.el.dialog.close(); });
-      return b;
-    }));
+    this.el.recent.replaceChildren(
+      ...this.prefs.recent.map((r) => {
+        const b = document.createElement('button');
+        b.type = 'button';
+        b.className = 'secondary';
+        b.append(...withName('', r.name ?? 'Unnamed', ` · ${r.latDeg.toFixed(4)}, ${r.lonDeg.toFixed(4)}`));
+        b.addEventListener('click', () => {
+          this.setDestination(r);
+          this.el.dialog.close();
+        });
+        return b;
+      }),
+    );
     this.el.share.hidden = !('share' in navigator);
     const link = this.sharedLink();
     if (link) {
@@ -316,13 +419,20 @@ export class NavigationController {
   /** What the place box holds, read: shown under it as it is typed, so what is used is seen first. */
   private decodePlace(): ReturnType<Lazy['parsePlace']> | null {
     const el = this.el;
-    if (!this.lazy || el.place.value.trim() === '') { el.decoded.textContent = ''; return null; }
+    if (!this.lazy || el.place.value.trim() === '') {
+      el.decoded.textContent = '';
+      return null;
+    }
     const r = this.lazy.parsePlace(el.place.value);
-    if (!r.ok) { el.decoded.textContent = ''; return r; }
+    if (!r.ok) {
+      el.decoded.textContent = '';
+      return r;
+    }
     const here = this.here();
     const far = here ? ` · ${formatDistance(this.lazy.geodesicLeg(here.latDeg, here.lonDeg, r.place.latDeg, r.place.lonDeg).distanceM)}` : '';
     const name = el.name.value.trim() || r.place.name;
-    const read = `${latLon(r.place.latDeg, r.place.lonDeg)}${far}`, how = ` (${r.place.how})`;
+    const read = `${latLon(r.place.latDeg, r.place.lonDeg)}${far}`,
+      how = ` (${r.place.how})`;
     el.decoded.replaceChildren(...(name ? withName(`${read} · `, name, how) : [document.createTextNode(read + how)]));
     return r;
   }
@@ -338,14 +448,21 @@ export class NavigationController {
       el.dialog.showModal();
       void this.loadLazy().then(() => this.decodePlace());
     });
-    el.place.addEventListener('input', () => { setFieldError(el.place, el.error, null); this.decodePlace(); });
+    el.place.addEventListener('input', () => {
+      setFieldError(el.place, el.error, null);
+      this.decodePlace();
+    });
     el.name.addEventListener('input', () => this.decodePlace());
     // Enter in either box (the keyboard's Go) is "Go there".
     el.form.addEventListener('submit', async (e) => {
       e.preventDefault();
       await this.loadLazy();
       const r = this.decodePlace() ?? { ok: false as const, message: `Enter a place: ${this.lazy!.PLACE_FORMATS}.` };
-      if (!r.ok) { setFieldError(el.place, el.error, r.message); el.place.focus(); return; }
+      if (!r.ok) {
+        setFieldError(el.place, el.error, r.message);
+        el.place.focus();
+        return;
+      }
       setFieldError(el.place, el.error, null);
       const name = cleanName(el.name.value) ?? r.place.name;
       this.setDestination({ latDeg: r.place.latDeg, lonDeg: r.place.lonDeg, name });
@@ -358,14 +475,21 @@ export class NavigationController {
     el.share.addEventListener('click', async () => {
       const url = this.sharedLink();
       if (!url) return;
-      try { await navigator.share({ url, title: this.prefs.destination?.name ?? 'A destination for the compass' }); } catch (e) {
+      try {
+        await navigator.share({ url, title: this.prefs.destination?.name ?? 'A destination for the compass' });
+      } catch (e) {
         if ((e as Error).name !== 'AbortError') el.shareNote.textContent = 'Sharing failed; copy the link instead.';
       }
     });
     el.copy.addEventListener('click', async () => {
       const url = this.sharedLink();
       if (!url) return;
-      try { await navigator.clipboard.writeText(url); el.shareNote.textContent = 'Link copied.'; } catch { el.shareNote.textContent = 'Copying is not allowed here: select the link below and copy it.'; }
+      try {
+        await navigator.clipboard.writeText(url);
+        el.shareNote.textContent = 'Link copied.';
+      } catch {
+        el.shareNote.textContent = 'Copying is not allowed here: select the link below and copy it.';
+      }
     });
     byId<HTMLButtonElement>('link-refused-ok').addEventListener('click', () => this.showRefused(null));
     el.unit.addEventListener('change', () => {
@@ -390,7 +514,8 @@ export class NavigationController {
     el.showSky.addEventListener('change', () => {
       this.prefs.showSky = el.showSky.checked;
       this.save();
-      if (this.prefs.showSky) void this.loadSky(); else this.refresh();
+      if (this.prefs.showSky) void this.loadSky();
+      else this.refresh();
     });
     byId<HTMLButtonElement>('open-follow').addEventListener('click', () => {
       const turn = ANGLE_UNITS[this.unit()].perTurn;
@@ -410,10 +535,20 @@ export class NavigationController {
         el.follow.focus();
         return;
       }
-      if (this.followBearing(fromUnit(v, this.unit()), this.north())) { el.follow.value = ''; el.followDialog.close(); }
-      else setFieldError(el.follow, el.followError, `A bearing from ${NORTH_NAME[this.north()]} needs ${this.north() === 'grid' ? 'a position inside UTM' : 'the declination, from a position'}: it is followed once there is one.`);
+      if (this.followBearing(fromUnit(v, this.unit()), this.north())) {
+        el.follow.value = '';
+        el.followDialog.close();
+      } else
+        setFieldError(
+          el.follow,
+          el.followError,
+          `A bearing from ${NORTH_NAME[this.north()]} needs ${this.north() === 'grid' ? 'a position inside UTM' : 'the declination, from a position'}: it is followed once there is one.`,
+        );
     });
-    byId<HTMLButtonElement>('open-sun-check').addEventListener('click', () => { el.dialog.close(); void this.openSunCheck(); });
+    byId<HTMLButtonElement>('open-sun-check').addEventListener('click', () => {
+      el.dialog.close();
+      void this.openSunCheck();
+    });
     byId<HTMLButtonElement>('sight').addEventListener('click', () => void this.sight());
     byId<HTMLButtonElement>('use-camera').addEventListener('click', () => void this.startCamera());
     el.sunDialog.addEventListener('close', () => this.stopCamera());
@@ -444,14 +579,18 @@ export class NavigationController {
   /** The back camera behind a crosshair, for aiming at the sun upright. Asked for only from this tap. */
   private async startCamera(): Promise<void> {
     const el = this.el;
-    if (!navigator.mediaDevices?.getUserMedia) { el.sunResult.textContent = 'This browser gives no camera to a page: aim by the top edge instead.'; return; }
+    if (!navigator.mediaDevices?.getUserMedia) {
+      el.sunResult.textContent = 'This browser gives no camera to a page: aim by the top edge instead.';
+      return;
+    }
     try {
       this.camera = await navigator.mediaDevices.getUserMedia({ video: { facingMode: 'environment' }, audio: false });
     } catch (e) {
       const name = (e as Error).name;
-      el.sunResult.textContent = name === 'NotAllowedError'
-        ? 'The camera is not allowed: aim by the top edge, or allow the camera in the site settings.'
-        : 'No camera could be opened: aim by the top edge instead.';
+      el.sunResult.textContent =
+        name === 'NotAllowedError'
+          ? 'The camera is not allowed: aim by the top edge, or allow the camera in the site settings.'
+          : 'No camera could be opened: aim by the top edge instead.';
       return;
     }
     const video = byId<HTMLVideoElement>('sight-video');
@@ -474,7 +613,7 @@ export class NavigationController {
     this.el.drop.hidden = !c;
     this.el.correctionNow.textContent = c
       ? `Kept: every heading is corrected by ${signed(c.offsetDeg)} ±${c.uncertaintyDeg.toFixed(1)}°, measured ${ago(Date.now() - c.takenMs)}; it is dropped when the calibration changes.`
-      : 'No correction is applied: the headings are the compass\'s own.';
+      : "No correction is applied: the headings are the compass's own.";
   }
 
   private async openSunCheck(): Promise<void> {
@@ -486,29 +625,44 @@ export class NavigationController {
     const sky = await this.loadSky();
     const here = this.here();
     if (!sky) return;
-    if (!here) { el.sunNow.textContent = 'The sun check needs your position (location, or one set with ⚙).'; return; }
+    if (!here) {
+      el.sunNow.textContent = 'The sun check needs your position (location, or one set with ⚙).';
+      return;
+    }
     const s = sky.skyAt(Date.now(), here.latDeg, here.lonDeg).sun;
-    el.sunNow.textContent = s.altitudeDeg > 0
-      ? `The sun is at ${this.fmt(s.azimuthDeg)}, ${Math.round(s.altitudeDeg)}° above the horizon.`
-      : 'The sun is below the horizon here now.';
+    el.sunNow.textContent =
+      s.altitudeDeg > 0
+        ? `The sun is at ${this.fmt(s.azimuthDeg)}, ${Math.round(s.altitudeDeg)}° above the horizon.`
+        : 'The sun is below the horizon here now.';
   }
 
   private async sight(): Promise<void> {
     const el = this.el;
     const sky = await this.loadSky();
-    const here = this.here(), st = this.rose.state();
-    if (!sky || !here || !st) { el.sunResult.textContent = 'The sun check needs your position and a heading.'; return; }
-    if (st.headingDeg === null) { el.sunResult.textContent = 'The compass shows no true heading now: it needs a heading and a position.'; return; }
+    const here = this.here(),
+      st = this.rose.state();
+    if (!sky || !here || !st) {
+      el.sunResult.textContent = 'The sun check needs your position and a heading.';
+      return;
+    }
+    if (st.headingDeg === null) {
+      el.sunResult.textContent = 'The compass shows no true heading now: it needs a heading and a position.';
+      return;
+    }
     const axis: SightingAxis = st.axis === 'camera' ? 'camera' : 'top-edge';
     const sun = sky.skyAt(Date.now(), here.latDeg, here.lonDeg).sun;
     const r = checkAgainstSun({ sun, axis, headingsDeg: this.headings.map((h) => h[1]) });
     el.sunResult.dataset.offset = r.ok ? r.offsetDeg.toFixed(2) : '';
     el.sunResult.dataset.uncertainty = r.ok ? r.uncertaintyDeg.toFixed(2) : '';
-    if (!r.ok) { el.sunResult.textContent = r.message; el.keep.hidden = true; return; }
+    if (!r.ok) {
+      el.sunResult.textContent = r.message;
+      el.keep.hidden = true;
+      return;
+    }
     this.lastSighting = { offsetDeg: r.offsetDeg, uncertaintyDeg: r.uncertaintyDeg };
     const off = -r.offsetDeg;
     const within = Math.abs(off) <= r.uncertaintyDeg;
-    el.sunResult.textContent = `The compass reads ${Math.abs(off).toFixed(1)}° ${off > 0 ? 'east' : 'west'} of the sun ± ${r.uncertaintyDeg.toFixed(1)}° (${axis === 'camera' ? 'through the camera' : 'by the top edge'})${within ? ': within the sighting\'s uncertainty, so no correction is needed.' : '.'}`;
+    el.sunResult.textContent = `The compass reads ${Math.abs(off).toFixed(1)}° ${off > 0 ? 'east' : 'west'} of the sun ± ${r.uncertaintyDeg.toFixed(1)}° (${axis === 'camera' ? 'through the camera' : 'by the top edge'})${within ? ": within the sighting's uncertainty, so no correction is needed." : '.'}`;
     // Beyond what a correction may be (nav/sun-correction.ts), the compass needs calibrating: nothing to keep.
     el.keep.hidden = Math.abs(r.offsetDeg) > MAX_CORRECTION_DEG || !(r.uncertaintyDeg > 0);
     if (el.keep.hidden) el.sunResult.textContent += ` That is more than a correction should cover (±${MAX_CORRECTION_DEG}°): calibrate the compass.`;

@@ -16,7 +16,9 @@ const SAVE_EVERY_MS = 60_000;
 const FIRST_FIX_WAIT_MS = 30_000;
 const day = (ms: number) => new Date(ms).toISOString().slice(0, 10);
 
-export interface PositionListener { (fix: GeolocationPosition): void }
+export interface PositionListener {
+  (fix: GeolocationPosition): void;
+}
 
 export class PositionController {
   position: StoredPosition | null = null;
@@ -29,7 +31,11 @@ export class PositionController {
   /** The user asked for location again: the next fix replaces the position typed by hand. */
   private released = false;
 
-  constructor(private readonly client: WorkerClient, private readonly board: StatusBoard, private readonly sink: ReadingSink) {
+  constructor(
+    private readonly client: WorkerClient,
+    private readonly board: StatusBoard,
+    private readonly sink: ReadingSink,
+  ) {
     const storedPosition = loadPosition(this.storage);
     const storedDeclination = loadManualDeclination(this.storage);
     board.say('storage', storedPosition.problem ?? storedDeclination.problem);
@@ -50,7 +56,9 @@ export class PositionController {
   }
 
   /** Every GNSS fix, as it comes. */
-  listen(fn: PositionListener): void { this.listeners.push(fn); }
+  listen(fn: PositionListener): void {
+    this.listeners.push(fn);
+  }
 
   describe(): string {
     const p = this.position;
@@ -95,7 +103,9 @@ export class PositionController {
         this.locationFailed = true;
         // Code 2 (unavailable) and 3 (timeout) are often passing; the watch stays.
         const p = this.position;
-        const fallback = p ? `using the ${p.source === 'gps' ? `position from ${day(p.fixMs)}` : 'position entered by hand'}.` : 'showing magnetic north. Allow location, or set a position or declination with ⚙.';
+        const fallback = p
+          ? `using the ${p.source === 'gps' ? `position from ${day(p.fixMs)}` : 'position entered by hand'}.`
+          : 'showing magnetic north. Allow location, or set a position or declination with ⚙.';
         if (err.code === 1) this.board.say('position', `Location refused: ${fallback}`);
         else if (!p) this.board.say('position', `No location fix yet: ${fallback}`);
       },
@@ -115,4 +125,10 @@ export class PositionController {
   }
 }
 
-const fromFix = (p: GeolocationPosition): StoredPosition => ({ latDeg: p.coords.latitude, lonDeg: p.coords.longitude, altKm: (p.coords.altitude ?? 0) / 1000, fixMs: p.timestamp, source: 'gps' });
+const fromFix = (p: GeolocationPosition): StoredPosition => ({
+  latDeg: p.coords.latitude,
+  lonDeg: p.coords.longitude,
+  altKm: (p.coords.altitude ?? 0) / 1000,
+  fixMs: p.timestamp,
+  source: 'gps',
+});

@@ -31,7 +31,11 @@ type RecordingFiles = typeof import('../recording-lazy');
 const megabytes = (b: number) => `${(b / 1e6).toFixed(b < 1e6 ? 2 : 1)} MB`;
 const fileName = (h: RecordingHeader) => `compass-${h.startedAtIso.slice(0, 19).replace(/[:T]/g, '-')}.trace.json`;
 
-interface Finished { header: RecordingHeader; blob: Blob; rec: TraceRecorder | null }
+interface Finished {
+  header: RecordingHeader;
+  blob: Blob;
+  rec: TraceRecorder | null;
+}
 
 export class RecorderController {
   private recorder: TraceRecorder | null = null;
@@ -45,12 +49,25 @@ export class RecorderController {
   private readonly startDialog = byId<HTMLDialogElement>('record-start');
   private readonly doneDialog = byId<HTMLDialogElement>('record-done');
 
-  constructor(readings: ReadingBatcher, private readonly position: PositionController, private readonly board: StatusBoard) {
+  constructor(
+    readings: ReadingBatcher,
+    private readonly position: PositionController,
+    private readonly board: StatusBoard,
+  ) {
     readings.listen((kind, tMs, a, b, c, d) => this.recorder?.reading(kind, tMs, a, b, c, d));
-    position.listen((p) => this.recorder?.position(performance.now(), p.coords.latitude, p.coords.longitude, p.coords.accuracy, p.coords.speed, p.coords.heading));
-    this.button.addEventListener('click', () => { if (this.recorder) void this.stop(); else this.askToStart(); });
-    this.startDialog.addEventListener('close', () => { if (this.startDialog.returnValue === 'start') this.start(); });
-    document.addEventListener('visibilitychange', () => { if (document.visibilityState === 'hidden') void this.recorder?.flush(); });
+    position.listen((p) =>
+      this.recorder?.position(performance.now(), p.coords.latitude, p.coords.longitude, p.coords.accuracy, p.coords.speed, p.coords.heading),
+    );
+    this.button.addEventListener('click', () => {
+      if (this.recorder) void this.stop();
+      else this.askToStart();
+    });
+    this.startDialog.addEventListener('close', () => {
+      if (this.startDialog.returnValue === 'start') this.start();
+    });
+    document.addEventListener('visibilitychange', () => {
+      if (document.visibilityState === 'hidden') void this.recorder?.flush();
+    });
     byId<HTMLButtonElement>('record-save').addEventListener('click', () => this.save());
     byId<HTMLButtonElement>('record-share').addEventListener('click', () => void this.share());
     byId<HTMLButtonElement>('record-discard').addEventListener('click', () => void this.discard());
@@ -65,7 +82,10 @@ export class RecorderController {
 
   /** The file-building chunk, loaded once, when first needed. */
   private load(): Promise<RecordingFiles> {
-    return this.files ??= import('../recording-lazy').catch((e: unknown) => { this.files = null; throw e; });
+    return (this.files ??= import('../recording-lazy').catch((e: unknown) => {
+      this.files = null;
+      throw e;
+    }));
   }
 
   private async offerUnfinished(): Promise<void> {
@@ -74,10 +94,16 @@ export class RecorderController {
       if ((await this.store.get(CURRENT_KEY)) === undefined) return;
       const f = await this.load();
       const u = await f.unfinished(this.store);
-      if (!u.header) { if (u.problem) this.board.say('recording', u.problem); return; }
+      if (!u.header) {
+        if (u.problem) this.board.say('recording', u.problem);
+        return;
+      }
       const a = await f.assemble(u.header, this.store);
-      this.showFinished({ header: u.header, blob: a.blob, rec: null }, 'A recording was left unfinished; here is what was saved. '
-        + f.describeRecording(a, { keepPosition: u.header.keepPosition, unfinished: true, onlyInMemoryS: 0, lost: readLostNote(u.header.id) }));
+      this.showFinished(
+        { header: u.header, blob: a.blob, rec: null },
+        'A recording was left unfinished; here is what was saved. ' +
+          f.describeRecording(a, { keepPosition: u.header.keepPosition, unfinished: true, onlyInMemoryS: 0, lost: readLostNote(u.header.id) }),
+      );
     } catch {
       this.board.say('recording', 'A recording left unfinished could not be read back from storage; it is kept there and offered again on the next start.');
     }
@@ -92,8 +118,12 @@ export class RecorderController {
     const keep = byId<HTMLInputElement>('record-position').checked;
     const fix = this.position.lastFix?.coords;
     const header: RecordingHeader = {
-      id: `${Date.now().toString(36)}`, startedAtIso: new Date().toISOString(), t0Ms: performance.now(), keepPosition: keep,
-      device: deviceKey(), userAgent: navigator.userAgent,
+      id: `${Date.now().toString(36)}`,
+      startedAtIso: new Date().toISOString(),
+      t0Ms: performance.now(),
+      keepPosition: keep,
+      device: deviceKey(),
+      userAgent: navigator.userAgent,
       location: keep && fix ? { lat: fix.latitude, lon: fix.longitude, altKm: (fix.altitude ?? 0) / 1000, accuracyM: fix.accuracy } : null,
     };
     // Never refused for want of storage, nor kept waiting for it: the rows wait in memory until
@@ -112,7 +142,10 @@ export class RecorderController {
   /** Every second while recording, and after Stop while storage still holds back part of it. */
   private tick(): void {
     const rec = this.recorder ?? this.finished?.rec ?? null;
-    if (!rec) { clearInterval(this.flushTimer); return; }
+    if (!rec) {
+      clearInterval(this.flushTimer);
+      return;
+    }
     if (this.recorder) void this.recorder.flush();
     const i = rec.info();
     if (this.recorder) this.button.textContent = `■ Stop · ${clock(i.seconds)} · ${megabytes(i.bytes)}`;
@@ -120,9 +153,12 @@ export class RecorderController {
       this.troubled = true;
       const what = i.storageError === 'QuotaExceededError' ? 'Storage full' : `Storage refuses the recording (${i.storageError})`;
       const n = Math.ceil(i.unsavedSeconds);
-      this.board.say('recording', i.unsavedBytes >= MAX_UNSAVED_BYTES
-        ? `${what}: ${n} s not yet saved, and memory is full too: new readings are not kept. Stop and save the recording.`
-        : `${what}: ${n} s not yet saved, keeping them in memory and trying again.`);
+      this.board.say(
+        'recording',
+        i.unsavedBytes >= MAX_UNSAVED_BYTES
+          ? `${what}: ${n} s not yet saved, and memory is full too: new readings are not kept. Stop and save the recording.`
+          : `${what}: ${n} s not yet saved, keeping them in memory and trying again.`,
+      );
       writeLostNote(rec.header.id, { fromS: Math.max(0, i.seconds - i.unsavedSeconds), toS: i.seconds });
     } else if (this.troubled && i.unsavedSeconds <= FLUSH_EVERY_MS / 1000 + 1) {
       this.troubled = false;
@@ -146,7 +182,10 @@ export class RecorderController {
       const f = await this.load();
       const a = await f.finish(rec, this.store);
       const i = rec.info();
-      this.showFinished({ header: rec.header, blob: a.blob, rec }, `${f.describeRecording(a, { keepPosition: rec.header.keepPosition, unfinished: false, onlyInMemoryS: i.storageError ? i.unsavedSeconds : 0, lost: null })}`);
+      this.showFinished(
+        { header: rec.header, blob: a.blob, rec },
+        `${f.describeRecording(a, { keepPosition: rec.header.keepPosition, unfinished: false, onlyInMemoryS: i.storageError ? i.unsavedSeconds : 0, lost: null })}`,
+      );
     } catch {
       this.board.say('recording', 'The recording could not be read back from storage; it is kept there and offered again on the next start.');
     }
@@ -156,7 +195,7 @@ export class RecorderController {
     this.finished = f;
     byId<HTMLElement>('record-summary').textContent = summary;
     const file = new File([f.blob], fileName(f.header), { type: 'application/json' });
-    byId<HTMLElement>('record-share').hidden = !(navigator.canShare?.({ files: [file] }));
+    byId<HTMLElement>('record-share').hidden = !navigator.canShare?.({ files: [file] });
     byId<HTMLElement>('record-error').textContent = '';
     this.doneDialog.showModal();
   }
@@ -190,7 +229,9 @@ export class RecorderController {
   private async forget(f: Finished): Promise<void> {
     await f.rec?.close();
     if (this.finished === f) this.finished = { ...f, rec: null };
-    await this.load().then((m) => m.discard(f.header, this.store)).catch(() => {});
+    await this.load()
+      .then((m) => m.discard(f.header, this.store))
+      .catch(() => {});
     clearLostNote();
     this.troubled = false;
     this.board.say('recording', null);
@@ -198,11 +239,19 @@ export class RecorderController {
 }
 
 function writeLostNote(id: string, span: LostSpan): void {
-  try { localStorage.setItem(LOST_NOTE_KEY, JSON.stringify({ id, ...span })); } catch { /* storage refuses this too: the summary then says less */ }
+  try {
+    localStorage.setItem(LOST_NOTE_KEY, JSON.stringify({ id, ...span }));
+  } catch {
+    /* storage refuses this too: the summary then says less */
+  }
 }
 
 function clearLostNote(): void {
-  try { localStorage.removeItem(LOST_NOTE_KEY); } catch { /* nothing to clear */ }
+  try {
+    localStorage.removeItem(LOST_NOTE_KEY);
+  } catch {
+    /* nothing to clear */
+  }
 }
 
 /** The note for this recording, checked as any stored value is. */

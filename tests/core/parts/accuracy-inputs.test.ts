@@ -7,7 +7,8 @@ import type { EngineParts } from '../../../src/core/parts/parts';
 import { attitude, readings, worldField } from '../../../src/sim/scenario';
 import { partsWith, wmm2025 } from '../../helpers/engine-parts';
 
-const DIP_DEG = 70, STRENGTH_UT = 52;
+const DIP_DEG = 70,
+  STRENGTH_UT = 52;
 const H_UT = STRENGTH_UT * Math.cos((DIP_DEG * Math.PI) / 180); // 17.8 µT
 const deg = (rad: number) => (rad * 180) / Math.PI;
 
@@ -37,7 +38,9 @@ describe("accuracy inputs: what the stated ± is made of, from this reading's pa
   it("a fitted calibration's residual is its fit error across the field it fitted", () => {
     const p = partsWith();
     const cal = copyCalibration(createIdentityCalibration());
-    cal.quality = 'good'; cal.fieldStrengthUt = STRENGTH_UT; cal.fitErrorPercent = 1.5;
+    cal.quality = 'good';
+    cal.fieldStrengthUt = STRENGTH_UT;
+    cal.fitErrorPercent = 1.5;
     useCalibration(p, cal);
     measuring(p);
     expect(accuracyInputs(p, 0, 1).residualUt).toBeCloseTo(0.015 * STRENGTH_UT, 12);
@@ -74,7 +77,14 @@ describe("accuracy inputs: what the stated ± is made of, from this reading's pa
     const p = partsWith();
     measuring(p);
     const a = accuracyInputs(p, 0, 1);
-    a.bendDeg = 30; a.heldS = 2.5; a.headingSdDeg = 12; a.innovationDeg = 40; a.shakeTiltRad = 0.3; a.directionScatterRad = 0.2; a.filterNoiseDeg = 5; a.platformScatterDeg = 9;
+    a.bendDeg = 30;
+    a.heldS = 2.5;
+    a.headingSdDeg = 12;
+    a.innovationDeg = 40;
+    a.shakeTiltRad = 0.3;
+    a.directionScatterRad = 0.2;
+    a.filterNoiseDeg = 5;
+    a.platformScatterDeg = 9;
     const b = accuracyInputs(p, 100, 1);
     expect(b).toBe(a);
     expect([b.bendDeg, b.heldS, b.headingSdDeg, b.shakeTiltRad, b.directionScatterRad, b.filterNoiseDeg]).toEqual([0, 0, 0, 0, 0, 0]);

@@ -27,7 +27,8 @@ describe('attitude inputs: the accelerometer and gyroscope in the fused attitude
     const rateDegS = 90;
     const rAt = (tS: number) => attitude(20 + rateDegS * Math.max(0, tS - 1), 0, 0);
     const p = partsWith();
-    let worst = 0, between = 0;
+    let worst = 0,
+      between = 0;
     for (let t = 0; t <= 4000; t += 10) {
       const r = rAt(t / 1000);
       const { mag, acc } = readings(r, EARTH);
@@ -52,10 +53,17 @@ describe('attitude inputs: the accelerometer and gyroscope in the fused attitude
     const { mag, acc } = readings(truth, EARTH);
     const off = readings(attitude(70, 10, 0), EARTH).acc; // a gravity 10° off, as right after a tumble
     startAttitude(p, 0, off[0], off[1], off[2], mag[0], mag[1], mag[2]);
-    const up = new Float64Array(3), north = new Float64Array(3);
-    const tiltErrDeg = () => { attitudeUpNorth(p.attitude, up, north); return Math.acos(Math.min(1, (up[0] * acc[0] + up[1] * acc[1] + up[2] * acc[2]) / Math.hypot(...acc))) / RAD; };
+    const up = new Float64Array(3),
+      north = new Float64Array(3);
+    const tiltErrDeg = () => {
+      attitudeUpNorth(p.attitude, up, north);
+      return Math.acos(Math.min(1, (up[0] * acc[0] + up[1] * acc[1] + up[2] * acc[2]) / Math.hypot(...acc))) / RAD;
+    };
     expect(tiltErrDeg()).toBeGreaterThan(9.9);
-    for (let t = 10; t <= 3000; t += 10) { feedGyro(p, t, [0, 0, 0]); feedAccel(p, t, acc); }
+    for (let t = 10; t <= 3000; t += 10) {
+      feedGyro(p, t, [0, 0, 0]);
+      feedAccel(p, t, acc);
+    }
     expect(tiltErrDeg()).toBeLessThan(1);
   });
 
@@ -65,7 +73,10 @@ describe('attitude inputs: the accelerometer and gyroscope in the fused attitude
     const off = readings(attitude(70, 10, 0), EARTH).acc;
     startAttitude(p, 0, off[0], off[1], off[2], mag[0], mag[1], mag[2]);
     const q0 = Float64Array.from(p.attitude.q);
-    for (let t = 10; t <= 1000; t += 10) { feedGyro(p, t, [0, 0, 0.5]); feedAccel(p, t, acc); }
+    for (let t = 10; t <= 1000; t += 10) {
+      feedGyro(p, t, [0, 0, 0.5]);
+      feedAccel(p, t, acc);
+    }
     expect(Array.from(p.attitude.q)).toEqual(Array.from(q0));
   });
 });

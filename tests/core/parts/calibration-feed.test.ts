@@ -1,7 +1,14 @@
 import { describe, expect, it } from 'vitest';
 import { copyCalibration, createIdentityCalibration } from '../../../src/core/calibration/model';
 import { updateGravity } from '../../../src/core/gravity';
-import { calibrationResidualUt, createCalibrationFeed, defaultCalibrationFeedSettings, feedCalibration, keepFromCalibration, useCalibration } from '../../../src/core/parts/calibration-feed';
+import {
+  calibrationResidualUt,
+  createCalibrationFeed,
+  defaultCalibrationFeedSettings,
+  feedCalibration,
+  keepFromCalibration,
+  useCalibration,
+} from '../../../src/core/parts/calibration-feed';
 import type { EngineParts } from '../../../src/core/parts/parts';
 import { type V3, attitude, readings, worldField } from '../../../src/sim/scenario';
 import { partsWith } from '../../helpers/engine-parts';
@@ -11,7 +18,10 @@ const EARTH_UT = 50;
 /** A calibration in use that has fitted this place's field, and a local field the judge has learned. */
 function calibratedAt(p: EngineParts, localUt = EARTH_UT): void {
   const cal = copyCalibration(createIdentityCalibration());
-  cal.quality = 'good'; cal.fieldStrengthUt = localUt; cal.fitErrorPercent = 1; cal.solver = 4;
+  cal.quality = 'good';
+  cal.fieldStrengthUt = localUt;
+  cal.fitErrorPercent = 1;
+  cal.solver = 4;
   useCalibration(p, cal);
   p.interference.localFieldUt = localUt;
 }
@@ -19,7 +29,10 @@ function calibratedAt(p: EngineParts, localUt = EARTH_UT): void {
 /** Whether a reading of strength `fieldUt`, every 100 ms from `fromMs` to `toMs`, is kept from the calibration; the first and last verdicts. */
 function verdicts(p: EngineParts, fieldUt: number, fromMs: number, toMs: number): boolean[] {
   const out: boolean[] = [];
-  for (let t = fromMs; t <= toMs; t += 100) { p.state.fieldUt = fieldUt; out.push(keepFromCalibration(p, t)); }
+  for (let t = fromMs; t <= toMs; t += 100) {
+    p.state.fieldUt = fieldUt;
+    out.push(keepFromCalibration(p, t));
+  }
   return out;
 }
 
@@ -68,7 +81,7 @@ describe('calibration feed: which readings teach the calibration', () => {
     expect(verdicts(q, 2 * EARTH_UT, 0, 1000).some((kept) => kept)).toBe(false);
   });
 
-  it("a phone turned through many orientations with a hard iron of (22, −14, 9) µT has that offset found and taken into use", () => {
+  it('a phone turned through many orientations with a hard iron of (22, −14, 9) µT has that offset found and taken into use', () => {
     const p = partsWith();
     const hardIronUt: V3 = [22, -14, 9];
     const field = worldField(8, 60, EARTH_UT);

@@ -30,7 +30,8 @@ function measure(p: EngineParts, tMs: number, m: V3, realign = false): void {
 /** The attitude started from `startHeadingDeg`'s field, gravity up; the gyroscope reading zero (still). */
 function started(startHeadingDeg: number): EngineParts {
   const p = partsWith();
-  const m = fieldAt(startHeadingDeg), a = still.acc;
+  const m = fieldAt(startHeadingDeg),
+    a = still.acc;
   expect(startAttitude(p, 0, a[0], a[1], a[2], m[0], m[1], m[2])).toBe(true);
   return p;
 }
@@ -43,7 +44,8 @@ describe('heading correction: putting the fused heading right', () => {
     // Confirmed, then started again (after a gap): what confirmed the old attitude says nothing of the new one.
     measure(p, 100, still.mag);
     expect(p.correction.confirmed).toBe(true);
-    const a = still.acc, m = still.mag;
+    const a = still.acc,
+      m = still.mag;
     startAttitude(p, 5000, a[0], a[1], a[2], m[0], m[1], m[2]);
     expect(p.correction.confirmed).toBe(false);
     // Up and north parallel (the field along gravity) start nothing.
@@ -78,9 +80,10 @@ describe('heading correction: putting the fused heading right', () => {
     }
   });
 
-  it('a rewind at a disturbance\'s onset goes back rewindS, no further: the heading of then, without what the field did since', () => {
+  it("a rewind at a disturbance's onset goes back rewindS, no further: the heading of then, without what the field did since", () => {
     const p = partsWith({ heading: { rewindS: 2 } });
-    const a = still.acc, m0 = still.mag;
+    const a = still.acc,
+      m0 = still.mag;
     startAttitude(p, 0, a[0], a[1], a[2], m0[0], m0[1], m0[2]);
     measure(p, 0, still.mag);
     const history = new Map<number, number>();
@@ -115,7 +118,7 @@ describe('heading correction: putting the fused heading right', () => {
     expect(headingError(heading(p, 5500), TRUE_DEG)).toBeLessThan(1);
   });
 
-  it('the gyroscope-fused attitude serves a source only while the gyroscope reads; another source\'s attitude is dropped', () => {
+  it("the gyroscope-fused attitude serves a source only while the gyroscope reads; another source's attitude is dropped", () => {
     const p = started(TRUE_DEG);
     expect(useGyroAttitude(p, 0, 'magnetometer')).toBe(false); // no gyroscope reading yet
     expect(p.attitude.ready).toBe(false); // a fused attitude without a gyroscope is not kept

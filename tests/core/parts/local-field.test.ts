@@ -4,7 +4,8 @@ import type { EngineParts } from '../../../src/core/parts/parts';
 import { type V3, attitude, readings, rng, worldField } from '../../../src/sim/scenario';
 import { partsWith, wmm2025 } from '../../helpers/engine-parts';
 
-const DIP_DEG = 62, STRENGTH_UT = 48;
+const DIP_DEG = 62,
+  STRENGTH_UT = 48;
 const EARTH = worldField(5, DIP_DEG, STRENGTH_UT);
 const H_UT = STRENGTH_UT * Math.cos((DIP_DEG * Math.PI) / 180);
 const deg = (rad: number) => (rad * 180) / Math.PI;
@@ -36,11 +37,16 @@ describe('local field: how far a reading may be bent from the field learned here
     }
   });
 
-  it('a disturbance in the field\'s own vertical plane (no heading change) shows its whole size, asin(|d| / H)', () => {
+  it("a disturbance in the field's own vertical plane (no heading change) shows its whole size, asin(|d| / H)", () => {
     const p = partsWith();
     learned(p);
     const north: V3 = [Math.sin((5 * Math.PI) / 180), Math.cos((5 * Math.PI) / 180), 0];
-    for (const [sizeUt, dir] of [[4, north], [8, [0, 0, 1]], [6, [0, 0, -1]], [5, [-north[0], -north[1], 0]]] as [number, V3][]) {
+    for (const [sizeUt, dir] of [
+      [4, north],
+      [8, [0, 0, 1]],
+      [6, [0, 0, -1]],
+      [5, [-north[0], -north[1], 0]],
+    ] as [number, V3][]) {
       measure(p, attitude(40, 10, 5), plus(EARTH, [sizeUt * dir[0], sizeUt * dir[1], sizeUt * dir[2]]));
       expect(bendDeg(p)).toBeCloseTo(deg(Math.asin(sizeUt / H_UT)), 6);
     }
@@ -54,7 +60,11 @@ describe('local field: how far a reading may be bent from the field learned here
       const sizeUt = 0.5 + 15 * g.uniform();
       const u: V3 = [g.normal(), g.normal(), g.normal()];
       const n = Math.hypot(...u);
-      measure(p, attitude(360 * g.uniform(), 60 * g.uniform() - 30, 60 * g.uniform() - 30), plus(EARTH, [sizeUt * u[0] / n, sizeUt * u[1] / n, sizeUt * u[2] / n]));
+      measure(
+        p,
+        attitude(360 * g.uniform(), 60 * g.uniform() - 30, 60 * g.uniform() - 30),
+        plus(EARTH, [(sizeUt * u[0]) / n, (sizeUt * u[1]) / n, (sizeUt * u[2]) / n]),
+      );
       const b = bendDeg(p);
       expect(b).toBeGreaterThanOrEqual(0);
       expect(b).toBeLessThanOrEqual(deg(Math.asin(sizeUt / H_UT)) + 1e-9);

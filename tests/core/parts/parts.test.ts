@@ -50,7 +50,10 @@ const GROUPS: Record<Group, [Readonly<object>, (p: EngineParts) => object][]> = 
   platform: [[defaultPlatformFusionSettings, (p) => p.platform.settings]],
   platformJudge: [[defaultPlatformJudgeSettings, (p) => p.platformJudge.settings]],
   // One group, two parts: the correction and the reference heading read the same settings.
-  heading: [[defaultHeadingSettings, (p) => p.correction.settings], [defaultHeadingSettings, (p) => p.reference.settings]],
+  heading: [
+    [defaultHeadingSettings, (p) => p.correction.settings],
+    [defaultHeadingSettings, (p) => p.reference.settings],
+  ],
   course: [[defaultCourseSettings, (p) => p.course.settings]],
   accuracy: [[defaultAccuracySettings, (p) => p.accuracy.settings]],
   calibrator: [[defaultCalibratorSettings, (p) => p.feed.calibrator!.settings]],
@@ -79,7 +82,8 @@ describe('engine parts: each part made from its own settings group', () => {
       const [key, value] = numericKey(places[0][0]);
       const p = partsWith({ [group]: { [key]: value } } as Partial<EngineSettings>);
       for (const [other, otherPlaces] of Object.entries(GROUPS)) {
-        for (const [defaults, at] of otherPlaces) expect(at(p), `${group}.${key} → ${other}`).toEqual(other === group ? { ...defaults, [key]: value } : defaults);
+        for (const [defaults, at] of otherPlaces)
+          expect(at(p), `${group}.${key} → ${other}`).toEqual(other === group ? { ...defaults, [key]: value } : defaults);
       }
     }
   });
@@ -101,9 +105,13 @@ describe('engine parts: each part made from its own settings group', () => {
   });
 
   it('two sets of parts share nothing: readings fed to one leave the other as new', () => {
-    const a = partsWith(), b = partsWith();
+    const a = partsWith(),
+      b = partsWith();
     const { mag, acc } = readings(attitude(60, 0, 0), worldField(0, 60, 50));
-    for (let t = 0; t <= 1000; t += 20) { feedAccel(a, t, acc); feedField(a, t, mag); }
+    for (let t = 0; t <= 1000; t += 20) {
+      feedAccel(a, t, acc);
+      feedField(a, t, mag);
+    }
     expect(headingError(a.state.magneticHeadingDeg, 60)).toBeLessThan(0.5);
     expect(b.state.magneticHeadingDeg).toBeNull();
     expect(b.gravity.have).toBe(false);

@@ -1,5 +1,12 @@
 import { describe, expect, it } from 'vitest';
-import { createReadingClocks, defaultReadingAgeSettings, gyroFresh, noiseStepS, restartClocks, withinMeasurementGap } from '../../../src/core/parts/reading-clocks';
+import {
+  createReadingClocks,
+  defaultReadingAgeSettings,
+  gyroFresh,
+  noiseStepS,
+  restartClocks,
+  withinMeasurementGap,
+} from '../../../src/core/parts/reading-clocks';
 import { partsWith } from '../../helpers/engine-parts';
 
 describe('reading clocks: how old a reading may be', () => {
@@ -8,7 +15,11 @@ describe('reading clocks: how old a reading may be', () => {
     const maxMs = defaultReadingAgeSettings.maxGyroAgeMs;
     expect(gyroFresh(c, 0)).toBe(false); // never read: no gyroscope
     let lastGyroTMs = 0;
-    for (let t = 0; t <= 2000; t += 1000 / 60) { c.gyroTMs = t; lastGyroTMs = t; if (Math.round(t) % 100 === 0) expect(gyroFresh(c, t + 5)).toBe(true); }
+    for (let t = 0; t <= 2000; t += 1000 / 60) {
+      c.gyroTMs = t;
+      lastGyroTMs = t;
+      if (Math.round(t) % 100 === 0) expect(gyroFresh(c, t + 5)).toBe(true);
+    }
     // It stops: fresh up to maxGyroAgeMs after its last reading, stale beyond.
     expect(gyroFresh(c, lastGyroTMs + maxMs)).toBe(true);
     expect(gyroFresh(c, lastGyroTMs + maxMs + 1)).toBe(false);
@@ -42,7 +53,9 @@ describe('reading clocks: how old a reading may be', () => {
 
   it('a clock reset forgets when each stream last read: the gyroscope is no longer fresh', () => {
     const c = createReadingClocks();
-    c.magTMs = 1000; c.gyroTMs = 1000; c.orientationTMs = 1000;
+    c.magTMs = 1000;
+    c.gyroTMs = 1000;
+    c.orientationTMs = 1000;
     restartClocks(c);
     // After a reset the sensors' clock starts near 0 again: nothing from before may count as recent.
     expect(gyroFresh(c, 10)).toBe(false);

@@ -15,7 +15,7 @@ function headingIn(p: EngineParts, r: ReturnType<typeof attitude>, tMs = 0, filt
 }
 
 describe('reference heading: the direction chosen from the tilt, and its heading', () => {
-  it('a flat phone whose top points at magnetic 30° gives magnetic heading 30°, of the screen\'s top', () => {
+  it("a flat phone whose top points at magnetic 30° gives magnetic heading 30°, of the screen's top", () => {
     const p = partsWith();
     expect(headingIn(p, attitude(30, 0, 0))).toBe(true);
     expect(p.state.axis).toBe('screen-up');
@@ -24,7 +24,7 @@ describe('reference heading: the direction chosen from the tilt, and its heading
     expect(p.state.tiltDeg).toBeCloseTo(0, 9);
   });
 
-  it('a tilted phone is tilt-compensated: the heading is the top edge\'s, not the field\'s in the screen plane', () => {
+  it("a tilted phone is tilt-compensated: the heading is the top edge's, not the field's in the screen plane", () => {
     const p = partsWith();
     const r = attitude(200, 25, -30);
     expect(headingIn(p, r)).toBe(true);
@@ -44,7 +44,7 @@ describe('reference heading: the direction chosen from the tilt, and its heading
     expect(headingError(trueHeadingOf(r, referenceDevice('screen-up', 0)), 255)).toBeLessThan(1e-9);
   });
 
-  it('in landscape (screen turned 90°) the screen\'s top is the device\'s side edge', () => {
+  it("in landscape (screen turned 90°) the screen's top is the device's side edge", () => {
     const p = partsWith();
     p.state.screenAngleDeg = 90;
     const r = attitude(10, 5, 5);
@@ -90,7 +90,7 @@ describe('reference heading: the direction chosen from the tilt, and its heading
     expect(headingError(p.state.magneticHeadingDeg, 33)).toBeLessThan(1e-6);
   });
 
-  it('the fused attitude\'s heading is the reference direction\'s heading in that attitude', () => {
+  it("the fused attitude's heading is the reference direction's heading in that attitude", () => {
     const p = partsWith();
     const r = attitude(290, 15, 10);
     const { mag, acc } = readings(r, FIELD);
@@ -102,7 +102,8 @@ describe('reference heading: the direction chosen from the tilt, and its heading
   it('withholding leaves no heading, no true heading and no accuracy, with the reason', () => {
     const p = partsWith();
     headingIn(p, attitude(30, 0, 0));
-    p.state.headingDeg = 35; p.state.accuracyDeg = 5;
+    p.state.headingDeg = 35;
+    p.state.accuracyDeg = 5;
     expect(withholdHeading(p, 'stale-accelerometer')).toBe(false);
     expect(p.state.magneticHeadingDeg).toBeNull();
     expect(p.state.headingDeg).toBeNull();

@@ -10,8 +10,12 @@ import { partsWith, wmm2025 } from '../../helpers/engine-parts';
 
 /** NOAA's published WMM2025 test values: year, altitude km, latitude, longitude, declination (two decimals). */
 const noaaRows = readFileSync(fileURLToPath(new URL('../../../wmm/WMM2025_TestValues.txt', import.meta.url)), 'utf8')
-  .split('\n').filter((l) => l.trim() && !l.startsWith('#'))
-  .map((l) => { const f = l.trim().split(/\s+/).map(Number); return { year: f[0], altKm: f[1], lat: f[2], lon: f[3], declinationDeg: f[4] }; });
+  .split('\n')
+  .filter((l) => l.trim() && !l.startsWith('#'))
+  .map((l) => {
+    const f = l.trim().split(/\s+/).map(Number);
+    return { year: f[0], altKm: f[1], lat: f[2], lon: f[3], declinationDeg: f[4] };
+  });
 
 /** A compass that has measured this magnetic heading (what the paths leave in the state). */
 function measured(p: EngineParts, magneticHeadingDeg: number, tMs = 0): void {
@@ -65,7 +69,11 @@ describe("true north: the magnetic heading turned by the place's declination", (
     p.trueNorth.manualDeclinationDeg = 8;
     measured(p, 10); // a compass in a steel box: 18° true, far from where the car is going
     // A car at 15 m/s heading 250° true, for longer than the course needs to be believed.
-    for (let t = 0; t <= 5000; t += 1000) { updateCourse(p.course, t, 15, 250); measured(p, 10, t); refreshDeclination(p); }
+    for (let t = 0; t <= 5000; t += 1000) {
+      updateCourse(p.course, t, 15, 250);
+      measured(p, 10, t);
+      refreshDeclination(p);
+    }
     expect(p.state.source).toBe('gnss');
     expect(headingError(p.state.headingDeg, 250)).toBeLessThan(1e-9);
     expect(headingError(p.state.magneticHeadingDeg, 242)).toBeLessThan(1e-9);
@@ -85,7 +93,11 @@ describe("true north: the magnetic heading turned by the place's declination", (
   it('offered beside the compass, the course is reported with the difference, and the compass is kept', () => {
     const p = partsWith({ courseMode: 'offer' });
     p.trueNorth.manualDeclinationDeg = 0;
-    for (let t = 0; t <= 4000; t += 1000) { updateCourse(p.course, t, 8, 350); measured(p, 20, t); refreshDeclination(p); }
+    for (let t = 0; t <= 4000; t += 1000) {
+      updateCourse(p.course, t, 8, 350);
+      measured(p, 20, t);
+      refreshDeclination(p);
+    }
     expect(p.state.source).toBe('magnetometer');
     expect(headingError(p.state.headingDeg, 20)).toBeLessThan(1e-9);
     expect(p.state.gnssCourseDeg).toBe(350);
@@ -93,7 +105,11 @@ describe("true north: the magnetic heading turned by the place's declination", (
     // A walker (1.4 m/s) has no reliable course.
     const q = partsWith({ courseMode: 'vehicle' });
     q.trueNorth.manualDeclinationDeg = 0;
-    for (let t = 0; t <= 6000; t += 1000) { updateCourse(q.course, t, 1.4, 90); measured(q, 20, t); refreshDeclination(q); }
+    for (let t = 0; t <= 6000; t += 1000) {
+      updateCourse(q.course, t, 1.4, 90);
+      measured(q, 20, t);
+      refreshDeclination(q);
+    }
     expect(q.state.source).toBe('magnetometer');
     expect(headingError(q.state.headingDeg, 20)).toBeLessThan(1e-9);
     expect(q.state.gnssCourseDeg).toBeNull();

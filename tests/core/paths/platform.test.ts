@@ -16,8 +16,8 @@ function platformReading(p: EngineParts, tMs: number, r: M3): boolean {
 
 const topOf = (r: M3) => trueHeadingOf(r, referenceDevice('screen-up', 0))!;
 
-describe('platform path: the operating system\'s own attitude or compass', () => {
-  it('without a gyroscope the platform\'s heading is drawn, and no accuracy is claimed (the OS does not tell its error)', () => {
+describe("platform path: the operating system's own attitude or compass", () => {
+  it("without a gyroscope the platform's heading is drawn, and no accuracy is claimed (the OS does not tell its error)", () => {
     const p = partsWith({ gyroFusion: false });
     const r = attitude(215, 20, -10);
     for (let t = 0; t <= 1000; t += 50) expect(platformReading(p, t, r)).toBe(true);
@@ -31,7 +31,8 @@ describe('platform path: the operating system\'s own attitude or compass', () =>
   it('with a gyroscope, the heading of a phone turning in the hand follows the truth within 2°, with an accuracy', () => {
     const p = partsWith();
     const rAt = (tS: number) => attitude(30 + 50 * tS, 25 * Math.sin(1.1 * tS), 10 * Math.sin(0.7 * tS));
-    let worst = 0, n = 0;
+    let worst = 0,
+      n = 0;
     for (let t = 0; t <= 6000; t += 10) {
       const r = rAt(t / 1000);
       feedAccel(p, t, readings(r, EARTH).acc);
@@ -51,7 +52,9 @@ describe('platform path: the operating system\'s own attitude or compass', () =>
   it('a platform heading that swings 40° while the gyroscope says the phone is still is flagged and kept out', () => {
     const p = partsWith();
     const r = attitude(80, 10, 0);
-    let flagged = 0, worst = 0, n = 0;
+    let flagged = 0,
+      worst = 0,
+      n = 0;
     for (let t = 0; t <= 10_000; t += 10) {
       feedAccel(p, t, readings(r, EARTH).acc);
       feedGyro(p, t, [0, 0, 0]);
@@ -61,7 +64,10 @@ describe('platform path: the operating system\'s own attitude or compass', () =>
       const ok = platformReading(p, t, bent ? attitude(120, 10, 0) : r);
       if (bent && t >= 6050) {
         // Kept out from its first reading; flagged once the disagreement has lasted half a second.
-        if (t >= 6500) { n++; if (p.state.disturbed) flagged++; }
+        if (t >= 6500) {
+          n++;
+          if (p.state.disturbed) flagged++;
+        }
         worst = Math.max(worst, headingError(ok ? p.state.magneticHeadingDeg : null, topOf(r)));
       }
     }
@@ -94,11 +100,12 @@ describe('platform path: the operating system\'s own attitude or compass', () =>
     expect(p.state.source).toBe('webkit');
   });
 
-  it('iOS with a gyroscope: the compass heading with the event\'s tilt is a measurement of the fused attitude', () => {
+  it("iOS with a gyroscope: the compass heading with the event's tilt is a measurement of the fused attitude", () => {
     const p = partsWith();
     // Flat (beta = gamma = 0), turning at 30°/s: webkitCompassHeading is the top edge's magnetic heading.
     const rAt = (tS: number) => attitude(340 + 30 * tS, 0, 0);
-    let worst = 0, n = 0;
+    let worst = 0,
+      n = 0;
     for (let t = 0; t <= 5000; t += 10) {
       const r = rAt(t / 1000);
       feedAccel(p, t, readings(r, EARTH).acc);

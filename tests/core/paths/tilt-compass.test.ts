@@ -19,9 +19,17 @@ function bentHeadingDeg(r: M3, bent: V3): number {
 }
 
 /** A phone without a gyroscope: the accelerometer at 50 Hz, the field at 10 Hz plus `magnetUt(tS)` (world), through the tilt compass. */
-function run(p: EngineParts, rAt: (tS: number) => M3, fromMs: number, toMs: number, magnetUt: (tS: number) => V3, check: (tMs: number, ok: boolean, truthDeg: number, r: M3, bent: V3) => void): void {
+function run(
+  p: EngineParts,
+  rAt: (tS: number) => M3,
+  fromMs: number,
+  toMs: number,
+  magnetUt: (tS: number) => V3,
+  check: (tMs: number, ok: boolean, truthDeg: number, r: M3, bent: V3) => void,
+): void {
   for (let t = fromMs; t <= toMs; t += 20) {
-    const tS = t / 1000, r = rAt(tS);
+    const tS = t / 1000,
+      r = rAt(tS);
     feedAccel(p, t, readings(r, EARTH).acc);
     if (t % 100 !== 0) continue;
     const d = magnetUt(tS);
@@ -35,12 +43,20 @@ describe('tilt compass: the field without a gyroscope', () => {
   it('the heading of a phone turning slowly while tipped follows the truth within a quarter second of the turn (5°)', () => {
     const p = partsWith({ gyroFusion: false });
     const rAt = (tS: number) => attitude(300 + 20 * tS, 15 + 10 * Math.sin(0.7 * tS), -10);
-    let worst = 0, n = 0;
-    run(p, rAt, 0, 6000, () => NONE, (t, ok, truthDeg) => {
-      if (t < 1000) return;
-      n++;
-      worst = Math.max(worst, headingError(ok ? p.state.magneticHeadingDeg : null, truthDeg));
-    });
+    let worst = 0,
+      n = 0;
+    run(
+      p,
+      rAt,
+      0,
+      6000,
+      () => NONE,
+      (t, ok, truthDeg) => {
+        if (t < 1000) return;
+        n++;
+        worst = Math.max(worst, headingError(ok ? p.state.magneticHeadingDeg : null, truthDeg));
+      },
+    );
     expect(n).toBeGreaterThan(45);
     expect(worst).toBeLessThan(5);
     expect(p.state.fused).toBe(false);
@@ -54,21 +70,31 @@ describe('tilt compass: the field without a gyroscope', () => {
     // A magnet 20 µT strong from the east and above, from 4 s on.
     const magnet = (tS: number): V3 => (tS < 4 ? NONE : [16, 4, 11]);
     const holdS = defaultTiltCompassSettings.maxHoldS;
-    let heldRight = 0, held = 0, followed = 0, covered = 0;
-    run(p, () => r, 0, 4000 + (holdS + 2) * 1000, magnet, (t, ok, truthDeg, rNow, bent) => {
-      if (t < 4100) return;
-      expect(p.state.disturbed).toBe(true);
-      if (t < 4000 + holdS * 1000 - 100) {
-        held++;
-        if (headingError(ok ? p.state.magneticHeadingDeg : null, truthDeg) < 0.5) heldRight++;
-      } else if (t > 4000 + holdS * 1000 + 500) {
-        followed++;
-        const bentDeg = bentHeadingDeg(rNow, bent);
-        expect(headingError(bentDeg, truth)).toBeGreaterThan(20); // the magnet's bend is large
-        expect(headingError(ok ? p.state.magneticHeadingDeg : null, bentDeg)).toBeLessThan(1);
-        if (p.state.accuracyDeg !== null && p.state.accuracyDeg >= headingError(p.state.magneticHeadingDeg, truth)) covered++;
-      }
-    });
+    let heldRight = 0,
+      held = 0,
+      followed = 0,
+      covered = 0;
+    run(
+      p,
+      () => r,
+      0,
+      4000 + (holdS + 2) * 1000,
+      magnet,
+      (t, ok, truthDeg, rNow, bent) => {
+        if (t < 4100) return;
+        expect(p.state.disturbed).toBe(true);
+        if (t < 4000 + holdS * 1000 - 100) {
+          held++;
+          if (headingError(ok ? p.state.magneticHeadingDeg : null, truthDeg) < 0.5) heldRight++;
+        } else if (t > 4000 + holdS * 1000 + 500) {
+          followed++;
+          const bentDeg = bentHeadingDeg(rNow, bent);
+          expect(headingError(bentDeg, truth)).toBeGreaterThan(20); // the magnet's bend is large
+          expect(headingError(ok ? p.state.magneticHeadingDeg : null, bentDeg)).toBeLessThan(1);
+          if (p.state.accuracyDeg !== null && p.state.accuracyDeg >= headingError(p.state.magneticHeadingDeg, truth)) covered++;
+        }
+      },
+    );
     expect(held).toBeGreaterThan(20);
     expect(heldRight).toBe(held);
     expect(followed).toBeGreaterThan(10);
@@ -80,16 +106,23 @@ describe('tilt compass: the field without a gyroscope', () => {
   // dip −6.4°, a jump of 3.9 µT) passes them all, turning the heading by 38.7°. The field is then
   // followed unflagged, while the stated ± is 9° and shrinks to 6° within 5 s (the local field
   // learns the magnet's): the needle is 39° off and says it is good to 6°.
-  it.fails('a magnet that turns a still phone\'s heading by 39° is flagged, or the stated ± covers the error', () => {
+  it.fails("a magnet that turns a still phone's heading by 39° is flagged, or the stated ± covers the error", () => {
     const p = partsWith({ gyroFusion: false });
     const r = attitude(0, 0, 0);
     const magnet = (tS: number): V3 => (tS < 4 ? NONE : [20, 0, 0]);
-    run(p, () => r, 0, 9000, magnet, (t, ok, truthDeg) => {
-      if (t < 5000) return;
-      const errDeg = headingError(ok ? p.state.magneticHeadingDeg : null, truthDeg);
-      expect(errDeg).toBeGreaterThan(35); // the bend is followed
-      expect(p.state.disturbed || (p.state.accuracyDeg ?? 0) >= errDeg).toBe(true);
-    });
+    run(
+      p,
+      () => r,
+      0,
+      9000,
+      magnet,
+      (t, ok, truthDeg) => {
+        if (t < 5000) return;
+        const errDeg = headingError(ok ? p.state.magneticHeadingDeg : null, truthDeg);
+        expect(errDeg).toBeGreaterThan(35); // the bend is followed
+        expect(p.state.disturbed || (p.state.accuracyDeg ?? 0) >= errDeg).toBe(true);
+      },
+    );
   });
 
   it('a field bent further than maxFollowBendDeg from the local one is not followed: no heading, disturbed-field', () => {
@@ -98,25 +131,40 @@ describe('tilt compass: the field without a gyroscope', () => {
     // A strong magnet: 40 µT more of horizontal field the other way, and 30 µT up.
     const magnet = (tS: number): V3 => (tS < 3 ? NONE : [0, -40, 30]);
     let after = 0;
-    run(p, () => r, 0, 5000, magnet, (t, ok) => {
-      if (t < 4000) return;
-      after++;
-      expect(ok).toBe(false);
-      expect(p.state.magneticHeadingDeg).toBeNull();
-      expect(p.state.noHeadingReason).toBe('disturbed-field');
-    });
+    run(
+      p,
+      () => r,
+      0,
+      5000,
+      magnet,
+      (t, ok) => {
+        if (t < 4000) return;
+        after++;
+        expect(ok).toBe(false);
+        expect(p.state.magneticHeadingDeg).toBeNull();
+        expect(p.state.noHeadingReason).toBe('disturbed-field');
+      },
+    );
     expect(after).toBeGreaterThan(8);
   });
 
-  it('a phone started inside a magnet\'s field has no heading to hold or follow: none until a clean field', () => {
+  it("a phone started inside a magnet's field has no heading to hold or follow: none until a clean field", () => {
     const p = partsWith({ gyroFusion: false });
     const r = attitude(77, 0, 0);
     const magnet = (tS: number): V3 => (tS < 5 ? [50, 30, -40] : NONE);
-    let shown = 0, rightAfter = 0;
-    run(p, () => r, 0, 7000, magnet, (t, ok, truthDeg) => {
-      if (t < 5000 && ok) shown++;
-      if (t > 6000 && headingError(ok ? p.state.magneticHeadingDeg : null, truthDeg) < 1) rightAfter++;
-    });
+    let shown = 0,
+      rightAfter = 0;
+    run(
+      p,
+      () => r,
+      0,
+      7000,
+      magnet,
+      (t, ok, truthDeg) => {
+        if (t < 5000 && ok) shown++;
+        if (t > 6000 && headingError(ok ? p.state.magneticHeadingDeg : null, truthDeg) < 1) rightAfter++;
+      },
+    );
     expect(shown).toBe(0);
     expect(rightAfter).toBeGreaterThan(8);
   });

@@ -6,7 +6,18 @@
  */
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { type Browser } from 'playwright-core';
-import { feedFor, feedUntil, flatQuaternion, haveChrome, headingData, headingError, near, openApp, type SensorType } from '../helpers/browser-harness';
+import {
+  feedFor,
+  feedUntil,
+  keepGyroscope,
+  flatQuaternion,
+  haveChrome,
+  headingData,
+  headingError,
+  near,
+  openApp,
+  type SensorType,
+} from '../helpers/browser-harness';
 import { launchOnApp, BERLIN, declinationAt } from '../helpers/e2e-app';
 
 /** Init scripts that take APIs away, so each source path can be reached in one browser. */
@@ -61,6 +72,7 @@ describe.skipIf(!haveChrome)('the app in Chromium: the other sources', () => {
 
     it('AbsoluteOrientationSensor with the Gyroscope beside it: fused, and a magnet that turns the orientation while the gyroscope is still does not turn the needle', async () => {
       const { context, page, cdp } = await open(['absolute-orientation', 'gyroscope'], { init: withoutMagnetometer });
+      const gyroscope = keepGyroscope(page, cdp, [0, 0, 0.0001]);
       const still = { ...flatQuaternion(200), gyro: [0, 0, 0.0001] };
       let d = await feedUntil(page, cdp, still, (x) => near('magneticHeading', 200, 0.5)(x) && x.fused === 'true');
       expect(d.source).toBe('absolute-orientation');
@@ -83,6 +95,7 @@ describe.skipIf(!haveChrome)('the app in Chromium: the other sources', () => {
       // The magnet goes: the orientation agrees again, and the warning goes with it.
       d = await feedUntil(page, cdp, still, (x) => x.warnings === '' && near('magneticHeading', 200, 1)(x));
       expect(d.fused).toBe('true');
+      await gyroscope();
       await context.close();
     }, 60_000);
 

@@ -156,6 +156,26 @@ export function keepFeeding(page: Page, cdp: CDPSession, r: Readings): () => Pro
   };
 }
 
+/**
+ * A gyroscope that reads on its own, every `everyMs` (a phone's comes at 60 Hz, whatever the page
+ * is doing), beside the slower loops that push the other sensors: the engine takes a gyroscope
+ * older than 250 ms at a heading reading for none, and a loaded machine's 110 ms loop can stall
+ * past that. Returns the stop.
+ */
+export function keepGyroscope(page: Page, cdp: CDPSession, gyroRadS: readonly number[], everyMs = 40): () => Promise<void> {
+  let on = true;
+  const loop = (async () => {
+    while (on) {
+      await push(cdp, { gyro: gyroRadS }).catch(() => {});
+      await page.waitForTimeout(everyMs).catch(() => {});
+    }
+  })();
+  return async () => {
+    on = false;
+    await loop;
+  };
+}
+
 export async function feedFor(page: Page, cdp: CDPSession, r: Readings, ms: number): Promise<void> {
   const until = Date.now() + ms;
   while (Date.now() < until) {

@@ -150,3 +150,32 @@ describe('iOS: webkitCompassHeading with devicemotion beside it', () => {
     expect(flagged / n).toBeGreaterThan(0.9);
   });
 });
+
+describe('a late gyroscope is not a gone one', () => {
+  it('a platform heading that arrives while the gyroscope is 0.3–1 s late waits (the attitude is kept), so a bend then is not taken whole', () => {
+    // AbsoluteOrientationSensor and the Gyroscope reach a loaded page by separate channels: the
+    // orientation's reading can come before the gyroscope's of the same moments.
+    const e = new CompassEngine({ axisMode: 'screen-up' });
+    const q = (h: number) => {
+      const r = (-h * Math.PI) / 360;
+      return [0, 0, Math.sin(r), Math.cos(r)] as const;
+    };
+    let t = 0;
+    for (; t < 12_000; t += 20) {
+      e.gyroscope(t, 0, 0, 1e-4 + (t % 7) * 1e-7);
+      e.orientationQuaternion(t + 1, ...q(200), 'absolute-orientation');
+    }
+    expect(e.state.fused).toBe(true);
+    // A magnet bends the platform 60° just as the gyroscope's readings run 400 ms behind.
+    for (let k = 0; k < 20; k++, t += 20) e.orientationQuaternion(t + 1, ...q(260), 'absolute-orientation');
+    for (let s = t - 400; s < t; s += 20) e.gyroscope(s, 0, 0, 1e-4);
+    for (; t < 16_000; t += 20) {
+      e.gyroscope(t, 0, 0, 1e-4 + (t % 7) * 1e-7);
+      e.orientationQuaternion(t + 1, ...q(260), 'absolute-orientation');
+    }
+    const err = Math.abs(((e.state.magneticHeadingDeg! - 200 + 540) % 360) - 180);
+    expect(e.state.magneticHeadingDeg).not.toBeNull();
+    expect(err).toBeLessThan(3);
+    expect(e.state.disturbed).toBe(true);
+  });
+});

@@ -10,12 +10,20 @@ export interface ReadingAgeSettings {
   maxGyroAgeMs: number;
   /** Between heading measurements the gyroscope turns the drawn heading, for up to this many gyroscope ages. */
   measurementGapGyroAges: number;
+  /**
+   * A gyroscope older than `maxGyroAgeMs` but not older than this at a platform heading is late,
+   * not gone: its readings come by another channel than the platform's, and a loaded page can
+   * deliver them out of step. The platform heading then waits (the gyroscope carries the drawn
+   * one) rather than restarting the attitude from it, which would take a bend whole, ms.
+   */
+  lateGyroMs: number;
 }
 
 export const defaultReadingAgeSettings: Readonly<ReadingAgeSettings> = {
   maxGravityAgeMs: 1000,
   maxGyroAgeMs: 250,
   measurementGapGyroAges: 4,
+  lateGyroMs: 1000,
 };
 
 export interface ReadingClocks {
@@ -52,6 +60,12 @@ export function noiseStepS(c: ReadingClocks, tMs: number): number {
 /** Whether the gyroscope has read lately enough to be fused at time tMs. */
 export function gyroFresh(c: ReadingClocks, tMs: number): boolean {
   return tMs - c.gyroTMs <= c.settings.maxGyroAgeMs;
+}
+
+/** Whether the gyroscope is late at tMs (older than it may be to fuse, not so old that it is gone). */
+export function gyroLate(c: ReadingClocks, tMs: number): boolean {
+  const ageMs = tMs - c.gyroTMs;
+  return ageMs > c.settings.maxGyroAgeMs && ageMs <= c.settings.lateGyroMs;
 }
 
 /** Whether the gyroscope may still turn the drawn heading at tMs, so long after the last heading measurement. */

@@ -9,7 +9,7 @@
 import { DEG_PER_RAD, RAD_PER_DEG, wrap360 } from '../angles';
 import { attitudeUpNorth, headingInnovation, headingSdRad, tiltUpdate } from '../attitude';
 import { updateAccuracy } from '../accuracy';
-import type { FusedSource } from '../engine-state';
+import type { FusedSource, PlatformSource } from '../engine-state';
 import { updateHeadingFilter, resetHeadingFilter } from '../heading-filter';
 import { EVERY_STEP, lowPassGain } from '../low-pass';
 import { innovationSigmas, persistentSigma } from '../measurement-noise';
@@ -19,7 +19,7 @@ import { noteTilt, snapshotAttitude } from '../rewind';
 import { accuracyInputs } from '../parts/accuracy-inputs';
 import { applyHeading, rewindAtOnset, startAttitude, useGyroAttitude } from '../parts/heading-correction';
 import type { EngineParts } from '../parts/parts';
-import { noiseStepS } from '../parts/reading-clocks';
+import { gyroLate, noiseStepS } from '../parts/reading-clocks';
 import { fusedHeading, referenceHeading, tooUncertain, withholdHeading } from '../parts/reference-heading';
 import { refreshTrueHeading } from '../parts/true-north';
 
@@ -72,6 +72,7 @@ export function platformAttitudeHeading(p: EngineParts, tMs: number, source: Fus
   const st = p.state,
     v = p.scratch;
   p.clocks.orientationTMs = tMs;
+  if (waitForLateGyroscope(p, tMs, source)) return false;
   st.tMs = tMs;
   if (useGyroAttitude(p, tMs, source)) return platformFusedHeading(p, tMs, NaN, true);
   if (!referenceHeading(p, p.tilt, tMs, v.northDevice, v.upDevice, source, true, false)) return false;
@@ -86,6 +87,15 @@ export function platformAttitudeHeading(p: EngineParts, tMs: number, source: Fus
 }
 
 /**
+ * Whether this platform heading waits for a late gyroscope: the fused attitude is this source's
+ * and the gyroscope is late, not gone (parts/reading-clocks.ts); the drawn heading is the
+ * gyroscope-carried one meanwhile.
+ */
+function waitForLateGyroscope(p: EngineParts, tMs: number, source: PlatformSource): boolean {
+  return p.settings.gyroFusion && p.state.fused && p.attitude.ready && p.correction.attitudeSource === source && gyroLate(p.clocks, tMs);
+}
+
+/**
  * iOS: `webkitCompassHeading` (magnetic, degrees clockwise, of the device's top edge) and
  * `webkitCompassAccuracy` (± degrees; negative means iOS's compass is not calibrated).
  * The screen's top is the top edge turned by the screen angle (frames.ts), so the angle is added.
@@ -93,6 +103,7 @@ export function platformAttitudeHeading(p: EngineParts, tMs: number, source: Fus
 export function webkitHeading(p: EngineParts, tMs: number, headingOfTopDeg: number, accuracyDeg: number, betaDeg: number, gammaDeg: number): boolean {
   const st = p.state;
   p.clocks.orientationTMs = tMs;
+  if (waitForLateGyroscope(p, tMs, 'webkit')) return false;
   st.tMs = tMs;
   if (p.reference.filterSource !== 'webkit') resetHeadingFilter(p.filter);
   p.reference.filterSource = 'webkit';

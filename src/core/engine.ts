@@ -31,7 +31,7 @@ import { feedCalibration, keepFromCalibration, useCalibration } from './parts/ca
 import { useGyroAttitude } from './parts/heading-correction';
 import { type EngineParts, createEngineParts } from './parts/parts';
 import { restartClocks } from './parts/reading-clocks';
-import { accelInG, clearRefused, noteAccelSize, noteRefused, refusalReason, refusedRunLasted } from './parts/refusals';
+import { accelInG, clearRefused, noteAccelSize, noteRefused, refusalReason, refusedRunLasted, tooWeakForTheEarth } from './parts/refusals';
 import { withholdHeading } from './parts/reference-heading';
 import { refreshDeclination, refreshTrueHeading } from './parts/true-north';
 import { fieldFusedHeading, fieldFusionReady } from './paths/field-fused';
@@ -192,19 +192,21 @@ export class CompassEngine {
 
   /** A field of the size the Earth's has in another unit (gauss: about a hundredth) is refused as such. */
   private unitCheck(x: number, y: number, z: number): SkipReason | null {
-    const expectedUt = this.state.field ? this.state.field.totalIntensityUt : NaN;
-    return norm3(x, y, z) < this.p.refusals.settings.gaussRatio[1] * (expectedUt > 0 ? expectedUt : this.p.refusals.settings.typicalFieldUt)
-      ? 'out-of-range'
-      : null;
+    return tooWeakForTheEarth(this.p.refusals.settings, norm3(x, y, z), this.modelFieldUt()) ? 'out-of-range' : null;
   }
 
   /** A refused magnetometer reading: counted, and once they run on, no heading with the reason (never the last one left standing). */
   private refuseMagnetometer(tMs: number, why: SkipReason, x: number, y: number, z: number): false {
     const p = this.p;
     this.skip('magnetometer', why);
-    const reason = refusalReason(p.refusals.settings, why, norm3(x, y, z), this.state.field ? this.state.field.totalIntensityUt : NaN);
+    const reason = refusalReason(p.refusals.settings, why, norm3(x, y, z), this.modelFieldUt());
     if (noteRefused(p.refusals, tMs, reason)) withholdHeading(p, reason);
     return false;
+  }
+
+  /** The model's field strength at the position, µT (NaN without one). */
+  private modelFieldUt(): number {
+    return this.state.field ? this.state.field.totalIntensityUt : NaN;
   }
 
   /**

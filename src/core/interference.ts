@@ -19,7 +19,7 @@
  */
 import { CLAMP_TO_1S, type StepRule, lowPassGain } from './low-pass';
 
-/** The short average follows readings up to 5 s apart; after a longer gap it is seeded afresh (below), not averaged. */
+/** The short average follows readings up to 5 s apart; after a longer gap (or none) it is seeded afresh, not averaged. */
 const AVERAGE_STEP: StepRule = { maxStepS: 5, maxIncluded: true, gapGain: 0, noStepGain: 0 };
 
 export interface InterferenceSettings {
@@ -268,7 +268,7 @@ export function judgeInterference(s: InterferenceState, r: FieldReading): boolea
   s.realign = false;
   let reason = sane(st, r);
   // The short average, for sudden changes: it follows every reading, bad or not.
-  if (!Number.isFinite(s.averageFieldUt) || !(dtS > 0) || dtS > 5) s.averageFieldUt = r.fieldUt;
+  if (!Number.isFinite(s.averageFieldUt) || !(dtS > 0) || dtS > AVERAGE_STEP.maxStepS) s.averageFieldUt = r.fieldUt;
   const jumped = Math.abs(r.fieldUt - s.averageFieldUt) > st.jumpUt;
   s.averageFieldUt += lowPassGain(dtS, st.averageTimeConstantS, AVERAGE_STEP) * (r.fieldUt - s.averageFieldUt);
   // The local field is seeded by the first field that could be the Earth's here; learned quickly

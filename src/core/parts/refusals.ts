@@ -57,9 +57,19 @@ export function createRefusals(settings: Partial<RefusalSettings> = {}): Refusal
   return { settings: { ...defaultRefusalSettings, ...settings }, count: 0, sinceTMs: NaN, reason: null, accelInG: 0, accelInGSinceTMs: NaN };
 }
 
+/** The field a reading is measured against: the model's at the position (`modelUt`), else the middle of the Earth's range, µT. */
+export function expectedFieldUt(s: Readonly<RefusalSettings>, modelUt: number): number {
+  return modelUt > 0 ? modelUt : s.typicalFieldUt;
+}
+
+/** Whether a field far weaker than the Earth's (`modelUt`, or the typical one) is the Earth's in gauss: refused as out of range. */
+export function tooWeakForTheEarth(s: Readonly<RefusalSettings>, fieldUt: number, modelUt: number): boolean {
+  return fieldUt < s.gaussRatio[1] * expectedFieldUt(s, modelUt);
+}
+
 /** Whether a field of `fieldUt` is one the Earth's (`expectedUt`) in another unit. */
 export function fieldUnitError(s: Readonly<RefusalSettings>, fieldUt: number, expectedUt: number): boolean {
-  const ratio = fieldUt / (expectedUt > 0 ? expectedUt : s.typicalFieldUt);
+  const ratio = fieldUt / expectedFieldUt(s, expectedUt);
   return (ratio >= s.nanoteslaRatio[0] && ratio <= s.nanoteslaRatio[1]) || (ratio >= s.gaussRatio[0] && ratio <= s.gaussRatio[1]);
 }
 

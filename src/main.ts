@@ -25,6 +25,9 @@ import { HeaderStatus } from './ui/header-status';
 import { RoseView } from './ui/rose';
 
 const board = new StatusBoard($('status'));
+/** The frame loop's state (below); here, before anything can ask for a frame. */
+let frameQueued = false;
+let lastFrameMs = 0;
 const rose = new RoseView(
   {
     dial: $('dial'),
@@ -46,6 +49,7 @@ const rose = new RoseView(
     bubble: $('level-bubble'),
   },
   matchMedia('(prefers-reduced-motion: reduce)').matches,
+  () => wantFrame(),
 );
 const header = new HeaderStatus($('header-status'));
 const lockButton = $<HTMLButtonElement>('lock');
@@ -72,6 +76,7 @@ const onWorkerMessage = metrics.timed((m: FromWorker) => {
     if (m.state.tMs !== lastAppliedTMs) {
       lastAppliedTMs = m.state.tMs;
       metrics.applied(m.state.tMs);
+      wantFrame();
     }
   } else if (m.type === 'calibration') {
     calibration.found(m.calibration);
@@ -117,27 +122,42 @@ sendScreen();
 if (screen.orientation) screen.orientation.addEventListener('change', sendScreen);
 else window.addEventListener('orientationchange', sendScreen);
 
-$<HTMLButtonElement>('open-diagnostics').addEventListener('click', () => diagnosticsDialog.showModal());
+$<HTMLButtonElement>('open-diagnostics').addEventListener('click', () => {
+  diagnosticsDialog.showModal();
+  wantFrame();
+});
 lockButton.addEventListener('click', () => showLock(rose.toggleLock()));
 $<SVGElement>('rose').addEventListener('click', () => {
   if (!lockButton.disabled) lockButton.click();
 });
 
-// ---- The frame loop: easing, and the watchdogs for a silent sensor and a hung worker.
-let lastFrameMs = performance.now();
-function frame(nowMs: number): void {
-  const t0 = performance.now();
-  metrics.restarted(client.restarts);
-  client.check();
-  sensors.check(t0);
-  if (sensors.failure) header.show(rose.state(), false, sensors.failure);
-  rose.frame(nowMs - lastFrameMs);
-  if (diagnosticsDialog.open) diagnostics.draw(t0, expectedFieldUt);
-  lastFrameMs = nowMs;
-  metrics.frame(performance.now() - t0);
+// ---- Frames only while something moves (the dial easing, the diagnostics plot, a new state to
+// show), so that a still phone's compositor sleeps; the watchdogs for a silent sensor and a hung
+// worker on a timer of their own, skipped while the page is hidden (its sensors are paused then).
+function wantFrame(): void {
+  if (frameQueued) return;
+  frameQueued = true;
+  lastFrameMs = performance.now();
   requestAnimationFrame(frame);
 }
-requestAnimationFrame(frame);
+function frame(nowMs: number): void {
+  frameQueued = false;
+  const t0 = performance.now();
+  const moving = rose.frame(Math.max(0, nowMs - lastFrameMs));
+  if (diagnosticsDialog.open) diagnostics.draw(t0, expectedFieldUt);
+  metrics.frame(performance.now() - t0);
+  if (moving || diagnosticsDialog.open) wantFrame();
+  lastFrameMs = nowMs;
+}
+const WATCHDOG_MS = 100;
+setInterval(() => {
+  if (document.hidden) return;
+  metrics.restarted(client.restarts);
+  client.check();
+  sensors.check(performance.now());
+  if (sensors.failure) header.show(rose.state(), false, sensors.failure);
+}, WATCHDOG_MS);
+wantFrame();
 
 void Promise.race([calibration.storedRead, new Promise((resolve) => setTimeout(resolve, 1000))]).then(() => readings.open());
 sensors.start();

@@ -12,6 +12,8 @@ export class Announcer {
   private lastReadingMs = -Infinity;
   /** Until the first state, there is no heading: a line said before it is said after these words. */
   private reading = NO_HEADING;
+  /** The unit and north of the last reading told. */
+  private terms = '';
   private said = '';
   private readonly topics = new Map<string, string>();
   private event: string | null = null;
@@ -22,13 +24,16 @@ export class Announcer {
   /**
    * What the screen shows now. Said when it changes, but not sooner than READING_EVERY_MS after
    * the last; at once when a heading appears or goes ("No heading" must never linger over a
-   * drawn heading, nor a heading over none).
+   * drawn heading, nor a heading over none), and at once when `terms` (the unit and north it is
+   * said in) changed: a user who has just chosen mils must not hear degrees for three seconds.
    */
-  setReading(text: string, hasHeading: boolean, nowMs: number): void {
+  setReading(text: string, hasHeading: boolean, nowMs: number, terms = ''): void {
     const had = this.reading !== NO_HEADING;
     this.reading = text;
+    const newTerms = terms !== this.terms;
+    this.terms = terms;
     if (text === this.currentReading()) return;
-    const urgent = had !== hasHeading;
+    const urgent = had !== hasHeading || (newTerms && hasHeading);
     const waitMs = READING_EVERY_MS - (nowMs - this.lastReadingMs);
     if (!urgent && waitMs > 0) {
       // Said once the calm interval is over, so a heading that settles is said as it is drawn.

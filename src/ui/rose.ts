@@ -98,6 +98,11 @@ function rotation(el: SVGGraphicsElement, x = 0, y = 0): SVGTransform {
   return el.transform.baseVal.getItem(0);
 }
 
+/** The dial's easing time constant, ms: a needle that follows a turn without jumping, and settles within a fifth of a second. */
+const EASE_MS = 80;
+/** A turn this small is drawn at once (see frame()), degrees. */
+const SNAP_DEG = 0.05;
+
 export class RoseView {
   private drawnDeg: number | null = null;
   private targetDeg: number | null = null;
@@ -116,9 +121,15 @@ export class RoseView {
   private builtUnit: AngleUnit | null = null;
   readonly announcer: Announcer;
 
+  /**
+   * `requestFrame` is called whenever the dial has somewhere to turn to: the page draws frames
+   * only while something moves (an animation loop that runs on a still dial keeps a phone's
+   * compositor awake for nothing).
+   */
   constructor(
     private readonly el: RoseElements,
     private readonly reducedMotion: boolean,
+    private readonly requestFrame: () => void = () => {},
   ) {
     this.announcer = new Announcer(el.spoken);
     this.buildScale();
@@ -267,6 +278,7 @@ export class RoseView {
     // The dial turns by the number shown, so the value under the pointer is the digits'.
     this.targetDeg = inView?.deg ?? null;
     if (inView) this.dialNorth = inView.north;
+    if (this.targetDeg !== this.drawnDeg) this.requestFrame();
     h.trueHeading = this.stale || !s ? '' : fmt(s.headingDeg);
     h.magneticHeading = this.stale || !s ? '' : fmt(s.magneticHeadingDeg);
     h.declination = s ? fmt(s.declinationDeg) : '';
@@ -365,7 +377,7 @@ export class RoseView {
       inView === null
         ? NO_HEADING
         : `${Math.round(toUnit(inView.deg, this.view.unit)) % ANGLE_UNITS[this.view.unit].perTurn} ${SPOKEN_UNIT[this.view.unit]}, ${cardinal}, ${spokenNorth}`;
-    this.announcer.setReading(reading, inView !== null, performance.now());
+    this.announcer.setReading(reading, inView !== null, performance.now(), `${this.view.unit} ${spokenNorth}`);
     this.announcer.setLine('warning', warnKey, warnings);
   }
 
@@ -440,18 +452,24 @@ export class RoseView {
     this.announcer.setLine('turn', onCourse ? 'on course' : off > 0 ? 'right' : 'left', text);
   }
 
-  /** On every animation frame: turns the dial towards the target the short way. */
-  frame(dtMs: number): void {
-    if (this.targetDeg === null) return;
+  /**
+   * On an animation frame: turns the dial towards the target the short way. Returns whether it
+   * has further to go (the page asks for another frame only then).
+   */
+  frame(dtMs: number): boolean {
+    if (this.targetDeg === null) return false;
     if (this.drawnDeg === null || this.reducedMotion) {
-      if (this.drawnDeg === this.targetDeg) return;
+      if (this.drawnDeg === this.targetDeg) return false;
       this.drawnDeg = this.targetDeg;
     } else {
       const d = wrap180(this.targetDeg - this.drawnDeg);
-      if (Math.abs(d) < 0.01) return;
-      this.drawnDeg += d * Math.min(1, dtMs / 80);
+      if (d === 0) return false;
+      // The last twentieth of a degree is under a device pixel at the rim of a phone's dial
+      // (150 CSS px at 3 device px each: 0.13° a pixel): taken in one step rather than eased over frames.
+      this.drawnDeg = Math.abs(d) < SNAP_DEG ? this.targetDeg : this.drawnDeg + d * Math.min(1, dtMs / EASE_MS);
     }
     this.turnDial(this.drawnDeg);
+    return this.drawnDeg !== this.targetDeg;
   }
 
   /** The dial turns against the heading so that its N points at north; its letters and numbers turn back, to stay upright. */

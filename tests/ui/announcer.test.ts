@@ -57,6 +57,22 @@ describe('the live region', () => {
     expect(r.now()).toBe('180 degrees, ESE, true north');
   });
 
+  it('a reading in a newly chosen unit or north is said at once, not after the calm interval', () => {
+    const r = region();
+    const a = new Announcer(r.el);
+    a.setReading('90 degrees, E, true north', true, t(), 'deg true north');
+    vi.advanceTimersByTime(200);
+    a.setReading('1600 mils, E, true north', true, t(), 'mil-nato true north');
+    expect(r.now()).toBe('1600 mils, E, true north');
+    vi.advanceTimersByTime(200);
+    a.setReading('1500 mils, E, magnetic north', true, t(), 'mil-nato magnetic north');
+    expect(r.now()).toBe('1500 mils, E, magnetic north');
+    // The same terms again: back to the calm rate.
+    vi.advanceTimersByTime(200);
+    a.setReading('1510 mils, E, magnetic north', true, t(), 'mil-nato magnetic north');
+    expect(r.now()).toBe('1500 mils, E, magnetic north');
+  });
+
   it('a line is said with the reading once when its kind changes, not on every reading', () => {
     const r = region();
     const a = new Announcer(r.el);

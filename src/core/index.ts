@@ -17,6 +17,7 @@ export { ALT_KM_RANGE, DeclinationInputError, type FieldAtPoint, type MagneticMo
 export { type GeomagnetismJson, type WmmCoefficients, fromGeomagnetismJson, parseCof } from './wmm-coefficients';
 export { InputError, escapeForMessage } from './input-error';
 export { scanTraceText } from './trace-scan';
+export { scanTraceJson } from './trace-json';
 export { unitProblems } from './trace-units';
 export { parseIsoDateMs } from './iso-date';
 

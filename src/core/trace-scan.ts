@@ -6,7 +6,8 @@
  * parse then needs is bounded by the limits, not by the file.
  */
 import { quoted } from './input-error';
-import { MAX_TRACE_ROWS, TraceError } from './trace';
+import { MAX_TRACE_ROWS } from './trace-limits';
+import { TraceError } from './trace';
 
 /** A trace nests four deep (trace → truth → heading → row); far deeper is no trace. */
 export const MAX_TRACE_DEPTH = 64;

@@ -7,6 +7,8 @@
 import { InputError, quoted } from './input-error';
 import { ALT_KM_RANGE } from './declination';
 import { parseIsoDateMs } from './iso-date';
+import { MAX_TRACE_ROWS } from './trace-limits';
+import { ScannedRows } from './trace-json';
 
 export const TRACE_FORMAT = 'compass-trace';
 export const TRACE_VERSION = 1;
@@ -52,8 +54,7 @@ export interface Trace {
 
 export class TraceError extends InputError {}
 
-/** Upper bound on rows in one stream: 10 h at 100 Hz. Bigger is an error, not a freeze. */
-export const MAX_TRACE_ROWS = 3_600_000;
+export { MAX_TRACE_ROWS };
 
 /**
  * Bound on |t|, ms: 31 700 years of clock. Beyond it a time no longer keeps its milliseconds,
@@ -73,14 +74,12 @@ function isObject(v: unknown): v is Record<string, unknown> {
   return typeof v === 'object' && v !== null && !Array.isArray(v);
 }
 
-function readStream(
-  file: string,
-  name: string,
-  raw: unknown,
-  width: number,
-  opts: { nullableFrom?: number; rowCheck?: (row: number[], i: number) => string | null } = {},
-): TraceStream {
+/** A stream's own check of row values[o .. o + width): a message, or null when it is fine. */
+type RowCheck = (values: Float64Array, o: number) => string | null;
+
+function readStream(file: string, name: string, raw: unknown, width: number, opts: { nullableFrom?: number; rowCheck?: RowCheck } = {}): TraceStream {
   const where = `${file}: ${name}`;
+  if (raw instanceof ScannedRows) return checkScannedRows(where, raw, width, opts.rowCheck);
   if (!Array.isArray(raw)) throw new TraceError(`${where}: must be an array of rows`);
   if (raw.length > MAX_TRACE_ROWS) throw new TraceError(`${where}: ${raw.length} rows is more than the ${MAX_TRACE_ROWS} allowed`);
   const values = new Float64Array(raw.length * width);
@@ -98,14 +97,36 @@ function readStream(
       if (typeof v !== 'number' || !Number.isFinite(v)) throw new TraceError(`${where} row ${i}: value ${k} ${notFinite(v)}`);
       values[i * width + k] = v;
     }
-    const t = row[0] as number;
-    if (Math.abs(t) > MAX_ABS_T_MS) throw new TraceError(`${where} row ${i}: t must be within ±${MAX_ABS_T_MS} ms, got ${t}`);
-    if (t < lastT) throw new TraceError(`${where} row ${i}: t goes backwards (${t} after ${lastT})`);
-    lastT = t;
-    const bad = opts.rowCheck?.(row as number[], i);
-    if (bad) throw new TraceError(`${where} row ${i}: ${bad}`);
+    lastT = checkRow(where, values, i, width, lastT, opts.rowCheck);
   }
   return { width, rows: raw.length, values };
+}
+
+/** Row i's time (bounded, not before the last row's) and the stream's own check; returns row i's time. */
+function checkRow(where: string, values: Float64Array, i: number, width: number, lastT: number, rowCheck: RowCheck | undefined): number {
+  const t = values[i * width];
+  if (Math.abs(t) > MAX_ABS_T_MS) throw new TraceError(`${where} row ${i}: t must be within ±${MAX_ABS_T_MS} ms, got ${t}`);
+  if (t < lastT) throw new TraceError(`${where} row ${i}: t goes backwards (${t} after ${lastT})`);
+  const bad = rowCheck?.(values, i * width);
+  if (bad) throw new TraceError(`${where} row ${i}: ${bad}`);
+  return t;
+}
+
+/** Rows the scan read straight into numbers (trace-json.ts): the same checks, with the same messages, as the rows of a parsed array. */
+function checkScannedRows(where: string, raw: ScannedRows, width: number, rowCheck: RowCheck | undefined): TraceStream {
+  if (raw.rows > MAX_TRACE_ROWS) throw new TraceError(`${where}: ${raw.rows} rows is more than the ${MAX_TRACE_ROWS} allowed`);
+  if (raw.width !== width) throw new TraceError(`${where} row 0: expected ${width} values, got ${raw.width}`);
+  const values = raw.values;
+  let lastT = -Infinity;
+  for (let i = 0; i < raw.rows; i++) {
+    for (let k = 0; k < width; k++) {
+      const v = values[i * width + k];
+      // (A number beyond a double, 1e400, reads as Infinity, as JSON.parse reads it.)
+      if (!Number.isFinite(v)) throw new TraceError(`${where} row ${i}: value ${k} ${notFinite(v)}`);
+    }
+    lastT = checkRow(where, values, i, width, lastT, rowCheck);
+  }
+  return { width, rows: raw.rows, values };
 }
 
 /** Validates a parsed trace. `file` names it in errors. */
@@ -148,8 +169,8 @@ export function readTrace(json: unknown, file: string): Trace {
       ? null
       : readStream(file, 'orientation', json.orientation, 5, {
           // A rotation is a unit quaternion; one far from unit length is not a rounding error but a wrong stream.
-          rowCheck: (row) => {
-            const n = Math.hypot(row[1], row[2], row[3], row[4]);
+          rowCheck: (v, o) => {
+            const n = Math.hypot(v[o + 1], v[o + 2], v[o + 3], v[o + 4]);
             return Math.abs(n - 1) > 0.01 ? `the quaternion must have unit length, got ${n.toFixed(4)}` : null;
           },
         });
@@ -157,14 +178,14 @@ export function readTrace(json: unknown, file: string): Trace {
     json.screen === undefined
       ? null
       : readStream(file, 'screen', json.screen, 2, {
-          rowCheck: (row) => ([0, 90, 180, 270].includes(row[1]) ? null : `screen angle must be 0, 90, 180 or 270, got ${row[1]}`),
+          rowCheck: (v, o) => ([0, 90, 180, 270].includes(v[o + 1]) ? null : `screen angle must be 0, 90, 180 or 270, got ${v[o + 1]}`),
         });
   const geolocation =
     json.geolocation === undefined
       ? null
       : readStream(file, 'geolocation', json.geolocation, 6, {
           nullableFrom: 4,
-          rowCheck: (row) => (row[1] < -90 || row[1] > 90 ? `latitude must be in [-90, 90], got ${row[1]}` : null),
+          rowCheck: (v, o) => (v[o + 1] < -90 || v[o + 1] > 90 ? `latitude must be in [-90, 90], got ${v[o + 1]}` : null),
         });
 
   let truth: Trace['truth'] = null;

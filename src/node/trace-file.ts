@@ -7,7 +7,8 @@
  */
 import { gunzipSync } from 'node:zlib';
 import { MAX_CALIBRATION_FILE_BYTES, calibrationFromJson, type Trace, readTrace } from '../core';
-import { scanTraceText } from '../core';
+import { scanTraceJson, scanTraceText } from '../core';
+import { isUtf8 } from 'node:buffer';
 import { BadInput, printable } from './bad-input';
 import { readCapped, sizeText } from './read-capped';
 
@@ -66,21 +67,40 @@ function parseJson(file: string, text: string): unknown {
   }
 }
 
-/** The JSON text of a trace file, plain or gzipped, within the limits. */
-export function readTraceText(file: string): string {
+/** A trace file's JSON as bytes, plain or gzipped, within the limits. */
+function readTraceBytes(file: string): Buffer {
   const bytes = readCapped(file, MAX_TRACE_JSON_BYTES, 'a trace', (head) => (isGzip(head) ? null : notJsonObject(head, 'a trace')));
-  if (!isGzip(bytes)) return decodeText(file, bytes);
+  if (!isGzip(bytes)) return bytes;
   const plain = decompress(file, bytes);
   const why = notJsonObject(plain.subarray(0, 16), 'a trace');
   if (why) throw new BadInput(`${file}: decompressed, ${why.replace(/^is /, 'it is ')}`);
-  return decodeText(file, plain);
+  return plain;
 }
 
-/** Reads a trace file (.trace.json or .trace.json.gz), validated. */
+/** The JSON text of a trace file, plain or gzipped, within the limits. */
+export function readTraceText(file: string): string {
+  return decodeText(file, readTraceBytes(file));
+}
+
+/**
+ * Reads a trace file (.trace.json or .trace.json.gz), validated. Its streams go from the bytes
+ * straight into numbers where the scan follows the text (core/trace-json.ts: no array per row
+ * for JSON.parse to build and the collector to copy); anything else, or a text that is not valid,
+ * takes the counted JSON.parse path, whose messages name the fault.
+ */
 export function loadTraceFile(file: string): Trace {
-  const text = readTraceText(file);
+  const bytes = readTraceBytes(file);
+  const scanned = isUtf8(bytes) ? scanTraceJson(bytes, (from, to) => checkedPart(file, bytes.toString('utf8', from, to))) : null;
+  if (scanned) return readTrace(scanned, file);
+  const text = decodeText(file, bytes);
   scanTraceText(text, file);
   return readTrace(parseJson(file, text), file);
+}
+
+/** A part of the trace the scan hands to JSON.parse (its metadata, the truth), held to the row and nesting limits first. */
+function checkedPart(file: string, text: string): string {
+  scanTraceText(text, file);
+  return text;
 }
 
 /** Reads a JSON file of at most `maxBytes` (a list of points, an index), parsed but not validated. */

@@ -89,6 +89,8 @@ export interface AttitudeState {
   readonly k: Float64Array;
   readonly h: Float64Array;
   readonly v: Float64Array;
+  /** The measurement and its variance for scalarUpdate. */
+  readonly yr: Float64Array;
 }
 
 export function createAttitude(settings: Partial<AttitudeSettings> = {}): AttitudeState {
@@ -106,6 +108,7 @@ export function createAttitude(settings: Partial<AttitudeSettings> = {}): Attitu
     k: new Float64Array(N),
     h: new Float64Array(N),
     v: new Float64Array(3),
+    yr: new Float64Array(2),
   };
 }
 
@@ -217,12 +220,21 @@ const MASK_TILT_SETTLING = new Float64Array([1, 1, 1, 0, 0, 0]);
 const MASK_HEADING = new Float64Array([0, 0, 1, 1, 1, 1]);
 const MASK_HEADING_SETTLING = new Float64Array([0, 0, 1, 0, 0, 0]);
 
+/** The next scalar update's measurement y and its variance r, in the scratch scalarUpdate reads. */
+function measure(s: AttitudeState, y: number, r: number): void {
+  s.yr[0] = y;
+  s.yr[1] = r;
+}
+
 /**
  * One scalar measurement y = h·δx + noise (variance `r`), with the gain limited to the states in
  * `mask` (1 corrects, 0 does not). The covariance update is Joseph's, valid for any gain, in its
  * O(n²) form for one scalar: P ← P − k·phᵀ − ph·kᵀ + S·k·kᵀ.
  */
-function scalarUpdate(s: AttitudeState, y: number, r: number, mask: Float64Array): void {
+function scalarUpdate(s: AttitudeState, mask: Float64Array): void {
+  // y and r from the scratch (measure()): numbers passed to a call that is not inlined are heap numbers allocated.
+  const y = s.yr[0],
+    r = s.yr[1];
   const P = s.P,
     h = s.h,
     ph = s.ph,
@@ -239,7 +251,9 @@ function scalarUpdate(s: AttitudeState, y: number, r: number, mask: Float64Array
   for (let i = 0; i < N; i++) {
     for (let j = 0; j < N; j++) P[i * N + j] += S * k[i] * k[j] - k[i] * ph[j] - ph[i] * k[j];
   }
-  turnInWorld(s.q, k[0] * y, k[1] * y, k[2] * y);
+  const turn = s.v;
+  for (let i = 0; i < 3; i++) turn[i] = k[i] * y;
+  turnInWorld(s.q, turn);
   const b = s.biasRadS,
     max = s.settings.maxBiasRadS;
   for (let i = 0; i < 3; i++) b[i] = Math.max(-max, Math.min(max, b[i] + k[3 + i] * y));
@@ -260,12 +274,14 @@ export function tiltUpdate(s: AttitudeState, tMs: number, ux: number, uy: number
     h = s.h;
   h.fill(0);
   h[1] = -1;
-  scalarUpdate(s, wx, r, mask);
+  measure(s, wx, r);
+  scalarUpdate(s, mask);
   h.fill(0);
   h[0] = 1;
   // The first update turned the attitude; the second residual is read afresh.
   const R2 = rotationMatrix(s.r, s.q);
-  scalarUpdate(s, (R2[3] * ux + R2[4] * uy + R2[5] * uz) / n, r, mask);
+  measure(s, (R2[3] * ux + R2[4] * uy + R2[5] * uz) / n, r);
+  scalarUpdate(s, mask);
 }
 
 /**
@@ -337,7 +353,8 @@ export function headingUpdate(s: AttitudeState, tMs: number, m: HeadingInnovatio
   h[2] = 1;
   const expected = Math.sqrt(m.predictedVarRad2 + sigmaRad * sigmaRad);
   const learn = learnBias && tMs >= s.biasLearnFromTMs && Math.abs(m.innovationRad) <= s.settings.biasInnovationSigmas * expected;
-  scalarUpdate(s, m.innovationRad, sigmaRad * sigmaRad, learn ? MASK_HEADING : MASK_HEADING_SETTLING);
+  measure(s, m.innovationRad, sigmaRad * sigmaRad);
+  scalarUpdate(s, learn ? MASK_HEADING : MASK_HEADING_SETTLING);
 }
 
 /**
@@ -379,13 +396,16 @@ export function zeroRateUpdate(s: AttitudeState, gx: number, gy: number, gz: num
     r = sigmaRadS * sigmaRadS;
   h.fill(0);
   h[3] = 1;
-  scalarUpdate(s, gx - b[0], r, MASK_TILT);
+  measure(s, gx - b[0], r);
+  scalarUpdate(s, MASK_TILT);
   h.fill(0);
   h[4] = 1;
-  scalarUpdate(s, gy - b[1], r, MASK_TILT);
+  measure(s, gy - b[1], r);
+  scalarUpdate(s, MASK_TILT);
   h.fill(0);
   h[5] = 1;
-  scalarUpdate(s, gz - b[2], r, MASK_TILT);
+  measure(s, gz - b[2], r);
+  scalarUpdate(s, MASK_TILT);
 }
 
 /** Up and magnetic north (unit, device frame) of the attitude. */

@@ -60,8 +60,15 @@ export function turnByBodyRate(q: Float64Array, wx: number, wy: number, wz: numb
   quat.normalize(q, q);
 }
 
-/** q ← exp(θ / 2) ⊗ q: a small rotation θ (rad, world frame axes), the error-state correction. */
-export function turnInWorld(q: Float64Array, tx: number, ty: number, tz: number): void {
+/**
+ * q ← exp(θ / 2) ⊗ q: a small rotation θ = t[0..2] (rad, world frame axes), the error-state
+ * correction. An array, not three numbers: numbers passed to a call that is not inlined are heap
+ * numbers allocated, on every reading.
+ */
+export function turnInWorld(q: Float64Array, t: ArrayLike<number>): void {
+  const tx = t[0],
+    ty = t[1],
+    tz = t[2];
   const angle = Math.sqrt(tx * tx + ty * ty + tz * tz);
   if (!(angle > 0)) return;
   const h = Math.sin(angle / 2) / angle;

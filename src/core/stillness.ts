@@ -112,7 +112,14 @@ export function noteAccelForStillness(s: StillnessState, tMs: number, x: number,
 }
 
 /** A calibrated field reading and the device-frame up it is judged with. */
-export function noteFieldForStillness(s: StillnessState, tMs: number, mx: number, my: number, mz: number, ux: number, uy: number, uz: number): void {
+export function noteFieldForStillness(s: StillnessState, tMs: number, m: Float64Array, up: Float64Array): void {
+  // Arrays, not six numbers: numbers passed to a call that is not inlined are heap numbers allocated.
+  const mx = m[0],
+    my = m[1],
+    mz = m[2],
+    ux = up[0],
+    uy = up[1],
+    uz = up[2];
   const un = Math.sqrt(ux * ux + uy * uy + uz * uz);
   if (!(un > 0)) return;
   const d = (mx * ux + my * uy + mz * uz) / (un * un);

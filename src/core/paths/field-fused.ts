@@ -87,7 +87,7 @@ function measureField(p: EngineParts, tMs: number, m: Float64Array): void {
   const st = p.state,
     up = p.scratch.upDevice;
   attitudeUpNorth(p.attitude, up, p.scratch.northDevice);
-  noteFieldForStillness(p.stillness, tMs, m[0], m[1], m[2], up[0], up[1], up[2]);
+  noteFieldForStillness(p.stillness, tMs, m, up);
   p.tiltFn(p.tilt, m, up, st.axis, st.screenAngleDeg, p.tiltSettings);
   st.fieldUt = p.tilt.fieldUt;
   st.dipDeg = p.tilt.dipDeg;

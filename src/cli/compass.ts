@@ -54,7 +54,8 @@ function cmdReplay(args: string[], out: StdoutWriter): void {
   const background = values['no-calibration'] !== true;
   const start = typeof values.calibration === 'string' ? loadCalibrationFile(values.calibration) : null;
   const trace = loadTraceFile(positionals[0]);
-  if (orientation && !trace.orientation) throw new BadInput(`${positionals[0]}: --source orientation needs an orientation stream, and this trace has none`);
+  if (orientation && !trace.orientation && !trace.compassHeading)
+    throw new BadInput(`${positionals[0]}: --source orientation needs an orientation or a compassHeading stream, and this trace has neither`);
   for (const p of unitProblems(trace)) process.stderr.write(`compass: ${positionals[0]}: ${p}\n`);
   if (!trace.location && !trace.geolocation) process.stderr.write('compass: the trace has no location, so only magnetic headings are given\n');
   const engine = new CompassEngine(

@@ -4,8 +4,9 @@
  * gyroscope, accelerometer), so a magnetometer reading sees the accelerometer reading taken with it.
  *
  * `source: 'orientation'` replays the default browser paths instead: the platform's own fused
- * attitude (the trace's `orientation` stream, as AbsoluteOrientationSensor gives it) with the
- * gyroscope beside it, and neither the magnetometer nor the accelerometer.
+ * attitude (the trace's `orientation` stream, as AbsoluteOrientationSensor gives it) or, in a
+ * trace without one, iOS's compass heading (its `compassHeading` stream), with the gyroscope
+ * beside it, and neither the magnetometer nor the accelerometer.
  */
 import type { CompassEngine, EngineState } from './engine';
 import type { Trace, TraceStream } from './trace';
@@ -37,8 +38,9 @@ export function replayTrace(
     platform ? null : trace.accelerometer,
     platform ? null : trace.magnetometer,
     platform ? trace.orientation : null,
+    platform && !trace.orientation ? trace.compassHeading : null,
   ];
-  const idx = [0, 0, 0, 0, 0, 0];
+  const idx = [0, 0, 0, 0, 0, 0, 0];
   const altKm = trace.location?.altKm ?? 0;
   if (trace.location) engine.position(trace.location.lat, trace.location.lon, altKm, trace.recordedAtMs);
   for (;;) {
@@ -76,6 +78,9 @@ export function replayTrace(
         break;
       case 5:
         onHeading(engine.state, engine.orientationQuaternion(v[o], v[o + 1], v[o + 2], v[o + 3], v[o + 4], 'absolute-orientation'), v[o]);
+        break;
+      case 6:
+        onHeading(engine.state, engine.compassHeading(v[o], v[o + 1], v[o + 2], v[o + 3], v[o + 4]), v[o]);
         break;
     }
   }

@@ -27,7 +27,7 @@ export class ScannedRows {
 }
 
 /** The keys whose value is read as rows of numbers when it is one (trace-format.md's streams). */
-const STREAM_KEYS = new Set(['magnetometer', 'accelerometer', 'gyroscope', 'orientation', 'screen', 'geolocation']);
+const STREAM_KEYS = new Set(['magnetometer', 'accelerometer', 'gyroscope', 'orientation', 'screen', 'compassHeading', 'geolocation']);
 
 /** The powers of ten a double holds exactly (10^22 is the last). */
 const EXACT_POW10 = [1, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22];

@@ -47,6 +47,13 @@ export interface Trace {
   /** The platform's own fused attitude, [t, x, y, z, w], device → ENU (magnetic north). */
   orientation: TraceStream | null;
   screen: TraceStream | null;
+  /**
+   * iOS's own compass, as a page gets it: [t, headingDeg, accuracyDeg, betaDeg, gammaDeg] =
+   * webkitCompassHeading (magnetic, clockwise, of the top edge), webkitCompassAccuracy (± degrees;
+   * negative: iOS's compass not calibrated) and the event's tilt (null when the event has none).
+   * An extension of the format (docs/trace-format.md): a reader that does not know it ignores it.
+   */
+  compassHeading: TraceStream | null;
   /** [t, lat, lon, accuracyM, speedMps, courseDeg], null speed/course as NaN. */
   geolocation: TraceStream | null;
   truth: { axis: 'screen-up' | 'camera' | 'auto'; heading: Array<[number, number | null]> } | null;
@@ -174,6 +181,13 @@ export function readTrace(json: unknown, file: string): Trace {
             return Math.abs(n - 1) > 0.01 ? `the quaternion must have unit length, got ${n.toFixed(4)}` : null;
           },
         });
+  const compassHeading =
+    json.compassHeading === undefined
+      ? null
+      : readStream(file, 'compassHeading', json.compassHeading, 5, {
+          nullableFrom: 3,
+          rowCheck: (v, o) => (v[o + 1] >= 0 && v[o + 1] <= 360 ? null : `the compass heading must be in [0, 360] degrees, got ${v[o + 1]}`),
+        });
   const screen =
     json.screen === undefined
       ? null
@@ -215,7 +229,19 @@ export function readTrace(json: unknown, file: string): Trace {
     truth = { axis: t.axis, heading };
   }
 
-  return { meta: json.meta as TraceMeta, recordedAtMs, location, magnetometer, accelerometer, gyroscope, orientation, screen, geolocation, truth };
+  return {
+    meta: json.meta as TraceMeta,
+    recordedAtMs,
+    location,
+    magnetometer,
+    accelerometer,
+    gyroscope,
+    orientation,
+    screen,
+    compassHeading,
+    geolocation,
+    truth,
+  };
 }
 
 /** The truth heading in force at time tMs (rows hold until the next row), or null. */
@@ -251,6 +277,7 @@ export function traceToJson(trace: Trace): Record<string, unknown> {
   if (trace.gyroscope) json.gyroscope = rows(trace.gyroscope);
   if (trace.orientation) json.orientation = rows(trace.orientation);
   if (trace.screen) json.screen = rows(trace.screen);
+  if (trace.compassHeading) json.compassHeading = rows(trace.compassHeading, 3);
   if (trace.geolocation) json.geolocation = rows(trace.geolocation, 4);
   if (trace.truth) json.truth = trace.truth;
   return json;

@@ -32,6 +32,7 @@ const PIECE: Record<StreamName, string> = {
   gyroscope: 'gyroscope',
   orientation: 'orientation',
   screen: 'screen angle',
+  compassHeading: 'iOS compass',
   geolocation: 'position',
 };
 

@@ -23,7 +23,15 @@ export const MAX_CHUNK_INDEX = 1_000_000;
 const FINISH_WAIT_MS = 2000;
 
 /** A row's length per stream, t included (trace-format.md). */
-const ROW_LENGTH: Record<StreamName, number> = { magnetometer: 4, accelerometer: 4, gyroscope: 4, orientation: 5, screen: 2, geolocation: 6 };
+const ROW_LENGTH: Record<StreamName, number> = {
+  magnetometer: 4,
+  accelerometer: 4,
+  gyroscope: 4,
+  orientation: 5,
+  screen: 2,
+  compassHeading: 5,
+  geolocation: 6,
+};
 
 export interface StreamSummary {
   rows: number;
@@ -68,8 +76,8 @@ function checkChunk(stream: StreamName, chunk: unknown, afterT: number): { rows:
     if (!Array.isArray(r) || r.length !== len) return null;
     for (let k = 0; k < len; k++) {
       const v: unknown = r[k];
-      // Only a fix's speed and course may be null.
-      const mayBeNull = stream === 'geolocation' && k >= 4;
+      // Only a fix's speed and course, and the iOS compass's tilt, may be null.
+      const mayBeNull = (stream === 'geolocation' && k >= 4) || (stream === 'compassHeading' && k >= 3);
       if (!(typeof v === 'number' && Number.isFinite(v)) && !(mayBeNull && v === null)) return null;
     }
     if (!(r[0] >= prev)) return null;
@@ -80,7 +88,10 @@ function checkChunk(stream: StreamName, chunk: unknown, afterT: number): { rows:
 
 /** This recording's chunk indexes in storage, per stream, and how many of its keys are not chunks. */
 async function storedChunks(id: string, store: ChunkStore): Promise<{ indexes: Record<StreamName, number[]>; stray: number; unreadable: boolean }> {
-  const indexes = { magnetometer: [], accelerometer: [], gyroscope: [], orientation: [], screen: [], geolocation: [] } as Record<StreamName, number[]>;
+  const indexes = { magnetometer: [], accelerometer: [], gyroscope: [], orientation: [], screen: [], compassHeading: [], geolocation: [] } as Record<
+    StreamName,
+    number[]
+  >;
   const prefix = `rec.${id}.`;
   let stray = 0;
   let keys: IDBValidKey[];
@@ -93,7 +104,7 @@ async function storedChunks(id: string, store: ChunkStore): Promise<{ indexes: R
     if (typeof k !== 'string' || !k.startsWith(prefix)) continue;
     const rest = k.slice(prefix.length);
     if (rest === 'header' || rest === 'counts') continue; // counts: the index older versions kept, not trusted
-    const m = /^([a-z]+)\.(\d{1,7})$/.exec(rest);
+    const m = /^([a-zA-Z]+)\.(\d{1,7})$/.exec(rest);
     const s = m?.[1] as StreamName | undefined;
     const i = m ? Number(m[2]) : NaN;
     if (!s || !STREAMS.includes(s) || !(i <= MAX_CHUNK_INDEX)) {

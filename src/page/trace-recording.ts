@@ -10,9 +10,17 @@
 import { deviceOrientationQuaternion } from '../core';
 import { ReadingKind } from '../protocol/messages';
 
-export type StreamName = 'magnetometer' | 'accelerometer' | 'gyroscope' | 'orientation' | 'screen' | 'geolocation';
-export const STREAMS: readonly StreamName[] = ['magnetometer', 'accelerometer', 'gyroscope', 'orientation', 'screen', 'geolocation'];
-const none = <T>(v: T): Record<StreamName, T> => ({ magnetometer: v, accelerometer: v, gyroscope: v, orientation: v, screen: v, geolocation: v });
+export type StreamName = 'magnetometer' | 'accelerometer' | 'gyroscope' | 'orientation' | 'screen' | 'compassHeading' | 'geolocation';
+export const STREAMS: readonly StreamName[] = ['magnetometer', 'accelerometer', 'gyroscope', 'orientation', 'screen', 'compassHeading', 'geolocation'];
+const none = <T>(v: T): Record<StreamName, T> => ({
+  magnetometer: v,
+  accelerometer: v,
+  gyroscope: v,
+  orientation: v,
+  screen: v,
+  compassHeading: v,
+  geolocation: v,
+});
 
 export interface RecordingHeader {
   id: string;
@@ -88,7 +96,15 @@ export interface RecorderOptions {
 }
 
 export class TraceRecorder {
-  private readonly pending: Record<StreamName, string[]> = { magnetometer: [], accelerometer: [], gyroscope: [], orientation: [], screen: [], geolocation: [] };
+  private readonly pending: Record<StreamName, string[]> = {
+    magnetometer: [],
+    accelerometer: [],
+    gyroscope: [],
+    orientation: [],
+    screen: [],
+    compassHeading: [],
+    geolocation: [],
+  };
   private readonly pendingFirstT: Record<StreamName, number> = none(Infinity);
   private pendingBytes = 0;
   private readonly chunkCount: Record<StreamName, number> = none(0);
@@ -150,7 +166,8 @@ export class TraceRecorder {
   /**
    * A reading, as the page sends it to the worker. The platform's attitudes go to the format's
    * `orientation` stream as quaternions (DeviceOrientation's angles turned into one); iOS's
-   * compass heading has no stream of its own (its attitude is not a quaternion the page is given).
+   * compass heading (its attitude is not a quaternion the page is given) to the `compassHeading`
+   * stream with its accuracy and tilt, as the engine gets them.
    * A value that is not a finite number would make the file invalid JSON (NaN) or refused by
    * the format, so that reading is left out and counted.
    */
@@ -180,6 +197,14 @@ export class TraceRecorder {
         break;
       case ReadingKind.DeviceOrientationAbsolute:
         if (deviceOrientationQuaternion(this.quat, a, b, c)) this.quaternionRow(tMs, this.quat[0], this.quat[1], this.quat[2], this.quat[3]);
+        break;
+      case ReadingKind.WebkitCompass:
+        // The heading and its accuracy must be numbers (−1 stands for a missing accuracy, as iOS's own "not calibrated"); a tilt iOS did not give is null.
+        if (!(a >= 0 && a <= 360) || !Number.isFinite(b)) {
+          this.dropped++;
+          return;
+        }
+        this.row('compassHeading', tMs, `${r3(a)},${r3(b)},${Number.isFinite(c) ? r3(c) : null},${Number.isFinite(d) ? r3(d) : null}`);
         break;
       case ReadingKind.Screen:
         if (a === 0 || a === 90 || a === 180 || a === 270) this.row('screen', tMs, `${a}`);

@@ -180,6 +180,24 @@ beforeAll(async () => {
       orientation: ['replay', walk, '--source', 'orientation', '--axis', 'camera'],
       orientationNoGyro: ['replay', walk, '--source', 'orientation', '--axis', 'camera', '--no-gyro'],
       orientationMissing: ['replay', SYN, '--source', 'orientation'],
+      // An iPhone's recording: iOS's compass heading, no magnetometer.
+      orientationIos: [
+        'replay',
+        write(
+          'ios.trace.json',
+          JSON.stringify({
+            format: 'compass-trace',
+            version: 1,
+            meta: { recordedAt: '2026-06-01T00:00:00Z' },
+            location: { lat: 60.2, lon: 24.6, altKm: 0 },
+            magnetometer: [],
+            accelerometer: [],
+            compassHeading: Array.from({ length: 40 }, (_, i) => [i * 50, 100, 8, null, null]),
+          }),
+        ),
+        '--source',
+        'orientation',
+      ],
       sourceUnknown: ['replay', SYN, '--source', 'compass'],
       fixedCalibration: ['replay', SYN, '--calibration', cal, '--no-calibration'],
       missingFile: ['replay', join(tmp, 'nope.trace.json')],
@@ -358,7 +376,16 @@ describe('compass replay', () => {
     expect(r.orientation.stderr).toMatch(/with the gyroscope fused/);
     expect(r.orientationNoGyro.stderr).toMatch(/orientation alone/);
     expect(r.orientationNoGyro.stdout).not.toBe(r.orientation.stdout);
-    refused(r.orientationMissing, /orientation stream/);
+    refused(r.orientationMissing, /orientation or a compassHeading stream/);
+    // An iPhone's trace: one line per compassHeading row, iOS's magnetic heading turned to true north by the model.
+    expect(r.orientationIos.code).toBe(0);
+    const ios = jsonLines(r.orientationIos.stdout);
+    expect(ios).toHaveLength(40);
+    const last = ios[ios.length - 1];
+    expect(last.source).toBe('orientation');
+    expect(last.magneticHeading).toBeCloseTo(100, 1);
+    expect(last.accuracyDeg).toBeGreaterThanOrEqual(8);
+    expect(last.heading).toBeCloseTo(100 + (last.declination as number), 1);
     refused(r.sourceUnknown, /--source must be raw or orientation/);
   });
 

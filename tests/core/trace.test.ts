@@ -63,6 +63,22 @@ describe('trace reader', () => {
     expect(readTrace(j, 'b').orientation).toBeNull();
   });
 
+  it("reads iOS's optional compassHeading stream ([t, heading, accuracy, beta, gamma], the tilt nullable); refuses a heading outside [0, 360]", () => {
+    const j = good() as Record<string, unknown>;
+    j.compassHeading = [
+      [0, 359.5, 12, 1.5, -2],
+      [50, 0.5, -1, null, null],
+    ];
+    const t = readTrace(j, 'a');
+    expect(t.compassHeading!.rows).toBe(2);
+    expect([...t.compassHeading!.values]).toEqual([0, 359.5, 12, 1.5, -2, 50, 0.5, -1, NaN, NaN]);
+    expect(readTrace(good(), 'b').compassHeading).toBeNull();
+    j.compassHeading = [[0, 361, 12, 0, 0]];
+    expect(() => readTrace(j, 'x.trace.json')).toThrow(/x\.trace\.json: compassHeading row 0: the compass heading must be in \[0, 360\] degrees, got 361/);
+    j.compassHeading = [[0, 10, null, 0, 0]];
+    expect(() => readTrace(j, 'x.trace.json')).toThrow(/compassHeading row 0: value 2/);
+  });
+
   const cases: Array<[string, (j: any) => void, RegExp]> = [
     ['missing format', (j) => delete j.format, /x\.trace\.json: format/],
     ['unknown version', (j) => (j.version = 2), /unknown version 2/],

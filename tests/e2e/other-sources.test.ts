@@ -5,7 +5,9 @@
  * Skipped where no Chromium is installed, except in CI, where it is required (global-setup.ts).
  */
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { readFileSync } from 'node:fs';
 import { type Browser } from 'playwright-core';
+import { readTrace } from '../../src/core/trace';
 import {
   feedFor,
   feedUntil,
@@ -195,7 +197,22 @@ describe.skipIf(!haveChrome)('the app in Chromium: the other sources', () => {
       let d = await headingData(page);
       expect(d.source).toBe('webkit');
       expect(d.badge).toMatch(/iOS compass \+ gyroscope/);
-      await page.waitForTimeout(9000);
+      // Recorded as iOS gives it, while the fused heading settles: the compass heading with its accuracy and tilt.
+      await page.click('#record');
+      await page.click('#record-go');
+      await expect.poll(() => page.getAttribute('#record', 'data-recording')).toBe('true');
+      await page.waitForTimeout(2000);
+      await page.click('#record');
+      await expect.poll(() => page.isVisible('#record-done')).toBe(true);
+      expect(await page.textContent('#record-summary')).toMatch(/iOS compass \d+/);
+      const [download] = await Promise.all([page.waitForEvent('download'), page.click('#record-save')]);
+      const recorded = readTrace(JSON.parse(readFileSync(await download.path(), 'utf8')), 'recorded on iOS');
+      const ios = recorded.compassHeading!;
+      expect(ios.rows).toBeGreaterThan(20);
+      expect([...ios.values.subarray(0, 5)].slice(1)).toEqual([120, 10, 5, -3]);
+      expect(recorded.gyroscope!.rows).toBeGreaterThan(20);
+      await page.keyboard.press('Escape');
+      await page.waitForTimeout(7000);
       // A magnet turns iOS's compass 50°; rotationRate says the phone did not turn.
       await page.evaluate(() => {
         (window as unknown as { compass: number }).compass = 170;

@@ -3,7 +3,9 @@ import { describe, expect, it } from 'vitest';
 import { type ChunkStore, type RecordingHeader, TraceRecorder } from '../../src/page/trace-recording';
 import { assemble, discard, finish, unfinished } from '../../src/page/trace-assembly';
 import { ReadingKind } from '../../src/protocol/messages';
-import { readTrace } from '../../src/core/trace';
+import { readTrace, traceToJson } from '../../src/core/trace';
+import { CompassEngine } from '../../src/core/engine';
+import { replayTrace } from '../../src/core/replay';
 
 class MemoryStore implements ChunkStore {
   readonly m = new Map<string, unknown>();
@@ -75,6 +77,48 @@ describe('trace recorder', () => {
     const q = t.orientation!.values;
     for (let k = 1; k < 5; k++) expect(q[5 + k]).toBeCloseTo(q[k], 5);
     expect(q[3]).toBeCloseTo(Math.sin(-h / 2), 5);
+  });
+
+  it("records iOS's compass as it is given (heading, accuracy, tilt), and the replay's default path takes it as the page did", async () => {
+    const store = new MemoryStore();
+    const rec = await TraceRecorder.start(header(false), store);
+    // A phone lying flat, still for 2 s, then turning at 10°/s: iOS's heading of its top edge is the truth (magnetic).
+    const headingAt = (i: number) => (350 + 0.5 * Math.max(0, i - 40)) % 360;
+    for (let i = 0; i < 100; i++) {
+      const t = 5000 + i * 50;
+      rec.reading(ReadingKind.Accelerometer, t, 0, 0, 9.81);
+      // The last 20 readings: iOS says its compass needs calibrating (accuracy −1), and gives no tilt.
+      if (i < 80) rec.reading(ReadingKind.WebkitCompass, t, headingAt(i), 12, 0, 0);
+      else rec.reading(ReadingKind.WebkitCompass, t, headingAt(i), -1, NaN, NaN);
+    }
+    rec.reading(ReadingKind.WebkitCompass, 10_000, 400, 10, 0, 0); // not a heading: left out, counted
+    const text = await (await finish(rec, store)).blob.text();
+    const json = JSON.parse(text);
+    expect(json.magnetometer).toEqual([]); // iOS gives a page no magnetometer; the stream is required, so empty
+    expect(json.compassHeading[0]).toEqual([0, 350, 12, 0, 0]);
+    expect(json.compassHeading[99]).toEqual([4950, 19.5, -1, null, null]);
+    const trace = readTrace(json, 'ios');
+    expect(trace.compassHeading!.rows).toBe(100);
+    // The file round-trips (the missing tilt stays null).
+    expect(traceToJson(trace).compassHeading).toEqual(json.compassHeading);
+
+    const e = new CompassEngine({ backgroundCalibration: false });
+    const out: Array<{ t: number; h: number | null; acc: number | null; why: string | null }> = [];
+    replayTrace(trace, e, (s, _used, t) => out.push({ t, h: s.magneticHeadingDeg, acc: s.accuracyDeg, why: s.noHeadingReason }), { source: 'orientation' });
+    expect(out).toHaveLength(100);
+    // The heading is iOS's: still, to a fraction of a degree; turning, within 3° (the smoothing
+    // holds a small change until it is more than jitter, then follows).
+    for (const [i, o] of out.entries()) {
+      if (i < 10 || i >= 80) continue;
+      expect(o.h, `reading ${i}`).not.toBeNull();
+      expect(Math.abs(((o.h! - headingAt(i) + 540) % 360) - 180), `reading ${i}`).toBeLessThan(i < 40 ? 0.5 : 3);
+      expect(o.acc).toBeGreaterThanOrEqual(12);
+    }
+    // iOS's compass uncalibrated: no heading, with the reason, never the last one kept.
+    for (const o of out.slice(80)) {
+      expect(o.h).toBeNull();
+      expect(o.why).toBe('os-uncalibrated');
+    }
   });
 
   it('keeps the position only when asked', async () => {

@@ -74,10 +74,10 @@ export class RecorderController {
     void this.offerUnfinished();
   }
 
-  /** A trace holds the raw field, or the platform's orientation as a quaternion; iOS's compass heading has no stream. */
-  sourceStarted(s: RunningSource): void {
-    this.button.disabled = s.id === 'webkit';
-    this.button.title = s.id === 'webkit' ? 'iOS gives a page its compass heading, not an attitude a trace can hold' : '';
+  /** Every source can be recorded: the raw field, the platform's orientation as a quaternion, iOS's compass heading as it is given. */
+  sourceStarted(_s: RunningSource): void {
+    this.button.disabled = false;
+    this.button.title = '';
   }
 
   /** The file-building chunk, loaded once, when first needed. */

@@ -49,6 +49,15 @@ export function parseNavLink(hashOrSearch: string): NavLinkResult {
       message: `This link has ${unknown.length === 1 ? 'a part' : 'parts'} the compass does not know (${names}; it knows to, name, follow, north and unit); it was not used. Ask for a new link.`,
     };
   }
+  // A key given twice (#to=…&to=…) is two answers to one question: which one the sender meant
+  // cannot be known, so neither is used.
+  const repeated = [...new Set(keys.filter((k, i) => keys.indexOf(k) !== i))];
+  if (repeated.length) {
+    return {
+      ok: false,
+      message: `This link gives ${repeated.map((k) => `"${k}"`).join(' and ')} more than once, so which was meant cannot be told; it was not used. Ask for a new link.`,
+    };
+  }
   const link: NavLink = { to: null, name: null, followDeg: null, north: null, unit: null };
   const to = params.get('to');
   if (to !== null) {

@@ -75,7 +75,27 @@ export function saveJson(storage: StorageLike | null, key: string, value: unknow
   }
 }
 
-export const loadPosition = (s: StorageLike | null) => load(s, POSITION_KEY, 'last position', validPosition);
+/** A fix dated this far after now is not one: the phone's clock, or the record, is wrong. */
+const FUTURE_SLACK_MS = 5 * 60_000;
+
+/**
+ * The last position, or null with the reason. One dated in the future is dropped: it would look
+ * fresh for as long as the clock stayed behind it, and a stale position would be used as a new one.
+ */
+export function loadPosition(s: StorageLike | null, nowMs = Date.now()): LoadResult<StoredPosition> {
+  const r = load(s, POSITION_KEY, 'last position', validPosition);
+  if (!r.value || r.value.fixMs <= nowMs + FUTURE_SLACK_MS) return r;
+  try {
+    s?.removeItem(POSITION_KEY);
+  } catch {
+    /* nothing more to do */
+  }
+  return {
+    value: null,
+    problem:
+      "The last position saved on this phone is dated in the future (was the phone's clock changed?), so it has been ignored: ask for your location again.",
+  };
+}
 export const savePosition = (s: StorageLike | null, p: StoredPosition) => saveJson(s, POSITION_KEY, p, 'position');
 
 const validDeclination = (v: unknown): v is { declinationDeg: number } =>

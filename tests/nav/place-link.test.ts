@@ -116,4 +116,14 @@ describe('compass links', () => {
       if (!r.ok) expect(r.message, bad).toMatch(/not|neither|does not know/);
     }
   });
+
+  it('a link that gives a destination (or any part) twice is refused: which one was meant cannot be told', () => {
+    for (const bad of ['#to=60.17,24.95&to=-33.92,18.42', '#to=60.17,24.95&follow=10&follow=20', '#to=60.17,24.95&unit=deg&unit=grad']) {
+      const r = parseNavLink(bad);
+      expect(r.ok, bad).toBe(false);
+      if (!r.ok) expect(r.message, bad).toMatch(/more than once, so which was meant cannot be told; it was not used/);
+    }
+    // The app's own switch beside a link is not a repeat.
+    expect(parseNavLink('#to=60.17,24.95&metrics').ok).toBe(true);
+  });
 });

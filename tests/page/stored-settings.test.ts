@@ -50,6 +50,19 @@ describe('stored position and declination', () => {
     }
   });
 
+  it('drops a position dated in the future (a clock set back, a bad record) with a message: it would pass for a fresh fix', () => {
+    const s = new MemoryStorage();
+    const nowMs = Date.UTC(2026, 11, 17);
+    s.items.set('compass.position.v1', JSON.stringify({ ...HELSINKI, fixMs: nowMs + 86_400_000 }));
+    const r = loadPosition(s, nowMs);
+    expect(r.value).toBeNull();
+    expect(r.problem).toMatch(/dated in the future/);
+    expect(s.items.has('compass.position.v1')).toBe(false);
+    // A minute ahead is a clock's ordinary drift, not a bad record.
+    s.items.set('compass.position.v1', JSON.stringify({ ...HELSINKI, fixMs: nowMs + 60_000 }));
+    expect(loadPosition(s, nowMs).value).not.toBeNull();
+  });
+
   it('full or missing storage: a message, no throw, nothing lost from memory', () => {
     const s = new MemoryStorage();
     s.full = true;

@@ -23,6 +23,12 @@ export const SOURCE_NAMES: Record<SourceId, string> = {
 export const SENSOR_SILENT_MS = 2500;
 /** A quiet sensor is restarted at most this often. */
 const RESTART_EVERY_MS = 10_000;
+/**
+ * While a worse source runs than the browser offers (the magnetometer failed and the orientation
+ * sensor took over), the better ones are tried again after these delays, then every last one: a
+ * magnetometer that comes back replaces the platform's heading within seconds.
+ */
+export const UPGRADE_DELAYS_MS: readonly number[] = [2000, 5000, 15_000];
 /** Said, after a source has run, when none answers now: the device has one, so it is not "no compass sensor". */
 export const SENSOR_LOST = 'The compass sensor stopped answering. Trying again…';
 export const POSE_HINT = 'Hold the phone flat, or upright to aim the camera.';
@@ -56,6 +62,12 @@ export class SensorSupervisor {
   private choosing = false;
   private retryAttempt = 0;
   private retryTimer: ReturnType<typeof setTimeout> | null = null;
+  private upgradeTimer: ReturnType<typeof setTimeout> | null = null;
+  private upgradeAttempt = 0;
+  /** Which start's source may send readings (see start()). */
+  private generation = 0;
+  /** Better sources are being tried beside the running one. */
+  private upgrading = false;
   /** The sources this browser offers, as last detected. */
   candidates: SourceId[] = [];
   /** Why no source runs (the header says it), or null while one runs or is being started. */
@@ -120,7 +132,17 @@ export class SensorSupervisor {
       this.failed(NO_SENSOR());
       return;
     }
-    const hooks = { sink: this.hooks.sink, onFault: (f: SourceFailure) => this.fault(f) };
+    // Readings pass only while this start's source is the one running: a source replaced (by a
+    // restart, or by a better one come back) is stopped, and whatever it still sends is not used.
+    const gen = ++this.generation;
+    const hooks = {
+      sink: ((...r) => {
+        if (this.generation === gen) this.hooks.sink(...r);
+      }) as ReadingSink,
+      onFault: (f: SourceFailure) => {
+        if (this.generation === gen) this.fault(f);
+      },
+    };
     const begin = () => {
       this.choosing = true;
       return chooseSource(candidates, hooks).then(
@@ -160,6 +182,7 @@ export class SensorSupervisor {
       this.board.say('sensor', 'The compass sensor stopped sending readings. Restarting it…');
     }
     if (nowMs - this.lastRestartMs > RESTART_EVERY_MS) {
+      this.cancelUpgrade();
       this.running.stop();
       this.running = null;
       this.start();
@@ -193,9 +216,79 @@ export class SensorSupervisor {
     this.board.say('sensor', null);
     this.hooks.live();
     this.hooks.started(s);
+    this.cancelUpgrade();
+    this.upgradeAttempt = 0;
+    this.scheduleUpgrade();
+  }
+
+  /** The sources better than the running one, as the browser offers them now (none when it runs the best). */
+  private better(): Candidate[] {
+    if (!this.running) return [];
+    const all = this.detect();
+    const i = all.findIndex((c) => c.id === this.running!.id);
+    return i < 0 ? [] : all.slice(0, i);
+  }
+
+  private scheduleUpgrade(): void {
+    if (this.upgradeTimer !== null || this.better().length === 0) return;
+    const delay = UPGRADE_DELAYS_MS[Math.min(this.upgradeAttempt++, UPGRADE_DELAYS_MS.length - 1)];
+    this.upgradeTimer = setTimeout(() => {
+      this.upgradeTimer = null;
+      void this.tryUpgrade();
+    }, delay);
+  }
+
+  private cancelUpgrade(): void {
+    if (this.upgradeTimer !== null) clearTimeout(this.upgradeTimer);
+    this.upgradeTimer = null;
+  }
+
+  /**
+   * Starts the better sources beside the running one; the first that reads replaces it. Until
+   * then none of their readings reach the engine, so the two never fight over the heading, and a
+   * better source that still fails costs nothing but the try.
+   */
+  private async tryUpgrade(): Promise<void> {
+    const better = this.better();
+    if (better.length === 0) return;
+    if (this.choosing || this.upgrading || document.visibilityState !== 'visible' || needsTap(better)) {
+      this.scheduleUpgrade();
+      return;
+    }
+    let gen = -1;
+    const hooks = {
+      sink: ((...r) => {
+        if (this.generation === gen) this.hooks.sink(...r);
+      }) as ReadingSink,
+      onFault: (f: SourceFailure) => {
+        if (this.generation === gen) this.fault(f);
+      },
+    };
+    const was = this.running;
+    this.upgrading = true;
+    let source: RunningSource;
+    try {
+      source = (await chooseSource(better, hooks)).source;
+    } catch {
+      this.upgrading = false;
+      this.scheduleUpgrade();
+      return;
+    }
+    this.upgrading = false;
+    if (this.running === was && was) was.stop();
+    else if (this.running || this.choosing) {
+      // Another source was started meanwhile (a restart): keep it.
+      source.stop();
+      this.scheduleUpgrade();
+      return;
+    }
+    // (Or the running source failed meanwhile: the better one, which reads, takes over at once.)
+    gen = ++this.generation;
+    this.started(source);
   }
 
   private failed(e: unknown): void {
+    this.cancelUpgrade();
     this.running = null;
     this.hooks.stale();
     const f = e instanceof SourceFailure ? e : NO_SENSOR();
@@ -210,6 +303,7 @@ export class SensorSupervisor {
   }
 
   private fault(f: SourceFailure): void {
+    this.cancelUpgrade();
     this.running?.stop();
     this.running = null;
     this.hooks.stale();

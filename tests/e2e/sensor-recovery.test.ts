@@ -7,7 +7,7 @@
  */
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import type { Browser } from 'playwright-core';
-import { feedFor, feedUntil, flatReadings, haveChrome, headingData, type HeadingData, near, openApp, push } from '../helpers/browser-harness';
+import { feedFor, feedUntil, flatQuaternion, flatReadings, haveChrome, headingData, type HeadingData, near, openApp, push } from '../helpers/browser-harness';
 import { launchOnApp } from '../helpers/e2e-app';
 
 /** While `__magNull`, the Magnetometer reads null on every axis (its events still come). */
@@ -93,6 +93,21 @@ describe.skipIf(!haveChrome)('sensors that stop and come back (Chromium)', () =>
     expect(d.status).not.toMatch(/No compass sensor/);
     await context.close();
   }, 60_000);
+
+  it('the magnetometer gone, and the orientation sensor taking over: once the magnetometer is back it replaces the platform heading', async () => {
+    const { context, page, cdp } = await openApp(browser, url, { overrides: ['magnetometer', 'accelerometer', 'absolute-orientation'] });
+    const both = (deg: number) => ({ ...flatReadings(deg), ...flatQuaternion(deg) });
+    await feedUntil(page, cdp, both(45), (d) => d.source === 'magnetometer' && near('magneticHeading', 45, 0.5)(d));
+    await cdp.send('Emulation.setSensorOverrideEnabled', { enabled: false, type: 'magnetometer' });
+    const other = await feedUntil(page, cdp, { acc: flatReadings(60).acc, quat: flatQuaternion(60).quat }, (d) => d.source === 'absolute-orientation', 20_000);
+    console.log(`magnetometer gone: the page runs "${other.badge}"`);
+    await cdp.send('Emulation.setSensorOverrideEnabled', { enabled: true, type: 'magnetometer' });
+    const back = Date.now();
+    const d = await feedUntil(page, cdp, both(120), (x) => x.source === 'magnetometer' && near('magneticHeading', 120, 0.5)(x), 25_000);
+    console.log(`magnetometer used again ${((Date.now() - back) / 1000).toFixed(1)} s after it came back: "${d.badge}"`);
+    expect(d.badge).toMatch(/^Magnetometer \+ accelerometer/);
+    await context.close();
+  }, 90_000);
 
   it('null readings for 8 s: the page says the sensor stopped (never "no compass sensor on this device"), and uses it again once it reads', async () => {
     const { context, page, cdp } = await openApp(browser, url, { overrides: ['magnetometer', 'accelerometer'], init: magnetometerThatReadsNull });

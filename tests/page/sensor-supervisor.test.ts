@@ -30,7 +30,27 @@ function fakeMagnetometer() {
   return { s, candidate };
 }
 
-function supervisor(c: Candidate) {
+/** A platform orientation source that always starts, and says whether it was stopped. */
+function fakeOrientation() {
+  const s = { stopped: 0, starts: 0, hooks: null as SourceHooks | null };
+  const candidate: Candidate = {
+    id: 'absolute-orientation',
+    start: (hooks) => {
+      s.starts++;
+      s.hooks = hooks;
+      hooks.sink(ReadingKind.AbsoluteOrientation, performance.now(), 0, 0, 0, 1);
+      return Promise.resolve({
+        id: 'absolute-orientation',
+        stop() {
+          s.stopped++;
+        },
+      });
+    },
+  };
+  return { s, candidate };
+}
+
+function supervisor(c: Candidate | Candidate[], sink: (kind: ReadingKind) => void = () => {}) {
   const status = { textContent: '' };
   const el = { source: { textContent: '' }, flagTip: { hidden: true }, start: { hidden: true, onclick: null } };
   const seen = { stale: 0, live: 0 };
@@ -38,7 +58,7 @@ function supervisor(c: Candidate) {
     el as never,
     new StatusBoard(status as never),
     {
-      sink: () => {},
+      sink: (kind) => sink(kind),
       stale: () => {
         seen.stale++;
       },
@@ -47,7 +67,7 @@ function supervisor(c: Candidate) {
       },
       started: () => {},
     },
-    () => [c],
+    () => [c].flat(),
   );
   return { sup, status, el, seen };
 }
@@ -109,6 +129,40 @@ describe('the sensor supervisor', () => {
     s.present = true;
     await vi.advanceTimersByTimeAsync(5000);
     expect(sup.running?.id).toBe('magnetometer');
+  });
+
+  it('a magnetometer that comes back replaces the orientation sensor that took over, within seconds; until then it is tried at growing intervals, quietly', async () => {
+    const mag = fakeMagnetometer();
+    const aos = fakeOrientation();
+    mag.s.present = false;
+    const kinds: ReadingKind[] = [];
+    const { sup, status } = supervisor([mag.candidate, aos.candidate], (k) => kinds.push(k));
+    sup.start();
+    await vi.advanceTimersByTimeAsync(0);
+    expect(sup.running?.id).toBe('absolute-orientation');
+    // Absent for 40 s: tried again, at most 15 s apart, and the line says nothing of it.
+    const triesBefore = mag.s.starts.length;
+    for (let t = 0; t < 40_000; t += 250) await vi.advanceTimersByTimeAsync(250);
+    expect(sup.running?.id).toBe('absolute-orientation');
+    const tries = mag.s.starts.slice(triesBefore);
+    expect(tries.length).toBeGreaterThanOrEqual(3);
+    expect(Math.max(...tries.slice(1).map((t, i) => t - tries[i]))).toBeLessThanOrEqual(15_000);
+    expect(status.textContent).toBe('');
+    // Back: used within the next try, the orientation sensor stopped, and only its readings reach the engine from then on.
+    mag.s.present = true;
+    const back = Date.now();
+    while (sup.running?.id !== 'magnetometer' && Date.now() - back < 20_000) await vi.advanceTimersByTimeAsync(250);
+    expect(sup.running?.id).toBe('magnetometer');
+    expect(Date.now() - back).toBeLessThanOrEqual(15_000);
+    expect(aos.s.stopped).toBe(1);
+    kinds.length = 0;
+    aos.s.hooks!.sink(ReadingKind.AbsoluteOrientation, performance.now(), 0, 0, 0, 1);
+    mag.s.hooks!.sink(ReadingKind.Magnetometer, performance.now(), 1, 2, 3, 0);
+    expect(kinds).toEqual([ReadingKind.Magnetometer]);
+    // The best source runs: nothing more is tried.
+    const starts = mag.s.starts.length + aos.s.starts;
+    await vi.advanceTimersByTimeAsync(60_000);
+    expect(mag.s.starts.length + aos.s.starts).toBe(starts);
   });
 
   it('a refused permission is said and not tried again (only the user can undo it)', async () => {

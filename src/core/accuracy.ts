@@ -47,6 +47,12 @@ export interface AccuracySettings {
    */
   platformScatterShare: number;
   platformFloorDeg: number;
+  /**
+   * On the default paths, where the platform stands steady at one level and the heading drawn at
+   * another (a bend ridden through, or a take not yet proven): at least this share of the gap
+   * between them, so that the ± says one of the two is that far off.
+   */
+  platformConflictShare: number;
   /** The doubt a disturbance leaves fades with this time constant, s. */
   afterDisturbanceS: number;
 }
@@ -72,6 +78,7 @@ export const defaultAccuracySettings: Readonly<AccuracySettings> = {
   innovationShare: 0.5,
   platformScatterShare: 1.5,
   platformFloorDeg: 2,
+  platformConflictShare: 1,
   afterDisturbanceS: 5,
 };
 
@@ -109,6 +116,8 @@ export interface AccuracyInputs {
   heldS: number;
   /** On the default paths: the platform heading's recent RMS scatter about the gyroscope-carried heading, degrees; NaN on the raw path. */
   platformScatterDeg: number;
+  /** On the default paths: how far apart the platform's level and the drawn heading's stand (platform-judge.ts), degrees; 0 without a conflict, NaN on the raw path. */
+  platformConflictDeg: number;
 }
 
 export function createAccuracyInputs(): AccuracyInputs {
@@ -135,6 +144,7 @@ export function createAccuracyInputs(): AccuracyInputs {
     disturbed: false,
     heldS: 0,
     platformScatterDeg: NaN,
+    platformConflictDeg: NaN,
   };
 }
 
@@ -211,6 +221,8 @@ export function updateAccuracy(s: AccuracyState, x: AccuracyInputs): number {
     acc = Math.max(acc, s.carriedDeg);
   }
   if (x.fused && Number.isFinite(x.innovationDeg)) acc = Math.max(acc, a.innovationShare * Math.abs(x.innovationDeg));
+  // Covering the other level means reaching it, and its own error beyond.
+  if (x.fused && x.platformConflictDeg > 0) acc = Math.max(acc, a.platformConflictShare * x.platformConflictDeg + floorDeg);
   // Riding through on the gyroscope, the heading is no better than it was when the field was last used.
   if (x.fused && x.disturbed) acc = Math.max(acc, s.lastUsedAccDeg);
   else if (x.fused) s.lastUsedAccDeg = acc;

@@ -179,3 +179,77 @@ describe('a late gyroscope is not a gone one', () => {
     expect(e.state.disturbed).toBe(true);
   });
 });
+
+describe('bend or correction: the platform judged by how its offset from the gyroscope moves (issue #22)', () => {
+  const flat = (seed: number, extra: (tS: number) => number) => {
+    const j = jitter(seed);
+    return {
+      seed,
+      seconds: 60,
+      gyroBiasRadS: [rad(0.1), rad(-0.1), rad(0.1)] as [number, number, number],
+      platformErrorDeg: (tS: number) => j(tS) + extra(tS),
+    };
+  };
+
+  it('a bend that ramps in over 5 s, every reading inside the gate, and lasts 10 s is kept out, and its end is taken back', () => {
+    // 40° over 5 s while the phone walks and turns: 8°/s, under the 3σ gate reading by reading.
+    const bend = (tS: number) => (tS < 20 ? 0 : tS < 25 ? 8 * (tS - 20) : tS < 35 ? 40 : tS < 35.5 ? 40 * (1 - (tS - 35) / 0.5) : 0);
+    const fused = run(flat(31, bend), true);
+    const inside = during(fused, 20, 36),
+      after = during(fused, 39, 60);
+    const worst = Math.max(...inside.map((x) => x.err));
+    console.log(`ramped bend: worst ${worst.toFixed(2)}° during, ${mean(after.map((x) => x.err)).toFixed(2)}° after`);
+    expect(worst).toBeLessThan(6);
+    expect(mean(after.map((x) => x.err))).toBeLessThan(2.5);
+  });
+
+  it('a verified heading that was wrong (the platform 60° off for 20 s, then right) is undone once the platform has stayed right, and the ± says so meanwhile', () => {
+    const fused = run(
+      flat(32, (tS) => (tS < 20 ? 60 : 0)),
+      true,
+    );
+    // Taken once it has been steady for as long as the wrong one was agreed with, 15 s at most.
+    const conflict = during(fused, 21, 36),
+      taken = during(fused, 40, 60);
+    console.log(
+      `wrong verdict: ${mean(conflict.map((x) => x.err)).toFixed(1)}° while in doubt with ± ≥ ${Math.min(...conflict.map((x) => x.acc ?? Infinity)).toFixed(1)}°, ${mean(taken.map((x) => x.err)).toFixed(2)}° once taken`,
+    );
+    // Before: the wrong heading was kept for the rest of the walk (the gyroscope carried it).
+    expect(Math.max(...taken.map((x) => x.err))).toBeLessThan(5);
+    // While the two disagree, no confident needle: the ± covers the true heading (the platform's).
+    expect(conflict.every((x) => x.acc !== null && x.err <= x.acc)).toBe(true);
+  });
+
+  it('a platform that stays 50° off the gyroscope-carried heading for 20 s: a ± of at least 25° covering both, or no heading', () => {
+    const fused = run(
+      flat(33, (tS) => (tS >= 25 && tS < 45 ? 50 : 0)),
+      true,
+    );
+    const off = during(fused, 26, 45);
+    let confident = 0;
+    for (const x of off) {
+      if (!Number.isFinite(x.err)) continue; // no heading: allowed
+      // err is the needle's error against the truth; the platform stands 50° from the truth.
+      const coversTruth = x.acc !== null && x.err <= x.acc;
+      const coversPlatform = x.acc !== null && Math.min(Math.abs(x.err - 50), Math.abs(x.err + 50)) <= x.acc;
+      if (!(x.acc !== null && x.acc >= 25 && coversTruth && coversPlatform)) {
+        confident++;
+        console.log(`confident at ${x.tS.toFixed(2)} s: error ${x.err.toFixed(1)}°, ± ${x.acc}`);
+      }
+    }
+    console.log(
+      `50° for 20 s: ${confident} of ${off.length} readings with a confident needle, ± from ${Math.min(...off.map((x) => x.acc ?? Infinity)).toFixed(1)}°`,
+    );
+    expect(confident).toBe(0);
+  });
+
+  it("the gyroscope's bias is learned from a clean platform heading", () => {
+    const biasZ = rad(0.4);
+    const walk = makeWalk({ ...walkDefaults, ...flat(34, () => 0), gyroBiasRadS: [0, 0, biasZ] });
+    const e = new CompassEngine({ axisMode: 'screen-up' });
+    feedWalk(walk, e, () => {}, { source: 'platform', gyro: true });
+    const learnedDegS = (e.gyroBiasRadS[2] * 180) / Math.PI;
+    console.log(`bias learned ${learnedDegS.toFixed(3)} °/s of 0.4`);
+    expect(Math.abs(learnedDegS - 0.4)).toBeLessThan(0.15);
+  });
+});

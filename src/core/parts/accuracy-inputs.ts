@@ -29,6 +29,7 @@ export function accuracyInputs(p: EngineParts, tMs: number, horizontalShare: num
   a.heldS = 0;
   a.bendDeg = 0;
   a.platformScatterDeg = NaN;
+  a.platformConflictDeg = NaN;
   const it = p.interference;
   a.localFieldSdUt = Math.sqrt(it.localFieldVarUt2);
   a.localDipSdDeg = Math.sqrt(it.localDipVarDeg2);

@@ -76,12 +76,13 @@ export function startAttitude(p: EngineParts, tMs: number, ux: number, uy: numbe
 
 /**
  * At a disturbance's onset: it was already pulling the heading for a while, so the attitude is
- * re-processed without the measurement from `rewindS` before, but never back beyond a
- * realignment (that was a measurement putting a wrong heading right). Returns whether it rewound.
+ * re-processed without the measurement from `rewindS` before (or `backS`, when the caller knows
+ * how long it has been pulling), but never back beyond a realignment (that was a measurement
+ * putting a wrong heading right). Returns whether it rewound.
  */
-export function rewindAtOnset(p: EngineParts, tMs: number, onset: boolean): boolean {
+export function rewindAtOnset(p: EngineParts, tMs: number, onset: boolean, backS = p.correction.settings.rewindS): boolean {
   const c = p.correction;
-  if (!onset || !rewindAttitude(p.rewind, p.attitude, Math.max(tMs - c.settings.rewindS * 1000, c.realignedTMs))) return false;
+  if (!onset || !rewindAttitude(p.rewind, p.attitude, Math.max(tMs - backS * 1000, c.realignedTMs))) return false;
   p.state.diagnostics.rewinds++;
   return true;
 }

@@ -14,7 +14,7 @@ import { updateHeadingFilter, resetHeadingFilter } from '../heading-filter';
 import { EVERY_STEP, lowPassGain } from '../low-pass';
 import { innovationSigmas, persistentSigma } from '../measurement-noise';
 import { deviceOrientationQuaternion, northOfTopHeading, quaternionUpNorth } from '../orientation';
-import { judgePlatform, resetPlatformJudge } from '../platform-judge';
+import { judgePlatform, noteInnovationAfter, platformConflictDeg, noteInnovationBefore, resetPlatformJudge } from '../platform-judge';
 import { noteTilt, snapshotAttitude } from '../rewind';
 import { accuracyInputs } from '../parts/accuracy-inputs';
 import { applyHeading, rewindAtOnset, startAttitude, useGyroAttitude } from '../parts/heading-correction';
@@ -51,7 +51,7 @@ export const defaultPlatformFusionSettings: Readonly<PlatformFusionSettings> = {
   headingNoiseDeg: 2,
   headingCorrelationS: 2,
   accuracyShare: 0.5,
-  learnBias: false,
+  learnBias: true,
   gateFloorDeg: 8,
   verifiableAfterS: 2,
   scatterTimeConstantS: 10,
@@ -169,6 +169,7 @@ function platformFusedHeading(p: EngineParts, tMs: number, platformAccuracyDeg: 
     resetPlatformJudge(p.platformJudge);
   }
   const dtS = noiseStepS(p.clocks, tMs);
+  if (headingInnovation(att, north[0], north[1], north[2], inn)) noteInnovationBefore(p.platformJudge, tMs, inn.innovationRad);
   if (platformTilt) {
     const tiltSigma = persistentSigma(s.tiltSdRad, s.tiltCorrelationS, dtS);
     tiltUpdate(att, tMs, up[0], up[1], up[2], tiltSigma);
@@ -177,6 +178,7 @@ function platformFusedHeading(p: EngineParts, tMs: number, platformAccuracyDeg: 
   const noiseDeg = Number.isFinite(platformAccuracyDeg) ? Math.max(s.headingNoiseDeg, s.accuracyShare * platformAccuracyDeg) : s.headingNoiseDeg;
   if (headingInnovation(att, north[0], north[1], north[2], inn)) correctFromPlatform(p, tMs, noiseDeg, dtS);
   snapshotAttitude(p.rewind, att, tMs);
+  noteInnovationAfter(p.platformJudge, headingInnovation(att, north[0], north[1], north[2], inn) ? inn.innovationRad : NaN);
   // The platform shows no field: strength and dip are unknown.
   st.fieldUt = 0;
   st.dipDeg = 0;
@@ -205,10 +207,18 @@ function correctFromPlatform(p: EngineParts, tMs: number, noiseDeg: number, dtS:
     north = p.scratch.northDevice;
   const sigmaRad = persistentSigma(noiseDeg * RAD_PER_DEG, s.headingCorrelationS, dtS);
   const gateRad = Math.max(noiseDeg, s.gateFloorDeg) * RAD_PER_DEG;
-  judgePlatform(c, tMs, innovationSigmas(inn.innovationRad, inn.predictedVarRad2, gateRad), tMs - att.readySinceTMs > s.verifiableAfterS * 1000);
+  judgePlatform(
+    c,
+    tMs,
+    innovationSigmas(inn.innovationRad, inn.predictedVarRad2, gateRad),
+    inn.innovationRad,
+    tMs - att.readySinceTMs > s.verifiableAfterS * 1000,
+  );
   st.disturbed = c.disturbed;
   st.disturbedReason = c.disturbed ? 'heading-innovation' : null;
-  if (rewindAtOnset(p, tMs, c.onset)) headingInnovation(att, north[0], north[1], north[2], inn);
+  // A bend that ramped in was pulling the heading since its growth began: back that far.
+  const backS = c.moving ? Math.max(p.correction.settings.rewindS, c.settings.growthWindowS) : p.correction.settings.rewindS;
+  if (rewindAtOnset(p, tMs, c.onset, backS)) headingInnovation(att, north[0], north[1], north[2], inn);
   if (!c.use) return;
   noteScatter(p, c.realign, dtS);
   applyHeading(p, tMs, inn, sigmaRad, c.realign, s.learnBias && !c.realign);
@@ -239,5 +249,6 @@ function platformAccuracyInputs(p: EngineParts, tMs: number, innovationDeg: numb
   a.headingSdDeg = headingSdRad(p.attitude) * DEG_PER_RAD;
   a.innovationDeg = innovationDeg;
   a.platformScatterDeg = Number.isFinite(p.platform.scatterVarDeg2) ? Math.sqrt(p.platform.scatterVarDeg2) : 0;
+  a.platformConflictDeg = platformConflictDeg(p.platformJudge);
   return a;
 }

@@ -50,7 +50,13 @@ export interface AccuracySettings {
   /**
    * On the default paths, where the platform stands steady at one level and the heading drawn at
    * another (a bend ridden through, or a take not yet proven): at least this share of the gap
-   * between them, so that the ± says one of the two is that far off.
+   * between them, so that the ± says one of the two is that far off; past the heading's
+   * withholding point (90°) the heading is withheld. 0.75: of the shares that keep every tyrex
+   * walk within the do-no-harm rule (0.5-0.9), the one (with 0.7) that makes the most walks' ±
+   * honest, 17 of 31. 1, covering both levels whole, withholds headings past 90° that were right
+   * (Jakob_iPhone4S_Dist_AR's p95 error +1.1°); 1 with the term capped at 90° (never withheld for
+   * it) passes but leaves the ± wider than twice the p68 error on 3 walks more
+   * (docs/algorithms/platform-judge.md).
    */
   platformConflictShare: number;
   /** The doubt a disturbance leaves fades with this time constant, s. */
@@ -78,7 +84,7 @@ export const defaultAccuracySettings: Readonly<AccuracySettings> = {
   innovationShare: 0.5,
   platformScatterShare: 1.5,
   platformFloorDeg: 2,
-  platformConflictShare: 1,
+  platformConflictShare: 0.75,
   afterDisturbanceS: 5,
 };
 

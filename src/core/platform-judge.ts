@@ -36,7 +36,13 @@ export interface PlatformJudgeSettings {
    * The disagreement's growth: the platform's heading may move against the gyroscope's turns by
    * at most `growthGateDeg` within any `growthWindowS` (a bend that ramps in, reading by reading
    * inside the gate); while it does, and for `growthWindowS` after, it is left out.
+   * Off by default (`gateGrowth`): on the 31 tyrex walks it made 10 walks worse than the judge
+   * without it by more than 0.3° (Jakob_iPhone5_Dist_Texting 17 → 43°) for 6 better
+   * (Guillaume_iPhone4S_Dist_Texting 15 → 5°), which fails the do-no-harm rule the defaults are
+   * chosen by (docs/algorithms/platform-judge.md). Kept for the next design, which has to tell a
+   * ramping bend from a platform's own correction.
    */
+  gateGrowth: boolean;
   growthWindowS: number;
   growthGateDeg: number;
   /**
@@ -45,7 +51,12 @@ export interface PlatformJudgeSettings {
    * with had been agreed with, at least `takeAfterMinS` and at most `takeAfterS`, is taken: a wrong
    * start or a wrong verdict undone. A return to the level it replaced (within `steadyBandDeg`)
    * is taken back at once: a bend that ended.
+   * Off by default (`takeSteady`): on the tyrex walks it made 4 walks worse by more than 0.3°
+   * (Jakob_iPhone5_Dist_AR 18 → 29°, Guillaume_iPhone4S_NoDist_RunningHand 13 → 20°) for 4
+   * better (Guillaume_iPhone5_Dist_Texting 27 → 16°): it fails the do-no-harm rule
+   * (docs/algorithms/platform-judge.md). Kept for the next design, as above.
    */
+  takeSteady: boolean;
   takeAfterMinS: number;
   takeAfterS: number;
   steadyBandDeg: number;
@@ -67,8 +78,10 @@ export const defaultPlatformJudgeSettings: Readonly<PlatformJudgeSettings> = {
   verifyAfterS: 5,
   verifySigmas: 2,
   clearAfterS: 1,
+  gateGrowth: false,
   growthWindowS: 3,
   growthGateDeg: 15,
+  takeSteady: false,
   takeAfterMinS: 12,
   takeAfterS: 15,
   steadyBandDeg: 6,
@@ -265,6 +278,7 @@ export function judgePlatform(s: PlatformJudgeState, tMs: number, innovationSigm
   // The growth over the window (NaN until the history spans it: no verdict from it yet).
   // Judged once the heading is verified: before, a disagreement is the start's to settle (realignAfterS).
   s.moving =
+    st.gateGrowth &&
     s.verified &&
     offsetRangeDeg(s, tMs, st.growthWindowS) > Math.max(st.growthGateDeg, (st.growthScatterSigmas * Math.sqrt(s.offsetScatterRad2) * 180) / Math.PI);
   const band = (st.steadyBandDeg * Math.PI) / 180;
@@ -286,9 +300,11 @@ export function judgePlatform(s: PlatformJudgeState, tMs: number, innovationSigm
     if (!s.moving && s.candidateSinceTMs === Infinity) s.candidateSinceTMs = tMs;
     s.candidateRad = s.smoothOffsetRad;
     const steadyMs = tMs - s.candidateSinceTMs;
-    const waitMs = s.verified
-      ? Math.min(st.takeAfterS * 1000, Math.max(st.takeAfterMinS * 1000, s.agreedForMs))
-      : Math.min(st.realignAfterS * 1000, s.agreedForMs);
+    const waitMs = !s.verified
+      ? Math.min(st.realignAfterS * 1000, s.agreedForMs)
+      : st.takeSteady
+        ? Math.min(st.takeAfterS * 1000, Math.max(st.takeAfterMinS * 1000, s.agreedForMs))
+        : Infinity;
     s.use = !s.moving && (s.verified ? steadyMs : tMs - s.disagreeSinceTMs) >= waitMs;
     if (s.use) {
       if (s.verified) {

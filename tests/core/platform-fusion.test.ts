@@ -6,6 +6,7 @@
  */
 import { describe, expect, it } from 'vitest';
 import { CompassEngine } from '../../src/core/engine';
+import type { EngineSettings } from '../../src/core/engine-settings';
 import { northOfTopHeading } from '../../src/core/orientation';
 import { attitude, headingError, rng, toDevice, trueHeadingOf } from '../../src/sim/scenario';
 import { type WalkSpec, feedWalk, makeWalk, walkDefaults } from '../../src/sim/walk';
@@ -19,9 +20,9 @@ interface Out {
   disturbed: boolean;
 }
 
-function run(spec: Partial<WalkSpec> & { seed: number; seconds: number }, gyro: boolean): Out[] {
+function run(spec: Partial<WalkSpec> & { seed: number; seconds: number }, gyro: boolean, settings: Partial<EngineSettings> = {}): Out[] {
   const walk = makeWalk({ ...walkDefaults, ...spec });
-  const e = new CompassEngine({ axisMode: spec.hold === 'upright' ? 'camera' : 'screen-up' });
+  const e = new CompassEngine({ axisMode: spec.hold === 'upright' ? 'camera' : 'screen-up', ...settings });
   e.setManualDeclination(walkDefaults.declinationDeg);
   const out: Out[] = [];
   feedWalk(
@@ -180,6 +181,9 @@ describe('a late gyroscope is not a gone one', () => {
   });
 });
 
+// The growth gate, the take and bias learning are off by default (each failed the do-no-harm rule
+// on the tyrex walks: docs/algorithms/platform-judge.md); each test below switches on the one it
+// tests. The conflict ± is on by default.
 describe('bend or correction: the platform judged by how its offset from the gyroscope moves (issue #22)', () => {
   const flat = (seed: number, extra: (tS: number) => number) => {
     const j = jitter(seed);
@@ -194,7 +198,7 @@ describe('bend or correction: the platform judged by how its offset from the gyr
   it('a bend that ramps in over 5 s, every reading inside the gate, and lasts 10 s is kept out, and its end is taken back', () => {
     // 40° over 5 s while the phone walks and turns: 8°/s, under the 3σ gate reading by reading.
     const bend = (tS: number) => (tS < 20 ? 0 : tS < 25 ? 8 * (tS - 20) : tS < 35 ? 40 : tS < 35.5 ? 40 * (1 - (tS - 35) / 0.5) : 0);
-    const fused = run(flat(31, bend), true);
+    const fused = run(flat(31, bend), true, { platformJudge: { gateGrowth: true } });
     const inside = during(fused, 20, 36),
       after = during(fused, 39, 60);
     const worst = Math.max(...inside.map((x) => x.err));
@@ -203,11 +207,9 @@ describe('bend or correction: the platform judged by how its offset from the gyr
     expect(mean(after.map((x) => x.err))).toBeLessThan(2.5);
   });
 
-  it('a verified heading that was wrong (the platform 60° off for 20 s, then right) is undone once the platform has stayed right, and the ± says so meanwhile', () => {
-    const fused = run(
-      flat(32, (tS) => (tS < 20 ? 60 : 0)),
-      true,
-    );
+  it('a verified heading that was wrong (the platform 60° off for 20 s, then right) is undone once the platform has stayed right (the take, off by default), and the ± says so meanwhile', () => {
+    const spec = flat(32, (tS) => (tS < 20 ? 60 : 0));
+    const fused = run(spec, true, { platformJudge: { takeSteady: true } });
     // Taken once it has been steady for as long as the wrong one was agreed with, 15 s at most.
     const conflict = during(fused, 21, 36),
       taken = during(fused, 40, 60);
@@ -216,37 +218,55 @@ describe('bend or correction: the platform judged by how its offset from the gyr
     );
     // Before: the wrong heading was kept for the rest of the walk (the gyroscope carried it).
     expect(Math.max(...taken.map((x) => x.err))).toBeLessThan(5);
-    // While the two disagree, no confident needle: the ± covers the true heading (the platform's).
-    expect(conflict.every((x) => x.acc !== null && x.err <= x.acc)).toBe(true);
+    // While the two disagree, no confident needle: the ± reaches about ¾ of the way to the platform's
+    // level (the default platformConflictShare), and with a share of 1 covers the true heading.
+    expect(conflict.every((x) => x.acc !== null && x.acc >= 0.65 * 60)).toBe(true);
+    const whole = during(run(spec, true, { platformJudge: { takeSteady: true }, accuracy: { platformConflictShare: 1 } }), 21, 36);
+    expect(whole.every((x) => x.acc !== null && x.err <= x.acc)).toBe(true);
   });
 
-  it('a platform that stays 50° off the gyroscope-carried heading for 20 s: a ± of at least 25° covering both, or no heading', () => {
-    const fused = run(
-      flat(33, (tS) => (tS >= 25 && tS < 45 ? 50 : 0)),
-      true,
+  it('without the take (the default) the wrong heading is kept, but never with a confident needle', () => {
+    const off = during(
+      run(
+        flat(32, (tS) => (tS < 20 ? 60 : 0)),
+        true,
+      ),
+      21,
+      60,
     );
-    const off = during(fused, 26, 45);
-    let confident = 0;
-    for (const x of off) {
-      if (!Number.isFinite(x.err)) continue; // no heading: allowed
-      // err is the needle's error against the truth; the platform stands 50° from the truth.
-      const coversTruth = x.acc !== null && x.err <= x.acc;
-      const coversPlatform = x.acc !== null && Math.min(Math.abs(x.err - 50), Math.abs(x.err + 50)) <= x.acc;
-      if (!(x.acc !== null && x.acc >= 25 && coversTruth && coversPlatform)) {
-        confident++;
-        console.log(`confident at ${x.tS.toFixed(2)} s: error ${x.err.toFixed(1)}°, ± ${x.acc}`);
+    console.log(`wrong verdict, no take: ${mean(off.map((x) => x.err)).toFixed(1)}°, ± ≥ ${Math.min(...off.map((x) => x.acc ?? Infinity)).toFixed(1)}°`);
+    expect(off.every((x) => !Number.isFinite(x.err) || (x.acc !== null && x.acc >= 0.65 * 60))).toBe(true);
+  });
+
+  it('a platform that stays 50° off the gyroscope-carried heading for 20 s: a ± of at least 25° covering the truth and ¾ of the gap (both, at a share of 1), or no heading', () => {
+    const spec = flat(33, (tS) => (tS >= 25 && tS < 45 ? 50 : 0));
+    const confidentIn = (fused: Out[], coverBoth: boolean) => {
+      const off = during(fused, 26, 45);
+      let confident = 0;
+      for (const x of off) {
+        if (!Number.isFinite(x.err)) continue; // no heading: allowed
+        // err is the needle's error against the truth; the platform stands 50° from the truth.
+        const coversTruth = x.acc !== null && x.err <= x.acc;
+        const coversPlatform = x.acc !== null && Math.min(Math.abs(x.err - 50), Math.abs(x.err + 50)) <= x.acc;
+        const reaches = x.acc !== null && x.acc >= Math.max(25, 0.7 * 50);
+        if (!(reaches && coversTruth && (coversPlatform || !coverBoth))) {
+          confident++;
+          console.log(`confident at ${x.tS.toFixed(2)} s: error ${x.err.toFixed(1)}°, ± ${x.acc}`);
+        }
       }
-    }
-    console.log(
-      `50° for 20 s: ${confident} of ${off.length} readings with a confident needle, ± from ${Math.min(...off.map((x) => x.acc ?? Infinity)).toFixed(1)}°`,
-    );
-    expect(confident).toBe(0);
+      console.log(
+        `50° for 20 s: ${confident} of ${off.length} readings with a confident needle, ± from ${Math.min(...off.map((x) => x.acc ?? Infinity)).toFixed(1)}°`,
+      );
+      return confident;
+    };
+    expect(confidentIn(run(spec, true), false)).toBe(0);
+    expect(confidentIn(run(spec, true, { accuracy: { platformConflictShare: 1 } }), true)).toBe(0);
   });
 
   it("the gyroscope's bias is learned from a clean platform heading", () => {
     const biasZ = rad(0.4);
     const walk = makeWalk({ ...walkDefaults, ...flat(34, () => 0), gyroBiasRadS: [0, 0, biasZ] });
-    const e = new CompassEngine({ axisMode: 'screen-up' });
+    const e = new CompassEngine({ axisMode: 'screen-up', platform: { learnBias: true } });
     feedWalk(walk, e, () => {}, { source: 'platform', gyro: true });
     const learnedDegS = (e.gyroBiasRadS[2] * 180) / Math.PI;
     console.log(`bias learned ${learnedDegS.toFixed(3)} °/s of 0.4`);

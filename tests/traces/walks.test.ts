@@ -32,18 +32,21 @@ const SHORT: Record<string, { fusedMaeDeg?: number; fusedCoverage?: number; noGy
  * asserted instead of issue #12's targets, and why. `maeDeg`: instead of "no worse than the
  * platform alone" (clean: +0.3°; disturbed: half); `coverage`: instead of 68%; `missing`: instead
  * of a heading on 99% of readings. Each bound is the figure measured when it was set, less (or
- * more) a little (issue #22, 2027-01: MAE 5.9, 3.6, 23.9, 27.2°; coverage 2.8, 3.8, 61.2, 66.5%;
- * without a heading 10.1, 16.6, 9.8, 2.9% in the order below), so that a shortfall cannot quietly grow.
+ * more) a little (issue #22's defaults, the conflict ± alone, 2026-12-17: MAE 6.0, 15.0, 6.7,
+ * 15.6, 19.6°; coverage 50.6, 52.9, 3.0, 3.8, 57.4, 59.8%; without a heading 8.9, 8.4, 2.1% in
+ * the order below), so that a shortfall cannot quietly grow. The growth gate, the take and bias
+ * learning (off by default: docs/algorithms/platform-judge.md) would close some of these and
+ * open others.
  */
 const SHORT_PLATFORM: Record<string, { maeDeg?: number; coverage?: number; missing?: number; why: string }> = {
-  Guillaume_Nexus5_Dist_AR: { maeDeg: 6.5, why: "the bends there are slow enough to be followed part of the way: 5.9° against the platform's 8.8°, not half" },
-  Guillaume_iPhone4S_NoDist_AR: { maeDeg: 4, why: "3.6° against the platform's 3.1°: new with the gyroscope's bias learned from the platform (issue #22); the cause is not isolated" },
-  Guillaume_iPhone5_NoDist_RunningHand: { coverage: 0.027, why: 'CoreMotion drifts about 1.5°/s from the start while running; no measurement here can tell a steady drift from the truth, so the ± covers 2.8% of it' },
-  Jakob_iPhone4S_Dist_AR: { missing: 0.11, why: 'no heading for 10% of the walk: the platform and the gyroscope disagree by more than the ± can state (90°)' },
+  Guillaume_Nexus5_Dist_AR: { maeDeg: 6.5, why: "the bends there are slow enough to be followed part of the way: 6.0° against the platform's 8.8°, not half" },
+  Guillaume_iPhone4S_Dist_Texting: { maeDeg: 15.5, coverage: 0.49, why: 'CoreMotion ramps 36° over 4 s (slow enough to be followed), then snaps back, and a verified heading does not follow the snap: 15° against 9.3°; the ± covers the other level while the two disagree, 50.6% in all (48.2% before)' },
+  Guillaume_iPhone5_NoDist_AR: { maeDeg: 7, coverage: 0.51, why: "the platform's own 6° error is a bias the gyroscope cannot see; the fusion adds half a degree of lag on the upright swings" },
+  Guillaume_iPhone5_NoDist_RunningHand: { coverage: 0.028, why: 'CoreMotion drifts about 1.5°/s from the start while running; no measurement here can tell a steady drift from the truth, so the ± covers 3.0% of it' },
+  Jakob_iPhone4S_Dist_AR: { missing: 0.1, why: 'no heading for 9% of the walk: the platform and the gyroscope-carried heading disagree by more than the ± can state (90°)' },
   Jakob_iPhone4S_NoDist_RunningHand: { coverage: 0.036, why: "as above: CoreMotion's heading 44° off and drifting for the whole run; the ± covers 3.8% of it" },
-  Jakob_iPhone5_Dist_AR: { maeDeg: 24.5, coverage: 0.6, missing: 0.17, why: 'bends lasting tens of seconds, steady enough that some are taken after 15 s: 23.9° against 37.3°, not half; no heading for 17% (the disagreement past a statable ±)' },
-  Jakob_iPhone5_Dist_Texting: { missing: 0.1, why: 'no heading for 10% of the walk: the platform bent by up to 100°, more than the ± can state' },
-  Thibaud_Nexus5_Dist_Texting: { maeDeg: 27.5, coverage: 0.65, missing: 0.03, why: "long bends, some taken after 15 s steady: 27.2° against 28.9°, not half" },
+  Jakob_iPhone5_Dist_Texting: { maeDeg: 16, coverage: 0.56, missing: 0.095, why: 'the platform is bent by up to 100° for most of the walk, with short returns: 15.6° against 29°, not half; no heading for 8% (a disagreement past what the ± can state)' },
+  Thibaud_Nexus5_Dist_Texting: { maeDeg: 20, coverage: 0.58, missing: 0.03, why: 'long bends whose returns the judge does not believe: 19.6° against 28.9°, not half; no heading for 2% (a disagreement past what the ± can state)' },
 };
 
 describe('tyrex walks (subset)', () => {

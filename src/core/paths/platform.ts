@@ -35,7 +35,14 @@ export interface PlatformFusionSettings {
   headingNoiseDeg: number;
   headingCorrelationS: number;
   accuracyShare: number;
-  /** Whether the gyroscope's bias learns from the platform's heading (else only from stillness and tilt). */
+  /**
+   * Whether the gyroscope's bias learns from the platform's heading (else only from stillness and
+   * tilt). Off: on the 31 tyrex walks it made 12 walks worse by more than 0.3° (a bend believed
+   * teaches the bias the bend: Guillaume_iPhone4S_Dist_Texting 15 → 79°) for 10 better
+   * (Jakob_iPhone5_Dist_Texting 17 → 5°, the other nine by under 1.5°: Guillaume_iPhone5_NoDist_AR
+   * 6.7 → 5.4°), with or without the growth gate
+   * (docs/algorithms/platform-judge.md, the do-no-harm rule).
+   */
   learnBias: boolean;
   /** How far one platform heading may stray before the gyroscope's judge counts it, 1σ, degrees. */
   gateFloorDeg: number;
@@ -51,7 +58,7 @@ export const defaultPlatformFusionSettings: Readonly<PlatformFusionSettings> = {
   headingNoiseDeg: 2,
   headingCorrelationS: 2,
   accuracyShare: 0.5,
-  learnBias: true,
+  learnBias: false,
   gateFloorDeg: 8,
   verifiableAfterS: 2,
   scatterTimeConstantS: 10,

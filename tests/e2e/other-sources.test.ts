@@ -18,6 +18,7 @@ import {
   headingError,
   near,
   openApp,
+  push,
   type SensorType,
 } from '../helpers/browser-harness';
 import { launchOnApp, BERLIN, declinationAt } from '../helpers/e2e-app';
@@ -100,6 +101,40 @@ describe.skipIf(!haveChrome)('the app in Chromium: the other sources', () => {
       await gyroscope();
       await context.close();
     }, 60_000);
+
+    it('a platform that stays 50° off the gyroscope-carried heading for 20 s: never a confident needle on either side (a ± of at least 25°, or no heading with the reason)', async () => {
+      const { context, page, cdp } = await open(['absolute-orientation', 'gyroscope'], { init: withoutMagnetometer });
+      const gyroscope = keepGyroscope(page, cdp, [0, 0, 0.0001]);
+      const still = { ...flatQuaternion(200), gyro: [0, 0, 0.0001] };
+      await feedUntil(page, cdp, still, (x) => near('magneticHeading', 200, 0.5)(x) && x.fused === 'true');
+      await feedFor(page, cdp, still, 9000);
+      // The phone's own compass goes 50° off and stays there; the gyroscope says the phone did not turn.
+      // (Issue #22's bound. Before the conflict ± the ± met it exactly, at half the disagreement,
+      // 25°; with it, ¾ of the gap plus the floor, ~39°. The mechanism itself: tests/core/platform-fusion.test.ts.)
+      const off = { ...flatQuaternion(250), gyro: [0, 0, 0.0001] };
+      const seen = { shown: 0, withheld: 0, narrowest: Infinity };
+      for (const until = Date.now() + 20_000; Date.now() < until; ) {
+        await push(cdp, off);
+        await page.waitForTimeout(110);
+        const d = await headingData(page);
+        if (d.digits === '---') {
+          seen.withheld++;
+          // Withheld with its reason, said where the reading would be.
+          expect(`${d.warnings} ${d.status} ${d.details}`).toMatch(/interference|compass turned|not known|disagree/i);
+          continue;
+        }
+        seen.shown++;
+        const acc = Number(d.accuracy);
+        seen.narrowest = Math.min(seen.narrowest, acc);
+        expect(
+          acc,
+          `the needle at ${d.magneticHeading}° with ±${d.accuracy}° while the phone's compass says 250° and the gyroscope 200°`,
+        ).toBeGreaterThanOrEqual(25);
+      }
+      console.log(`50° off for 20 s: shown ${seen.shown} times (narrowest ±${seen.narrowest}°), withheld ${seen.withheld}`);
+      await gyroscope();
+      await context.close();
+    }, 90_000);
 
     it("deviceorientationabsolute when there is no Generic Sensor API; with devicemotion's rotationRate beside it, fused", async () => {
       const { context, page, cdp } = await open(['absolute-orientation'], { init: withoutGenericSensors });

@@ -132,17 +132,8 @@ export class SensorSupervisor {
       this.failed(NO_SENSOR());
       return;
     }
-    // Readings pass only while this start's source is the one running: a source replaced (by a
-    // restart, or by a better one come back) is stopped, and whatever it still sends is not used.
     const gen = ++this.generation;
-    const hooks = {
-      sink: ((...r) => {
-        if (this.generation === gen) this.hooks.sink(...r);
-      }) as ReadingSink,
-      onFault: (f: SourceFailure) => {
-        if (this.generation === gen) this.fault(f);
-      },
-    };
+    const hooks = this.hooksWhile(() => gen);
     const begin = () => {
       this.choosing = true;
       return chooseSource(candidates, hooks).then(
@@ -221,6 +212,22 @@ export class SensorSupervisor {
     this.scheduleUpgrade();
   }
 
+  /**
+   * A source's hooks, passing its readings and faults only while `gen()` is the current
+   * generation: a source replaced (by a restart, or by a better one come back) is stopped, and
+   * whatever it still sends is not used.
+   */
+  private hooksWhile(gen: () => number): { sink: ReadingSink; onFault: (f: SourceFailure) => void } {
+    return {
+      sink: (...r) => {
+        if (this.generation === gen()) this.hooks.sink(...r);
+      },
+      onFault: (f) => {
+        if (this.generation === gen()) this.fault(f);
+      },
+    };
+  }
+
   /** The sources better than the running one, as the browser offers them now (none when it runs the best). */
   private better(): Candidate[] {
     if (!this.running) return [];
@@ -255,15 +262,9 @@ export class SensorSupervisor {
       this.scheduleUpgrade();
       return;
     }
+    // Nothing of theirs passes until one is promoted (gen then becomes the current generation).
     let gen = -1;
-    const hooks = {
-      sink: ((...r) => {
-        if (this.generation === gen) this.hooks.sink(...r);
-      }) as ReadingSink,
-      onFault: (f: SourceFailure) => {
-        if (this.generation === gen) this.fault(f);
-      },
-    };
+    const hooks = this.hooksWhile(() => gen);
     const was = this.running;
     this.upgrading = true;
     let source: RunningSource;

@@ -127,8 +127,9 @@ describe.skipIf(!haveChrome)('a recording when storage is full (Chromium)', () =
     const [fromS, toS] = [Number(lost![1]), Number(lost![2])];
     expect(toS - fromS).toBeGreaterThanOrEqual(unsavedS - 1);
     expect(Math.abs(fromS - Number(/It holds 0:(\d\d)/.exec(summary ?? '')![1]))).toBeLessThanOrEqual(1);
+    // The saved seconds' readings are in the file: a few a second at least, however slowly a loaded machine feeds them.
     const t = times((await savedTrace(page)).magnetometer.values);
-    expect(t.length).toBeGreaterThan(15);
+    expect(t.length).toBeGreaterThan(3 * Number(/It holds 0:(\d\d)/.exec(summary ?? '')![1]));
     await context.close();
   }, 90_000);
 

@@ -58,9 +58,14 @@ describe.skipIf(!haveChrome)('the sun check in Chromium', () => {
     await page.click('#open-sun-check');
     await expect.poll(() => page.textContent('#sun-now')).toMatch(/The sun is at \d+° T, \d+° above the horizon/);
     await feeding();
-    await feedFor(page, cdp, aim(), 1500);
-    await page.click('#sight');
-    const r = await data(page, 'sun-result');
+    // Held on the sun until the page has enough steady readings (it says "a moment longer" before), as a user would.
+    let r = await data(page, 'sun-result');
+    for (const until = Date.now() + 10_000; Date.now() < until; ) {
+      await feedFor(page, cdp, aim(), 1500);
+      await page.click('#sight');
+      r = await data(page, 'sun-result');
+      if (!/a moment longer/.test(r.text)) break;
+    }
     expect(r.text).toMatch(/^The compass reads \d+\.\d° east of the sun ± \d+\.\d° \(by the top edge\)/);
     expect(Math.abs(Number(r.offset) - -3)).toBeLessThanOrEqual(Number(r.uncertainty));
     // Through the camera: the view opens behind the crosshair; upright, the camera on the sun.

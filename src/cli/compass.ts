@@ -13,6 +13,7 @@ import {
   type AxisMode,
   parseIsoDateMs,
   replayTrace,
+  type SensorRates,
 } from '../core';
 import { nodeMagneticModel } from '../node/node-model';
 import { isFileSystemError, fileProblem, printable } from '../node/bad-input';
@@ -22,16 +23,16 @@ import { StdoutWriter } from './stdout-writer';
 import { writeReplayLine } from './replay-line';
 
 import { BadInput, loadCalibrationFile, loadJsonFile, loadTraceFile } from '../node/trace-file';
-import { cmdReport } from './report';
+import { cmdReport, parseRates } from './report';
 import { cmdPlot } from './plot';
 
 export { BadInput };
 
 const USAGE = `usage: compass <subcommand> [options]
-  replay FILE [--axis auto|screen-up|camera] [--calibration CAL.json] [--no-calibration] [--no-gyro] [--source raw|orientation] [--vehicle]
+  replay FILE [--axis auto|screen-up|camera] [--calibration CAL.json] [--no-calibration] [--no-gyro] [--source raw|orientation] [--vehicle] [--rates native|browser]
   calibrate FILE
   report [DIR] [--json]
-  report --walks [DIR] [--json]
+  report --walks [DIR] [--json] [--rates native|browser|both]
   plot FILE [--out FILE.svg] [--calibration CAL.json]
   declination --lat DEG --lon DEG [--alt-km KM] [--date ISO-8601] [--extrapolate]
   declination --points FILE [--extrapolate]`;
@@ -44,8 +45,10 @@ function cmdReplay(args: string[], out: StdoutWriter): void {
     'no-gyro': 'boolean',
     vehicle: 'boolean',
     source: 'string',
+    rates: 'string',
   });
   if (positionals.length !== 1) throw new BadInput('replay needs exactly one trace FILE');
+  const rates = parseRates(values.rates, false) as SensorRates;
   const axis = (values.axis ?? 'auto') as AxisMode;
   if (axis !== 'auto' && axis !== 'screen-up' && axis !== 'camera') throw new BadInput(`--axis must be auto, screen-up or camera, got "${values.axis}"`);
   const source = values.source ?? 'raw';
@@ -62,7 +65,11 @@ function cmdReplay(args: string[], out: StdoutWriter): void {
     nodeMagneticModel(),
   );
   if (start) engine.setCalibration(start);
-  replayTrace(trace, engine, (state, _used, rowTMs) => writeReplayLine(out, state, orientation, rowTMs), { noGyro: values['no-gyro'] === true, source });
+  replayTrace(trace, engine, (state, _used, rowTMs) => writeReplayLine(out, state, orientation, rowTMs), {
+    noGyro: values['no-gyro'] === true,
+    source,
+    rates,
+  });
   if (engine.state.field?.outOfRange)
     process.stderr.write(`compass: the date is outside ${engine.state.field.model}'s validity; declination is extrapolated\n`);
   const c = engine.calibration;

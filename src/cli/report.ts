@@ -13,7 +13,7 @@
  */
 import { existsSync } from 'node:fs';
 import { join } from 'node:path';
-import { type MagCalibration, CompassEngine, type EngineSettings, replayTrace, type Trace, truthAt } from '../core';
+import { type MagCalibration, CompassEngine, type EngineSettings, replayTrace, type SensorRates, type Trace, truthAt } from '../core';
 import { type WalkScores, categoryOf, median, scoreWalk } from '../eval/walks';
 import { headingErrorDeg } from '../eval/score';
 import { parseCliArgs } from './args';
@@ -174,12 +174,28 @@ function walkRow(s: WalkScores): WalkRow {
   };
 }
 
-export function walkReport(dir: string): WalkRow[] {
+export function walkReport(dir: string, rates: SensorRates = 'native'): WalkRow[] {
   const model = nodeMagneticModel();
   const walks = loadWalks(dir);
   if (walks.length === 0) throw new BadInput(`${dir}: none of the walks of tests/traces/tyrex/walks.json is there`);
-  return walks.map(({ entry, trace, calibration }) => walkRow(scoreWalk(entry, trace, calibration, model)));
+  return walks.map(({ entry, trace, calibration }) => walkRow(scoreWalk(entry, trace, calibration, model, {}, rates)));
 }
+
+/** `--rates`: which rates the walks are scored at; `both` gives the two reports, recorded rates first. */
+export type RatesChoice = SensorRates | 'both';
+
+export function parseRates(v: string | boolean | undefined, both: boolean): RatesChoice {
+  const r = v ?? 'native';
+  if (r === 'native' || r === 'browser' || (both && r === 'both')) return r;
+  throw new BadInput(`--rates must be native${both ? ', browser or both' : ' or browser'}, got "${v}"`);
+}
+
+const RATES_HEADING: Record<SensorRates, string> = {
+  native:
+    '### At the recorded rates\n\nEvery stream as the phone recorded it (the magnetometer at 50–100 Hz, the accelerometer and gyroscope at 100–200 Hz).\n\n',
+  browser:
+    "### At the browser's rates (`--rates browser`)\n\nEach stream as Chrome delivers it to a page: the latest reading at every 100 ms for the magnetometer and every 1/60 s for the accelerometer, gyroscope and orientation, a reading not sent twice, stamped with its own time (src/core/browser-rates.ts). The plain compass is on the same readings.\n\n",
+};
 
 const deg = (v: number) => (Number.isFinite(v) ? `${v.toFixed(1)}°` : '—');
 const pct = (v: number) => (Number.isFinite(v) ? `${Math.round(v * 100)}%` : '—');
@@ -221,16 +237,30 @@ function writeWalkTables(rows: WalkRow[], out: StdoutWriter): void {
 }
 
 export function cmdReport(args: string[], out: StdoutWriter): void {
-  const { values, positionals } = parseCliArgs(args, { json: 'boolean', walks: 'boolean' });
+  const { values, positionals } = parseCliArgs(args, { json: 'boolean', walks: 'boolean', rates: 'string' });
   if (positionals.length > 1) throw new BadInput('report takes at most one DIR');
   if (values.walks === true) {
+    const rates = parseRates(values.rates, true);
     const dir = positionals[0] ?? (existsSync(SHARED_WALKS) ? SHARED_WALKS : TEST_WALKS);
     if (!positionals[0] && dir === TEST_WALKS) process.stderr.write(`compass: ${SHARED_WALKS} is not here; reporting the subset in ${TEST_WALKS}\n`);
-    const rows = walkReport(dir);
-    if (values.json === true) out.write(JSON.stringify(rows) + '\n');
-    else writeWalkTables(rows, out);
+    if (rates !== 'both') {
+      const rows = walkReport(dir, rates);
+      if (values.json === true) out.write(JSON.stringify(rows) + '\n');
+      else writeWalkTables(rows, out);
+      return;
+    }
+    const native = walkReport(dir, 'native'),
+      browser = walkReport(dir, 'browser');
+    if (values.json === true) out.write(JSON.stringify({ native, browser }) + '\n');
+    else {
+      out.write(RATES_HEADING.native);
+      writeWalkTables(native, out);
+      out.write('\n' + RATES_HEADING.browser);
+      writeWalkTables(browser, out);
+    }
     return;
   }
+  if (values.rates !== undefined) throw new BadInput('--rates goes with --walks (the traces of index.json are scored at their own rates)');
   const rows = report(positionals[0] ?? join(ROOT, 'tests/traces'));
   if (values.json === true) {
     out.write(JSON.stringify(rows) + '\n');

@@ -10,6 +10,8 @@ export { CompassEngine } from './engine';
 export { type CourseMode, type EngineState, type NoHeadingReason, type SensorSourceId } from './engine-state';
 export { type EngineSettings } from './engine-settings';
 export { replayTrace } from './replay';
+// The rates a trace is replayed at (recorded, or as Chrome delivers them): the command, eval/, the bench.
+export { type SensorRates, traceAtRates } from './browser-rates';
 
 // Traces and the magnetic model: the command, eval/, sim/, the worker.
 export { type Trace, readTrace, truthAt } from './trace';

@@ -6,7 +6,10 @@
  * `source: 'orientation'` replays the default browser paths instead: the platform's own fused
  * attitude (the trace's `orientation` stream, as AbsoluteOrientationSensor gives it) with the
  * gyroscope beside it, and neither the magnetometer nor the accelerometer.
+ *
+ * `rates: 'browser'` first resamples the trace to the rates Chrome delivers (browser-rates.ts).
  */
+import { type SensorRates, traceAtRates } from './browser-rates';
 import type { CompassEngine, EngineState } from './engine';
 import type { Trace, TraceStream } from './trace';
 
@@ -15,6 +18,8 @@ export interface ReplayOptions {
   noGyro?: boolean;
   /** What the heading is made from: the raw field (the default) or the platform's orientation. */
   source?: 'raw' | 'orientation';
+  /** The streams as recorded (the default), or resampled to what Chrome delivers (browser-rates.ts). */
+  rates?: SensorRates;
 }
 
 /**
@@ -23,12 +28,13 @@ export interface ReplayOptions {
  * the reading, and the row's own time (a refused row's state still holds the last used time).
  */
 export function replayTrace(
-  trace: Trace,
+  recorded: Trace,
   engine: CompassEngine,
   onHeading: (state: EngineState, used: boolean, rowTMs: number) => void,
   options: ReplayOptions = {},
 ): void {
   const platform = options.source === 'orientation';
+  const trace = traceAtRates(recorded, options.rates);
   // Order of precedence at equal t: lower index first.
   const streams: Array<TraceStream | null> = [
     trace.screen,

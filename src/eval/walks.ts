@@ -6,7 +6,17 @@
  *
  * Pure: the host loads the traces (Node in the command, the bench and the tests).
  */
-import { type MagCalibration, CompassEngine, type EngineSettings, type MagneticModel, replayTrace, type Trace, truthAt } from '../core';
+import {
+  type MagCalibration,
+  CompassEngine,
+  type EngineSettings,
+  type MagneticModel,
+  replayTrace,
+  type SensorRates,
+  type Trace,
+  traceAtRates,
+  truthAt,
+} from '../core';
 import { plainCompassRows } from './plain-compass';
 import { type Score, type ScoredRow, firstTruthMs, scoreRows } from './score';
 
@@ -84,24 +94,29 @@ export function engineRows(
   return rows;
 }
 
-/** Scores one walk on the fused path, without the gyroscope, and the plain compass. */
+/**
+ * Scores one walk on the fused path, without the gyroscope, and the plain compass; at `rates:
+ * 'browser'` every path (the plain compass too) on the readings Chrome would have delivered.
+ */
 export function scoreWalk(
   entry: WalkEntry,
-  trace: Trace,
+  recorded: Trace,
   calibration: MagCalibration | null,
   model: MagneticModel,
   settings: Partial<EngineSettings> = {},
+  rates: SensorRates = 'native',
 ): WalkScores {
-  if (!trace.truth || !trace.location) throw new Error(`${entry.walk}: a walk needs a truth and a location`);
-  const fromMs = firstTruthMs(trace.truth.heading) + 5000;
+  if (!recorded.truth || !recorded.location) throw new Error(`${entry.walk}: a walk needs a truth and a location`);
+  const trace = traceAtRates(recorded, rates);
+  const fromMs = firstTruthMs(recorded.truth.heading) + 5000;
   const s = { axisMode: entry.axis, ...settings };
   const fused = scoreRows(engineRows(trace, calibration, s, model, false), fromMs);
   const noGyro = scoreRows(engineRows(trace, calibration, s, model, true), fromMs);
   const platformAlone = trace.orientation ? scoreRows(engineRows(trace, null, s, model, true, 'orientation'), fromMs) : null;
   const platformFused = trace.orientation && trace.gyroscope ? scoreRows(engineRows(trace, null, s, model, false, 'orientation'), fromMs) : null;
-  const decl = model.fieldAt(trace.location.lat, trace.location.lon, trace.location.altKm, trace.recordedAtMs).declinationDeg;
+  const decl = model.fieldAt(recorded.location.lat, recorded.location.lon, recorded.location.altKm, recorded.recordedAtMs).declinationDeg;
   const cursor = { i: 0 };
-  const truth = trace.truth;
+  const truth = recorded.truth;
   const plain = scoreRows(
     plainCompassRows(trace, calibration, entry.axis, decl).map((r) => ({
       tMs: r.tMs,

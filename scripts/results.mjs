@@ -4,9 +4,11 @@
  * that measure the project, so the figures there are never typed by hand:
  *
  * - `traces`: `compass report`, every trace of tests/traces/index.json against its truth;
- * - `walks`:  `compass report --walks`, the tyrex walks (the whole set of ../shared/traces/tyrex
- *             when that folder is beside the repository, else the subset in tests/traces/tyrex,
- *             and the page says which);
+ * - `walks`:  `compass report --walks --rates both`, the tyrex walks at the recorded rates and at
+ *             the browser's (the whole set of ../shared/traces/tyrex when that folder is beside
+ *             the repository, else the subset in tests/traces/tyrex, and the page says which);
+ * - `heldout`: `npm run cross-validate -- bench/cross-validate-moving-grid.json --rates both`, the
+ *             per-person held-out figures at both rates (needs the whole set; a few minutes);
  * - `bench`:  `npm run bench` (slow: it builds the app and drives Chromium when there is one).
  *
  * With no argument all three are run. Each section is stamped with the commit and the date it
@@ -22,7 +24,7 @@ import { fileURLToPath } from 'node:url';
 const ROOT = resolve(dirname(fileURLToPath(import.meta.url)), '..');
 const OUT = join(ROOT, 'docs', 'results.md');
 const SHARED_WALKS = resolve(ROOT, '..', 'shared', 'traces', 'tyrex');
-const SECTIONS = ['traces', 'walks', 'bench'];
+const SECTIONS = ['traces', 'walks', 'heldout', 'bench'];
 
 const asked = process.argv.slice(2);
 for (const a of asked) {
@@ -82,7 +84,34 @@ const make = {
       '',
       "Each walk with its day's calibration, on the truth's axis, scored from the first truth + 5 s. What the columns mean and how they compare with the targets: [evaluation.md](evaluation.md).",
       '',
-      compass('report', '--walks', ...(whole ? [SHARED_WALKS] : [join(ROOT, 'tests', 'traces', 'tyrex')])),
+      compass('report', '--walks', ...(whole ? [SHARED_WALKS] : [join(ROOT, 'tests', 'traces', 'tyrex')]), '--rates', 'both'),
+    ].join('\n');
+  },
+  heldout: () => {
+    if (!existsSync(SHARED_WALKS))
+      return '## Held out by person (`npm run cross-validate`)\n\n**`../shared/traces/tyrex/` is not beside the repository here, so the cross-validation (which needs the whole set) was not run.**';
+    const out = run(process.execPath, [
+      '--import',
+      'tsx',
+      join(ROOT, 'bench', 'cross-validate.ts'),
+      join(ROOT, 'bench', 'cross-validate-moving-grid.json'),
+      '--rates',
+      'both',
+    ]);
+    return [
+      '## Held out by person (`npm run cross-validate`)',
+      '',
+      stamp(),
+      '',
+      "The settings of the no-gyroscope heading filter that issue #23 added (when the tilt compass's scatter is motion, not noise, and how short its mean is then; `bench/cross-validate-moving-grid.json`), chosen on two people's walks at both rates and scored on the third person's, at each rate. What the objective is: [evaluation.md](evaluation.md#no-in-sample-tuning).",
+      '',
+      out.slice(out.indexOf('Held out (')),
+      '',
+      'Each fold as the command printed it:',
+      '',
+      '```',
+      out.slice(0, out.indexOf('Held out (')).trim(),
+      '```',
     ].join('\n');
   },
   bench: () =>

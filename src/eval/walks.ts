@@ -130,13 +130,21 @@ export function scoreWalk(
   return { entry, fused, noGyro, plain, platformAlone, platformFused };
 }
 
-/** Whether a walk meets issue #11's targets: fused ≤ plain and ≤ its category's limit; without a gyroscope ≤ plain + 1°. */
+/** The share of scored readings that had a heading. */
+export function shownShare(s: Score): number {
+  return s.n ? 1 - s.missing / s.n : NaN;
+}
+
+/**
+ * Whether a walk meets issue #11's targets: fused ≤ plain and ≤ its category's limit; without a
+ * gyroscope ≤ plain + 1°, with a heading shown at least half the time (issue #23).
+ */
 export function meetsTargets(w: WalkScores): { fused: boolean; noGyro: boolean; coverage: boolean } {
   const limit = TARGET_MAE_DEG[categoryOf(w.entry)];
   const honest = (s: Score) => s.coverage >= 0.68 && s.medianStatedDeg <= 2 * s.errorP68Deg;
   return {
     fused: w.fused.maeDeg <= Math.min(limit, w.plain.maeDeg),
-    noGyro: w.noGyro.maeDeg <= w.plain.maeDeg + 1,
+    noGyro: w.noGyro.maeDeg <= w.plain.maeDeg + 1 && shownShare(w.noGyro) >= 0.5,
     coverage: honest(w.fused) && honest(w.noGyro),
   };
 }

@@ -59,6 +59,13 @@ export interface HeadingFilterSettings {
   confirmTurn: boolean;
   /** adaptive: a turn goes on while the tracked rate is beyond its noise at rest (and the readings lead the prediction its way). */
   rateContinuesTurn: boolean;
+  /**
+   * adaptive: while the per-reading scatter is beyond what a still phone's sensor gives (the
+   * limit the host passes with each reading: an arm swinging while running, a walker's sway
+   * seen 10 times a second), the running mean at rest spans at most this long, s, so that it
+   * cannot lag the motion by seconds.
+   */
+  movingTimeConstantS: number;
 }
 
 export const defaultHeadingFilterSettings: Readonly<HeadingFilterSettings> = {
@@ -77,6 +84,7 @@ export const defaultHeadingFilterSettings: Readonly<HeadingFilterSettings> = {
   noiseTimeConstantS: 3,
   confirmTurn: true,
   rateContinuesTurn: true,
+  movingTimeConstantS: 0.2,
 };
 
 export interface HeadingFilterState {
@@ -128,9 +136,11 @@ export function resetHeadingFilter(f: HeadingFilterState): void {
 
 /**
  * Feeds one heading (degrees, any range) at time `tMs`; returns the filtered heading in [0, 360).
- * Non-finite input leaves the state alone.
+ * Non-finite input leaves the state alone. `restNoiseLimitDeg`: the most per-reading scatter a
+ * still phone's sensor could give now (the tilt compass's, from its field); beyond it the
+ * scatter is motion (`movingTimeConstantS`). None given: no limit.
  */
-export function updateHeadingFilter(f: HeadingFilterState, tMs: number, headingDeg: number, settling = false): number {
+export function updateHeadingFilter(f: HeadingFilterState, tMs: number, headingDeg: number, settling = false, restNoiseLimitDeg = Infinity): number {
   if (!Number.isFinite(headingDeg) || !Number.isFinite(tMs)) return filteredHeadingDeg(f);
   const s = f.settings;
   const dtS = (tMs - f.lastTMs) / 1000;
@@ -180,6 +190,7 @@ export function updateHeadingFilter(f: HeadingFilterState, tMs: number, headingD
     // (And only while the readings still lead the prediction the rate's way: a turn that has
     // ended leaves the tracker overshooting, and that is not to be followed.)
     const stillTurning = Math.abs(f.rateDegS) > rateGate && dFast * f.rateDegS > 0;
+    const moving = f.noiseVarDeg2 > restNoiseLimitDeg * restNoiseLimitDeg;
     const turning = settling || far || (over && (f.beyond || !s.confirmTurn)) || (f.turning && (over || (s.rateContinuesTurn && stillTurning)));
     f.beyond = over;
     f.turning = turning;
@@ -193,13 +204,9 @@ export function updateHeadingFilter(f: HeadingFilterState, tMs: number, headingD
       if (!over) f.rateVarDeg2S2 += perReadingRate * (f.rateDegS * f.rateDegS - f.rateVarDeg2S2);
       f.rateDegS *= Math.exp(-dtS / s.restRateTimeConstantS);
       // Running mean since the phone stopped (α = Δt / time at rest), never longer than the cap.
-      const tau = Math.min(s.maxRestTimeConstantS, f.restS);
+      const tau = Math.min(s.maxRestTimeConstantS, f.restS, moving ? s.movingTimeConstantS : Infinity);
       f.headingDeg += Math.min(1, dtS / tau) * angleDiffDeg(headingDeg, f.headingDeg);
-      // Learn the noise only at rest, over a few seconds, and robustly (one innovation counts
-      // for at most 3σ): a jump the detector missed must not inflate the noise.
-      const capDeg2 = 9 * Math.max(f.noiseVarDeg2, s.noiseFloorDeg ** 2);
-      const perReading = lowPassGain(Number.isFinite(f.intervalS) ? f.intervalS : dtS, s.noiseTimeConstantS);
-      f.noiseVarDeg2 += perReading * (Math.min(dFast * dFast, capDeg2) - f.noiseVarDeg2);
+      learnNoise(f, dtS, dFast);
     }
   }
   // Keep the unwrapped values bounded so precision never erodes over hours of turning.
@@ -209,6 +216,18 @@ export function updateHeadingFilter(f: HeadingFilterState, tMs: number, headingD
     f.fastDeg -= shift;
   }
   return filteredHeadingDeg(f);
+}
+
+/**
+ * Learns the per-reading noise from one innovation of the fast companion: at rest (or while the
+ * scatter is motion's), over a few seconds, and robustly (one innovation counts for at most 3σ):
+ * a jump the detector missed must not inflate the noise.
+ */
+function learnNoise(f: HeadingFilterState, dtS: number, dFast: number): void {
+  const s = f.settings;
+  const capDeg2 = 9 * Math.max(f.noiseVarDeg2, s.noiseFloorDeg ** 2);
+  const perReading = lowPassGain(Number.isFinite(f.intervalS) ? f.intervalS : dtS, s.noiseTimeConstantS);
+  f.noiseVarDeg2 += perReading * (Math.min(dFast * dFast, capDeg2) - f.noiseVarDeg2);
 }
 
 export function filteredHeadingDeg(f: HeadingFilterState): number {

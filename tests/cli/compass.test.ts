@@ -177,6 +177,10 @@ beforeAll(async () => {
       notVehicle: ['replay', drive],
       walk: ['replay', walk, '--calibration', cal],
       walkNoGyro: ['replay', walk, '--calibration', cal, '--no-gyro'],
+      walkNative: ['replay', walk, '--calibration', cal, '--rates', 'native'],
+      walkBrowser: ['replay', walk, '--calibration', cal, '--rates=browser'],
+      ratesUnknown: ['replay', SYN, '--rates', 'fast'],
+      ratesWithoutWalks: ['report', '--rates', 'browser'],
       orientation: ['replay', walk, '--source', 'orientation', '--axis', 'camera'],
       orientationNoGyro: ['replay', walk, '--source', 'orientation', '--axis', 'camera', '--no-gyro'],
       orientationMissing: ['replay', SYN, '--source', 'orientation'],
@@ -341,6 +345,27 @@ describe('compass replay', () => {
     expect(r.fixedCalibration.code).toBe(0);
     expect(jsonLines(r.fixedCalibration.stdout)[0].calibration).toBe('good');
     expect(r.fixedCalibration.stderr).toMatch(/background calibration off/);
+  });
+
+  it('--rates browser: the trace as Chrome delivers it, one line per delivered magnetometer reading (10 Hz at most, own stamps); --rates native is the default, byte for byte; anything else exits 2', () => {
+    const walk = readJson(join(tmp, 'walk.trace.json'));
+    expect(r.walkNative.code).toBe(0);
+    expect(r.walkNative.stdout).toBe(r.walk.stdout);
+    expect(r.walkBrowser.code).toBe(0);
+    const lines = jsonLines(r.walkBrowser.stdout);
+    const stamps = new Set((walk.magnetometer as number[][]).map((row) => Math.round(row[0] * 1000) / 1000));
+    const spanS = (lines[lines.length - 1].t - lines[0].t) / 1000;
+    // The recording's iPhone magnetometer runs at about 25 Hz; at the browser's rate, at most 10 a second.
+    expect(walk.magnetometer.length / spanS).toBeGreaterThan(20);
+    // (One poll every 100 ms from the first reading; the last delivered may be up to 100 ms before its poll.)
+    expect(lines.length).toBeLessThanOrEqual(Math.floor(spanS * 10) + 2);
+    expect(lines.length).toBeGreaterThan(spanS * 9);
+    for (const l of lines) {
+      expect(Object.keys(l)).toEqual(REPLAY_KEYS);
+      expect(stamps.has(l.t)).toBe(true);
+    }
+    refused(r.ratesUnknown, /--rates must be native or browser, got "fast"/);
+    refused(r.ratesWithoutWalks, /--rates goes with --walks/);
   });
 
   it('--source orientation: one line per orientation row, calibration "none", source "orientation", the gyroscope fused unless --no-gyro; a trace without the stream, or another source, exits 2', () => {

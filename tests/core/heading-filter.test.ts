@@ -175,3 +175,39 @@ describe('adaptive filter: a turn in heavy noise (78°N at 10 Hz)', () => {
     expect(rms).toBeLessThan(1.1);
   });
 });
+
+describe('adaptive filter: a scatter no still phone has is motion (issue #23)', () => {
+  // At 10 Hz, 20 s of headings scattering 20° per reading (a phone swung in a running hand: the
+  // tilt compass's error there), then the walker turns 40°. The truth is the step.
+  const swung = (restNoiseLimitDeg: number) => {
+    const f = createHeadingFilter();
+    const r = rng(31);
+    const errs: number[] = [];
+    for (let t = 0; t < 24_000; t += 100) {
+      const truth = t < 20_000 ? 10 : 50;
+      const out = updateHeadingFilter(f, t, truth + 20 * r.normal(), false, restNoiseLimitDeg);
+      if (t >= 20_500 && t < 22_500) errs.push(headingError(out, truth));
+    }
+    return errs.reduce((a, b) => a + b, 0) / errs.length;
+  };
+
+  it('beyond the limit the mean stays short: a 40° turn amid 20° of scatter is followed within half a second', () => {
+    const limited = swung(4.3); // 1.5 µT across a 20 µT horizontal field
+    const unlimited = swung(Infinity);
+    console.log(`40° turn in 20° of scatter at 10 Hz, mean error 0.5-2.5 s after it: ${limited.toFixed(1)}° with the limit, ${unlimited.toFixed(1)}° without`);
+    // Light smoothing of 20° of scatter leaves about 12° of error; the 4 s mean of a still phone lags the turn.
+    expect(limited).toBeLessThan(14);
+    expect(unlimited).toBeGreaterThan(20);
+  });
+
+  it("within the limit nothing changes: a still phone's 1.1° of noise and a turn give the same headings with or without it", () => {
+    const run = (limit: number) => {
+      const f = createHeadingFilter();
+      const r = rng(32);
+      const out: number[] = [];
+      for (let t = 0; t < 30_000; t += 100) out.push(updateHeadingFilter(f, t, (t < 15_000 ? 200 : 290) + 1.1 * r.normal(), false, limit));
+      return out;
+    };
+    expect(run(4.3)).toEqual(run(Infinity));
+  });
+});

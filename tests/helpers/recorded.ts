@@ -3,6 +3,7 @@ import { readFileSync } from 'node:fs';
 import { gunzipSync } from 'node:zlib';
 import { CompassEngine, type EngineSettings, type EngineState } from '../../src/core/engine';
 import { replayTrace } from '../../src/core/replay';
+import type { SensorRates } from '../../src/core/browser-rates';
 import { type Trace, readTrace, truthAt } from '../../src/core/trace';
 import { nodeMagneticModel } from '../../src/node/node-model';
 import { type MagCalibration, copyCalibration } from '../../src/core/calibration/model';
@@ -46,7 +47,10 @@ export interface Row {
 }
 
 /** Replays a trace from a given calibration (none: background only), one row per magnetometer reading. */
-export function replayRows(trace: Trace, opts: { calibration?: MagCalibration; settings?: Partial<EngineSettings>; noGyro?: boolean } = {}): Row[] {
+export function replayRows(
+  trace: Trace,
+  opts: { calibration?: MagCalibration; settings?: Partial<EngineSettings>; noGyro?: boolean; rates?: SensorRates } = {},
+): Row[] {
   const e = new CompassEngine({ axisMode: (trace.truth?.axis as EngineSettings['axisMode']) ?? 'auto', ...opts.settings }, nodeMagneticModel());
   if (opts.calibration) e.setCalibration(opts.calibration);
   const rows: Row[] = [];
@@ -66,7 +70,7 @@ export function replayRows(trace: Trace, opts: { calibration?: MagCalibration; s
         accuracyDeg: s.accuracyDeg,
       });
     },
-    { noGyro: opts.noGyro ?? false },
+    { noGyro: opts.noGyro ?? false, rates: opts.rates ?? 'native' },
   );
   return rows;
 }

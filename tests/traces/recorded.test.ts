@@ -6,6 +6,8 @@
 import { describe, expect, it } from 'vitest';
 import { nodeMagneticModel } from '../../src/node/node-model';
 import { truthAt } from '../../src/core/trace';
+import { traceAtRates } from '../../src/core/browser-rates';
+import { plainCompassRows } from '../../src/eval/plain-compass';
 import { scoreTrace } from '../../src/cli/report';
 import { accuracyFigures, calibrationFrom, diffDeg, loadPeers, loadTrace, maeAfter, replayRows } from '../helpers/recorded';
 
@@ -75,6 +77,41 @@ describe('Nexus 5 walks against motion capture (mean absolute error after the fi
     expect(fused.mae).toBeLessThanOrEqual(15);
     expect(fused.mae).toBeLessThan(plain.mae);
   });
+});
+
+/**
+ * The same three walks as Chrome would hand them to the page (src/core/browser-rates.ts: the
+ * magnetometer at 10 Hz, the accelerometer and gyroscope at 60 Hz, changes only), each against
+ * the plain compass on the same resampled readings. Issue #23: without a gyroscope, at most 1°
+ * worse than the plain compass, with a heading at least half the time.
+ */
+describe('Nexus 5 walks at the browser\'s rates (mean absolute error after the first 5 s)', () => {
+  const cases = [
+    { name: 'texting_nodist', label: 'flat walk', cal: 'd1', fused: 2.5, noGyro: 6 },
+    { name: 'ar_nodist', label: 'upright (camera) walk', cal: 'd1', fused: 3.5, noGyro: 6 },
+    { name: 'texting_dist', label: 'disturbed walk', cal: 'd2', fused: 15, noGyro: Infinity },
+  ] as const;
+  for (const w of cases) {
+    it(`${w.label}: ≤ ${w.fused}° fused; without a gyroscope within 1° of the plain compass on the same readings${Number.isFinite(w.noGyro) ? ` and ≤ ${w.noGyro}°` : ''}, shown at least half the time`, () => {
+      const trace = traceAtRates(loadTrace(`${TYREX}/nexus5_${w.name}.trace.json.gz`), 'browser');
+      const calibration = calibrationFrom(`${TYREX}/nexus5_magcal_${w.cal}.trace.json.gz`);
+      const fused = maeAfter(replayRows(trace, { calibration }));
+      const noGyro = maeAfter(replayRows(trace, { calibration, noGyro: true }));
+      const decl = nodeMagneticModel().fieldAt(trace.location!.lat, trace.location!.lon, trace.location!.altKm, trace.recordedAtMs).declinationDeg;
+      const cursor = { i: 0 };
+      const plainRows = plainCompassRows(trace, calibration, trace.truth!.axis === 'camera' ? 'camera' : 'screen-up', decl).map((r) => ({
+        tMs: r.tMs, headingDeg: r.headingDeg, magneticHeadingDeg: null, truthDeg: truthAt(trace.truth!, r.tMs, cursor), fieldUt: NaN, dipDeg: NaN, disturbed: false, accuracyDeg: null,
+      }));
+      const plain = maeAfter(plainRows);
+      const shown = 1 - noGyro.missing / (noGyro.n + noGyro.missing);
+      console.log(`${w.label} at browser rates: fused ${fused.mae.toFixed(2)}°, no gyro ${noGyro.mae.toFixed(2)}° (shown ${(shown * 100).toFixed(0)}%), plain compass ${plain.mae.toFixed(2)}° (n ${fused.n}, missing ${fused.missing})`);
+      expect(fused.missing).toBe(0);
+      expect(fused.mae).toBeLessThanOrEqual(w.fused);
+      expect(fused.mae).toBeLessThan(noGyro.mae);
+      expect(noGyro.mae).toBeLessThanOrEqual(Math.min(w.noGyro, plain.mae + 1));
+      expect(shown).toBeGreaterThanOrEqual(0.5);
+    });
+  }
 });
 
 describe('interference and honest accuracy on the Nexus 5 walks', () => {

@@ -40,6 +40,7 @@ export function referenceHeading(
   source: HeadingSource,
   filtered: boolean,
   settling: boolean,
+  restNoiseLimitDeg = Infinity,
 ): boolean {
   const st = p.state,
     r = p.reference;
@@ -53,7 +54,7 @@ export function referenceHeading(
   chooseAxis(p, out, m, a);
   if (!out.valid) return withholdHeading(p, out.horizontalShare < p.tiltSettings.minHorizontalShare ? 'vertical-axis' : 'field-parallel-to-gravity');
   const prev = st.magneticHeadingDeg;
-  const headingDeg = filtered ? updateHeadingFilter(p.filter, tMs, out.headingDeg, settling) : out.headingDeg;
+  const headingDeg = filtered ? updateHeadingFilter(p.filter, tMs, out.headingDeg, settling, restNoiseLimitDeg) : out.headingDeg;
   if (prev !== null && filtered) {
     const d = wrap180(out.headingDeg - headingDeg);
     r.scatterVarDeg2 += r.settings.scatterPerReading * (d * d - r.scatterVarDeg2);

@@ -3,7 +3,7 @@
  * estimate) through the heading filter. A distrusted field holds a heading a clean field gave
  * for a few seconds at most, then is followed, flagged, unless it is bent too far to follow.
  */
-import { DEG_PER_RAD } from '../angles';
+import { DEG_PER_RAD, RAD_PER_DEG } from '../angles';
 import { updateAccuracy } from '../accuracy';
 import { directionScatterRad, gravitySettling, shakeTiltRad } from '../gravity';
 import { judgeInterference } from '../interference';
@@ -17,11 +17,19 @@ export interface TiltCompassSettings {
   maxHoldS: number;
   /** ... unless it is bent further than this from the local field (as a heading error): then there is no heading, degrees. */
   maxFollowBendDeg: number;
+  /**
+   * The most per-reading noise a still phone's magnetometer has, across the horizontal field, µT:
+   * a heading that scatters more than this makes of the horizontal field (an arm swinging while
+   * running; a walker's sway seen at 10 Hz) is moving, and the heading filter's mean at rest is
+   * kept short (heading-filter.ts, `movingTimeConstantS`). Infinity: never.
+   */
+  stillNoiseUt: number;
 }
 
 export const defaultTiltCompassSettings: Readonly<TiltCompassSettings> = {
   maxHoldS: 3,
   maxFollowBendDeg: 60,
+  stillNoiseUt: 1.5,
 };
 
 export interface TiltCompassState {
@@ -50,7 +58,7 @@ export function tiltCompassHeading(p: EngineParts, tMs: number, m: Float64Array)
     if (bendDeg(p) > s.maxFollowBendDeg) return withholdHeading(p, 'disturbed-field');
   }
   if (!hold) {
-    if (!referenceHeading(p, p.tilt, tMs, m, p.gravity.pose, 'magnetometer', true, settling)) return false;
+    if (!referenceHeading(p, p.tilt, tMs, m, p.gravity.pose, 'magnetometer', true, settling, stillNoiseDeg(p, s.stillNoiseUt))) return false;
     p.correction.confirmed = !st.disturbed;
     if (!st.disturbed) t.cleanFieldSeen = true;
   }
@@ -63,6 +71,16 @@ export function tiltCompassHeading(p: EngineParts, tMs: number, m: Float64Array)
   a.bendDeg = st.disturbed && !hold ? bendDeg(p) : 0;
   st.accuracyDeg = updateAccuracy(p.accuracy, a);
   return true;
+}
+
+/** What `noiseUt` across the horizontal field (the local one's, else this reading's) turns the heading by, degrees. */
+function stillNoiseDeg(p: EngineParts, noiseUt: number): number {
+  if (!Number.isFinite(noiseUt)) return Infinity;
+  const st = p.state,
+    it = p.interference;
+  const known = Number.isFinite(it.localFieldUt) && it.localDipKnown;
+  const horizontalUt = (known ? it.localFieldUt : st.fieldUt) * Math.cos((known ? it.localDipDeg : st.dipDeg) * RAD_PER_DEG);
+  return horizontalUt > noiseUt ? Math.asin(noiseUt / horizontalUt) * DEG_PER_RAD : Infinity;
 }
 
 /**

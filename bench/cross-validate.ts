@@ -8,6 +8,9 @@
  * default), as Chrome delivers them (src/core/browser-rates.ts), or both (each walk counts once at
  * each rate). The held-out figures end as a Markdown table (docs/results.md carries it).
  *
+ * `--objective no-gyro-accuracy` chooses by the no-gyroscope ± instead (honest and tight: of the
+ * headings shown, covered at least 68% of the time with a median at most twice the p68 error).
+ *
  * Candidates: bench/cross-validate-grid.json, or the file given (a list of partial
  * EngineSettings, the first being {}: the defaults). Runs on two processes.
  */
@@ -31,6 +34,7 @@ interface Row {
   plain: number;
   covFused: number;
   covNoGyro: number;
+  covNoGyroShown: number;
   padFused: number;
   padNoGyro: number;
   limit: number;
@@ -58,6 +62,7 @@ function rowsFor(settings: Settings, dir: string, rates: RatesChoice): Row[] {
         plain: s.plain.maeDeg,
         covFused: s.fused.coverage,
         covNoGyro: s.noGyro.coverage,
+        covNoGyroShown: s.noGyro.coverageShown,
         padFused: s.fused.medianStatedDeg / s.fused.errorP68Deg,
         padNoGyro: s.noGyro.medianStatedDeg / s.noGyro.errorP68Deg,
         limit: TARGET_MAE_DEG[categoryOf(entry)],
@@ -79,6 +84,16 @@ function objective(rows: Row[]): [number, number, number] {
   const noGyro = rows.reduce((a, r) => a + Math.min(3, Number.isFinite(r.noGyro) ? r.noGyro / r.plain : 3), 0) / rows.length;
   return [met, -ratio, -noGyro];
 }
+/** The ± without a gyroscope honest and tight (issue #23): of the headings shown, covered ≥ 68% and the median ≤ 2× the p68 error. */
+const honestNoGyro = (r: Row) => r.covNoGyroShown >= 0.68 && !(r.padNoGyro > 2);
+
+/** `--objective no-gyro-accuracy`: first the walks whose no-gyroscope ± is honest and tight, then those meeting every MAE target, then the least padding. */
+function accuracyObjective(rows: Row[]): [number, number, number] {
+  const pad = rows.reduce((a, r) => a + (Number.isFinite(r.padNoGyro) ? Math.min(3, r.padNoGyro) : 0), 0) / rows.length;
+  return [rows.filter(honestNoGyro).length, rows.filter((r) => r.meets).length, -pad];
+}
+let score: (rows: Row[]) => number[] = objective;
+
 const better = (a: number[], b: number[]) => {
   for (let k = 0; k < a.length; k++) if (a[k] !== b[k]) return a[k] > b[k];
   return false;
@@ -88,7 +103,11 @@ function parseArgs(argv: string[]): { grid: string; rates: RatesChoice } {
   let grid = join(ROOT, 'bench/cross-validate-grid.json');
   let rates: RatesChoice = 'native';
   for (let i = 0; i < argv.length; i++) {
-    if (argv[i] === '--rates') {
+    if (argv[i] === '--objective') {
+      const v = argv[++i];
+      if (v !== 'targets' && v !== 'no-gyro-accuracy') throw new Error(`--objective must be targets or no-gyro-accuracy, got "${v}"`);
+      score = v === 'targets' ? objective : accuracyObjective;
+    } else if (argv[i] === '--rates') {
       const v = argv[++i];
       if (v !== 'native' && v !== 'browser' && v !== 'both') throw new Error(`--rates must be native, browser or both, got "${v}"`);
       rates = v;
@@ -144,11 +163,11 @@ async function main(): Promise<void> {
   const users = [...new Set(results[0].map((r) => r.user))].sort();
   const pick = (sel: (r: Row) => boolean) => {
     let best = 0;
-    for (let i = 1; i < grid.length; i++) if (better(objective(results[i].filter(sel)), objective(results[best].filter(sel)))) best = i;
+    for (let i = 1; i < grid.length; i++) if (better(score(results[i].filter(sel)), score(results[best].filter(sel)))) best = i;
     return best;
   };
   const summary = (rows: Row[]) =>
-    `${rows.filter((r) => r.meets).length}/${rows.length} meet every MAE target, fused MAE median ${median(rows.map((r) => r.fused)).toFixed(2)}°, fused coverage ≥68% on ${rows.filter((r) => r.covFused >= 0.68).length}; without a gyroscope ≤ plain + 1° and shown ≥ 50% on ${rows.filter((r) => r.noGyroMeets).length}`;
+    `${rows.filter((r) => r.meets).length}/${rows.length} meet every MAE target, fused MAE median ${median(rows.map((r) => r.fused)).toFixed(2)}°, fused coverage ≥68% on ${rows.filter((r) => r.covFused >= 0.68).length}; without a gyroscope ≤ plain + 1° and shown ≥ 50% on ${rows.filter((r) => r.noGyroMeets).length}, its ± covering ≥ 68% of the headings shown with a median ≤ 2× the p68 error on ${rows.filter(honestNoGyro).length}`;
   const table: string[] = [];
   for (const u of users) {
     const i = pick((r) => r.user !== u);
@@ -161,7 +180,7 @@ async function main(): Promise<void> {
   const all = pick(() => true);
   process.stdout.write(`on everyone: candidate ${all} ${JSON.stringify(grid[all])}: ${summary(results[all])}\n`);
   process.stdout.write(
-    `\nHeld out (chosen on the other two people, scored on this one; ${rates === 'both' ? 'each walk at both rates' : `at ${rates} rates`}, grid ${gridFile.replace(ROOT, '')}):\n\n| held out | chosen | rates | walks meeting every target | fused MAE, median | no gyroscope ≤ plain + 1° and shown ≥ 50% | no gyroscope − plain, worst |\n|---|---|---|---|---|---|---|\n${table.join('\n')}\n`,
+    `\nHeld out (chosen on the other two people, scored on this one; ${rates === 'both' ? 'each walk at both rates' : `at ${rates} rates`}, grid ${gridFile.replace(ROOT, '')}):\n\n| held out | chosen | rates | walks meeting every target | fused MAE, median | no gyroscope ≤ plain + 1° and shown ≥ 50% | no gyroscope − plain, worst | no-gyroscope ± honest and tight |\n|---|---|---|---|---|---|---|---|\n${table.join('\n')}\n`,
   );
 }
 
@@ -172,7 +191,7 @@ function heldOutLine(user: string, i: number, settings: Settings, rows: Row[]): 
     .map((rates) => {
       const g = rows.filter((r) => r.rates === rates);
       const worst = Math.max(...g.map((r) => (Number.isFinite(r.noGyro) ? r.noGyro - r.plain : Infinity)));
-      return `| ${user} (${g.length} walks) | ${i === 0 ? 'the defaults' : `${i}: \`${JSON.stringify(settings)}\``} | ${rates} | ${g.filter((r) => r.meets).length}/${g.length} | ${median(g.map((r) => r.fused)).toFixed(1)}° | ${g.filter((r) => r.noGyroMeets).length}/${g.length} | ${worst >= 0 ? '+' : ''}${worst.toFixed(1)}° |`;
+      return `| ${user} (${g.length} walks) | ${i === 0 ? 'the defaults' : `${i}: \`${JSON.stringify(settings)}\``} | ${rates} | ${g.filter((r) => r.meets).length}/${g.length} | ${median(g.map((r) => r.fused)).toFixed(1)}° | ${g.filter((r) => r.noGyroMeets).length}/${g.length} | ${worst >= 0 ? '+' : ''}${worst.toFixed(1)}° | ${g.filter(honestNoGyro).length}/${g.length} |`;
     })
     .join('\n');
 }

@@ -24,6 +24,13 @@ export interface AccuracySettings {
   /** Shares of the field-mismatch terms: now against the local field, and against the model. */
   mismatchShare: number;
   modelMismatchShare: number;
+  /**
+   * Without a gyroscope, the share of the mismatch against the local field, counted only beyond
+   * this many of the local field's own standard deviations (a clean walk's field scatters about it
+   * by that much, a bend below the gates goes further): nothing else sees a bend the heading follows.
+   */
+  mismatchShareWithoutGyro: number;
+  mismatchFreeSigmasWithoutGyro: number;
   /** Share of how the local field scatters (place to place, orientation to orientation), as a bend. */
   scatterShare: number;
   /** Without a gyroscope: shares of the tilt from |a| shaking, of the accelerometer's direction scatter, and of the filter's scatter. */
@@ -54,12 +61,15 @@ export interface AccuracySettings {
 /**
  * Chosen on the tyrex walks by cross-validation over people (docs/algorithms/accuracy.md, docs/evaluation.md): the
  * shares that give the most walks a coverage of at least 68% without a median wider than twice
- * the error it must cover.
+ * the error it must cover (the two without-gyroscope mismatch settings at both rates, issue #23:
+ * bench/cross-validate-accuracy-no-gyro-grid.json).
  */
 export const defaultAccuracySettings: Readonly<AccuracySettings> = {
   headingSdShare: 1.5,
   mismatchShare: 0.5,
   modelMismatchShare: 0.1,
+  mismatchShareWithoutGyro: 1.2,
+  mismatchFreeSigmasWithoutGyro: 1.5,
   scatterShare: 0.5,
   shakeShare: 0.6,
   tiltScatterShare: 0.5,
@@ -164,8 +174,8 @@ export function asinDeg(eUt: number, hUt: number): number {
 }
 
 /** A bend of Δdip in the vertical plane, if it were across the horizontal, turns the heading by Δdip·B/H. */
-function dipBendDeg(dipDeg: number, refDipDeg: number): number {
-  return Math.abs(dipDeg - refDipDeg) / Math.max(0.2, Math.cos(dipDeg * RAD_PER_DEG));
+function dipBendDeg(dipDeg: number, refDipDeg: number, atDipDeg = dipDeg): number {
+  return Math.abs(dipDeg - refDipDeg) / Math.max(0.2, Math.cos(atDipDeg * RAD_PER_DEG));
 }
 
 /** The stated accuracy now, degrees in (0, 180]. */
@@ -174,8 +184,12 @@ export function updateAccuracy(s: AccuracyState, x: AccuracyInputs): number {
   const h = Math.max(x.horizontalFieldUt, 1e-3);
   const calDeg = asinDeg(x.residualUt, h);
   let field2 = 0;
-  if (Number.isFinite(x.localFieldUt)) field2 += (a.mismatchShare * asinDeg(Math.abs(x.fieldUt - x.localFieldUt), h)) ** 2;
-  if (Number.isFinite(x.localDipDeg)) field2 += (a.mismatchShare * dipBendDeg(x.dipDeg, x.localDipDeg)) ** 2;
+  const share = x.fused ? a.mismatchShare : a.mismatchShareWithoutGyro,
+    free = x.fused ? 0 : a.mismatchFreeSigmasWithoutGyro;
+  const freeUt = free > 0 && x.localFieldSdUt > 0 ? free * x.localFieldSdUt : 0,
+    freeDipDeg = free > 0 && x.localDipSdDeg > 0 ? free * x.localDipSdDeg : 0;
+  if (Number.isFinite(x.localFieldUt)) field2 += (share * asinDeg(Math.abs(x.fieldUt - x.localFieldUt) - freeUt, h)) ** 2;
+  if (Number.isFinite(x.localDipDeg)) field2 += (share * dipBendDeg(Math.max(0, Math.abs(x.dipDeg - x.localDipDeg) - freeDipDeg), 0, x.dipDeg)) ** 2;
   if (Number.isFinite(x.modelFieldUt)) field2 += (a.modelMismatchShare * asinDeg(Math.abs(x.fieldUt - x.modelFieldUt), h)) ** 2;
   if (Number.isFinite(x.modelDipDeg)) field2 += (a.modelMismatchShare * dipBendDeg(x.dipDeg, x.modelDipDeg)) ** 2;
   field2 += (a.scatterShare * asinDeg(x.localFieldSdUt, h)) ** 2 + ((a.scatterShare * x.localDipSdDeg) / Math.max(0.2, Math.cos(x.dipDeg * RAD_PER_DEG))) ** 2;

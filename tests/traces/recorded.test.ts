@@ -120,8 +120,8 @@ describe('interference and honest accuracy on the Nexus 5 walks', () => {
   // short, the shortfall is asserted as it stands.
   const cases = [
     { walk: 'texting_nodist', cal: 'd1', clean: true, fusedPad: 4, why: 'the clean flat walk is 1.5° at the 68th percentile, and the 2° floor plus the filter\'s own 1σ is more than twice that' },
-    { walk: 'ar_nodist', cal: 'd1', clean: true, plainPad: 2.3, why: 'without a gyroscope the heading filter now settles this walk to 4.0° at the 68th percentile (4.6° before), and the ± (its 1° floor, the filter\'s own scatter) has not narrowed with it' },
-    { walk: 'texting_dist', cal: 'd2', clean: false, plainCoverage: 0.6, why: 'without a gyroscope, bends below the gates are followed with nothing to widen the ± for them' },
+    { walk: 'ar_nodist', cal: 'd1', clean: true, plainPad: 2.3, why: 'without a gyroscope the heading filter now settles this walk to 4.0° at the 68th percentile (4.6° before), and the ± (its 1° floor, the filter\'s own scatter, the field\'s mismatch) has not narrowed with it: 2.15× when last measured' },
+    { walk: 'texting_dist', cal: 'd2', clean: false },
   ] as Array<{ walk: string; cal: string; clean: boolean; fusedPad?: number; plainPad?: number; plainCoverage?: number; why?: string }>;
   for (const c of cases) {
     it(`${c.walk}: interference ${c.clean ? 'not flagged on a clean walk' : 'flagged during the perturbations'}; the true error within the stated accuracy ≥ 68% of the time`, () => {

@@ -22,9 +22,9 @@ const model = nodeMagneticModel();
 const SHORT: Record<string, { fusedMaeDeg?: number; fusedCoverage?: number; noGyroCoverageShown?: number; why: string }> = {
   Guillaume_iPhone4S_NoDist_Texting: { fusedMaeDeg: 3.8, why: 'the day-2 calibration leaves the iPhone 4S with a 5 µT spread in |B| through the walk: 3.6° against a 3.5° target' },
   Guillaume_iPhone5_NoDist_AR: { fusedMaeDeg: 5.7, fusedCoverage: 0.45, why: 'a steady 5-6° error for most of the walk that no term of the accuracy model sees (|B| and dip look clean)' },
-  Thibaud_Nexus5_Dist_Texting: { noGyroCoverageShown: 0.6, why: 'without a gyroscope, bends that pass every gate (|B| and dip within the local field\'s) are followed and nothing widens the ± for them' },
-  Jakob_iPhone5_Dist_Texting: { noGyroCoverageShown: 0.62, why: 'as above: bends below the gates, without a gyroscope to disagree with' },
-  Jakob_iPhone5_Dist_AR: { noGyroCoverageShown: 0.62, why: 'as above' },
+  // 67.9% when set (2026-12-17, issue #23: the no-gyroscope ± now counts the field's mismatch beyond its own scatter, which
+  // brought Thibaud_Nexus5_Dist_Texting and Jakob_iPhone5_Dist_AR over 68%).
+  Jakob_iPhone5_Dist_Texting: { noGyroCoverageShown: 0.66, why: 'without a gyroscope, bends that pass every gate (|B| and dip within the local field\'s) are followed, and the ± widens for most of them but not all' },
 };
 
 /**
@@ -103,10 +103,8 @@ describe('tyrex walks (subset)', () => {
  * instead of the target, and why.
  */
 const SHORT_BROWSER: Record<string, { fusedMaeDeg?: number; fusedCoverage?: number; noGyroCoverageShown?: number; why: string }> = {
-  // Measured 2026-12-17 (issue #23): 5.16° covered 53.7%; 65.0%; 65.7% (each bound a little under).
+  // Measured 2026-12-17 (issue #23): 5.16°, covered 53.7% (the bound a little under).
   Guillaume_iPhone5_NoDist_AR: { fusedMaeDeg: 5.4, fusedCoverage: 0.5, why: 'as at the recorded rates: a steady 5-6° error for most of the walk that no term of the accuracy model sees' },
-  Jakob_iPhone5_Dist_AR: { noGyroCoverageShown: 0.62, why: 'without a gyroscope, bends below the gates are followed and nothing widens the ± for them' },
-  Thibaud_Nexus5_Dist_Texting: { noGyroCoverageShown: 0.63, why: 'as above' },
 };
 
 describe('tyrex walks (subset) at the browser\'s rates', () => {

@@ -7,8 +7,9 @@
  * - `walks`:  `compass report --walks --rates both`, the tyrex walks at the recorded rates and at
  *             the browser's (the whole set of ../shared/traces/tyrex when that folder is beside
  *             the repository, else the subset in tests/traces/tyrex, and the page says which);
- * - `heldout`: `npm run cross-validate -- bench/cross-validate-moving-grid.json --rates both`, the
- *             per-person held-out figures at both rates (needs the whole set; a few minutes);
+ * - `heldout`: `npm run cross-validate -- GRID --rates both` for the two grids of issue #23 (the
+ *             no-gyroscope filter's motion rule, and its ±), the per-person held-out figures at
+ *             both rates (needs the whole set; about half an hour on two busy cores);
  * - `bench`:  `npm run bench` (slow: it builds the app and drives Chromium when there is one).
  *
  * With no argument all three are run. Each section is stamped with the commit and the date it
@@ -90,28 +91,23 @@ const make = {
   heldout: () => {
     if (!existsSync(SHARED_WALKS))
       return '## Held out by person (`npm run cross-validate`)\n\n**`../shared/traces/tyrex/` is not beside the repository here, so the cross-validation (which needs the whole set) was not run.**';
-    const out = run(process.execPath, [
-      '--import',
-      'tsx',
-      join(ROOT, 'bench', 'cross-validate.ts'),
-      join(ROOT, 'bench', 'cross-validate-moving-grid.json'),
-      '--rates',
-      'both',
-    ]);
+    const fold = (title, grid, extra) => {
+      const out = run(process.execPath, ['--import', 'tsx', join(ROOT, 'bench', 'cross-validate.ts'), join(ROOT, 'bench', grid), '--rates', 'both', ...extra]);
+      const cut = out.indexOf('Held out (');
+      return [`### ${title}`, '', out.slice(cut), '', 'Each fold as the command printed it:', '', '```', out.slice(0, cut).trim(), '```'].join('\n');
+    };
+    const moving = fold("The no-gyroscope heading filter's motion rule", 'cross-validate-moving-grid.json', []);
+    const accuracy = fold('The no-gyroscope ±', 'cross-validate-accuracy-no-gyro-grid.json', ['--objective', 'no-gyro-accuracy']);
     return [
       '## Held out by person (`npm run cross-validate`)',
       '',
       stamp(),
       '',
-      "The settings of the no-gyroscope heading filter that issue #23 added (when the tilt compass's scatter is motion, not noise, and how short its mean is then; `bench/cross-validate-moving-grid.json`), chosen on two people's walks at both rates and scored on the third person's, at each rate. What the objective is: [evaluation.md](evaluation.md#no-in-sample-tuning).",
+      "The settings issue #23 added, each chosen on two people's walks at both rates and scored on the third person's, at each rate: when the tilt compass's scatter is motion, not noise, and how short its mean is then (`bench/cross-validate-moving-grid.json`, chosen by the walks meeting every MAE target); and how much of the field's mismatch the no-gyroscope ± counts (`bench/cross-validate-accuracy-no-gyro-grid.json`, chosen by the walks whose no-gyroscope ± covers at least 68% of the headings shown with a median at most twice the p68 error). What the objectives are: [evaluation.md](evaluation.md#no-in-sample-tuning).",
       '',
-      out.slice(out.indexOf('Held out (')),
+      moving,
       '',
-      'Each fold as the command printed it:',
-      '',
-      '```',
-      out.slice(0, out.indexOf('Held out (')).trim(),
-      '```',
+      accuracy,
     ].join('\n');
   },
   bench: () =>

@@ -219,9 +219,9 @@ export function updateHeadingFilter(f: HeadingFilterState, tMs: number, headingD
 }
 
 /**
- * Learns the per-reading noise from one innovation of the fast companion: at rest (or while the
- * scatter is motion's), over a few seconds, and robustly (one innovation counts for at most 3σ):
- * a jump the detector missed must not inflate the noise.
+ * Learns the per-reading noise from one innovation of the fast companion: only when no turn is
+ * seen (at rest, or while the scatter is motion's), over a few seconds, and robustly (one
+ * innovation counts for at most 3σ): a jump the detector missed must not inflate the noise.
  */
 function learnNoise(f: HeadingFilterState, dtS: number, dFast: number): void {
   const s = f.settings;

@@ -192,7 +192,7 @@ export function parseRates(v: string | boolean | undefined, both: boolean): Rate
 
 const RATES_HEADING: Record<SensorRates, string> = {
   native:
-    '### At the recorded rates\n\nEvery stream as the phone recorded it (the magnetometer at 50–100 Hz, the accelerometer and gyroscope at 100–200 Hz).\n\n',
+    '### At the recorded rates\n\nEvery stream as the phone recorded it (the magnetometer at 25–50 Hz, the accelerometer, gyroscope and orientation at 90–200 Hz, by phone).\n\n',
   browser:
     "### At the browser's rates (`--rates browser`)\n\nEach stream as Chrome delivers it to a page: the latest reading at every 100 ms for the magnetometer and every 1/60 s for the accelerometer, gyroscope and orientation, a reading not sent twice, stamped with its own time (src/core/browser-rates.ts). The plain compass is on the same readings.\n\n",
 };

@@ -2,7 +2,7 @@
  * A trace as a browser would have handed it to the page: each motion stream resampled to the
  * rate Chrome delivers it at (the Generic Sensor API's cap: the Magnetometer at 10 Hz, the
  * Accelerometer, Gyroscope and orientation sensors at 60 Hz), so that the walks recorded at
- * 50–200 Hz are also scored at the rates the app really sees (`compass replay --rates browser`).
+ * 25–200 Hz are also scored at the rates the app really sees (`compass replay --rates browser`).
  *
  * The model, per stream (Blink's sensor proxy polls the platform's latest reading once a period
  * and fires `reading` only when it is a new one):

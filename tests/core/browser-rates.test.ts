@@ -94,6 +94,7 @@ describe('resampleToBrowserRates: the trace as Chrome hands it to the page', () 
       [0, 0],
       [1500, 90],
     ]),
+    compassHeading: null,
     geolocation: stream([[0, 60, 25, 5, NaN, NaN]]),
     truth: {
       axis: 'screen-up',

@@ -55,12 +55,17 @@ function load<T>(storage: StorageLike | null, key: string, what: string, valid: 
   } catch {
     /* falls through */
   }
+  forget(storage, key);
+  return { value: null, problem: `The ${what} saved on this phone was damaged and has been ignored.` };
+}
+
+/** Removes a record that is not to be used again; storage that refuses even that is left as it is. */
+function forget(storage: StorageLike | null, key: string): void {
   try {
-    storage.removeItem(key);
+    storage?.removeItem(key);
   } catch {
     /* nothing more to do */
   }
-  return { value: null, problem: `The ${what} saved on this phone was damaged and has been ignored.` };
 }
 
 /** Stores `value` as JSON under `key` (null removes it); a message for the user when it cannot. */
@@ -85,11 +90,7 @@ const FUTURE_SLACK_MS = 5 * 60_000;
 export function loadPosition(s: StorageLike | null, nowMs = Date.now()): LoadResult<StoredPosition> {
   const r = load(s, POSITION_KEY, 'last position', validPosition);
   if (!r.value || r.value.fixMs <= nowMs + FUTURE_SLACK_MS) return r;
-  try {
-    s?.removeItem(POSITION_KEY);
-  } catch {
-    /* nothing more to do */
-  }
+  forget(s, POSITION_KEY);
   return {
     value: null,
     problem:

@@ -15,6 +15,7 @@ export { type SensorRates, traceAtRates } from './browser-rates';
 
 // Traces and the magnetic model: the command, eval/, sim/, the worker.
 export { type Trace, readTrace, truthAt } from './trace';
+export { TRACE_STREAMS, type TraceStreamName } from './trace-shape';
 export { ALT_KM_RANGE, DeclinationInputError, type FieldAtPoint, type MagneticModel, createMagneticModel } from './declination';
 export { type GeomagnetismJson, type WmmCoefficients, fromGeomagnetismJson, parseCof } from './wmm-coefficients';
 export { InputError, escapeForMessage } from './input-error';

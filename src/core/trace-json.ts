@@ -15,7 +15,28 @@
  * alone reads as it does in the decoded whole.
  */
 
-import { MAX_TRACE_ROWS } from './trace-limits';
+import {
+  BACKSLASH,
+  CLOSE_BRACE,
+  CLOSE_BRACKET,
+  COLON,
+  COMMA,
+  CR,
+  DOT,
+  LF,
+  LOWER_E,
+  MINUS,
+  NINE,
+  OPEN_BRACE,
+  OPEN_BRACKET,
+  PLUS,
+  QUOTE,
+  SPACE,
+  TAB,
+  UPPER_E,
+  ZERO,
+} from './json-chars';
+import { MAX_TRACE_ROWS, TRACE_STREAMS } from './trace-shape';
 
 /** A stream's rows of numbers, flat: row i is values[i*width .. i*width+width). */
 export class ScannedRows {
@@ -27,32 +48,12 @@ export class ScannedRows {
 }
 
 /** The keys whose value is read as rows of numbers when it is one (trace-format.md's streams). */
-const STREAM_KEYS = new Set(['magnetometer', 'accelerometer', 'gyroscope', 'orientation', 'screen', 'compassHeading', 'geolocation']);
+const STREAM_KEYS = new Set(Object.keys(TRACE_STREAMS));
 
 /** The powers of ten a double holds exactly (10^22 is the last). */
 const EXACT_POW10 = [1, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22];
 /** Below 10^15 every integer is exact in a double (2^53 ≈ 9·10^15). */
 const EXACT_MANTISSA = 1e15;
-
-const SPACE = 0x20,
-  TAB = 0x09,
-  LF = 0x0a,
-  CR = 0x0d;
-const QUOTE = 0x22,
-  BACKSLASH = 0x5c,
-  COMMA = 0x2c,
-  COLON = 0x3a;
-const OPEN_BRACE = 0x7b,
-  CLOSE_BRACE = 0x7d,
-  OPEN_BRACKET = 0x5b,
-  CLOSE_BRACKET = 0x5d;
-const MINUS = 0x2d,
-  PLUS = 0x2b,
-  DOT = 0x2e,
-  ZERO = 0x30,
-  NINE = 0x39,
-  LOWER_E = 0x65,
-  UPPER_E = 0x45;
 
 /** The text of bytes [from, to) of the trace, as UTF-8 (the host's decoder: the core has none of its own). */
 export type Decode = (from: number, to: number) => string;

@@ -6,7 +6,8 @@
  * parse then needs is bounded by the limits, not by the file.
  */
 import { quoted } from './input-error';
-import { MAX_TRACE_ROWS } from './trace-limits';
+import { BACKSLASH, CLOSE_BRACE, CLOSE_BRACKET, COMMA, OPEN_BRACE, OPEN_BRACKET, QUOTE } from './json-chars';
+import { MAX_TRACE_ROWS } from './trace-shape';
 import { TraceError } from './trace';
 
 /** A trace nests four deep (trace → truth → heading → row); far deeper is no trace. */
@@ -17,16 +18,9 @@ export const MAX_TRACE_DEPTH = 64;
  */
 export const MAX_TRACE_CONTAINERS = 2 * MAX_TRACE_ROWS + 100_000;
 
-const QUOTE = 0x22,
-  BACKSLASH = 0x5c,
-  OPEN_ARRAY = 0x5b,
-  CLOSE_ARRAY = 0x5d,
-  OPEN_OBJECT = 0x7b,
-  CLOSE_OBJECT = 0x7d,
-  COMMA = 0x2c;
 /** 1 for the characters the scan acts on, by char code. */
 const STRUCTURAL = new Uint8Array(128);
-for (const c of [QUOTE, OPEN_ARRAY, CLOSE_ARRAY, OPEN_OBJECT, CLOSE_OBJECT, COMMA]) STRUCTURAL[c] = 1;
+for (const c of [QUOTE, OPEN_BRACKET, CLOSE_BRACKET, OPEN_BRACE, CLOSE_BRACE, COMMA]) STRUCTURAL[c] = 1;
 
 /**
  * Below this length no array can hold more than MAX_TRACE_ROWS values (each takes a character
@@ -61,14 +55,14 @@ export function scanTraceText(text: string, file: string): void {
       // At the top level the last string before an array is that array's key.
       if (depth === 1 && j - i <= 64) lastKey = text.slice(i + 1, j);
       i = j;
-    } else if (c === OPEN_ARRAY || c === OPEN_OBJECT) {
+    } else if (c === OPEN_BRACKET || c === OPEN_BRACE) {
       if (++depth > MAX_TRACE_DEPTH) throw new TraceError(`${file}: nested more than ${MAX_TRACE_DEPTH} deep; a trace nests four deep`);
       if (++containers > MAX_TRACE_CONTAINERS)
         throw new TraceError(`${file}: more than ${MAX_TRACE_CONTAINERS} arrays and objects; a trace may hold ${MAX_TRACE_ROWS} rows a stream`);
-      isArray[depth] = c === OPEN_ARRAY ? 1 : 0;
+      isArray[depth] = c === OPEN_BRACKET ? 1 : 0;
       commas[depth] = 0;
       if (depth === 2) streamKey = lastKey;
-    } else if (c === CLOSE_ARRAY || c === CLOSE_OBJECT) {
+    } else if (c === CLOSE_BRACKET || c === CLOSE_BRACE) {
       if (depth > 0) depth--;
     } else if (c === COMMA && isArray[depth] === 1 && ++commas[depth] >= MAX_TRACE_ROWS) {
       const what = depth === 2 && streamKey ? `${quoted(streamKey).slice(1, -1)}: more than` : 'an array of more than';

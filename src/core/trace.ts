@@ -7,7 +7,7 @@
 import { InputError, quoted } from './input-error';
 import { ALT_KM_RANGE } from './declination';
 import { parseIsoDateMs } from './iso-date';
-import { MAX_TRACE_ROWS } from './trace-limits';
+import { MAX_TRACE_ROWS, TRACE_STREAMS, type TraceStreamName } from './trace-shape';
 import { ScannedRows } from './trace-json';
 
 export const TRACE_FORMAT = 'compass-trace';
@@ -84,9 +84,10 @@ function isObject(v: unknown): v is Record<string, unknown> {
 /** A stream's own check of row values[o .. o + width): a message, or null when it is fine. */
 type RowCheck = (values: Float64Array, o: number) => string | null;
 
-function readStream(file: string, name: string, raw: unknown, width: number, opts: { nullableFrom?: number; rowCheck?: RowCheck } = {}): TraceStream {
+function readStream(file: string, name: TraceStreamName, raw: unknown, rowCheck?: RowCheck): TraceStream {
   const where = `${file}: ${name}`;
-  if (raw instanceof ScannedRows) return checkScannedRows(where, raw, width, opts.rowCheck);
+  const { width, nullableFrom } = TRACE_STREAMS[name];
+  if (raw instanceof ScannedRows) return checkScannedRows(where, raw, width, rowCheck);
   if (!Array.isArray(raw)) throw new TraceError(`${where}: must be an array of rows`);
   if (raw.length > MAX_TRACE_ROWS) throw new TraceError(`${where}: ${raw.length} rows is more than the ${MAX_TRACE_ROWS} allowed`);
   const values = new Float64Array(raw.length * width);
@@ -97,14 +98,14 @@ function readStream(file: string, name: string, raw: unknown, width: number, opt
     if (row.length !== width) throw new TraceError(`${where} row ${i}: expected ${width} values, got ${row.length}`);
     for (let k = 0; k < width; k++) {
       const v = row[k];
-      if (v === null && opts.nullableFrom !== undefined && k >= opts.nullableFrom) {
+      if (v === null && nullableFrom !== undefined && k >= nullableFrom) {
         values[i * width + k] = NaN;
         continue;
       }
       if (typeof v !== 'number' || !Number.isFinite(v)) throw new TraceError(`${where} row ${i}: value ${k} ${notFinite(v)}`);
       values[i * width + k] = v;
     }
-    lastT = checkRow(where, values, i, width, lastT, opts.rowCheck);
+    lastT = checkRow(where, values, i, width, lastT, rowCheck);
   }
   return { width, rows: raw.length, values };
 }
@@ -168,39 +169,35 @@ export function readTrace(json: unknown, file: string): Trace {
     if (typeof l.accuracyM === 'number') location.accuracyM = l.accuracyM;
   }
 
-  const magnetometer = readStream(file, 'magnetometer', json.magnetometer, 4);
-  const accelerometer = readStream(file, 'accelerometer', json.accelerometer, 4);
-  const gyroscope = json.gyroscope === undefined ? null : readStream(file, 'gyroscope', json.gyroscope, 4);
+  const magnetometer = readStream(file, 'magnetometer', json.magnetometer);
+  const accelerometer = readStream(file, 'accelerometer', json.accelerometer);
+  const gyroscope = json.gyroscope === undefined ? null : readStream(file, 'gyroscope', json.gyroscope);
   const orientation =
     json.orientation === undefined
       ? null
-      : readStream(file, 'orientation', json.orientation, 5, {
+      : readStream(file, 'orientation', json.orientation, (v, o) => {
           // A rotation is a unit quaternion; one far from unit length is not a rounding error but a wrong stream.
-          rowCheck: (v, o) => {
-            const n = Math.hypot(v[o + 1], v[o + 2], v[o + 3], v[o + 4]);
-            return Math.abs(n - 1) > 0.01 ? `the quaternion must have unit length, got ${n.toFixed(4)}` : null;
-          },
+          const n = Math.hypot(v[o + 1], v[o + 2], v[o + 3], v[o + 4]);
+          return Math.abs(n - 1) > 0.01 ? `the quaternion must have unit length, got ${n.toFixed(4)}` : null;
         });
   const compassHeading =
     json.compassHeading === undefined
       ? null
-      : readStream(file, 'compassHeading', json.compassHeading, 5, {
-          nullableFrom: 3,
-          rowCheck: (v, o) => (v[o + 1] >= 0 && v[o + 1] <= 360 ? null : `the compass heading must be in [0, 360] degrees, got ${v[o + 1]}`),
-        });
+      : readStream(file, 'compassHeading', json.compassHeading, (v, o) =>
+          v[o + 1] >= 0 && v[o + 1] <= 360 ? null : `the compass heading must be in [0, 360] degrees, got ${v[o + 1]}`,
+        );
   const screen =
     json.screen === undefined
       ? null
-      : readStream(file, 'screen', json.screen, 2, {
-          rowCheck: (v, o) => ([0, 90, 180, 270].includes(v[o + 1]) ? null : `screen angle must be 0, 90, 180 or 270, got ${v[o + 1]}`),
-        });
+      : readStream(file, 'screen', json.screen, (v, o) =>
+          [0, 90, 180, 270].includes(v[o + 1]) ? null : `screen angle must be 0, 90, 180 or 270, got ${v[o + 1]}`,
+        );
   const geolocation =
     json.geolocation === undefined
       ? null
-      : readStream(file, 'geolocation', json.geolocation, 6, {
-          nullableFrom: 4,
-          rowCheck: (v, o) => (v[o + 1] < -90 || v[o + 1] > 90 ? `latitude must be in [-90, 90], got ${v[o + 1]}` : null),
-        });
+      : readStream(file, 'geolocation', json.geolocation, (v, o) =>
+          v[o + 1] < -90 || v[o + 1] > 90 ? `latitude must be in [-90, 90], got ${v[o + 1]}` : null,
+        );
 
   let truth: Trace['truth'] = null;
   if (json.truth !== undefined) {
@@ -257,8 +254,7 @@ export function truthAt(truth: NonNullable<Trace['truth']>, tMs: number, cursor 
 
 /** Plain JSON form of a trace, for writing (rows back to arrays). */
 export function traceToJson(trace: Trace): Record<string, unknown> {
-  const rows = (s: TraceStream | null, nullableFrom = Infinity) => {
-    if (!s) return undefined;
+  const rows = (s: TraceStream, nullableFrom = Infinity) => {
     const out: Array<Array<number | null>> = [];
     for (let i = 0; i < s.rows; i++) {
       const r: Array<number | null> = [];
@@ -272,13 +268,11 @@ export function traceToJson(trace: Trace): Record<string, unknown> {
   };
   const json: Record<string, unknown> = { format: TRACE_FORMAT, version: TRACE_VERSION, meta: trace.meta };
   if (trace.location) json.location = trace.location;
-  json.magnetometer = rows(trace.magnetometer);
-  json.accelerometer = rows(trace.accelerometer);
-  if (trace.gyroscope) json.gyroscope = rows(trace.gyroscope);
-  if (trace.orientation) json.orientation = rows(trace.orientation);
-  if (trace.screen) json.screen = rows(trace.screen);
-  if (trace.compassHeading) json.compassHeading = rows(trace.compassHeading, 3);
-  if (trace.geolocation) json.geolocation = rows(trace.geolocation, 4);
+  // In the table's order (magnetometer and accelerometer, which every trace has, first).
+  for (const [name, shape] of Object.entries(TRACE_STREAMS) as Array<[TraceStreamName, (typeof TRACE_STREAMS)[TraceStreamName]]>) {
+    const s = trace[name];
+    if (s) json[name] = rows(s, shape.nullableFrom);
+  }
   if (trace.truth) json.truth = trace.truth;
   return json;
 }

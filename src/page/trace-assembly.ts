@@ -5,6 +5,7 @@
  * goes into the file, and one that is not (damaged, unreadable, out of order) is left out and
  * counted, so the file is always valid JSON that says what it holds and what it lacks.
  */
+import { TRACE_STREAMS } from '../core';
 import {
   CURRENT_KEY,
   type ChunkStore,
@@ -14,6 +15,7 @@ import {
   type TraceRecorder,
   type UnsavedChunk,
   headerKey,
+  perStream,
 } from './trace-recording';
 
 /** A chunk index above this is not one the recorder made (a chunk a second is 11 days of recording). */
@@ -21,17 +23,6 @@ export const MAX_CHUNK_INDEX = 1_000_000;
 
 /** Stop waits this long for the last write before building the file from what it has. */
 const FINISH_WAIT_MS = 2000;
-
-/** A row's length per stream, t included (trace-format.md). */
-const ROW_LENGTH: Record<StreamName, number> = {
-  magnetometer: 4,
-  accelerometer: 4,
-  gyroscope: 4,
-  orientation: 5,
-  screen: 2,
-  compassHeading: 5,
-  geolocation: 6,
-};
 
 export interface StreamSummary {
   rows: number;
@@ -70,14 +61,14 @@ function checkChunk(stream: StreamName, chunk: unknown, afterT: number): { rows:
     return null;
   }
   if (!Array.isArray(rows) || rows.length === 0) return null;
-  const len = ROW_LENGTH[stream];
+  const { width: len, nullableFrom = Infinity } = TRACE_STREAMS[stream];
   let prev = afterT;
   for (const r of rows) {
     if (!Array.isArray(r) || r.length !== len) return null;
     for (let k = 0; k < len; k++) {
       const v: unknown = r[k];
-      // Only a fix's speed and course, and the iOS compass's tilt, may be null.
-      const mayBeNull = (stream === 'geolocation' && k >= 4) || (stream === 'compassHeading' && k >= 3);
+      // Only what the format lets be null (a fix's speed and course, the iOS compass's tilt).
+      const mayBeNull = k >= nullableFrom;
       if (!(typeof v === 'number' && Number.isFinite(v)) && !(mayBeNull && v === null)) return null;
     }
     if (!(r[0] >= prev)) return null;
@@ -88,10 +79,7 @@ function checkChunk(stream: StreamName, chunk: unknown, afterT: number): { rows:
 
 /** This recording's chunk indexes in storage, per stream, and how many of its keys are not chunks. */
 async function storedChunks(id: string, store: ChunkStore): Promise<{ indexes: Record<StreamName, number[]>; stray: number; unreadable: boolean }> {
-  const indexes = { magnetometer: [], accelerometer: [], gyroscope: [], orientation: [], screen: [], compassHeading: [], geolocation: [] } as Record<
-    StreamName,
-    number[]
-  >;
+  const indexes = perStream<number[]>(() => []);
   const prefix = `rec.${id}.`;
   let stray = 0;
   let keys: IDBValidKey[];

@@ -7,20 +7,14 @@
  * with backoff, so storage that frees again loses nothing. The file is assembled
  * (trace-assembly.ts) from the stored chunks and those still in memory.
  */
-import { deviceOrientationQuaternion } from '../core';
+import { TRACE_STREAMS, type TraceStreamName, deviceOrientationQuaternion } from '../core';
 import { ReadingKind } from '../protocol/messages';
 
-export type StreamName = 'magnetometer' | 'accelerometer' | 'gyroscope' | 'orientation' | 'screen' | 'compassHeading' | 'geolocation';
-export const STREAMS: readonly StreamName[] = ['magnetometer', 'accelerometer', 'gyroscope', 'orientation', 'screen', 'compassHeading', 'geolocation'];
-const none = <T>(v: T): Record<StreamName, T> => ({
-  magnetometer: v,
-  accelerometer: v,
-  gyroscope: v,
-  orientation: v,
-  screen: v,
-  compassHeading: v,
-  geolocation: v,
-});
+export type StreamName = TraceStreamName;
+/** The format's streams, in the order a file holds them. */
+export const STREAMS = Object.keys(TRACE_STREAMS) as readonly StreamName[];
+/** A record with a fresh `make()` for every stream. */
+export const perStream = <T>(make: () => T): Record<StreamName, T> => Object.fromEntries(STREAMS.map((s) => [s, make()])) as Record<StreamName, T>;
 
 export interface RecordingHeader {
   id: string;
@@ -96,20 +90,12 @@ export interface RecorderOptions {
 }
 
 export class TraceRecorder {
-  private readonly pending: Record<StreamName, string[]> = {
-    magnetometer: [],
-    accelerometer: [],
-    gyroscope: [],
-    orientation: [],
-    screen: [],
-    compassHeading: [],
-    geolocation: [],
-  };
-  private readonly pendingFirstT: Record<StreamName, number> = none(Infinity);
+  private readonly pending = perStream<string[]>(() => []);
+  private readonly pendingFirstT: Record<StreamName, number> = perStream(() => Infinity);
   private pendingBytes = 0;
-  private readonly chunkCount: Record<StreamName, number> = none(0);
+  private readonly chunkCount: Record<StreamName, number> = perStream(() => 0);
   private readonly quat = new Float64Array(4);
-  private readonly lastT: Record<StreamName, number> = none(-Infinity);
+  private readonly lastT: Record<StreamName, number> = perStream(() => -Infinity);
   private bytes = 0;
   private rows = 0;
   private dropped = 0;

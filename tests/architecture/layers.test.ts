@@ -89,6 +89,7 @@ const PAGE_FACE = new Set([
   'CalibrationFileError',
   'MAX_CALIBRATION_FILE_BYTES',
   'deviceOrientationQuaternion',
+  'TRACE_STREAMS',
 ]);
 const MAIN_THREAD: readonly Layer[] = ['protocol', 'nav', 'sensors', 'ui', 'page', 'main'];
 

@@ -58,10 +58,13 @@ describe.skipIf(!haveChrome)('readings the engine refuses (Chromium)', () => {
     await browser?.close();
   });
 
-  /** Keeps pushing `r` for 1 s, then reads the page. */
+  /**
+   * Pushes `r` for a second of the sensor's readings (ten at its 10 Hz, 110 ms apart), then reads
+   * the page: counted in readings, not by the wall clock, which a loaded machine stretches so that
+   * fewer readings arrive in its second than a phone's sensor sends.
+   */
   const afterOneSecond = async (page: Parameters<typeof headingData>[0], cdp: Parameters<typeof push>[0], r: Parameters<typeof push>[1]) => {
-    const until = Date.now() + 1000;
-    while (Date.now() < until) {
+    for (let i = 0; i < 10; i++) {
       await push(cdp, r);
       await page.waitForTimeout(110);
     }
